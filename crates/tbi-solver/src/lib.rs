@@ -1,0 +1,109 @@
+//! # tbi-solver — train–bridge dynamic interaction, pure numerics
+//!
+//! A simply supported Euler–Bernoulli bridge by modal superposition, crossed at constant speed
+//! by moving forces, moving masses, a sprung mass or a train of 10-DOF cars whose wheelsets stay
+//! on the rail; rail irregularities (random by spectral representation, deterministic defects);
+//! the coupled system integrated by Newmark-β. No threads, no files, no CLI.
+//!
+//! **Sign convention:** vertical displacements positive **downward** (deflection, wheel and body
+//! motion, rail irregularity = a dip); pitch positive when the leading end moves down.
+//!
+//! Principal types, one file per concept:
+//! * [`case::Case`] — the JSON-facing parameters, validated once ([`case::Case::validate`]);
+//! * [`model::Model`] — the resolved model; [`bridge::Bridge`], [`vehicle::Train`], [`track::Track`];
+//! * [`newmark::integrate`] — the time integration, over a [`newmark::Kernel`]:
+//!   [`structured::Structured`] (production) or [`monolithic::Monolithic`] (dense reference);
+//! * [`response::Summary`], [`response::History`] — the results;
+//! * [`reference`] — closed forms and benchmarks with known answers.
+//!
+//! ```
+//! let case = tbi_solver::case::Case { speed_m_s: 60.0, ..Default::default() };
+//! let out = tbi_solver::simulate(&case, false).unwrap();
+//! assert!(out.summary.daf > 1.0);
+//! ```
+//!
+//! # References
+//! * The paper implemented: `shared/reference/paper.txt`; parameters `shared/reference/MODEL.md`.
+//! * L. Frýba, *Dynamics of Railway Bridges*, Thomas Telford, 1996 (FRA spectra, moving loads).
+//! * Y.B. Yang, J.D. Yau, Y.S. Wu, *Vehicle–Bridge Interaction Dynamics*, World Scientific, 2004.
+//! * N.M. Newmark, A method of computation for structural dynamics, J. Eng. Mech. 85 (1959).
+
+pub mod bridge;
+pub mod case;
+pub mod error;
+pub mod model;
+pub mod monolithic;
+pub mod newmark;
+pub mod reference;
+pub mod response;
+pub mod statics;
+pub mod structured;
+pub mod track;
+pub mod vehicle;
+
+pub use case::Case;
+pub use error::{ParamError, SolveError};
+pub use model::Model;
+pub use response::{History, Summary};
+
+/// The result of one passage.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub summary: Summary,
+    /// Time histories at the nominal steps, when asked for.
+    pub history: Option<History>,
+}
+
+/// Which linear algebra to use for the steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Structured elimination + Sherman–Morrison–Woodbury (production).
+    Structured,
+    /// Dense assembly and LU of the whole system (reference).
+    Monolithic,
+}
+
+/// Validate, resolve and simulate a case with the production solver.
+pub fn simulate(case: &Case, history: bool) -> Result<Outcome, SolveError> {
+    let model = Model::new(case)?;
+    simulate_model(&model, history, Method::Structured)
+}
+
+/// Simulate a resolved model.
+pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Outcome, SolveError> {
+    let (static_max, _) = statics::static_max_midspan(model);
+    let mut rec = response::Recorder::new(model, history);
+    if model.speed_m_s == 0.0 {
+        // static passage: the dynamic response equals the static one
+        let (summary, hist) = rec.finish(model, static_max, 0);
+        let mut summary = summary;
+        summary.max_midspan_deflection_m = static_max;
+        summary.daf = 1.0;
+        summary.min_contact_force_n = model
+            .train
+            .wheels
+            .iter()
+            .map(|w| w.static_load_n)
+            .fold(f64::INFINITY, f64::min);
+        summary.max_contact_force_n = model
+            .train
+            .wheels
+            .iter()
+            .map(|w| w.static_load_n)
+            .fold(f64::NEG_INFINITY, f64::max);
+        summary.contact_loss = summary.min_contact_force_n < 0.0;
+        return Ok(Outcome { summary, history: hist });
+    }
+    let steps = match method {
+        Method::Structured => {
+            let mut k = structured::Structured::new(model);
+            newmark::integrate(model, &mut k, &mut rec)?
+        }
+        Method::Monolithic => {
+            let mut k = monolithic::Monolithic::new(model);
+            newmark::integrate(model, &mut k, &mut rec)?
+        }
+    };
+    let (summary, history) = rec.finish(model, static_max, steps);
+    Ok(Outcome { summary, history })
+}

@@ -1,0 +1,207 @@
+//! The resolved model of one case, and the wheel kinematics at a given time.
+//!
+//! Time: the simulation starts (t_sim = 0) with the front axle at x = −lead_in, the train at
+//! rest relative to static equilibrium on a rigid smooth rail, moving at constant speed v.
+//! Reported times are t = t_sim − lead_in/v, so t = 0 when the first axle reaches the bridge.
+//! The run ends when the last axle leaves the span (x = L), plus the optional tail.
+//!
+//! Wheel kinematics (paper Eqs. 1–3), wheel k at x_k(t) = x_front(t) − o_k:
+//! z_wk = w(x_k) + r(x_k), ż_wk = ẇ + v(w′ + r′), z̈_wk = ẅ + 2v ẇ′ + v²(w″ + r″),
+//! with w = φᵀq only while 0 ≤ x_k ≤ L.
+
+use crate::bridge::Bridge;
+use crate::case::Case;
+use crate::error::ParamError;
+use crate::track::{inside, Side, Track};
+use crate::vehicle::{Train, UNIT_DOFS};
+
+/// Everything one passage needs, resolved from a validated [`Case`].
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub case: Case,
+    /// v [m/s].
+    pub speed_m_s: f64,
+    pub bridge: Bridge,
+    pub train: Train,
+    pub track: Track,
+    /// Front axle position at t_sim = 0 [m].
+    pub x_front0_m: f64,
+    /// End of the simulation, t_sim [s].
+    pub t_end_s: f64,
+    /// Shift between simulation and reported time: t = t_sim − t_shift [s].
+    pub t_shift_s: f64,
+    /// Times t_sim where a wheel enters/leaves the span or crosses a defect edge, sorted.
+    pub events_s: Vec<f64>,
+}
+
+impl Model {
+    /// Validate the case and resolve it.
+    pub fn new(case: &Case) -> Result<Model, ParamError> {
+        case.validate()?;
+        let bridge = Bridge::from_spec(&case.bridge);
+        let train = Train::from_spec(&case.vehicle);
+        let v = case.speed_m_s;
+        let lead = case.track.lead_in();
+        let l = bridge.span_m;
+        let len = train.length_m();
+        let x0 = -lead;
+        let (t_end, t_shift) = if v > 0.0 {
+            ((l + len + lead) / v + case.solver.tail_s, lead / v)
+        } else {
+            (0.0, 0.0)
+        };
+        let x_hi = x0 + v * t_end + 1.0;
+        let track = Track::from_spec(&case.track, l, x0, x_hi);
+        let mut events = Vec::new();
+        if v > 0.0 && case.solver.split_events {
+            let mut positions = vec![0.0, l];
+            positions.extend(track.edges());
+            for w in &train.wheels {
+                for p in &positions {
+                    let t = (p - x0 + w.offset_m) / v;
+                    if t > 0.0 && t < t_end {
+                        events.push(t);
+                    }
+                }
+            }
+            events.sort_by(|a, b| a.partial_cmp(b).unwrap());
+            events.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+        }
+        Ok(Model {
+            case: case.clone(),
+            speed_m_s: v,
+            bridge,
+            train,
+            track,
+            x_front0_m: x0,
+            t_end_s: t_end,
+            t_shift_s: t_shift,
+            events_s: events,
+        })
+    }
+
+    /// Number of modes n.
+    pub fn modes(&self) -> usize {
+        self.bridge.modes()
+    }
+
+    /// Size of the state vector: n modes + 6 per unit.
+    pub fn dofs(&self) -> usize {
+        self.modes() + self.train.dofs()
+    }
+
+    /// Offset of unit `u`'s DOFs in the state vector.
+    pub fn unit_offset(&self, u: usize) -> usize {
+        self.modes() + UNIT_DOFS * u
+    }
+
+    /// Position of wheel `k` at simulation time t [m].
+    #[inline]
+    pub fn wheel_x(&self, k: usize, t_sim: f64) -> f64 {
+        self.x_front0_m + self.speed_m_s * t_sim - self.train.wheels[k].offset_m
+    }
+
+    /// Nominal number of time steps (without event sub-steps).
+    pub fn nominal_steps(&self) -> usize {
+        (self.t_end_s / self.case.solver.dt_s).ceil() as usize
+    }
+}
+
+/// Wheel positions, rail profile and mode shapes at one instant.
+#[derive(Debug, Clone)]
+pub struct Kinematics {
+    n: usize,
+    /// Position of every wheel [m].
+    pub x: Vec<f64>,
+    /// (r, r′, r″) under every wheel.
+    pub rail: Vec<[f64; 3]>,
+    /// Indices of the wheels on the span, in wheel order.
+    pub on: Vec<usize>,
+    /// φ(x_k) for on-span wheel slot i at `phi[i*n..(i+1)*n]`.
+    pub phi: Vec<f64>,
+    pub dphi: Vec<f64>,
+    pub ddphi: Vec<f64>,
+}
+
+impl Kinematics {
+    pub fn new(model: &Model) -> Kinematics {
+        let n = model.modes();
+        let w = model.train.wheels.len();
+        Kinematics {
+            n,
+            x: vec![0.0; w],
+            rail: vec![[0.0; 3]; w],
+            on: Vec::with_capacity(w),
+            phi: vec![0.0; w * n],
+            dphi: vec![0.0; w * n],
+            ddphi: vec![0.0; w * n],
+        }
+    }
+
+    /// Evaluate at simulation time `t_sim`, on `side` of any event at that instant.
+    pub fn update(&mut self, model: &Model, t_sim: f64, side: Side) {
+        let n = self.n;
+        let l = model.bridge.span_m;
+        self.on.clear();
+        for k in 0..self.x.len() {
+            let x = model.wheel_x(k, t_sim);
+            self.x[k] = x;
+            let (r, r1, r2) = model.track.eval(x, side);
+            self.rail[k] = [r, r1, r2];
+            if inside(x, 0.0, l, side) {
+                let i = self.on.len();
+                self.on.push(k);
+                let s = i * n..(i + 1) * n;
+                model.bridge.shapes_with_derivatives(
+                    x,
+                    &mut self.phi[s.clone()],
+                    &mut self.dphi[s.clone()],
+                    &mut self.ddphi[s],
+                );
+            }
+        }
+    }
+
+    /// φ of on-span slot i.
+    #[inline]
+    pub fn phi(&self, i: usize) -> &[f64] {
+        &self.phi[i * self.n..(i + 1) * self.n]
+    }
+    #[inline]
+    pub fn dphi(&self, i: usize) -> &[f64] {
+        &self.dphi[i * self.n..(i + 1) * self.n]
+    }
+    #[inline]
+    pub fn ddphi(&self, i: usize) -> &[f64] {
+        &self.ddphi[i * self.n..(i + 1) * self.n]
+    }
+}
+
+#[inline]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Wheel displacement, velocity and the part of the acceleration not proportional to q̈
+/// (z_w, ż_w, z̈_w − φᵀq̈) from bridge state (q, q̇).
+#[inline]
+pub(crate) fn wheel_motion(
+    kin: &Kinematics,
+    slot: Option<usize>,
+    k: usize,
+    v: f64,
+    q: &[f64],
+    qd: &[f64],
+) -> (f64, f64, f64) {
+    let [r, r1, r2] = kin.rail[k];
+    match slot {
+        Some(i) => {
+            let (phi, dphi, ddphi) = (kin.phi(i), kin.dphi(i), kin.ddphi(i));
+            let w = dot(phi, q);
+            let wd = dot(phi, qd) + v * dot(dphi, q);
+            let wdd_known = 2.0 * v * dot(dphi, qd) + v * v * dot(ddphi, q);
+            (w + r, wd + v * r1, wdd_known + v * v * r2)
+        }
+        None => (r, v * r1, v * v * r2),
+    }
+}

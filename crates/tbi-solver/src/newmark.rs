@@ -1,0 +1,128 @@
+//! Newmark-β time integration of the coupled system M(t) ü + C(t) u̇ + K(t) u = F(t).
+//!
+//! Acceleration form, matrices at the end of the step: with predictors
+//! ũ = u + h u̇ + h²(½ − β) ü, ũ̇ = u̇ + h(1 − γ) ü, solve
+//! (M + γh C + βh² K) ü₁ = F − C ũ̇ − K ũ, then u₁ = ũ + βh² ü₁, u̇₁ = ũ̇ + γh ü₁.
+//!
+//! A step that would straddle an *event* (a wheel entering or leaving the span, a wheel
+//! crossing a defect edge) is split there; after the event the accelerations are restarted
+//! from equilibrium M ü = F − C u̇ − K u with the configuration just after it, which keeps the
+//! scheme second-order across the discontinuity of the wheel velocity (v·w′ at the supports)
+//! and of r″ (defect edges). Outputs are recorded at the nominal steps t_n = nΔt.
+
+use crate::error::SolveError;
+use crate::model::{Kinematics, Model};
+use crate::response::Recorder;
+use crate::track::Side;
+
+/// The linear algebra of one step; [`crate::structured::Structured`] is the production one,
+/// [`crate::monolithic::Monolithic`] the dense reference.
+pub trait Kernel {
+    /// Set the effective-matrix coefficients A = M + cc·C + ck·K. Err if a vehicle block is singular.
+    fn set_coefficients(&mut self, model: &Model, cc: f64, ck: f64) -> Result<(), ()>;
+    /// b = F − C u̇ − K u at the configuration `kin`.
+    fn rhs(&mut self, model: &Model, kin: &Kinematics, u: &[f64], ud: &[f64], b: &mut [f64]);
+    /// Solve A a = b at the configuration of the last `rhs`. Err if singular.
+    fn solve(&mut self, model: &Model, kin: &Kinematics, b: &[f64], a: &mut [f64]) -> Result<(), ()>;
+}
+
+/// Integrate one passage with `kernel`, feeding every step to `rec`.
+pub fn integrate<K: Kernel>(model: &Model, kernel: &mut K, rec: &mut Recorder) -> Result<usize, SolveError> {
+    let nd = model.dofs();
+    let spec = &model.case.solver;
+    let (beta, gamma, dt) = (spec.newmark_beta, spec.newmark_gamma, spec.dt_s);
+    let t_end = model.t_end_s;
+    let mut u = vec![0.0; nd];
+    let mut ud = vec![0.0; nd];
+    let mut a = vec![0.0; nd];
+    let mut ut = vec![0.0; nd];
+    let mut vt = vec![0.0; nd];
+    let mut b = vec![0.0; nd];
+    let mut kin = Kinematics::new(model);
+
+    let singular = |t: f64, step: usize| SolveError::Singular {
+        time_s: t - model.t_shift_s,
+        step,
+    };
+    // Initial accelerations from equilibrium (zero for a train at rest off the span).
+    let equilibrate = |kernel: &mut K,
+                           kin: &mut Kinematics,
+                           t: f64,
+                           step: usize,
+                           u: &[f64],
+                           ud: &[f64],
+                           a: &mut [f64],
+                           b: &mut [f64]|
+     -> Result<(), SolveError> {
+        kin.update(model, t, Side::Right);
+        kernel
+            .set_coefficients(model, 0.0, 0.0)
+            .map_err(|_| singular(t, step))?;
+        kernel.rhs(model, kin, u, ud, b);
+        kernel.solve(model, kin, b, a).map_err(|_| singular(t, step))
+    };
+    equilibrate(kernel, &mut kin, 0.0, 0, &u, &ud, &mut a, &mut b)?;
+    rec.observe(model, &kin, 0.0, &u, &ud, &a, true)?;
+
+    let snap = 1e-6 * dt;
+    let mut t = 0.0;
+    let mut k_nom: usize = 0;
+    let mut at_nominal = true;
+    let mut ev = 0;
+    let mut steps = 0;
+    while t < t_end - snap {
+        while ev < model.events_s.len() && model.events_s[ev] <= t + snap {
+            ev += 1;
+        }
+        let t_nom = (((k_nom + 1) as f64) * dt).min(t_end);
+        let (t_next, is_event, is_nominal) = match model.events_s.get(ev) {
+            Some(&te) if te < t_nom - snap => (te, true, false),
+            Some(&te) if te <= t_nom + snap => (t_nom, true, true),
+            _ => (t_nom, false, true),
+        };
+        let h = if at_nominal && is_nominal && t_nom < t_end {
+            dt
+        } else {
+            t_next - t
+        };
+        kernel
+            .set_coefficients(model, gamma * h, beta * h * h)
+            .map_err(|_| singular(t_next, steps))?;
+        let c1 = h * h * (0.5 - beta);
+        let c2 = h * (1.0 - gamma);
+        for i in 0..nd {
+            ut[i] = u[i] + h * ud[i] + c1 * a[i];
+            vt[i] = ud[i] + c2 * a[i];
+        }
+        kin.update(model, t_next, Side::Left);
+        kernel.rhs(model, &kin, &ut, &vt, &mut b);
+        kernel
+            .solve(model, &kin, &b, &mut a)
+            .map_err(|_| singular(t_next, steps))?;
+        let (bh2, gh) = (beta * h * h, gamma * h);
+        let mut finite = true;
+        for i in 0..nd {
+            u[i] = ut[i] + bh2 * a[i];
+            ud[i] = vt[i] + gh * a[i];
+            finite &= a[i].is_finite();
+        }
+        steps += 1;
+        if !finite {
+            return Err(SolveError::NonFinite {
+                time_s: t_next - model.t_shift_s,
+                step: steps,
+            });
+        }
+        rec.observe(model, &kin, t_next, &u, &ud, &a, is_nominal)?;
+        t = t_next;
+        if is_nominal {
+            k_nom += 1;
+        }
+        at_nominal = is_nominal;
+        if is_event {
+            equilibrate(kernel, &mut kin, t, steps, &u, &ud, &mut a, &mut b)?;
+            rec.observe(model, &kin, t, &u, &ud, &a, false)?;
+        }
+    }
+    Ok(steps)
+}

@@ -1,0 +1,275 @@
+//! Responses of one passage: peaks (the summary) and, on request, time histories.
+//!
+//! * Mid-span deflection w(L/2) = Σ φ_j(L/2) q_j (positive down) and acceleration.
+//! * Deck acceleration: max |ẅ| over `deck_points` interior points, with all modes and with
+//!   the modes up to the EN 1990 A2.4.4.2.1 cutoff (max(30 Hz, 1.5 f₁, f₃) by default).
+//! * DAF = max_t w(L/2, t) / max over train positions of the static w(L/2) under the same
+//!   axle loads, with the same modes (paper Eq. 25; → 1 as v → 0).
+//! * Per car: body bounce z₀ and pitch θ₀, their accelerations and peaks.
+//! * Contact forces N_k = R_k − m_w z̈_w + k₁(e_kᵀx − z_w) + c₁(e_kᵀẋ − ż_w), their minimum and
+//!   whether any went below zero (the model assumes permanent contact).
+
+use serde::{Deserialize, Serialize};
+
+use crate::case::VehicleModel;
+use crate::error::SolveError;
+use crate::model::{dot, wheel_motion, Kinematics, Model};
+
+/// Peaks of one car.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct CarPeaks {
+    /// max |z̈₀| [m/s²].
+    pub max_body_accel_m_s2: f64,
+    /// max |θ̈₀| [rad/s²].
+    pub max_body_pitch_accel_rad_s2: f64,
+    /// max |z₀| [m].
+    pub max_body_displacement_m: f64,
+    /// max |θ₀| [rad].
+    pub max_body_pitch_rad: f64,
+}
+
+/// The summary of one passage (`summary.json`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Dynamic amplification factor of the mid-span deflection.
+    pub daf: f64,
+    /// max_t w(L/2, t) [m], positive down.
+    pub max_midspan_deflection_m: f64,
+    /// Reported time of that maximum [s] (t = 0: first axle at the left support).
+    pub time_of_max_deflection_s: f64,
+    /// Largest static mid-span deflection under the same axle loads [m].
+    pub static_midspan_deflection_m: f64,
+    /// max |ẅ(L/2)| with all modes [m/s²].
+    pub max_midspan_accel_m_s2: f64,
+    /// max over the deck points of |ẅ| with all modes [m/s²].
+    pub max_deck_accel_m_s2: f64,
+    /// max over the deck points of |ẅ| with the modes up to `deck_accel_cutoff_hz` [m/s²].
+    pub max_deck_accel_en1990_m_s2: f64,
+    /// Cutoff of the EN 1990 deck acceleration [Hz].
+    pub deck_accel_cutoff_hz: f64,
+    /// Max over cars of the body's peak |vertical acceleration| (for a sprung mass, the mass's) [m/s²].
+    pub max_car_body_accel_m_s2: f64,
+    /// Max over cars of the body's peak |pitch acceleration| [rad/s²].
+    pub max_car_body_pitch_accel_rad_s2: f64,
+    /// Smallest contact force of any wheel [N].
+    pub min_contact_force_n: f64,
+    /// Largest contact force of any wheel [N].
+    pub max_contact_force_n: f64,
+    /// Any contact force below zero.
+    pub contact_loss: bool,
+    /// First bending frequency f₁ [Hz].
+    pub first_frequency_hz: f64,
+    /// Critical speeds v_cr,k = d f₁/k, k = 1…4 [m/s] (empty without a car period).
+    pub critical_speeds_m_s: Vec<f64>,
+    /// Time steps taken (including event sub-steps).
+    pub steps: usize,
+    /// Simulated duration [s].
+    pub duration_s: f64,
+    /// Per-car peaks.
+    pub cars: Vec<CarPeaks>,
+}
+
+/// Time histories at the nominal steps (`history.csv`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct History {
+    pub columns: Vec<String>,
+    /// Row-major values, `columns.len()` per row.
+    pub data: Vec<f64>,
+}
+
+impl History {
+    pub fn rows(&self) -> usize {
+        self.data.len() / self.columns.len().max(1)
+    }
+    /// Column by name.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let c = self.columns.iter().position(|x| x == name)?;
+        let w = self.columns.len();
+        Some(self.data.iter().skip(c).step_by(w).copied().collect())
+    }
+}
+
+/// Observer of the integration: tracks peaks and records histories without allocating.
+pub struct Recorder {
+    n: usize,
+    mid_phi: Vec<f64>,
+    deck_phi: Vec<f64>,
+    deck_modes: usize,
+    has_cars: bool,
+    history: Option<History>,
+    fail_on_contact_loss: bool,
+    /// Contact forces of the last observed instant.
+    pub contact_n: Vec<f64>,
+    pub summary: Summary,
+}
+
+impl Recorder {
+    pub fn new(model: &Model, record_history: bool) -> Recorder {
+        let n = model.modes();
+        let br = &model.bridge;
+        let mut mid_phi = vec![0.0; n];
+        br.shapes(0.5 * br.span_m, &mut mid_phi);
+        let mut deck_phi = vec![0.0; n * br.deck_points_m.len()];
+        for (p, &x) in br.deck_points_m.iter().enumerate() {
+            br.shapes(x, &mut deck_phi[p * n..(p + 1) * n]);
+        }
+        let has_cars = matches!(model.train.model, VehicleModel::Car10 | VehicleModel::SprungMass);
+        let history = record_history.then(|| {
+            let mut cols: Vec<String> = ["t_s", "midspan_deflection_m", "midspan_accel_m_s2"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
+            if has_cars {
+                for c in 1..=model.train.units.len() {
+                    for s in ["z_m", "accel_m_s2", "pitch_rad", "pitch_accel_rad_s2"] {
+                        cols.push(format!("car{c}_{s}"));
+                    }
+                }
+            }
+            for w in model.train.units[0].wheels.clone() {
+                cols.push(format!("wheel{}_contact_n", w + 1));
+            }
+            let rows = model.nominal_steps() + 2;
+            History {
+                data: Vec::with_capacity(rows * cols.len()),
+                columns: cols,
+            }
+        });
+        let nc = if has_cars { model.train.units.len() } else { 0 };
+        let summary = Summary {
+            min_contact_force_n: f64::INFINITY,
+            max_contact_force_n: f64::NEG_INFINITY,
+            max_midspan_deflection_m: f64::NEG_INFINITY,
+            first_frequency_hz: br.first_frequency_hz(),
+            deck_accel_cutoff_hz: br.deck_cutoff_hz,
+            critical_speeds_m_s: model
+                .train
+                .period_m
+                .map(|d| (1..=4).map(|k| d * br.first_frequency_hz() / k as f64).collect())
+                .unwrap_or_default(),
+            cars: vec![CarPeaks::default(); nc],
+            ..Summary::default()
+        };
+        Recorder {
+            n,
+            mid_phi,
+            deck_phi,
+            deck_modes: br.deck_modes,
+            has_cars,
+            history,
+            fail_on_contact_loss: model.case.solver.fail_on_contact_loss,
+            contact_n: vec![0.0; model.train.wheels.len()],
+            summary,
+        }
+    }
+
+    /// Observe the state at simulation time `t_sim`; `nominal` rows go to the history.
+    #[allow(clippy::too_many_arguments)]
+    pub fn observe(
+        &mut self,
+        model: &Model,
+        kin: &Kinematics,
+        t_sim: f64,
+        u: &[f64],
+        ud: &[f64],
+        a: &[f64],
+        nominal: bool,
+    ) -> Result<(), SolveError> {
+        let n = self.n;
+        let (q, qd, qdd) = (&u[..n], &ud[..n], &a[..n]);
+        let s = &mut self.summary;
+        let t_rep = t_sim - model.t_shift_s;
+        let w_mid = dot(&self.mid_phi, q);
+        let a_mid = dot(&self.mid_phi, qdd);
+        if w_mid > s.max_midspan_deflection_m {
+            s.max_midspan_deflection_m = w_mid;
+            s.time_of_max_deflection_s = t_rep;
+        }
+        s.max_midspan_accel_m_s2 = s.max_midspan_accel_m_s2.max(a_mid.abs());
+        let m = self.deck_modes.min(n);
+        for p in 0..self.deck_phi.len() / n.max(1) {
+            let row = &self.deck_phi[p * n..(p + 1) * n];
+            s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(dot(row, qdd).abs());
+            s.max_deck_accel_en1990_m_s2 = s
+                .max_deck_accel_en1990_m_s2
+                .max(dot(&row[..m], &qdd[..m]).abs());
+        }
+        if self.has_cars {
+            for (c, peaks) in s.cars.iter_mut().enumerate() {
+                let o = model.unit_offset(c);
+                peaks.max_body_displacement_m = peaks.max_body_displacement_m.max(u[o].abs());
+                peaks.max_body_pitch_rad = peaks.max_body_pitch_rad.max(u[o + 1].abs());
+                peaks.max_body_accel_m_s2 = peaks.max_body_accel_m_s2.max(a[o].abs());
+                peaks.max_body_pitch_accel_rad_s2 = peaks.max_body_pitch_accel_rad_s2.max(a[o + 1].abs());
+                s.max_car_body_accel_m_s2 = s.max_car_body_accel_m_s2.max(peaks.max_body_accel_m_s2);
+                s.max_car_body_pitch_accel_rad_s2 = s
+                    .max_car_body_pitch_accel_rad_s2
+                    .max(peaks.max_body_pitch_accel_rad_s2);
+            }
+        }
+        // contact forces
+        let v = model.speed_m_s;
+        let mut slot = 0;
+        for (k, wh) in model.train.wheels.iter().enumerate() {
+            let on = kin.on.get(slot) == Some(&k);
+            let sl = on.then_some(slot);
+            let (zw, zwd, mut zwdd) = wheel_motion(kin, sl, k, v, q, qd);
+            if on {
+                zwdd += dot(kin.phi(slot), qdd);
+                slot += 1;
+            }
+            let o = model.unit_offset(wh.unit);
+            let e = &wh.pattern;
+            let (mut ex, mut exd) = (0.0, 0.0);
+            for d in 0..6 {
+                ex += e[d] * u[o + d];
+                exd += e[d] * ud[o + d];
+            }
+            let nk = wh.static_load_n - wh.mass_kg * zwdd
+                + wh.stiffness_n_m * (ex - zw)
+                + wh.damping_n_s_m * (exd - zwd);
+            self.contact_n[k] = nk;
+            s.min_contact_force_n = s.min_contact_force_n.min(nk);
+            s.max_contact_force_n = s.max_contact_force_n.max(nk);
+            if nk < 0.0 {
+                if !s.contact_loss && self.fail_on_contact_loss {
+                    return Err(SolveError::ContactLoss {
+                        wheel: k + 1,
+                        force_n: nk,
+                        time_s: t_rep,
+                    });
+                }
+                s.contact_loss = true;
+            }
+        }
+        if nominal {
+            if let Some(h) = &mut self.history {
+                h.data.extend_from_slice(&[t_rep, w_mid, a_mid]);
+                if self.has_cars {
+                    for c in 0..model.train.units.len() {
+                        let o = model.unit_offset(c);
+                        h.data.extend_from_slice(&[u[o], a[o], u[o + 1], a[o + 1]]);
+                    }
+                }
+                for w in model.train.units[0].wheels.clone() {
+                    h.data.push(self.contact_n[w]);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Finish: DAF and bookkeeping.
+    pub fn finish(mut self, model: &Model, static_max: f64, steps: usize) -> (Summary, Option<History>) {
+        let s = &mut self.summary;
+        s.static_midspan_deflection_m = static_max;
+        s.daf = if static_max != 0.0 {
+            s.max_midspan_deflection_m / static_max
+        } else {
+            f64::NAN
+        };
+        s.steps = steps;
+        s.duration_s = model.t_end_s;
+        (self.summary, self.history)
+    }
+}

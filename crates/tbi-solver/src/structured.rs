@@ -1,0 +1,285 @@
+//! The production linear algebra of a Newmark step, exploiting the structure of the coupled
+//! system (`shared/reference/PERFORMANCE.md`).
+//!
+//! The effective matrix A = M + c_C C + c_K K (c_C = γh, c_K = βh²) has blocks
+//!
+//! * A_qq = D + Σ_k φ_k ψ_kᵀ, D diagonal (modal), one rank-one term per wheel on the span,
+//!   ψ_k = (m_w + c_C c₁ + c_K k₁) φ_k + (2 c_C v m_w + c_K v c₁) φ′_k + c_K v² m_w φ″_k;
+//! * A_qx = −Σ_k κ_k φ_k e_kᵀ, κ_k = c_C c₁ + c_K k₁;
+//! * A_xq = Σ_k e_k χ_kᵀ, χ_k = −κ_k φ_k − c_K v c₁ φ′_k;
+//! * A_xx = blockdiag(A_v,u), constant 6×6 per unit, inverted once per (c_C, c_K).
+//!
+//! Eliminating the vehicles leaves the Schur complement S = D + Φᵀ G (rows g_k = ψ_k +
+//! κ_k Σ_{l ∈ unit(k)} H_kl χ_l, H_kl = e_kᵀ A_v⁻¹ e_l), solved by Sherman–Morrison–Woodbury
+//! with a W×W capacitance matrix: O(n W² + W³ + 36 U) per step, no allocation.
+
+use nalgebra::{Matrix6, Vector6};
+
+use crate::model::{dot, wheel_motion, Kinematics, Model};
+use crate::newmark::Kernel;
+use crate::vehicle::UNIT_DOFS;
+
+/// Structured step kernel (see module docs).
+pub struct Structured {
+    n: usize,
+    coeffs: Option<(f64, f64)>,
+    d: Vec<f64>,
+    ainv: Vec<Matrix6<f64>>,
+    ainv_e: Vec<Vector6<f64>>,
+    /// H_kl, row k (global wheel), column l − first wheel of unit(k).
+    h: Vec<f64>,
+    hw: usize,
+    slot_of: Vec<Option<usize>>,
+    g: Vec<f64>,
+    chi: Vec<f64>,
+    kappa: Vec<f64>,
+    cap: Vec<f64>,
+    s: Vec<f64>,
+    y: Vec<f64>,
+    yx: Vec<Vector6<f64>>,
+}
+
+impl Structured {
+    pub fn new(model: &Model) -> Structured {
+        let n = model.modes();
+        let nw = model.train.wheels.len();
+        let nu = model.train.units.len();
+        let hw = model.train.units.iter().map(|u| u.wheels.len()).max().unwrap_or(0);
+        Structured {
+            n,
+            coeffs: None,
+            d: vec![0.0; n],
+            ainv: vec![Matrix6::zeros(); nu],
+            ainv_e: vec![Vector6::zeros(); nw],
+            h: vec![0.0; nw * hw],
+            hw,
+            slot_of: vec![None; nw],
+            g: vec![0.0; nw * n],
+            chi: vec![0.0; nw * n],
+            kappa: vec![0.0; nw],
+            cap: vec![0.0; nw * nw],
+            s: vec![0.0; nw],
+            y: vec![0.0; n],
+            yx: vec![Vector6::zeros(); nu],
+        }
+    }
+}
+
+/// Solve the dense m×m system `a x = b` in place (b becomes x) by LU with partial pivoting.
+/// Returns false if the matrix is singular. Used for the small W×W capacitance matrix.
+pub(crate) fn lu_solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
+    for col in 0..m {
+        let mut p = col;
+        let mut best = a[col * m + col].abs();
+        for r in col + 1..m {
+            let v = a[r * m + col].abs();
+            if v > best {
+                best = v;
+                p = r;
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return false;
+        }
+        if p != col {
+            for c in 0..m {
+                a.swap(col * m + c, p * m + c);
+            }
+            b.swap(col, p);
+        }
+        let piv = a[col * m + col];
+        for r in col + 1..m {
+            let f = a[r * m + col] / piv;
+            if f != 0.0 {
+                for c in col + 1..m {
+                    a[r * m + c] -= f * a[col * m + c];
+                }
+                b[r] -= f * b[col];
+            }
+        }
+    }
+    for r in (0..m).rev() {
+        let mut acc = b[r];
+        for c in r + 1..m {
+            acc -= a[r * m + c] * b[c];
+        }
+        b[r] = acc / a[r * m + r];
+    }
+    true
+}
+
+impl Kernel for Structured {
+    fn set_coefficients(&mut self, model: &Model, cc: f64, ck: f64) -> Result<(), ()> {
+        if self.coeffs == Some((cc, ck)) {
+            return Ok(());
+        }
+        let br = &model.bridge;
+        for j in 0..self.n {
+            let w = br.omega[j];
+            self.d[j] = br.modal_mass_kg * (1.0 + cc * 2.0 * br.xi[j] * w + ck * w * w);
+        }
+        for (u, unit) in model.train.units.iter().enumerate() {
+            let a = unit.mass + cc * unit.damping + ck * unit.stiffness;
+            self.ainv[u] = a.try_inverse().ok_or(())?;
+            for k in unit.wheels.clone() {
+                self.ainv_e[k] = self.ainv[u] * model.train.wheels[k].pattern;
+            }
+            for k in unit.wheels.clone() {
+                let ek = model.train.wheels[k].pattern;
+                for l in unit.wheels.clone() {
+                    self.h[k * self.hw + (l - unit.wheels.start)] = ek.dot(&self.ainv_e[l]);
+                }
+            }
+        }
+        self.coeffs = Some((cc, ck));
+        Ok(())
+    }
+
+    fn rhs(&mut self, model: &Model, kin: &Kinematics, u: &[f64], ud: &[f64], b: &mut [f64]) {
+        let n = self.n;
+        let v = model.speed_m_s;
+        let br = &model.bridge;
+        let (q, qd) = (&u[..n], &ud[..n]);
+        for j in 0..n {
+            let w = br.omega[j];
+            b[j] = -br.modal_mass_kg * (2.0 * br.xi[j] * w * qd[j] + w * w * q[j]);
+        }
+        for (ui, unit) in model.train.units.iter().enumerate() {
+            let o = model.unit_offset(ui);
+            let x = Vector6::from_column_slice(&u[o..o + UNIT_DOFS]);
+            let xd = Vector6::from_column_slice(&ud[o..o + UNIT_DOFS]);
+            let bx = -(unit.damping * xd + unit.stiffness * x);
+            b[o..o + UNIT_DOFS].copy_from_slice(bx.as_slice());
+        }
+        self.slot_of.iter_mut().for_each(|s| *s = None);
+        for (i, &k) in kin.on.iter().enumerate() {
+            self.slot_of[k] = Some(i);
+        }
+        for (k, wh) in model.train.wheels.iter().enumerate() {
+            let slot = self.slot_of[k];
+            let (zw, zwd, zwdd) = wheel_motion(kin, slot, k, v, q, qd);
+            let o = model.unit_offset(wh.unit);
+            let (k1, c1) = (wh.stiffness_n_m, wh.damping_n_s_m);
+            let e = &wh.pattern;
+            let f = k1 * zw + c1 * zwd;
+            let mut ex = 0.0;
+            let mut exd = 0.0;
+            for d in 0..UNIT_DOFS {
+                b[o + d] += e[d] * f;
+                ex += e[d] * u[o + d];
+                exd += e[d] * ud[o + d];
+            }
+            if let Some(i) = slot {
+                let nk = wh.static_load_n - wh.mass_kg * zwdd + k1 * (ex - zw) + c1 * (exd - zwd);
+                for (bj, p) in b[..n].iter_mut().zip(kin.phi(i)) {
+                    *bj += p * nk;
+                }
+            }
+        }
+    }
+
+    fn solve(&mut self, model: &Model, kin: &Kinematics, b: &[f64], a: &mut [f64]) -> Result<(), ()> {
+        let n = self.n;
+        let (cc, ck) = self.coeffs.expect("coefficients set before solve");
+        let v = model.speed_m_s;
+        let wheels = &model.train.wheels;
+        let w_on = kin.on.len();
+        // 1. vehicle elimination: y_u = A_v⁻¹ b_x,u
+        for (ui, _) in model.train.units.iter().enumerate() {
+            let o = model.unit_offset(ui);
+            self.yx[ui] = self.ainv[ui] * Vector6::from_column_slice(&b[o..o + UNIT_DOFS]);
+        }
+        // 2. b̂_q = b_q − A_qx y  (= b_q + Σ φ_k κ_k e_kᵀ y_u)
+        self.y[..n].copy_from_slice(&b[..n]);
+        for (i, &k) in kin.on.iter().enumerate() {
+            let wh = &wheels[k];
+            let kappa = cc * wh.damping_n_s_m + ck * wh.stiffness_n_m;
+            self.kappa[i] = kappa;
+            let f = kappa * wh.pattern.dot(&self.yx[wh.unit]);
+            if f != 0.0 {
+                for (yj, p) in self.y.iter_mut().zip(kin.phi(i)) {
+                    *yj += p * f;
+                }
+            }
+        }
+        // 3. rows ψ_k and χ_k, then g_k = ψ_k + κ_k Σ_l H_kl χ_l
+        for (i, &k) in kin.on.iter().enumerate() {
+            let wh = &wheels[k];
+            let (mw, k1, c1) = (wh.mass_kg, wh.stiffness_n_m, wh.damping_n_s_m);
+            let al = mw + cc * c1 + ck * k1;
+            let be = 2.0 * cc * v * mw + ck * v * c1;
+            let ga = ck * v * v * mw;
+            let kap = self.kappa[i];
+            let ch = ck * v * c1;
+            let (phi, dphi, ddphi) = (kin.phi(i), kin.dphi(i), kin.ddphi(i));
+            let g = &mut self.g[i * n..(i + 1) * n];
+            let chi = &mut self.chi[i * n..(i + 1) * n];
+            for j in 0..n {
+                g[j] = al * phi[j] + be * dphi[j] + ga * ddphi[j];
+                chi[j] = -kap * phi[j] - ch * dphi[j];
+            }
+        }
+        for i in 0..w_on {
+            let k = kin.on[i];
+            let unit = &model.train.units[wheels[k].unit];
+            if self.kappa[i] == 0.0 {
+                continue;
+            }
+            for l in 0..w_on {
+                let kl = kin.on[l];
+                if !unit.wheels.contains(&kl) {
+                    continue;
+                }
+                let f = self.kappa[i] * self.h[k * self.hw + (kl - unit.wheels.start)];
+                for j in 0..n {
+                    self.g[i * n + j] += f * self.chi[l * n + j];
+                }
+            }
+        }
+        // 4. Sherman–Morrison–Woodbury: S⁻¹b̂ = D⁻¹b̂ − D⁻¹Φᵀ(I + G D⁻¹ Φᵀ)⁻¹ G D⁻¹ b̂
+        for j in 0..n {
+            self.y[j] /= self.d[j];
+        }
+        if w_on > 0 {
+            for i in 0..w_on {
+                self.s[i] = dot(&self.g[i * n..(i + 1) * n], &self.y[..n]);
+                let gi = &self.g[i * n..(i + 1) * n];
+                for l in 0..w_on {
+                    let phil = kin.phi(l);
+                    let mut acc = if i == l { 1.0 } else { 0.0 };
+                    for j in 0..n {
+                        acc += gi[j] * phil[j] / self.d[j];
+                    }
+                    self.cap[i * w_on + l] = acc;
+                }
+            }
+            if !lu_solve_in_place(&mut self.cap[..w_on * w_on], w_on, &mut self.s[..w_on]) {
+                return Err(());
+            }
+            for j in 0..n {
+                let mut acc = 0.0;
+                for l in 0..w_on {
+                    acc += kin.phi[l * n + j] * self.s[l];
+                }
+                self.y[j] -= acc / self.d[j];
+            }
+        }
+        a[..n].copy_from_slice(&self.y[..n]);
+        // 5. vehicles: a_x = y_u − Σ_k A_v⁻¹ e_k (χ_k · a_q)
+        for (ui, _) in model.train.units.iter().enumerate() {
+            let o = model.unit_offset(ui);
+            a[o..o + UNIT_DOFS].copy_from_slice(self.yx[ui].as_slice());
+        }
+        for (i, &k) in kin.on.iter().enumerate() {
+            let c = dot(&self.chi[i * n..(i + 1) * n], &a[..n]);
+            if c != 0.0 {
+                let o = model.unit_offset(wheels[k].unit);
+                let ae = &self.ainv_e[k];
+                for d in 0..UNIT_DOFS {
+                    a[o + d] -= ae[d] * c;
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,364 @@
+//! Rail irregularities r(x) [m], positive = rail lower (a dip), with r′ and r″ analytic.
+//!
+//! * Random roughness by spectral representation (MODEL.md §3):
+//!   r(x) = W(x) Σ_{k=1..N} a_k cos(2π n_k x + φ_k), n_k = n_min + (k − ½)Δn, Δn = (n_max − n_min)/N,
+//!   φ_k uniform in [0, 2π) from a ChaCha8 stream seeded by `seed` (portable across platforms and
+//!   versions), a_k = √(4 S(n_k) Δn) (paper) or √(2 S(n_k) Δn) (one-sided). The variance of the
+//!   profile over x is Σ a_k²/2. W is a C² fade-in window (W = 10s³ − 15s⁴ + 6s⁵) over
+//!   `fade_in_m` from the train's start position, so the train starts in static equilibrium and
+//!   meets no jolt. The sum is tabulated once per job on a grid with r, r′, r″ at the nodes and
+//!   evaluated by quintic Hermite interpolation (C², error ≈ (2π n_max h)⁶/46080 relative).
+//! * Deterministic defects (paper Eqs. 29–32): r = ½ζ(1 − cos(2π(x − C)/η)) on [C, C + η],
+//!   evaluated exactly; r″ jumps at both edges (events for the integrator).
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::case::{AmplitudeConvention, RandomSpec, SpectrumKind, TrackSpec};
+
+/// Frýba's six-class FRA roughness coefficients A [m³/cycle] for classes 1…6 (MODEL.md §3).
+pub const FRA_FRYBA_A: [f64; 6] = [15.53e-8, 8.85e-8, 4.92e-8, 2.75e-8, 1.57e-8, 0.98e-8];
+/// Frýba's n₁ [cycle/m].
+pub const FRA_FRYBA_N1: f64 = 0.0233;
+/// Frýba's n₂ [cycle/m].
+pub const FRA_FRYBA_N2: f64 = 0.131;
+/// US FRA vertical-profile A_v [cm²·rad/m] for classes 1…6 (MODEL.md §3).
+pub const FRA_US_AV: [f64; 6] = [1.2107, 1.0181, 0.6816, 0.5376, 0.2095, 0.0339];
+/// US FRA k and Ω_c [rad/m].
+pub const FRA_US_K: f64 = 0.25;
+pub const FRA_US_OMEGA_C: f64 = 0.8245;
+
+/// Which side of a discontinuity a query is on (left = just before, right = just after, in x).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    Left,
+    Right,
+}
+
+/// Positional tolerance for deciding on which side of an edge a point lies [m].
+pub const EDGE_TOL_M: f64 = 1e-9;
+
+/// Is x inside [a, b], deciding points on an edge by `side`.
+#[inline]
+pub fn inside(x: f64, a: f64, b: f64, side: Side) -> bool {
+    if (x - a).abs() <= EDGE_TOL_M {
+        side == Side::Right
+    } else if (x - b).abs() <= EDGE_TOL_M {
+        side == Side::Left
+    } else {
+        x > a && x < b
+    }
+}
+
+/// A one-sided PSD S(n) [m²/(cycle/m)], n in cycle/m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Spectrum {
+    /// S(n) = A n₂²(n² + n₁²)/(n⁴(n² + n₂²)).
+    Fryba { a: f64, n1: f64, n2: f64 },
+    /// S(n) = 2π·10⁻⁴ · k A_v Ω_c²/(Ω²(Ω² + Ω_c²)), Ω = 2πn (cm²/(rad/m) → m²/(cycle/m)).
+    FraUs { av_cm2_rad_m: f64 },
+}
+
+impl Spectrum {
+    /// The spectrum a [`RandomSpec`] names.
+    pub fn from_spec(spec: &RandomSpec) -> Spectrum {
+        let class = spec.class.unwrap_or(4) as usize;
+        match spec.spectrum {
+            SpectrumKind::FraFryba => Spectrum::Fryba {
+                a: FRA_FRYBA_A[class - 1],
+                n1: FRA_FRYBA_N1,
+                n2: FRA_FRYBA_N2,
+            },
+            SpectrumKind::FraUs => Spectrum::FraUs {
+                av_cm2_rad_m: FRA_US_AV[class - 1],
+            },
+            SpectrumKind::Custom => Spectrum::Fryba {
+                a: spec.roughness_coefficient_m3_cycle.unwrap_or(0.0),
+                n1: spec.n1_cycle_m.unwrap_or(FRA_FRYBA_N1),
+                n2: spec.n2_cycle_m.unwrap_or(FRA_FRYBA_N2),
+            },
+        }
+    }
+
+    /// S(n) [m²/(cycle/m)].
+    pub fn psd(&self, n: f64) -> f64 {
+        match *self {
+            Spectrum::Fryba { a, n1, n2 } => {
+                let n2sq = n * n;
+                a * n2 * n2 * (n2sq + n1 * n1) / (n2sq * n2sq * (n2sq + n2 * n2))
+            }
+            Spectrum::FraUs { av_cm2_rad_m } => {
+                let om = 2.0 * std::f64::consts::PI * n;
+                let oc2 = FRA_US_OMEGA_C * FRA_US_OMEGA_C;
+                let sv = FRA_US_K * av_cm2_rad_m * oc2 / (om * om * (om * om + oc2));
+                2.0 * std::f64::consts::PI * 1e-4 * sv
+            }
+        }
+    }
+}
+
+/// The harmonics of a random profile.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Harmonics {
+    /// Amplitudes a_k [m].
+    pub amplitude: Vec<f64>,
+    /// Wavenumbers κ_k = 2π n_k [rad/m].
+    pub wavenumber: Vec<f64>,
+    /// Phases φ_k [rad].
+    pub phase: Vec<f64>,
+}
+
+impl Harmonics {
+    /// Harmonics of a spec: band, count, convention and the seeded phase stream.
+    pub fn from_spec(spec: &RandomSpec) -> Harmonics {
+        let spectrum = Spectrum::from_spec(spec);
+        let n = spec.harmonics;
+        let dn = (spec.n_max_cycle_m - spec.n_min_cycle_m) / n as f64;
+        let factor = match spec.amplitude {
+            AmplitudeConvention::Paper => 4.0,
+            AmplitudeConvention::OneSided => 2.0,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
+        let mut h = Harmonics {
+            amplitude: Vec::with_capacity(n),
+            wavenumber: Vec::with_capacity(n),
+            phase: Vec::with_capacity(n),
+        };
+        for k in 0..n {
+            let nk = spec.n_min_cycle_m + (k as f64 + 0.5) * dn;
+            h.amplitude.push((factor * spectrum.psd(nk) * dn).sqrt());
+            h.wavenumber.push(2.0 * std::f64::consts::PI * nk);
+            // 53-bit uniform in [0, 1): rand's `gen::<f64>` is value-stable across versions.
+            let u: f64 = rng.gen();
+            h.phase.push(2.0 * std::f64::consts::PI * u);
+        }
+        h
+    }
+
+    /// The theoretical variance of the profile, Σ a_k²/2 [m²].
+    pub fn variance(&self) -> f64 {
+        self.amplitude.iter().map(|a| 0.5 * a * a).sum()
+    }
+
+    /// Direct sum: (r, r′, r″) without window.
+    pub fn eval(&self, x: f64) -> (f64, f64, f64) {
+        let (mut r, mut r1, mut r2) = (0.0, 0.0, 0.0);
+        for k in 0..self.amplitude.len() {
+            let (a, w) = (self.amplitude[k], self.wavenumber[k]);
+            let (s, c) = (w * x + self.phase[k]).sin_cos();
+            r += a * c;
+            r1 -= a * w * s;
+            r2 -= a * w * w * c;
+        }
+        (r, r1, r2)
+    }
+}
+
+/// C² fade-in window W(s) = 10s³ − 15s⁴ + 6s⁵ on [x0, x0 + len], with derivatives in x.
+fn window(x: f64, x0: f64, len: f64) -> (f64, f64, f64) {
+    if len <= 0.0 {
+        return if x >= x0 { (1.0, 0.0, 0.0) } else { (0.0, 0.0, 0.0) };
+    }
+    let s = (x - x0) / len;
+    if s <= 0.0 {
+        (0.0, 0.0, 0.0)
+    } else if s >= 1.0 {
+        (1.0, 0.0, 0.0)
+    } else {
+        let w = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+        let w1 = 30.0 * s * s * (1.0 - s) * (1.0 - s) / len;
+        let w2 = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (len * len);
+        (w, w1, w2)
+    }
+}
+
+/// Random profile with fade-in, tabulated for fast evaluation.
+#[derive(Debug, Clone)]
+pub struct RandomProfile {
+    pub harmonics: Harmonics,
+    /// Start of the fade-in window [m].
+    pub fade_start_m: f64,
+    /// Fade-in length [m].
+    pub fade_len_m: f64,
+    x_lo: f64,
+    h: f64,
+    /// Quintic coefficients per interval (6 each), in the local t ∈ [0, 1].
+    coef: Vec<[f64; 6]>,
+}
+
+impl RandomProfile {
+    /// Profile with the fade-in starting at `fade_start_m`, tabulated over [fade_start_m, x_hi].
+    pub fn new(harmonics: Harmonics, fade_start_m: f64, fade_len_m: f64, x_hi: f64) -> Self {
+        let kmax = harmonics.wavenumber.iter().cloned().fold(0.0, f64::max);
+        // h ≤ 0.1 m and ≤ λ_min/40: r″ interpolation error ≲ 1e-6 relative.
+        let h = if kmax > 0.0 {
+            0.1_f64.min(2.0 * std::f64::consts::PI / kmax / 40.0)
+        } else {
+            0.1
+        };
+        let x_lo = fade_start_m;
+        let cells = (((x_hi - x_lo) / h).ceil() as usize).max(1);
+        let mut p = RandomProfile {
+            harmonics,
+            fade_start_m,
+            fade_len_m,
+            x_lo,
+            h,
+            coef: Vec::new(),
+        };
+        // Node values of the windowed sum, harmonics advanced by phasor rotation.
+        let nodes = cells + 1;
+        let mut f = vec![[0.0f64; 3]; nodes];
+        let hs = &p.harmonics;
+        for k in 0..hs.amplitude.len() {
+            let (a, w) = (hs.amplitude[k], hs.wavenumber[k]);
+            let (mut s, mut c) = (w * x_lo + hs.phase[k]).sin_cos();
+            let (ds, dc) = (w * h).sin_cos();
+            for (i, node) in f.iter_mut().enumerate() {
+                if i % 256 == 0 && i > 0 {
+                    // re-anchor the rotation to keep round-off at machine level
+                    let (s2, c2) = (w * (x_lo + i as f64 * h) + hs.phase[k]).sin_cos();
+                    s = s2;
+                    c = c2;
+                }
+                node[0] += a * c;
+                node[1] -= a * w * s;
+                node[2] -= a * w * w * c;
+                let sn = s * dc + c * ds;
+                c = c * dc - s * ds;
+                s = sn;
+            }
+        }
+        for (i, node) in f.iter_mut().enumerate() {
+            let x = x_lo + i as f64 * h;
+            let (wv, w1, w2) = window(x, fade_start_m, fade_len_m);
+            let (r, r1, r2) = (node[0], node[1], node[2]);
+            *node = [wv * r, w1 * r + wv * r1, w2 * r + 2.0 * w1 * r1 + wv * r2];
+        }
+        p.coef = f
+            .windows(2)
+            .map(|pair| {
+                let ([f0, d0, s0], [f1, d1, s1]) = (pair[0], pair[1]);
+                let (d0, d1) = (d0 * h, d1 * h);
+                let (s0, s1) = (s0 * h * h, s1 * h * h);
+                let df = f1 - f0;
+                [
+                    f0,
+                    d0,
+                    0.5 * s0,
+                    10.0 * df - (6.0 * d0 + 4.0 * d1) - 0.5 * (3.0 * s0 - s1),
+                    -15.0 * df + (8.0 * d0 + 7.0 * d1) + 0.5 * (3.0 * s0 - 2.0 * s1),
+                    6.0 * df - 3.0 * (d0 + d1) - 0.5 * (s0 - s1),
+                ]
+            })
+            .collect();
+        p
+    }
+
+    /// Windowed profile by the direct sum (reference; slow).
+    pub fn eval_direct(&self, x: f64) -> (f64, f64, f64) {
+        let (w, w1, w2) = window(x, self.fade_start_m, self.fade_len_m);
+        if w == 0.0 && w1 == 0.0 && w2 == 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        let (r, r1, r2) = self.harmonics.eval(x);
+        (w * r, w1 * r + w * r1, w2 * r + 2.0 * w1 * r1 + w * r2)
+    }
+
+    /// Windowed profile (tabulated; direct sum outside the table).
+    #[inline]
+    pub fn eval(&self, x: f64) -> (f64, f64, f64) {
+        if x <= self.fade_start_m {
+            return (0.0, 0.0, 0.0);
+        }
+        let u = (x - self.x_lo) / self.h;
+        let i = u.floor() as usize;
+        if i >= self.coef.len() {
+            return self.eval_direct(x);
+        }
+        let t = u - i as f64;
+        let c = &self.coef[i];
+        let p = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+        let p1 = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
+        let p2 = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]));
+        (p, p1 / self.h, p2 / (self.h * self.h))
+    }
+}
+
+/// One cosine dip.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Defect {
+    /// Start C [m].
+    pub start_m: f64,
+    /// Length η [m].
+    pub length_m: f64,
+    /// Depth ζ [m].
+    pub depth_m: f64,
+}
+
+impl Defect {
+    #[inline]
+    fn add(&self, x: f64, side: Side, out: &mut (f64, f64, f64)) {
+        if inside(x, self.start_m, self.start_m + self.length_m, side) {
+            let k = 2.0 * std::f64::consts::PI / self.length_m;
+            let (s, c) = (k * (x - self.start_m)).sin_cos();
+            let h = 0.5 * self.depth_m;
+            out.0 += h * (1.0 - c);
+            out.1 += h * k * s;
+            out.2 += h * k * k * c;
+        }
+    }
+}
+
+/// The rail profile the wheels follow.
+#[derive(Debug, Clone, Default)]
+pub struct Track {
+    pub random: Option<RandomProfile>,
+    pub defects: Vec<Defect>,
+}
+
+impl Track {
+    /// Build a track; `fade_start_m` is where the train's front axle starts, `x_hi` the
+    /// largest position any wheel reaches.
+    pub fn from_spec(spec: &TrackSpec, span_m: f64, fade_start_m: f64, x_hi: f64) -> Track {
+        let random = spec.random.as_ref().map(|r| {
+            RandomProfile::new(Harmonics::from_spec(r), fade_start_m, r.fade_in_m, x_hi)
+        });
+        let defects = spec
+            .defects
+            .as_ref()
+            .map(|d| {
+                d.starts(span_m)
+                    .into_iter()
+                    .map(|c| Defect {
+                        start_m: c,
+                        length_m: d.length_m,
+                        depth_m: d.depth_m,
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        Track { random, defects }
+    }
+
+    /// (r, r′, r″) at x, on `side` of any defect edge.
+    #[inline]
+    pub fn eval(&self, x: f64, side: Side) -> (f64, f64, f64) {
+        let mut out = match &self.random {
+            Some(p) => p.eval(x),
+            None => (0.0, 0.0, 0.0),
+        };
+        for d in &self.defects {
+            d.add(x, side, &mut out);
+        }
+        out
+    }
+
+    /// Positions where r″ is discontinuous (defect edges).
+    pub fn edges(&self) -> Vec<f64> {
+        self.defects
+            .iter()
+            .flat_map(|d| [d.start_m, d.start_m + d.length_m])
+            .collect()
+    }
+}

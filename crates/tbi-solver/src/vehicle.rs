@@ -1,0 +1,239 @@
+//! Vehicles as units of rigid bodies on wheels that stay on the rail.
+//!
+//! Every model is a list of *units* (6 DOF slots each, unused slots padded with decoupled
+//! unit-mass, unit-stiffness DOFs that stay at zero) and *wheels*. Vehicle DOFs are measured
+//! from static equilibrium on a rigid smooth rail, so gravity and the static spring preloads
+//! cancel; the weight reaches the bridge once, through the static wheel loads R_k.
+//!
+//! A wheel k at x_k = x_front − o_k has z_wk = w(x_k) + r(x_k) and is tied to its unit by a
+//! spring k₁ and damper c₁ to the point z = e_kᵀ x of the unit (e_k the pattern vector).
+//! Its contact force on the rail (downward) is
+//!
+//! N_k = R_k − m_w z̈_wk + k₁(e_kᵀx − z_wk) + c₁(e_kᵀẋ − ż_wk).
+//!
+//! The 10-DOF car (MODEL.md §1; the paper's Fig. 1): DOFs x = [z₀, θ₀, z₁, θ₁, z₂, θ₂]
+//! (body bounce/pitch, front bogie, rear bogie), four wheelsets constrained to the rail.
+//! A point at s metres ahead of a body's centre of gravity moves z + s·θ (θ > 0 = nose down).
+//! Secondary (body–bogie) springs k₂, c₂ link the body at the bogie centres to the bogies;
+//! primary (bogie–wheelset) springs k₁, c₁ link each bogie at its axles to the wheelsets.
+
+use nalgebra::{Matrix6, Vector6};
+
+use crate::case::{CarParams, VehicleModel, VehicleSpec, GRAVITY_M_S2};
+
+/// DOF slots per unit.
+pub const UNIT_DOFS: usize = 6;
+
+/// One rigid-body unit (car, sprung mass, or an empty carrier of moving loads).
+#[derive(Debug, Clone)]
+pub struct Unit {
+    pub mass: Matrix6<f64>,
+    pub damping: Matrix6<f64>,
+    pub stiffness: Matrix6<f64>,
+    /// Number of physical DOFs (the rest are padding).
+    pub real_dofs: usize,
+    /// Indices of this unit's wheels in [`Train::wheels`].
+    pub wheels: std::ops::Range<usize>,
+}
+
+/// One wheel (wheelset) in permanent contact.
+#[derive(Debug, Clone)]
+pub struct Wheel {
+    pub unit: usize,
+    /// Distance behind the train's first axle [m].
+    pub offset_m: f64,
+    /// Wheel (unsprung) mass m_w [kg].
+    pub mass_kg: f64,
+    /// Primary stiffness k₁ [N/m].
+    pub stiffness_n_m: f64,
+    /// Primary damping c₁ [N·s/m].
+    pub damping_n_s_m: f64,
+    /// Attachment pattern e_k in the unit's DOFs.
+    pub pattern: Vector6<f64>,
+    /// Static load R_k [N].
+    pub static_load_n: f64,
+}
+
+/// A train of units.
+#[derive(Debug, Clone)]
+pub struct Train {
+    pub model: VehicleModel,
+    pub units: Vec<Unit>,
+    pub wheels: Vec<Wheel>,
+    /// Load period d [m] for critical speeds (car period, or None for one axle group).
+    pub period_m: Option<f64>,
+}
+
+impl Train {
+    /// Build from a validated spec.
+    pub fn from_spec(spec: &VehicleSpec) -> Train {
+        match spec.model {
+            VehicleModel::MovingForce => {
+                let f = spec
+                    .force_n
+                    .unwrap_or_else(|| CarParams::default().static_axle_loads_n()[0]);
+                Self::loads(spec.model, &spec.axles(), 0.0, f)
+            }
+            VehicleModel::MovingMass => {
+                let m = spec.mass_kg.unwrap_or(5750.0);
+                Self::loads(spec.model, &spec.axles(), m, m * GRAVITY_M_S2)
+            }
+            VehicleModel::SprungMass => Self::sprung_mass(
+                spec.mass_kg.unwrap_or(5750.0),
+                spec.stiffness_n_m.unwrap_or(1595e3),
+                spec.damping_n_s_m.unwrap_or(0.0),
+                spec.unsprung_mass_kg.unwrap_or(0.0),
+            ),
+            VehicleModel::Car10 => Self::cars(&spec.car_params()),
+        }
+    }
+
+    fn padded() -> (Matrix6<f64>, Matrix6<f64>, Matrix6<f64>) {
+        (Matrix6::identity(), Matrix6::zeros(), Matrix6::identity())
+    }
+
+    /// Moving forces or unsprung masses (no vehicle DOFs).
+    fn loads(model: VehicleModel, axles: &[f64], mass: f64, force: f64) -> Train {
+        let (m, c, k) = Self::padded();
+        let wheels: Vec<Wheel> = axles
+            .iter()
+            .map(|&o| Wheel {
+                unit: 0,
+                offset_m: o,
+                mass_kg: mass,
+                stiffness_n_m: 0.0,
+                damping_n_s_m: 0.0,
+                pattern: Vector6::zeros(),
+                static_load_n: force,
+            })
+            .collect();
+        let n = wheels.len();
+        Train {
+            model,
+            units: vec![Unit {
+                mass: m,
+                damping: c,
+                stiffness: k,
+                real_dofs: 0,
+                wheels: 0..n,
+            }],
+            wheels,
+            period_m: None,
+        }
+    }
+
+    /// One sprung mass m_v on k_v, c_v over an unsprung mass m_u (the paper's Fig. 3).
+    pub fn sprung_mass(mv: f64, kv: f64, cv: f64, mu: f64) -> Train {
+        let (mut m, mut c, mut k) = Self::padded();
+        m[(0, 0)] = mv;
+        k[(0, 0)] = kv;
+        c[(0, 0)] = cv;
+        Train {
+            model: VehicleModel::SprungMass,
+            units: vec![Unit {
+                mass: m,
+                damping: c,
+                stiffness: k,
+                real_dofs: 1,
+                wheels: 0..1,
+            }],
+            wheels: vec![Wheel {
+                unit: 0,
+                offset_m: 0.0,
+                mass_kg: mu,
+                stiffness_n_m: kv,
+                damping_n_s_m: cv,
+                pattern: Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+                static_load_n: (mv + mu) * GRAVITY_M_S2,
+            }],
+            period_m: None,
+        }
+    }
+
+    /// A train of identical 10-DOF cars.
+    pub fn cars(p: &CarParams) -> Train {
+        let (a0, a1) = (p.body_cg_ratio, p.bogie_cg_ratio);
+        let (b0, b1) = (1.0 - a0, 1.0 - a1);
+        let (l0, l1) = (p.bogie_distance_m, p.axle_spacing_m);
+        let (k1, c1) = (p.primary_stiffness_n_m, p.primary_damping_n_s_m);
+        let (k2, c2) = (p.secondary_stiffness_n_m, p.secondary_damping_n_s_m);
+
+        let mass = Matrix6::from_diagonal(&Vector6::new(
+            p.body_mass_kg,
+            p.body_pitch_inertia_kg_m2,
+            p.bogie_mass_kg,
+            p.bogie_pitch_inertia_kg_m2,
+            p.bogie_mass_kg,
+            p.bogie_pitch_inertia_kg_m2,
+        ));
+        // Secondary links: body point (z₀ + d θ₀) minus bogie bounce; d = +a₀l₀ front, −b₀l₀ rear.
+        let sec = [
+            Vector6::new(1.0, a0 * l0, -1.0, 0.0, 0.0, 0.0),
+            Vector6::new(1.0, -b0 * l0, 0.0, 0.0, -1.0, 0.0),
+        ];
+        // Primary links: bogie point z_b + σ θ_b; σ = +a₁l₁ (leading axle), −b₁l₁ (trailing).
+        let prim = [
+            Vector6::new(0.0, 0.0, 1.0, a1 * l1, 0.0, 0.0),
+            Vector6::new(0.0, 0.0, 1.0, -b1 * l1, 0.0, 0.0),
+            Vector6::new(0.0, 0.0, 0.0, 0.0, 1.0, a1 * l1),
+            Vector6::new(0.0, 0.0, 0.0, 0.0, 1.0, -b1 * l1),
+        ];
+        let mut stiffness = Matrix6::zeros();
+        let mut damping = Matrix6::zeros();
+        for g in &sec {
+            stiffness += k2 * g * g.transpose();
+            damping += c2 * g * g.transpose();
+        }
+        for e in &prim {
+            stiffness += k1 * e * e.transpose();
+            damping += c1 * e * e.transpose();
+        }
+        let loads = p.static_axle_loads_n();
+        let offsets = p.axle_offsets_m();
+        let period = p.period_m();
+        let mut units = Vec::with_capacity(p.cars);
+        let mut wheels = Vec::with_capacity(4 * p.cars);
+        for car in 0..p.cars {
+            let first = wheels.len();
+            for a in 0..4 {
+                wheels.push(Wheel {
+                    unit: car,
+                    offset_m: car as f64 * period + offsets[a],
+                    mass_kg: p.wheelset_mass_kg,
+                    stiffness_n_m: k1,
+                    damping_n_s_m: c1,
+                    pattern: prim[a],
+                    static_load_n: loads[a],
+                });
+            }
+            units.push(Unit {
+                mass,
+                damping,
+                stiffness,
+                real_dofs: 6,
+                wheels: first..first + 4,
+            });
+        }
+        Train {
+            model: VehicleModel::Car10,
+            units,
+            wheels,
+            period_m: Some(period),
+        }
+    }
+
+    /// Distance from the first to the last axle [m].
+    pub fn length_m(&self) -> f64 {
+        self.wheels.iter().map(|w| w.offset_m).fold(0.0, f64::max)
+    }
+
+    /// Total static load Σ R_k [N].
+    pub fn total_load_n(&self) -> f64 {
+        self.wheels.iter().map(|w| w.static_load_n).sum()
+    }
+
+    /// Total number of DOF slots of the vehicles.
+    pub fn dofs(&self) -> usize {
+        UNIT_DOFS * self.units.len()
+    }
+}
