@@ -39,6 +39,7 @@ pub mod response;
 pub mod statics;
 pub mod structured;
 pub mod track;
+pub mod validation;
 pub mod vehicle;
 
 pub use case::Case;

@@ -1,0 +1,228 @@
+//! The built-in validation suite behind `tbi validate`: each check compares a tbi result with
+//! an independent reference (closed form, published benchmark, or exact statics) and a
+//! tolerance per quantity.
+
+use serde::Serialize;
+
+use crate::bridge::exact_influence;
+use crate::case::{BridgeSpec, Case, CarParams, Damping, SolverSpec, TrackSpec, VehicleModel, VehicleSpec};
+use crate::model::Model;
+use crate::reference::{moving_forces_deflection, sprung_mass_benchmark as sm, Beam};
+use crate::{monolithic, simulate, simulate_model, statics, Method};
+
+/// One line of the validation table.
+#[derive(Debug, Clone, Serialize)]
+pub struct Check {
+    pub name: String,
+    pub value: f64,
+    pub reference: f64,
+    /// |value − reference| / |reference| (absolute error when the reference is 0).
+    pub error: f64,
+    pub tolerance: f64,
+    pub pass: bool,
+}
+
+impl Check {
+    fn rel(name: impl Into<String>, value: f64, reference: f64, tolerance: f64) -> Check {
+        let error = if reference != 0.0 {
+            ((value - reference) / reference).abs()
+        } else {
+            value.abs()
+        };
+        Check {
+            name: name.into(),
+            value,
+            reference,
+            error,
+            tolerance,
+            pass: error <= tolerance && value.is_finite(),
+        }
+    }
+}
+
+/// The paper train as moving forces: (offset, P) of every axle.
+pub fn paper_train_forces(p: &CarParams) -> Vec<(f64, f64)> {
+    let loads = p.static_axle_loads_n();
+    let offs = p.axle_offsets_m();
+    (0..p.cars)
+        .flat_map(|c| (0..4).map(move |a| (c as f64 * p.period_m() + offs[a], loads[a])))
+        .collect()
+}
+
+/// A case of moving forces over the paper's bridge.
+pub fn moving_force_case(forces: &[(f64, f64)], speed: f64) -> Case {
+    let p = forces[0].1;
+    Case {
+        speed_m_s: speed,
+        vehicle: VehicleSpec {
+            model: VehicleModel::MovingForce,
+            force_n: Some(p),
+            axles_m: Some(forces.iter().map(|f| f.0).collect()),
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+/// Moving forces: max mid-span deflection of tbi against the closed form sampled at the same
+/// instants.
+fn moving_force_check(label: &str, forces: &[(f64, f64)], speed: f64) -> Check {
+    let case = moving_force_case(forces, speed);
+    let out = simulate(&case, true).expect("moving force case runs");
+    let h = out.history.expect("history");
+    let t = h.column("t_s").unwrap();
+    let w = h.column("midspan_deflection_m").unwrap();
+    let b = &case.bridge;
+    let beam = Beam {
+        span_m: b.span_m,
+        ei_n_m2: b.flexural_rigidity(),
+        mass_per_length_kg_m: b.mass_per_length_kg_m,
+        damping_ratio: b.damping_of_mode(0),
+        modes: b.modes,
+    };
+    let wref = t
+        .iter()
+        .map(|&ti| moving_forces_deflection(&beam, forces, speed, 0.5 * b.span_m, ti))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let wmax = w.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    Check::rel(
+        format!("{label} v={speed:.2} m/s: max mid-span deflection [m]"),
+        wmax,
+        wref,
+        5e-3,
+    )
+}
+
+/// Run every check.
+pub fn run_all() -> Vec<Check> {
+    let mut checks = Vec::new();
+    let car = CarParams::default();
+    let single = vec![(0.0, car.static_axle_loads_n()[0])];
+    for v in [20.0, 50.0, 100.0] {
+        checks.push(moving_force_check("single force", &single, v));
+    }
+    let train = paper_train_forces(&car);
+    let vcr = car.period_m() * Model::new(&Case::default()).unwrap().bridge.first_frequency_hz();
+    for v in [40.0, vcr] {
+        checks.push(moving_force_check("paper train of forces", &train, v));
+    }
+
+    // Sprung mass benchmark (MODEL.md §4)
+    let sm_case = Case {
+        speed_m_s: sm::SPEED_M_S,
+        bridge: BridgeSpec {
+            span_m: sm::SPAN_M,
+            youngs_modulus_pa: Some(sm::YOUNGS_MODULUS_PA),
+            second_moment_m4: Some(sm::SECOND_MOMENT_M4),
+            mass_per_length_kg_m: sm::MASS_PER_LENGTH_KG_M,
+            damping_ratio: Damping::Uniform(0.0),
+            modes: 20,
+            ..Default::default()
+        },
+        vehicle: VehicleSpec {
+            model: VehicleModel::SprungMass,
+            mass_kg: Some(sm::MASS_KG),
+            stiffness_n_m: Some(sm::STIFFNESS_N_M),
+            damping_n_s_m: Some(0.0),
+            ..Default::default()
+        },
+        track: TrackSpec::default(),
+        solver: SolverSpec {
+            dt_s: 1e-4,
+            ..Default::default()
+        },
+    };
+    let s = simulate(&sm_case, false).expect("sprung mass runs").summary;
+    checks.push(Check::rel(
+        "sprung mass (MODEL §4): max mid-span deflection [m]",
+        s.max_midspan_deflection_m,
+        sm::MAX_DEFLECTION_M,
+        0.01,
+    ));
+    checks.push(Check::rel(
+        "sprung mass (MODEL §4): max mass acceleration [m/s2]",
+        s.max_car_body_accel_m_s2,
+        sm::MAX_MASS_ACCEL_M_S2,
+        0.03,
+    ));
+    checks.push(Check::rel(
+        "sprung mass (MODEL §4): static deflection mgL^3/48EI [m]",
+        s.static_midspan_deflection_m,
+        sm::STATIC_DEFLECTION_M,
+        2e-3,
+    ));
+
+    // Static axle loads and static sag of the paper train
+    let case = Case::default();
+    let model = Model::new(&case).unwrap();
+    checks.push(Check::rel(
+        "car10 static axle load R (MODEL §1) [N]",
+        model.train.wheels[0].static_load_n,
+        134_760.0,
+        1e-4,
+    ));
+    let (_, x_front) = statics::static_max_midspan(&model);
+    let sol = monolithic::static_solution(&model, x_front).expect("static solve");
+    let n = model.modes();
+    let mut phi = vec![0.0; n];
+    model.bridge.shapes(0.5 * model.bridge.span_m, &mut phi);
+    let w_coupled: f64 = (0..n).map(|j| phi[j] * sol[j]).sum();
+    let w_exact: f64 = model
+        .train
+        .wheels
+        .iter()
+        .map(|w| {
+            w.static_load_n
+                * exact_influence(
+                    model.bridge.span_m,
+                    model.bridge.ei_n_m2,
+                    0.5 * model.bridge.span_m,
+                    x_front - w.offset_m,
+                )
+        })
+        .sum();
+    checks.push(Check::rel(
+        "static sag of the coupled train = sum of exact influence lines [m]",
+        w_coupled,
+        w_exact,
+        1e-4,
+    ));
+
+    // Train crawling on its smooth rigid approach stays in equilibrium.
+    let crawl = Case {
+        speed_m_s: 1.0,
+        track: TrackSpec {
+            lead_in_m: Some(10.0),
+            ..Default::default()
+        },
+        solver: SolverSpec {
+            tail_s: 0.0,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let mut crawl_model = Model::new(&crawl).unwrap();
+    // stop before the first axle reaches the span
+    crawl_model.t_end_s = 9.0;
+    crawl_model.events_s.clear();
+    let s = simulate_model(&crawl_model, false, Method::Structured).unwrap().summary;
+    checks.push(Check::rel(
+        "train at rest on rigid smooth track: max body accel [m/s2] (abs)",
+        s.max_car_body_accel_m_s2,
+        0.0,
+        1e-12,
+    ));
+
+    // DAF → 1 as v → 0
+    let slow = Case {
+        speed_m_s: 0.5,
+        solver: SolverSpec {
+            dt_s: 0.01,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let s = simulate(&slow, false).unwrap().summary;
+    checks.push(Check::rel("DAF at v = 0.5 m/s (→ 1)", s.daf, 1.0, 2e-3));
+    checks
+}

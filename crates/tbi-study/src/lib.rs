@@ -1,0 +1,9 @@
+//! # tbi-study — the tbi study runner
+//!
+//! Case and study files, expansion of a study grid into jobs, parallel resumable runs,
+//! statistics, reports, and the `tbi` command line. Exit codes are a contract:
+//! 0 success, 1 some jobs (or validation checks) failed, 2 bad input or I/O.
+
+pub mod cli;
+pub mod input;
+pub mod output;
