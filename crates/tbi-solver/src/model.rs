@@ -205,3 +205,18 @@ pub(crate) fn wheel_motion(
         None => (r, v * r1, v * v * r2),
     }
 }
+
+/// Simulated duration of a validated case without building the model [s]: the time for the
+/// train to travel lead-in + span + its length, plus the tail (0 for v = 0).
+pub fn passage_duration_s(case: &Case) -> f64 {
+    if case.speed_m_s <= 0.0 {
+        return 0.0;
+    }
+    let len = Train::from_spec(&case.vehicle).length_m();
+    (case.track.lead_in() + case.bridge.span_m + len) / case.speed_m_s + case.solver.tail_s
+}
+
+/// Nominal number of time steps of a validated case, without building the model.
+pub fn nominal_steps(case: &Case) -> usize {
+    (passage_duration_s(case) / case.solver.dt_s).ceil() as usize
+}

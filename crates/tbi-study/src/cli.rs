@@ -8,6 +8,8 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 
 use crate::input::{load_case, InputError};
+use crate::runner::{default_threads, prepare_dir, read_header, RunOptions};
+use crate::study::Study;
 use crate::output::{print_summary, write_atomic, write_history_csv, write_json_atomic};
 
 /// tbi — train–bridge dynamic interaction studies.
@@ -30,6 +32,36 @@ pub enum Command {
         /// Override the case's speed [m/s].
         #[arg(long, value_name = "M_PER_S")]
         speed: Option<f64>,
+    },
+    /// Print a study's axes, grid points, jobs, time steps and an estimate of the wall time.
+    Plan {
+        /// Study file (JSON).
+        study: PathBuf,
+        /// Threads the estimate assumes (default: as `tbi run` would use).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// Skip the short calibration run (no wall-time estimate).
+        #[arg(long)]
+        no_calibrate: bool,
+    },
+    /// Run a study's jobs in parallel into DIR (resumes if DIR holds a partial run).
+    Run {
+        /// Study file (JSON).
+        study: PathBuf,
+        /// Results folder.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Worker threads (default: SLURM_CPUS_PER_TASK, else all cores).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Rebuild summary.csv and summary.json of DIR from its job records (also of a partial run).
+    Summarize {
+        /// Results folder.
+        dir: PathBuf,
     },
     /// Run the built-in reference problems and print tbi against the references.
     Validate {
@@ -59,6 +91,18 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     match cli.command {
         Command::Simulate { case, out, speed } => simulate(case, out, speed),
         Command::Validate { json } => validate(json),
+        Command::Plan {
+            study,
+            threads,
+            no_calibrate,
+        } => plan(&study, threads, !no_calibrate),
+        Command::Run {
+            study,
+            out,
+            threads,
+            quiet,
+        } => run_study(&study, &out, threads, quiet),
+        Command::Summarize { dir } => summarize(&dir).map(|_| 0),
     }
 }
 
@@ -125,4 +169,131 @@ fn validate(json: bool) -> anyhow::Result<i32> {
         writeln!(o, "{} checks, {} failed", checks.len(), failed)?;
     }
     Ok(if failed == 0 { 0 } else { 1 })
+}
+
+fn plan(file: &std::path::Path, threads: Option<usize>, calibrate: bool) -> anyhow::Result<i32> {
+    let study = Study::load(file)?;
+    let threads = threads.unwrap_or_else(default_threads).max(1);
+    let mut o = std::io::stdout().lock();
+    writeln!(o, "study        {}", study.spec.name)?;
+    writeln!(o, "seed         {}", study.spec.seed)?;
+    writeln!(o, "samples      {} per grid point with random roughness", study.spec.samples)?;
+    for a in &study.axes {
+        let shown: Vec<&str> = a.labels.iter().map(|s| s.as_str()).collect();
+        let text = if shown.len() > 12 {
+            format!("{} … {} ({} values)", shown[..6].join(", "), shown[shown.len() - 3..].join(", "), shown.len())
+        } else {
+            format!("{} ({} values)", shown.join(", "), shown.len())
+        };
+        writeln!(o, "axis         {} [{}]: {}", a.name, a.paths.join(" + "), text)?;
+    }
+    let random = study.point_random.iter().filter(|r| **r).count();
+    writeln!(o, "grid points  {} ({} with random roughness)", study.points.len(), random)?;
+    writeln!(o, "jobs         {}", study.jobs.len())?;
+    let steps = study.total_steps();
+    writeln!(o, "time steps   {steps}")?;
+    if calibrate {
+        // Calibrate on the study's cheapest job that integrates anything.
+        if let Some(job) = study
+            .jobs
+            .iter()
+            .filter(|j| study.point_steps[j.point] > 0)
+            .min_by_key(|j| study.point_steps[j.point])
+        {
+            let t0 = std::time::Instant::now();
+            let (rec, _) = crate::runner::execute(&study, job);
+            let el = t0.elapsed().as_secs_f64();
+            let ns = rec.summary.map_or(study.point_steps[job.point], |s| s.steps).max(1);
+            let per_step = el / ns as f64;
+            let wall = steps as f64 * per_step / threads as f64;
+            writeln!(
+                o,
+                "calibration  {:.2} µs per step (one job of {} steps, {:.3} s)",
+                per_step * 1e6,
+                ns,
+                el
+            )?;
+            writeln!(o, "estimate     {} on {} thread(s)", human_time(wall), threads)?;
+        }
+    }
+    Ok(0)
+}
+
+fn human_time(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.1} s")
+    } else if s < 7200.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
+}
+
+fn run_study(file: &std::path::Path, out: &std::path::Path, threads: Option<usize>, quiet: bool) -> anyhow::Result<i32> {
+    let study = Study::load(file)?;
+    prepare_dir(&study, out)?;
+    let opts = RunOptions {
+        threads: threads.unwrap_or_else(default_threads),
+        quiet,
+        records: out.join("jobs.jsonl"),
+        subset: None,
+    };
+    let t0 = std::time::Instant::now();
+    let rep = crate::runner::run(&study, out, &opts)?;
+    let summary = write_summaries(&study, out, &[&opts.records])?;
+    if !quiet {
+        eprintln!(
+            "{}: {} jobs ({} run now, {} already done), {} failed, {:.1} s",
+            study.spec.name,
+            rep.owned,
+            rep.ran,
+            rep.already_done,
+            rep.failed_total,
+            t0.elapsed().as_secs_f64()
+        );
+        eprintln!("wrote {}/summary.csv and summary.json", out.display());
+    }
+    if rep.interrupted {
+        eprintln!(
+            "interrupted: {} of {} jobs finished; run the same command again to resume",
+            summary.jobs_ok + summary.jobs_failed,
+            summary.jobs
+        );
+        return Ok(130);
+    }
+    Ok(if rep.failed_total > 0 { 1 } else { 0 })
+}
+
+/// Aggregate `files` and write DIR/summary.csv and DIR/summary.json.
+pub fn write_summaries(
+    study: &Study,
+    dir: &std::path::Path,
+    files: &[&std::path::Path],
+) -> anyhow::Result<crate::stats::StudySummary> {
+    let s = crate::stats::aggregate(study, files)?;
+    write_atomic(&dir.join("summary.csv"), &crate::stats::write_csv(&s)?)?;
+    write_json_atomic(&dir.join("summary.json"), &s)?;
+    Ok(s)
+}
+
+/// Rebuild the study of a results folder from its header.
+pub fn study_of_dir(dir: &std::path::Path) -> anyhow::Result<Study> {
+    let head = read_header(dir)?;
+    Ok(Study::from_spec(&dir.join("study.json"), head.study)?)
+}
+
+fn summarize(dir: &std::path::Path) -> anyhow::Result<crate::stats::StudySummary> {
+    let study = study_of_dir(dir)?;
+    let records = dir.join("jobs.jsonl");
+    let s = write_summaries(&study, dir, &[&records])?;
+    eprintln!(
+        "{}: {} of {} jobs recorded ({} ok, {} failed); wrote {}/summary.csv and summary.json",
+        study.spec.name,
+        s.jobs_ok + s.jobs_failed,
+        s.jobs,
+        s.jobs_ok,
+        s.jobs_failed,
+        dir.display()
+    );
+    Ok(s)
 }

@@ -7,3 +7,6 @@
 pub mod cli;
 pub mod input;
 pub mod output;
+pub mod runner;
+pub mod stats;
+pub mod study;

@@ -1,0 +1,263 @@
+//! Aggregation of job records into per-grid-point statistics (`summary.csv`, `summary.json`).
+//!
+//! For each grid point and metric, over the point's successful jobs (sorted by sample index,
+//! so the numbers do not depend on completion order or thread count): mean, sample standard
+//! deviation (n − 1), min, p05, p50, p95 (linear interpolation between order statistics,
+//! Hyndman–Fan type 7, numpy's default), max, and the 95 % confidence interval of the mean,
+//! mean ± t₀.₉₇₅,ₙ₋₁ · s/√n (Student t). Failed jobs are counted per point.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use serde::Serialize;
+use serde_json::{Map, Value};
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+use crate::runner::{for_each_record, Status};
+use crate::study::Study;
+
+/// The metrics aggregated, as named in the solver's summary.
+pub const METRICS: &[&str] = &[
+    "daf",
+    "max_midspan_deflection_m",
+    "max_midspan_accel_m_s2",
+    "max_deck_accel_m_s2",
+    "max_deck_accel_en1990_m_s2",
+    "max_car_body_accel_m_s2",
+    "max_car_body_pitch_accel_rad_s2",
+    "min_contact_force_n",
+    "max_contact_force_n",
+    "contact_loss",
+];
+
+/// Statistics of one metric at one grid point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stats {
+    pub n: usize,
+    pub mean: f64,
+    pub std: Option<f64>,
+    pub min: f64,
+    pub p05: f64,
+    pub p50: f64,
+    pub p95: f64,
+    pub max: f64,
+    pub ci95_low: Option<f64>,
+    pub ci95_high: Option<f64>,
+}
+
+/// Type-7 percentile of sorted values.
+pub fn percentile(sorted: &[f64], p: f64) -> f64 {
+    let n = sorted.len();
+    if n == 1 {
+        return sorted[0];
+    }
+    let h = (n - 1) as f64 * p;
+    let lo = h.floor() as usize;
+    let hi = (lo + 1).min(n - 1);
+    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
+/// Statistics of values given in sample order (None if empty).
+pub fn stats(values: &[f64]) -> Option<Stats> {
+    let n = values.len();
+    if n == 0 {
+        return None;
+    }
+    let mean = values.iter().sum::<f64>() / n as f64;
+    let std = (n > 1).then(|| {
+        (values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+    });
+    let mut sorted = values.to_vec();
+    sorted.sort_by(|a, b| a.total_cmp(b));
+    let (lo, hi) = match std {
+        Some(s) => {
+            let t = StudentsT::new(0.0, 1.0, (n - 1) as f64)
+                .map(|d| d.inverse_cdf(0.975))
+                .unwrap_or(f64::NAN);
+            let half = t * s / (n as f64).sqrt();
+            (Some(mean - half), Some(mean + half))
+        }
+        None => (None, None),
+    };
+    Some(Stats {
+        n,
+        mean,
+        std,
+        min: sorted[0],
+        p05: percentile(&sorted, 0.05),
+        p50: percentile(&sorted, 0.5),
+        p95: percentile(&sorted, 0.95),
+        max: sorted[n - 1],
+        ci95_low: lo,
+        ci95_high: hi,
+    })
+}
+
+/// Aggregate of one grid point.
+#[derive(Debug, Clone, Serialize)]
+pub struct PointSummary {
+    pub index: usize,
+    pub labels: Vec<String>,
+    pub params: Map<String, Value>,
+    pub n_jobs: usize,
+    pub n_ok: usize,
+    pub n_failed: usize,
+    pub n_missing: usize,
+    /// Up to three failure reasons.
+    pub failures: Vec<String>,
+    pub stats: Map<String, Value>,
+}
+
+/// The aggregate of a study (`summary.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct StudySummary {
+    pub study: String,
+    pub study_hash: String,
+    pub axes: Vec<AxisInfo>,
+    pub metrics: Vec<String>,
+    pub jobs: usize,
+    pub jobs_ok: usize,
+    pub jobs_failed: usize,
+    pub jobs_missing: usize,
+    pub points: Vec<PointSummary>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct AxisInfo {
+    pub name: String,
+    pub paths: Vec<String>,
+    pub labels: Vec<String>,
+}
+
+fn metric_value(summary: &Value, name: &str) -> Option<f64> {
+    match summary.get(name)? {
+        Value::Bool(b) => Some(if *b { 1.0 } else { 0.0 }),
+        v => v.as_f64(),
+    }
+}
+
+/// Aggregate the records in `files` (duplicates by key counted once).
+pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary> {
+    let index: HashMap<&str, usize> = study
+        .jobs
+        .iter()
+        .enumerate()
+        .map(|(i, j)| (j.key.as_str(), i))
+        .collect();
+    let np = study.points.len();
+    // per point: (sample, metric values) of ok jobs
+    let mut ok: Vec<Vec<(u64, Vec<f64>)>> = vec![Vec::new(); np];
+    let mut failed: Vec<Vec<(u64, String)>> = vec![Vec::new(); np];
+    let mut seen = vec![false; study.jobs.len()];
+    for f in files {
+        for_each_record(f, |r| {
+            let Some(&ji) = index.get(r.key.as_str()) else {
+                return;
+            };
+            if seen[ji] {
+                return;
+            }
+            seen[ji] = true;
+            let job = &study.jobs[ji];
+            match (r.status, r.summary) {
+                (Status::Ok, Some(s)) => {
+                    let v = serde_json::to_value(&s).unwrap_or(Value::Null);
+                    let vals = METRICS
+                        .iter()
+                        .map(|m| metric_value(&v, m).unwrap_or(f64::NAN))
+                        .collect();
+                    ok[job.point].push((job.sample, vals));
+                }
+                _ => failed[job.point].push((job.sample, r.error.unwrap_or_default())),
+            }
+        })?;
+    }
+    let mut jobs_per_point = vec![0usize; np];
+    for j in &study.jobs {
+        jobs_per_point[j.point] += 1;
+    }
+    let mut points = Vec::with_capacity(np);
+    for p in 0..np {
+        ok[p].sort_by_key(|(s, _)| *s);
+        failed[p].sort_by_key(|(s, _)| *s);
+        let mut st = Map::new();
+        for (mi, m) in METRICS.iter().enumerate() {
+            let vals: Vec<f64> = ok[p].iter().map(|(_, v)| v[mi]).filter(|x| x.is_finite()).collect();
+            st.insert(
+                m.to_string(),
+                stats(&vals).map_or(Value::Null, |s| serde_json::to_value(s).unwrap_or(Value::Null)),
+            );
+        }
+        let n_ok = ok[p].len();
+        let n_failed = failed[p].len();
+        points.push(PointSummary {
+            index: p,
+            labels: study.point_labels(p),
+            params: study.point_params(p),
+            n_jobs: jobs_per_point[p],
+            n_ok,
+            n_failed,
+            n_missing: jobs_per_point[p] - n_ok - n_failed,
+            failures: failed[p].iter().take(3).map(|(s, e)| format!("sample {s}: {e}")).collect(),
+            stats: st,
+        });
+    }
+    let jobs_ok = points.iter().map(|p| p.n_ok).sum();
+    let jobs_failed = points.iter().map(|p| p.n_failed).sum();
+    Ok(StudySummary {
+        study: study.spec.name.clone(),
+        study_hash: study.hash.clone(),
+        axes: study
+            .axes
+            .iter()
+            .map(|a| AxisInfo {
+                name: a.name.clone(),
+                paths: a.paths.clone(),
+                labels: a.labels.clone(),
+            })
+            .collect(),
+        metrics: METRICS.iter().map(|s| s.to_string()).collect(),
+        jobs: study.jobs.len(),
+        jobs_ok,
+        jobs_failed,
+        jobs_missing: study.jobs.len() - jobs_ok - jobs_failed,
+        points,
+    })
+}
+
+/// The statistics columns, in order.
+pub const STAT_FIELDS: &[&str] = &["mean", "std", "min", "p05", "p50", "p95", "max", "ci95_low", "ci95_high"];
+
+fn cell(v: Option<&Value>) -> String {
+    match v.and_then(|v| v.as_f64()) {
+        Some(x) if x.is_finite() => format!("{x}"),
+        _ => String::new(),
+    }
+}
+
+/// Write `summary.csv`: one row per grid point, in grid order.
+pub fn write_csv(s: &StudySummary) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut head: Vec<String> = vec!["point".into()];
+    head.extend(s.axes.iter().map(|a| a.name.clone()));
+    head.extend(["n_jobs", "n_ok", "n_failed", "n_missing"].map(String::from));
+    for m in &s.metrics {
+        for f in STAT_FIELDS {
+            head.push(format!("{m}_{f}"));
+        }
+    }
+    w.write_record(&head)?;
+    for p in &s.points {
+        let mut row: Vec<String> = vec![p.index.to_string()];
+        row.extend(p.labels.iter().cloned());
+        row.extend([p.n_jobs, p.n_ok, p.n_failed, p.n_missing].map(|x| x.to_string()));
+        for m in &s.metrics {
+            let st = p.stats.get(m);
+            for f in STAT_FIELDS {
+                row.push(cell(st.and_then(|s| s.get(*f))));
+            }
+        }
+        w.write_record(&row)?;
+    }
+    Ok(w.into_inner()?)
+}

@@ -1,0 +1,545 @@
+//! Study files and their expansion into jobs.
+//!
+//! Parsed in two stages (like Dakota's study blocks): [`StudySpec`] is what the user wrote
+//! (unknown fields rejected, with their path); [`Study`] is resolved: axes with their values,
+//! grid points in grid order, and jobs with stable keys and seeds.
+//!
+//! * An axis is a dotted path into the case (`speed_m_s`, `track.random.class`, …) with a list
+//!   of `values` (numbers, strings, objects — merged into what the base has there — or `null`
+//!   to remove that part) or an inclusive `range` {from, to, step}, exact in decimal; or a
+//!   `zip` of such axes whose values move together.
+//! * The grid is the Cartesian product, first axis outermost.
+//! * A grid point whose case has random roughness runs `samples` jobs; one without runs once.
+//! * Sample i's roughness seed is derived from (study seed, i) alone (ChaCha8 stream i of the
+//!   study seed), so the same sample has the same phases at every speed and class (common
+//!   random numbers).
+//! * A job's key is a hash of its parameters (path → value) and sample index, not of its
+//!   position: adding a grid value leaves the other jobs' keys, seeds and results unchanged.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use rand::RngCore;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+use sha2::{Digest, Sha256};
+use tbi_solver::Case;
+
+use crate::input::{from_value, parse_json, read_text, InputError};
+
+/// A study file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    /// Study name (used in reports).
+    pub name: String,
+    /// Free text.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
+    /// Assumptions the study makes (shown in reports).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub assumptions: Vec<String>,
+    /// Study seed: sample i's roughness seed derives from (seed, i).
+    pub seed: u64,
+    /// Monte Carlo samples per grid point with random roughness (≥ 1).
+    #[serde(default = "one")]
+    pub samples: u64,
+    /// The base case (the `tbi simulate` schema, partial; defaults as there).
+    #[serde(default = "empty_object")]
+    pub base: Value,
+    /// The axes of the grid, first outermost.
+    #[serde(default)]
+    pub grid: Vec<AxisSpec>,
+    /// Jobs whose time histories are kept: each entry maps paths (and optionally `sample`)
+    /// to values; a job matching every pair of an entry keeps its history.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub keep_history: Vec<Map<String, Value>>,
+}
+
+fn one() -> u64 {
+    1
+}
+fn empty_object() -> Value {
+    Value::Object(Map::new())
+}
+
+/// One axis as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub values: Option<Vec<Value>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<RangeSpec>,
+    /// Axes whose values move together (equal lengths).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub zip: Option<Vec<AxisSpec>>,
+    /// Display name of the axis (default: its path, or the paths joined by `+`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Display labels of the values (as many as values).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub labels: Option<Vec<String>>,
+}
+
+/// An inclusive range from, from + step, …, ≤ to (exact in decimal).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RangeSpec {
+    pub from: f64,
+    pub to: f64,
+    pub step: f64,
+}
+
+/// Decimal places of the shortest representation of x.
+fn decimals(x: f64) -> usize {
+    let s = format!("{x}");
+    if s.contains('e') {
+        return 12;
+    }
+    s.split('.').nth(1).map_or(0, |f| f.len())
+}
+
+impl RangeSpec {
+    /// The values, computed as from + i·step rounded to the inputs' decimal precision.
+    pub fn values(&self, field: &str) -> Result<Vec<f64>, String> {
+        if !(self.from.is_finite() && self.to.is_finite() && self.step.is_finite()) {
+            return Err(format!("{field}: from, to and step must be finite"));
+        }
+        if self.step <= 0.0 {
+            return Err(format!("{field}.step must be > 0, got {}", self.step));
+        }
+        if self.to < self.from {
+            return Err(format!(
+                "{field}: to ({}) must be >= from ({})",
+                self.to, self.from
+            ));
+        }
+        let d = decimals(self.from).max(decimals(self.step)).max(decimals(self.to));
+        let n = ((self.to - self.from) / self.step + 1e-9).floor() as usize + 1;
+        if n > 1_000_000 {
+            return Err(format!("{field}: {n} values is more than 1e6"));
+        }
+        Ok((0..n)
+            .map(|i| {
+                let x = self.from + i as f64 * self.step;
+                format!("{x:.d$}").parse::<f64>().unwrap_or(x)
+            })
+            .collect())
+    }
+}
+
+/// A resolved axis: one or more paths whose values move together.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Axis {
+    pub name: String,
+    pub paths: Vec<String>,
+    /// values[level][path]
+    pub values: Vec<Vec<Value>>,
+    pub labels: Vec<String>,
+}
+
+impl Axis {
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+}
+
+/// A compact text of a value for labels and CSV cells.
+pub fn value_label(v: &Value) -> String {
+    match v {
+        Value::Null => "none".into(),
+        Value::String(s) => s.clone(),
+        Value::Number(n) => n.to_string(),
+        other => other.to_string(),
+    }
+}
+
+fn number_value(x: f64) -> Value {
+    if x.fract() == 0.0 && x.abs() < 9e15 {
+        Value::from(x as i64)
+    } else {
+        Value::from(x)
+    }
+}
+
+/// One job: a grid point and a sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Job {
+    pub point: usize,
+    pub sample: u64,
+    /// Roughness seed (None when the case has no random roughness).
+    pub seed: Option<u64>,
+    pub key: String,
+    pub keep_history: bool,
+}
+
+/// A resolved study.
+#[derive(Debug, Clone)]
+pub struct Study {
+    pub file: PathBuf,
+    pub spec: StudySpec,
+    pub axes: Vec<Axis>,
+    /// Level index of each axis, per grid point, in grid order.
+    pub points: Vec<Vec<usize>>,
+    /// Whether each grid point has random roughness.
+    pub point_random: Vec<bool>,
+    /// Nominal time steps of each grid point's case.
+    pub point_steps: Vec<usize>,
+    pub jobs: Vec<Job>,
+    /// sha256 of the canonical JSON of the spec.
+    pub hash: String,
+}
+
+/// Set `path` (dotted) in `root` to `value`: null removes, objects merge into objects, other
+/// values replace. Intermediate objects are created.
+pub fn set_path(root: &mut Value, path: &str, value: &Value) {
+    let mut cur = root;
+    let parts: Vec<&str> = path.split('.').collect();
+    for (i, p) in parts.iter().enumerate() {
+        if !cur.is_object() {
+            *cur = Value::Object(Map::new());
+        }
+        let obj = cur.as_object_mut().expect("object");
+        if i + 1 == parts.len() {
+            match value {
+                Value::Null => {
+                    obj.remove(*p);
+                }
+                Value::Object(new) => {
+                    let slot = obj.entry(p.to_string()).or_insert_with(|| Value::Object(Map::new()));
+                    if let Value::Object(existing) = slot {
+                        for (k, v) in new {
+                            set_path_in_map(existing, k, v);
+                        }
+                    } else {
+                        *slot = value.clone();
+                    }
+                }
+                _ => {
+                    obj.insert(p.to_string(), value.clone());
+                }
+            }
+            return;
+        }
+        cur = obj.entry(p.to_string()).or_insert_with(|| Value::Object(Map::new()));
+    }
+}
+
+fn set_path_in_map(map: &mut Map<String, Value>, key: &str, v: &Value) {
+    let mut tmp = Value::Object(std::mem::take(map));
+    set_path(&mut tmp, key, v);
+    if let Value::Object(m) = tmp {
+        *map = m;
+    }
+}
+
+/// Derived roughness seed of sample `i`: the first word of ChaCha8 stream `i` of the study seed.
+pub fn sample_seed(study_seed: u64, sample: u64) -> u64 {
+    let mut r = ChaCha8Rng::seed_from_u64(study_seed);
+    r.set_stream(sample);
+    r.next_u64()
+}
+
+/// Stable key of a job: sha256 of its canonical parameters and sample, 16 hex digits.
+pub fn job_key(params: &Map<String, Value>, sample: u64) -> String {
+    let canon = serde_json::json!({ "params": params, "sample": sample });
+    let digest = Sha256::digest(canon.to_string().as_bytes());
+    digest[..8].iter().map(|b| format!("{b:02x}")).collect()
+}
+
+fn hash_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+impl Study {
+    /// Read, check and expand a study file.
+    pub fn load(file: &Path) -> Result<Study, InputError> {
+        let text = read_text(file)?;
+        let spec: StudySpec = parse_json(file, &text)?;
+        Study::from_spec(file, spec)
+    }
+
+    /// Check and expand a parsed spec.
+    pub fn from_spec(file: &Path, spec: StudySpec) -> Result<Study, InputError> {
+        let err = |m: String| InputError::at(file, m);
+        if spec.samples == 0 {
+            return Err(err("field `samples` must be >= 1, got 0".into()));
+        }
+        if spec.samples > 1_000_000 {
+            return Err(err(format!("field `samples` must be <= 1000000, got {}", spec.samples)));
+        }
+        if !spec.base.is_object() {
+            return Err(err("field `base` must be a JSON object (a partial case)".into()));
+        }
+        // The base must be a valid case by itself.
+        let base_case: Case = from_value(file, "base: ", spec.base.clone())?;
+        let _ = base_case;
+        let mut axes = Vec::new();
+        for (i, a) in spec.grid.iter().enumerate() {
+            axes.push(resolve_axis(file, &format!("grid[{i}]"), a, &spec.base)?);
+        }
+        let mut seen = BTreeMap::new();
+        for a in &axes {
+            for p in &a.paths {
+                if p == "track.random.seed" {
+                    return Err(err(format!(
+                        "axis `{p}`: the roughness seed is set by the study (from `seed` and the sample index); vary `seed` or `samples` instead"
+                    )));
+                }
+                if let Some(prev) = seen.insert(p.clone(), a.name.clone()) {
+                    return Err(err(format!("path `{p}` appears in two axes (`{prev}` and `{}`)", a.name)));
+                }
+            }
+        }
+        if base_has_seed(&spec.base) {
+            return Err(err(
+                "field `base.track.random.seed`: the roughness seed is set by the study (from `seed` and the sample index); remove it".into(),
+            ));
+        }
+        // Grid points in order (first axis outermost).
+        let total: usize = axes.iter().map(|a| a.len()).product();
+        if total > 10_000_000 {
+            return Err(err(format!("the grid has {total} points, more than 1e7")));
+        }
+        let mut points = Vec::with_capacity(total);
+        let mut idx = vec![0usize; axes.len()];
+        for _ in 0..total {
+            points.push(idx.clone());
+            for a in (0..axes.len()).rev() {
+                idx[a] += 1;
+                if idx[a] < axes[a].len() {
+                    break;
+                }
+                idx[a] = 0;
+            }
+        }
+        let keep: Vec<Map<String, Value>> = spec.keep_history.clone();
+        let mut study = Study {
+            file: file.to_path_buf(),
+            hash: hash_hex(serde_json::to_string(&spec).unwrap_or_default().as_bytes()),
+            spec,
+            axes,
+            points,
+            point_random: Vec::with_capacity(total),
+            point_steps: Vec::with_capacity(total),
+            jobs: Vec::new(),
+        };
+        for p in 0..total {
+            let case = study.point_case(p).map_err(|e| {
+                InputError::at(file, format!("grid point {}: {}", study.point_text(p), e.0))
+            })?;
+            study.point_random.push(case.track.random.is_some());
+            study.point_steps.push(tbi_solver::model::nominal_steps(&case));
+        }
+        for p in 0..total {
+            let params = study.point_params(p);
+            let samples = if study.point_random[p] { study.spec.samples } else { 1 };
+            for s in 0..samples {
+                let seed = study.point_random[p].then(|| sample_seed(study.spec.seed, s));
+                let keep_history = keep.iter().any(|m| matches(m, &params, s));
+                study.jobs.push(Job {
+                    point: p,
+                    sample: s,
+                    seed,
+                    key: job_key(&params, s),
+                    keep_history,
+                });
+            }
+        }
+        Ok(study)
+    }
+
+    /// (path → value) of a grid point.
+    pub fn point_params(&self, p: usize) -> Map<String, Value> {
+        let mut m = Map::new();
+        for (a, &lvl) in self.axes.iter().zip(&self.points[p]) {
+            for (path, v) in a.paths.iter().zip(&a.values[lvl]) {
+                m.insert(path.clone(), v.clone());
+            }
+        }
+        m
+    }
+
+    /// Labels of a grid point, axis by axis.
+    pub fn point_labels(&self, p: usize) -> Vec<String> {
+        self.axes
+            .iter()
+            .zip(&self.points[p])
+            .map(|(a, &l)| a.labels[l].clone())
+            .collect()
+    }
+
+    /// "axis=label, …" of a grid point.
+    pub fn point_text(&self, p: usize) -> String {
+        if self.axes.is_empty() {
+            return "(base)".into();
+        }
+        self.axes
+            .iter()
+            .zip(self.point_labels(p))
+            .map(|(a, l)| format!("{}={}", a.name, l))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// The validated case of a grid point (seed not yet set).
+    pub fn point_case(&self, p: usize) -> Result<Case, InputError> {
+        let mut v = self.spec.base.clone();
+        for (path, val) in self.point_params(p) {
+            set_path(&mut v, &path, &val);
+        }
+        let case: Case = from_value(&self.file, "", v)?;
+        case.validate().map_err(|e| InputError(e.to_string()))?;
+        Ok(case)
+    }
+
+    /// The case of a job, with its roughness seed.
+    pub fn job_case(&self, job: &Job) -> Result<Case, InputError> {
+        let mut case = self.point_case(job.point)?;
+        if let (Some(r), Some(seed)) = (case.track.random.as_mut(), job.seed) {
+            r.seed = seed;
+        }
+        Ok(case)
+    }
+
+    /// Nominal time steps of all jobs.
+    pub fn total_steps(&self) -> u64 {
+        self.jobs.iter().map(|j| self.point_steps[j.point] as u64).sum()
+    }
+}
+
+fn base_has_seed(base: &Value) -> bool {
+    base.pointer("/track/random/seed").is_some()
+}
+
+fn matches(entry: &Map<String, Value>, params: &Map<String, Value>, sample: u64) -> bool {
+    entry.iter().all(|(k, v)| {
+        if k == "sample" {
+            v.as_u64() == Some(sample)
+        } else {
+            params.get(k).is_some_and(|pv| values_equal(pv, v))
+        }
+    })
+}
+
+fn values_equal(a: &Value, b: &Value) -> bool {
+    match (a.as_f64(), b.as_f64()) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+fn resolve_axis(file: &Path, at: &str, a: &AxisSpec, base: &Value) -> Result<Axis, InputError> {
+    let err = |m: String| InputError::at(file, format!("{at}: {m}"));
+    if let Some(zip) = &a.zip {
+        if a.path.is_some() || a.values.is_some() || a.range.is_some() {
+            return Err(err("an axis has either `zip` or `path` with `values`/`range`, not both".into()));
+        }
+        if zip.is_empty() {
+            return Err(err("`zip` is empty".into()));
+        }
+        let subs: Vec<Axis> = zip
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                if s.zip.is_some() {
+                    Err(err("nested `zip` is not supported".into()))
+                } else {
+                    resolve_axis(file, &format!("{at}.zip[{i}]"), s, base)
+                }
+            })
+            .collect::<Result<_, _>>()?;
+        let n = subs[0].len();
+        if let Some(bad) = subs.iter().find(|s| s.len() != n) {
+            return Err(err(format!(
+                "zipped axes must have equal lengths: `{}` has {} values, `{}` has {}",
+                subs[0].name,
+                n,
+                bad.name,
+                bad.len()
+            )));
+        }
+        let name = a
+            .name
+            .clone()
+            .unwrap_or_else(|| subs.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join("+"));
+        let values: Vec<Vec<Value>> = (0..n)
+            .map(|l| subs.iter().map(|s| s.values[l][0].clone()).collect())
+            .collect();
+        let labels = match &a.labels {
+            Some(l) => check_labels(file, at, l, n)?,
+            None => (0..n)
+                .map(|l| subs.iter().map(|s| s.labels[l].clone()).collect::<Vec<_>>().join("/"))
+                .collect(),
+        };
+        return Ok(Axis {
+            name,
+            paths: subs.iter().flat_map(|s| s.paths.clone()).collect(),
+            values,
+            labels,
+        });
+    }
+    let path = a
+        .path
+        .clone()
+        .ok_or_else(|| err("an axis needs a `path` (or a `zip` of axes)".into()))?;
+    if path.is_empty() || path.split('.').any(|p| p.is_empty()) {
+        return Err(err(format!("path `{path}` is not a dotted path")));
+    }
+    let values: Vec<Value> = match (&a.values, &a.range) {
+        (Some(_), Some(_)) => return Err(err(format!("axis `{path}`: give `values` or `range`, not both"))),
+        (None, None) => return Err(err(format!("axis `{path}`: give `values` or `range`"))),
+        (Some(v), None) => v.clone(),
+        (None, Some(r)) => r
+            .values(&format!("axis `{path}` range"))
+            .map_err(err)?
+            .into_iter()
+            .map(number_value)
+            .collect(),
+    };
+    if values.is_empty() {
+        return Err(err(format!("axis `{path}` has no values")));
+    }
+    // The path must exist in the case schema: every value applied to the base must parse.
+    for v in &values {
+        let mut c = base.clone();
+        set_path(&mut c, &path, v);
+        if let Err(e) = from_value::<Case>(file, "", c) {
+            return Err(err(format!("axis `{path}` = {}: {}", value_label(v), strip_file(file, &e.0))));
+        }
+    }
+    let labels = match &a.labels {
+        Some(l) => check_labels(file, at, l, values.len())?,
+        None => values.iter().map(value_label).collect(),
+    };
+    Ok(Axis {
+        name: a.name.clone().unwrap_or_else(|| path.clone()),
+        paths: vec![path],
+        values: values.into_iter().map(|v| vec![v]).collect(),
+        labels,
+    })
+}
+
+fn strip_file(file: &Path, msg: &str) -> String {
+    msg.strip_prefix(&format!("{}: ", file.display()))
+        .unwrap_or(msg)
+        .to_string()
+}
+
+fn check_labels(file: &Path, at: &str, l: &[String], n: usize) -> Result<Vec<String>, InputError> {
+    if l.len() != n {
+        return Err(InputError::at(
+            file,
+            format!("{at}: `labels` has {} entries for {n} values", l.len()),
+        ));
+    }
+    Ok(l.to_vec())
+}
