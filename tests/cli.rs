@@ -1,0 +1,335 @@
+//! Study runner: expansion, determinism across thread counts, resume after SIGKILL, stable
+//! keys, statistics, failure isolation and bad input.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command as StdCommand;
+use std::time::{Duration, Instant};
+
+use assert_cmd::Command;
+use serde_json::{json, Value};
+use tbi_study::study::{sample_seed, Study, StudySpec};
+
+fn tbi() -> Command {
+    Command::cargo_bin("tbi").unwrap()
+}
+
+fn write(dir: &Path, name: &str, v: &Value) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, serde_json::to_string_pretty(v).unwrap()).unwrap();
+    p
+}
+
+fn spec(v: Value) -> StudySpec {
+    serde_json::from_value(v).unwrap()
+}
+
+/// A small but non-trivial study: 3 speeds × (smooth, class 4, class 5) × 3 samples, 1 car.
+fn small_study() -> Value {
+    json!({
+        "name": "small",
+        "seed": 7,
+        "samples": 3,
+        "base": {"vehicle": {"cars": 1}, "bridge": {"modes": 8}, "solver": {"dt_s": 1e-3}},
+        "grid": [
+            {"path": "speed_m_s", "range": {"from": 40, "to": 80, "step": 20}},
+            {"path": "track.random", "values": [null, {"class": 4}, {"class": 5}],
+             "labels": ["smooth", "class 4", "class 5"]}
+        ]
+    })
+}
+
+/// jobs.jsonl as key → record without elapsed time.
+fn records(dir: &Path) -> BTreeMap<String, Value> {
+    let text = std::fs::read_to_string(dir.join("jobs.jsonl")).unwrap();
+    let mut m = BTreeMap::new();
+    for line in text.lines() {
+        let mut v: Value = serde_json::from_str(line).unwrap();
+        v.as_object_mut().unwrap().remove("elapsed_s");
+        let key = v["key"].as_str().unwrap().to_string();
+        assert!(m.insert(key.clone(), v).is_none(), "job {key} recorded twice");
+    }
+    m
+}
+
+#[test]
+fn job_counts_and_exact_ranges() {
+    let s = Study::from_spec(
+        Path::new("t.json"),
+        spec(json!({
+            "name": "counts", "seed": 1, "samples": 4,
+            "grid": [
+                {"path": "speed_m_s", "range": {"from": 5, "to": 90, "step": 5}},
+                {"path": "track.random", "values": [null, {"class": 4}, {"class": 5}, {"class": 6}]},
+                {"path": "bridge.damping_ratio", "range": {"from": 0.01, "to": 0.03, "step": 0.005}}
+            ]
+        })),
+    )
+    .unwrap();
+    assert_eq!(s.axes[0].len(), 18);
+    assert_eq!(s.axes[2].len(), 5);
+    assert_eq!(s.points.len(), 18 * 4 * 5);
+    // smooth points run once, random points `samples` times
+    assert_eq!(s.jobs.len(), 18 * 5 * (1 + 3 * 4));
+    let d: Vec<f64> = s.axes[2].values.iter().map(|v| v[0].as_f64().unwrap()).collect();
+    assert_eq!(d, vec![0.01, 0.015, 0.02, 0.025, 0.03]);
+    let r = tbi_study::study::RangeSpec { from: 0.1, to: 0.7, step: 0.1 };
+    assert_eq!(r.values("x").unwrap(), vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]);
+    let r = tbi_study::study::RangeSpec { from: 0.0, to: 1.0, step: 0.3 };
+    assert_eq!(r.values("x").unwrap(), vec![0.0, 0.3, 0.6, 0.9]);
+    // keys are unique
+    let keys: std::collections::HashSet<_> = s.jobs.iter().map(|j| &j.key).collect();
+    assert_eq!(keys.len(), s.jobs.len());
+    // zipped axes move together
+    let z = Study::from_spec(
+        Path::new("t.json"),
+        spec(json!({
+            "name": "zip", "seed": 1,
+            "grid": [
+                {"path": "speed_m_s", "values": [60, 80]},
+                {"zip": [
+                    {"path": "track.defects.first_m", "values": [12.5, 0]},
+                    {"path": "track.defects.spacing_m", "values": [1000, 5]}
+                ], "name": "defect case", "labels": ["case 1", "case 2"]}
+            ]
+        })),
+    )
+    .unwrap();
+    assert_eq!(z.points.len(), 4);
+    assert_eq!(z.jobs.len(), 4);
+    let c = z.point_case(3).unwrap();
+    let d = c.track.defects.unwrap();
+    assert_eq!((d.first_m, d.spacing_m), (0.0, 5.0));
+}
+
+#[test]
+fn common_random_numbers_and_stable_keys() {
+    let base = small_study();
+    let s1 = Study::from_spec(Path::new("a.json"), spec(base.clone())).unwrap();
+    // the same sample index has the same seed at every speed and class
+    for j in &s1.jobs {
+        if let Some(seed) = j.seed {
+            assert_eq!(seed, sample_seed(7, j.sample));
+        }
+    }
+    // adding a speed leaves the other jobs' keys and seeds unchanged
+    let mut more = base.clone();
+    more["grid"][0] = json!({"path": "speed_m_s", "values": [40, 50, 60, 80]});
+    let s2 = Study::from_spec(Path::new("b.json"), spec(more)).unwrap();
+    let k2: BTreeMap<_, _> = s2.jobs.iter().map(|j| (j.key.clone(), j.seed)).collect();
+    for j in &s1.jobs {
+        assert_eq!(k2.get(&j.key), Some(&j.seed), "key {} changed", j.key);
+    }
+    assert_eq!(s2.jobs.len(), s1.jobs.len() + 7);
+}
+
+#[test]
+fn threads_do_not_change_results_and_added_values_keep_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = write(tmp.path(), "s.json", &small_study());
+    let (d1, d2) = (tmp.path().join("t1"), tmp.path().join("t2"));
+    tbi().args(["run", study.to_str().unwrap(), "--out", d1.to_str().unwrap(), "--threads", "1", "-q"]).assert().success();
+    tbi().args(["run", study.to_str().unwrap(), "--out", d2.to_str().unwrap(), "--threads", "2", "-q"]).assert().success();
+    let (r1, r2) = (records(&d1), records(&d2));
+    assert_eq!(r1.len(), 21);
+    assert_eq!(r1, r2);
+    assert_eq!(
+        std::fs::read(d1.join("summary.csv")).unwrap(),
+        std::fs::read(d2.join("summary.csv")).unwrap()
+    );
+    // a study with one more speed: the jobs it shares have identical records
+    let mut more = small_study();
+    more["grid"][0] = json!({"path": "speed_m_s", "values": [40, 50, 60, 80]});
+    let study3 = write(tmp.path(), "s3.json", &more);
+    let d3 = tmp.path().join("t3");
+    tbi().args(["run", study3.to_str().unwrap(), "--out", d3.to_str().unwrap(), "-q"]).assert().success();
+    let r3 = records(&d3);
+    assert_eq!(r3.len(), 28);
+    for (k, v) in &r1 {
+        assert_eq!(r3.get(k), Some(v), "job {k} changed when a speed was added");
+    }
+    // a different study into the same folder is refused with exit 2
+    tbi()
+        .args(["run", study3.to_str().unwrap(), "--out", d1.to_str().unwrap(), "-q"])
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("different study"));
+}
+
+#[test]
+fn statistics_match_an_independent_computation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut s = small_study();
+    s["samples"] = json!(5);
+    let study = write(tmp.path(), "s.json", &s);
+    let d = tmp.path().join("out");
+    tbi().args(["run", study.to_str().unwrap(), "--out", d.to_str().unwrap(), "-q"]).assert().success();
+    let recs = records(&d);
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    let mut checked = 0;
+    for p in summary["points"].as_array().unwrap() {
+        let params = &p["params"];
+        let mut vals: Vec<(u64, f64)> = recs
+            .values()
+            .filter(|r| &r["params"] == params)
+            .map(|r| (r["sample"].as_u64().unwrap(), r["summary"]["max_car_body_accel_m_s2"].as_f64().unwrap()))
+            .collect();
+        vals.sort_by_key(|v| v.0);
+        let x: Vec<f64> = vals.iter().map(|v| v.1).collect();
+        let n = x.len() as f64;
+        assert_eq!(p["n_ok"].as_u64().unwrap() as usize, x.len());
+        let st = &p["stats"]["max_car_body_accel_m_s2"];
+        let mean = x.iter().sum::<f64>() / n;
+        assert!((st["mean"].as_f64().unwrap() - mean).abs() <= 1e-15 * mean.abs());
+        let mut sorted = x.clone();
+        sorted.sort_by(f64::total_cmp);
+        assert_eq!(st["min"].as_f64().unwrap(), sorted[0]);
+        assert_eq!(st["max"].as_f64().unwrap(), *sorted.last().unwrap());
+        if x.len() == 5 {
+            let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+            assert!((st["std"].as_f64().unwrap() - var.sqrt()).abs() <= 1e-12 * var.sqrt());
+            // median of 5 = 3rd; p05 = x0 + 0.2 (x1 − x0); p95 = x3 + 0.8 (x4 − x3)
+            assert_eq!(st["p50"].as_f64().unwrap(), sorted[2]);
+            let p05 = sorted[0] + 0.2 * (sorted[1] - sorted[0]);
+            let p95 = sorted[3] + 0.8 * (sorted[4] - sorted[3]);
+            assert!((st["p05"].as_f64().unwrap() - p05).abs() < 1e-15);
+            assert!((st["p95"].as_f64().unwrap() - p95).abs() < 1e-15);
+            // t(0.975, 4) = 2.776445105
+            let half = 2.776445105 * var.sqrt() / n.sqrt();
+            assert!((st["ci95_high"].as_f64().unwrap() - (mean + half)).abs() < 1e-9 * mean);
+            assert!((st["ci95_low"].as_f64().unwrap() - (mean - half)).abs() < 1e-9 * mean);
+            checked += 1;
+        } else {
+            assert_eq!(x.len(), 1, "smooth points run once");
+            assert!(st["std"].is_null());
+        }
+    }
+    assert_eq!(checked, 6);
+    // summarize rebuilds the same files
+    let before = std::fs::read(d.join("summary.csv")).unwrap();
+    std::fs::remove_file(d.join("summary.csv")).unwrap();
+    tbi().args(["summarize", d.to_str().unwrap()]).assert().success();
+    assert_eq!(std::fs::read(d.join("summary.csv")).unwrap(), before);
+}
+
+#[test]
+fn sigkill_then_resume_gives_the_uninterrupted_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    // ~60 jobs of ~30 ms each: long enough to be killed mid-way
+    let s = json!({
+        "name": "kill", "seed": 3, "samples": 10,
+        "base": {"vehicle": {"cars": 2}, "bridge": {"modes": 10}},
+        "grid": [
+            {"path": "speed_m_s", "values": [30, 50, 70]},
+            {"path": "track.random.class", "values": [4, 6]}
+        ]
+    });
+    let study = write(tmp.path(), "s.json", &s);
+    let full = tmp.path().join("full");
+    tbi().args(["run", study.to_str().unwrap(), "--out", full.to_str().unwrap(), "-q"]).assert().success();
+    let want = records(&full);
+    assert_eq!(want.len(), 60);
+
+    let part = tmp.path().join("part");
+    let bin = assert_cmd::cargo::cargo_bin("tbi");
+    let mut child = StdCommand::new(&bin)
+        .args(["run", study.to_str().unwrap(), "--out", part.to_str().unwrap(), "-q", "--threads", "1"])
+        .spawn()
+        .unwrap();
+    let jobs = part.join("jobs.jsonl");
+    let t0 = Instant::now();
+    loop {
+        let n = std::fs::read_to_string(&jobs).map(|t| t.lines().count()).unwrap_or(0);
+        if n >= 5 || t0.elapsed() > Duration::from_secs(60) {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let got = std::fs::read_to_string(&jobs).unwrap().lines().count();
+    assert!(got < 60, "the run finished before it could be killed");
+    // simulate a kill mid-write: a truncated last line
+    let mut text = std::fs::read_to_string(&jobs).unwrap();
+    text.push_str("{\"key\":\"trunc");
+    std::fs::write(&jobs, text).unwrap();
+    tbi().args(["run", study.to_str().unwrap(), "--out", part.to_str().unwrap(), "-q"]).assert().success();
+    assert_eq!(records(&part), want);
+    assert_eq!(
+        std::fs::read(part.join("summary.csv")).unwrap(),
+        std::fs::read(full.join("summary.csv")).unwrap()
+    );
+    // a third run has nothing to do
+    tbi().args(["run", study.to_str().unwrap(), "--out", part.to_str().unwrap(), "-q"]).assert().success();
+    assert_eq!(records(&part).len(), 60);
+}
+
+#[test]
+fn a_failing_job_is_recorded_and_the_study_goes_on() {
+    let tmp = tempfile::tempdir().unwrap();
+    // a 3 cm dip over 1 m at 90 m/s lifts the wheels: contact loss, treated as failure
+    let s = json!({
+        "name": "fail", "seed": 1,
+        "base": {"vehicle": {"cars": 1}, "solver": {"fail_on_contact_loss": true},
+                 "track": {"defects": {"depth_m": 0.03, "length_m": 1.0, "first_m": 10}}},
+        "grid": [{"path": "speed_m_s", "values": [1, 90]}, {"path": "track.defects.depth_m", "values": [0.0, 0.03]}]
+    });
+    let study = write(tmp.path(), "s.json", &s);
+    let d = tmp.path().join("out");
+    tbi().args(["run", study.to_str().unwrap(), "--out", d.to_str().unwrap(), "-q"]).assert().code(1);
+    let recs = records(&d);
+    assert_eq!(recs.len(), 4);
+    let failed: Vec<&Value> = recs.values().filter(|r| r["status"] == "failed").collect();
+    assert_eq!(failed.len(), 1);
+    assert!(failed[0]["error"].as_str().unwrap().contains("contact loss"));
+    assert_eq!(failed[0]["params"]["speed_m_s"], 90);
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["jobs_failed"], 1);
+    assert_eq!(summary["jobs_ok"], 3);
+}
+
+fn bad(dir: &Path, name: &str, text: &str, needles: &[&str]) {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    let out = dir.join(format!("{name}.out"));
+    let a = tbi()
+        .args(["run", p.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"])
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(err.contains(name), "{name}: stderr does not name the file: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{name}: stderr lacks `{n}`: {err}");
+    }
+    assert!(!out.exists(), "{name}: output written for bad input");
+    tbi().args(["plan", p.to_str().unwrap(), "--no-calibrate"]).assert().code(2);
+}
+
+#[test]
+fn bad_study_input_exits_2_naming_file_and_path() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    bad(d, "malformed.json", "{\"name\": \"x\", \"seed\": 1,", &["EOF"]);
+    bad(d, "unknown.json", r#"{"name":"x","seed":1,"smaples":3}"#, &["smaples"]);
+    bad(d, "unknown_base.json", r#"{"name":"x","seed":1,"base":{"bridge":{"spam":1}}}"#, &["bridge.spam"]);
+    bad(
+        d,
+        "nopath.json",
+        r#"{"name":"x","seed":1,"grid":[{"path":"bridge.spann_m","values":[30]}]}"#,
+        &["bridge.spann_m"],
+    );
+    bad(d, "empty.json", r#"{"name":"x","seed":1,"grid":[{"path":"speed_m_s","values":[]}]}"#, &["speed_m_s", "no values"]);
+    bad(
+        d,
+        "step.json",
+        r#"{"name":"x","seed":1,"grid":[{"path":"speed_m_s","range":{"from":5,"to":90,"step":0}}]}"#,
+        &["speed_m_s", "step must be > 0"],
+    );
+    bad(d, "negsamples.json", r#"{"name":"x","seed":1,"samples":-3}"#, &["samples"]);
+    bad(
+        d,
+        "range.json",
+        r#"{"name":"x","seed":1,"grid":[{"path":"speed_m_s","values":[50,-5]}]}"#,
+        &["speed_m_s", ">= 0"],
+    );
+}

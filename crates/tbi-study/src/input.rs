@@ -33,7 +33,7 @@ pub fn parse_json<T: DeserializeOwned>(file: &Path, text: &str) -> Result<T, Inp
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        if path.is_empty() || path == "." {
+        if path.is_empty() || path == "." || path == "?" {
             InputError::at(file, format!("{inner}"))
         } else {
             InputError::at(file, format!("field `{path}`: {inner}"))
@@ -46,7 +46,11 @@ pub fn from_value<T: DeserializeOwned>(file: &Path, what: &str, value: serde_jso
     serde_path_to_error::deserialize(value).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        InputError::at(file, format!("{what}field `{path}`: {inner}"))
+        if path.is_empty() || path == "." || path == "?" {
+            InputError::at(file, format!("{what}{inner}"))
+        } else {
+            InputError::at(file, format!("{what}field `{path}`: {inner}"))
+        }
     })
 }
 
