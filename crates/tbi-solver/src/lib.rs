@@ -30,6 +30,7 @@
 
 pub mod bridge;
 pub mod case;
+pub mod comfort;
 pub mod error;
 pub mod model;
 pub mod monolithic;

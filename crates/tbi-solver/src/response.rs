@@ -12,6 +12,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::case::VehicleModel;
+use crate::comfort::{self, ComfortLevels, Meter};
 use crate::error::SolveError;
 use crate::model::{dot, wheel_motion, Kinematics, Model};
 
@@ -26,6 +27,12 @@ pub struct CarPeaks {
     pub max_body_displacement_m: f64,
     /// max |θ₀| [rad].
     pub max_body_pitch_rad: f64,
+    /// r.m.s. of z̈₀ while the car is on the span [m/s²].
+    pub body_accel_rms_m_s2: f64,
+    /// Sperling W_z of z̈₀ while the car is on the span.
+    pub sperling_wz: f64,
+    /// ISO 2631-1 W_k-weighted r.m.s. of z̈₀ while the car is on the span [m/s²].
+    pub iso2631_wk_rms_m_s2: f64,
 }
 
 /// The summary of one passage (`summary.json`).
@@ -51,6 +58,14 @@ pub struct Summary {
     pub max_car_body_accel_m_s2: f64,
     /// Max over cars of the body's peak |pitch acceleration| [rad/s²].
     pub max_car_body_pitch_accel_rad_s2: f64,
+    /// Max over cars of the r.m.s. body acceleration on the span [m/s²].
+    pub car_body_accel_rms_m_s2: f64,
+    /// Max over cars of the Sperling ride index W_z (r.m.s. form).
+    pub sperling_wz: f64,
+    /// Max over cars of the ISO 2631-1 W_k-weighted r.m.s. body acceleration [m/s²].
+    pub iso2631_wk_rms_m_s2: f64,
+    /// Comfort levels these values fall in.
+    pub comfort: ComfortLevels,
     /// Smallest contact force of any wheel [N].
     pub min_contact_force_n: f64,
     /// Largest contact force of any wheel [N].
@@ -100,6 +115,8 @@ pub struct Recorder {
     fail_on_contact_loss: bool,
     /// Contact forces of the last observed instant.
     pub contact_n: Vec<f64>,
+    /// Per car: (Sperling meter, W_k meter, unweighted meter, window [t_in, t_out] in t_sim).
+    meters: Vec<(Meter, Meter, Meter, f64, f64)>,
     pub summary: Summary,
 }
 
@@ -150,7 +167,29 @@ impl Recorder {
             cars: vec![CarPeaks::default(); nc],
             ..Summary::default()
         };
+        let dt = model.case.solver.dt_s;
+        let sperling = [comfort::sperling_weighting()];
+        let wk = comfort::iso_wk_sections();
+        let unit = [comfort::Analog { num: vec![1.0], den: vec![1.0] }];
+        let v = model.speed_m_s.max(f64::MIN_POSITIVE);
+        let meters = (0..nc)
+            .map(|c| {
+                let ws = &model.train.units[c].wheels;
+                let first = model.train.wheels[ws.start].offset_m;
+                let last = model.train.wheels[ws.end - 1].offset_m;
+                let t_in = (first - model.x_front0_m) / v;
+                let t_out = (br.span_m + last - model.x_front0_m) / v;
+                (
+                    Meter::new(&sperling, dt),
+                    Meter::new(&wk, dt),
+                    Meter::new(&unit, dt),
+                    t_in,
+                    t_out,
+                )
+            })
+            .collect();
         Recorder {
+            meters,
             n,
             mid_phi,
             deck_phi,
@@ -243,6 +282,13 @@ impl Recorder {
             }
         }
         if nominal {
+            for (c, m) in self.meters.iter_mut().enumerate() {
+                let acc = a[model.unit_offset(c)];
+                let inside = t_sim >= m.3 - 1e-12 && t_sim <= m.4 + 1e-12;
+                m.0.push(acc, inside);
+                m.1.push(acc, inside);
+                m.2.push(acc, inside);
+            }
             if let Some(h) = &mut self.history {
                 h.data.extend_from_slice(&[t_rep, w_mid, a_mid]);
                 if self.has_cars {
@@ -270,6 +316,23 @@ impl Recorder {
         };
         s.steps = steps;
         s.duration_s = model.t_end_s;
+        for (c, m) in self.meters.iter().enumerate() {
+            let car = &mut s.cars[c];
+            car.sperling_wz = comfort::sperling_wz(m.0.rms());
+            car.iso2631_wk_rms_m_s2 = m.1.rms();
+            car.body_accel_rms_m_s2 = m.2.rms();
+            s.sperling_wz = s.sperling_wz.max(car.sperling_wz);
+            s.iso2631_wk_rms_m_s2 = s.iso2631_wk_rms_m_s2.max(car.iso2631_wk_rms_m_s2);
+            s.car_body_accel_rms_m_s2 = s.car_body_accel_rms_m_s2.max(car.body_accel_rms_m_s2);
+        }
+        s.comfort = ComfortLevels {
+            sncf_0_49_ok: s.max_car_body_accel_m_s2 <= 0.49,
+            en1990_level: comfort::en1990_level(s.max_car_body_accel_m_s2).to_string(),
+            deck_ballasted_ok: s.max_deck_accel_en1990_m_s2 <= 3.5,
+            deck_ballastless_ok: s.max_deck_accel_en1990_m_s2 <= 5.0,
+            sperling_level: comfort::sperling_level(s.sperling_wz).to_string(),
+            iso2631_level: comfort::iso2631_level(s.iso2631_wk_rms_m_s2).to_string(),
+        };
         (self.summary, self.history)
     }
 }

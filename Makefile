@@ -1,0 +1,37 @@
+# Thin aliases for the exact commands CI and users run.
+CARGO ?= cargo
+TBI    = target/release/tbi
+
+.PHONY: all build run test bench lint fmt fmt-check clippy validate bless paper clean-results
+
+all: build
+
+build:
+	$(CARGO) build --release --workspace --bins
+
+## The main job: the paper's reference study (Figs. 6, 9, 10, 12) into results/paper/ with its report.
+run: build
+	$(TBI) simulate studies/paper_case.json --speed 80
+
+## Every test (release-optimised test profile), then the built-in validation table.
+test: build
+	$(CARGO) test --release --workspace
+	$(TBI) validate
+
+## Performance figures of the README (bench binary; prints its figures).
+bench:
+	$(CARGO) run --release -p tbi-study --bin tbi-bench
+
+lint: fmt-check clippy
+
+fmt:
+	$(CARGO) fmt --all
+
+fmt-check:
+	$(CARGO) fmt --all -- --check
+
+clippy:
+	$(CARGO) clippy --workspace --all-targets --release -- -D warnings
+
+validate: build
+	$(TBI) validate

@@ -1,0 +1,340 @@
+//! Riding comfort of the car body (MODEL.md §6): frequency-weighted r.m.s. accelerations and
+//! the comfort levels they fall in.
+//!
+//! * Sperling ride index (r.m.s. form): W_z = 4.42 · a_w^0.3, a_w the r.m.s. of the vertical
+//!   car-body acceleration weighted by B_s(f) = 0.588 √[(1.911 f² + (0.25 f²)²) /
+//!   ((1 − 0.277 f²)² + (1.563 f − 0.0368 f³)²)], which is |H(jf)| of the rational
+//!   H(p) = 0.588 (1.3824 p + 0.25 p²)/(1 + 1.563 p + 0.277 p² + 0.0368 p³), p = s/2π.
+//! * ISO 2631-1 W_k (ISO 8041-1 form): H_h·H_l·H_t·H_s (band limits 0.4–100 Hz, transition
+//!   f₃ = f₄ = 12.5 Hz, upward step f₅ = 2.37, f₆ = 3.35 Hz).
+//!
+//! Both filters are discretised by the bilinear transform at the integration's Δt and run
+//! during the integration (no history needed). The r.m.s. of each car is taken over the time
+//! its axles are on the span (first axle enters → last axle leaves).
+
+use serde::{Deserialize, Serialize};
+
+/// A rational analog transfer function N(s)/D(s), coefficients in ascending powers of s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Analog {
+    pub num: Vec<f64>,
+    pub den: Vec<f64>,
+}
+
+impl Analog {
+    /// H(j2πf).
+    pub fn response(&self, f_hz: f64) -> (f64, f64) {
+        let w = 2.0 * std::f64::consts::PI * f_hz;
+        let eval = |c: &[f64]| {
+            // Σ c_i (jw)^i
+            let (mut re, mut im) = (0.0, 0.0);
+            let (mut pr, mut pi) = (1.0, 0.0);
+            for &ci in c {
+                re += ci * pr;
+                im += ci * pi;
+                let npr = -pi * w;
+                let npi = pr * w;
+                pr = npr;
+                pi = npi;
+            }
+            (re, im)
+        };
+        let (nr, ni) = eval(&self.num);
+        let (dr, di) = eval(&self.den);
+        let d2 = dr * dr + di * di;
+        ((nr * dr + ni * di) / d2, (ni * dr - nr * di) / d2)
+    }
+
+    /// |H(j2πf)|.
+    pub fn magnitude(&self, f_hz: f64) -> f64 {
+        let (r, i) = self.response(f_hz);
+        (r * r + i * i).sqrt()
+    }
+}
+
+fn poly_mul(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let mut c = vec![0.0; a.len() + b.len() - 1];
+    for (i, x) in a.iter().enumerate() {
+        for (j, y) in b.iter().enumerate() {
+            c[i + j] += x * y;
+        }
+    }
+    c
+}
+
+/// A digital filter section in transposed direct form II.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Digital {
+    b: Vec<f64>,
+    a: Vec<f64>,
+    state: Vec<f64>,
+}
+
+impl Digital {
+    /// Bilinear transform s = (2/Δt)(1 − z⁻¹)/(1 + z⁻¹) of an analog section.
+    pub fn bilinear(h: &Analog, dt: f64) -> Digital {
+        let m = h.num.len().max(h.den.len()) - 1;
+        let k = 2.0 / dt;
+        let map = |c: &[f64]| {
+            let mut out = vec![0.0; m + 1];
+            for (i, &ci) in c.iter().enumerate() {
+                if ci == 0.0 {
+                    continue;
+                }
+                // ci K^i (1 − z⁻¹)^i (1 + z⁻¹)^(m − i)
+                let mut p = vec![ci * k.powi(i as i32)];
+                for _ in 0..i {
+                    p = poly_mul(&p, &[1.0, -1.0]);
+                }
+                for _ in i..m {
+                    p = poly_mul(&p, &[1.0, 1.0]);
+                }
+                for (o, v) in out.iter_mut().zip(p) {
+                    *o += v;
+                }
+            }
+            out
+        };
+        let b = map(&h.num);
+        let a = map(&h.den);
+        let a0 = a[0];
+        Digital {
+            b: b.iter().map(|x| x / a0).collect(),
+            a: a.iter().map(|x| x / a0).collect(),
+            state: vec![0.0; m],
+        }
+    }
+
+    /// Filter one sample.
+    #[inline]
+    pub fn step(&mut self, x: f64) -> f64 {
+        let m = self.state.len();
+        if m == 0 {
+            return self.b[0] * x;
+        }
+        let y = self.b[0] * x + self.state[0];
+        for i in 0..m {
+            let next = if i + 1 < m { self.state[i + 1] } else { 0.0 };
+            self.state[i] = self.b[i + 1] * x - self.a[i + 1] * y + next;
+        }
+        y
+    }
+}
+
+/// The Sperling weighting B_s as an analog filter in s.
+pub fn sperling_weighting() -> Analog {
+    let tp = 2.0 * std::f64::consts::PI;
+    let alpha = 1.911f64.sqrt();
+    Analog {
+        num: vec![0.0, 0.588 * alpha / tp, 0.588 * 0.25 / (tp * tp)],
+        den: vec![1.0, 1.563 / tp, 0.277 / (tp * tp), 0.0368 / (tp * tp * tp)],
+    }
+}
+
+/// The closed-form |B_s(f)| of MODEL.md §6.
+pub fn sperling_magnitude(f: f64) -> f64 {
+    let f2 = f * f;
+    0.588
+        * ((1.911 * f2 + (0.25 * f2).powi(2))
+            / ((1.0 - 0.277 * f2).powi(2) + (1.563 * f - 0.0368 * f2 * f).powi(2)))
+        .sqrt()
+}
+
+/// The ISO 2631-1 W_k weighting as a cascade of analog sections.
+pub fn iso_wk_sections() -> Vec<Analog> {
+    let w = |f: f64| 2.0 * std::f64::consts::PI * f;
+    let (w1, w2, w3, w4, w5, w6) = (w(0.4), w(100.0), w(12.5), w(12.5), w(2.37), w(3.35));
+    let q1 = std::f64::consts::FRAC_1_SQRT_2;
+    let q2 = q1;
+    let (q4, q5, q6) = (0.63, 0.91, 0.91);
+    vec![
+        // H_h = s²/(s² + ω1 s/Q1 + ω1²)
+        Analog {
+            num: vec![0.0, 0.0, 1.0],
+            den: vec![w1 * w1, w1 / q1, 1.0],
+        },
+        // H_l = 1/(1 + s/(Q2 ω2) + (s/ω2)²)
+        Analog {
+            num: vec![1.0],
+            den: vec![1.0, 1.0 / (q2 * w2), 1.0 / (w2 * w2)],
+        },
+        // H_t = (1 + s/ω3)/(1 + s/(Q4 ω4) + (s/ω4)²)
+        Analog {
+            num: vec![1.0, 1.0 / w3],
+            den: vec![1.0, 1.0 / (q4 * w4), 1.0 / (w4 * w4)],
+        },
+        // H_s = (1 + s/(Q5 ω5) + (s/ω5)²)/(1 + s/(Q6 ω6) + (s/ω6)²) · (ω5/ω6)²
+        Analog {
+            num: [1.0, 1.0 / (q5 * w5), 1.0 / (w5 * w5)]
+                .iter()
+                .map(|c| c * (w5 / w6).powi(2))
+                .collect(),
+            den: vec![1.0, 1.0 / (q6 * w6), 1.0 / (w6 * w6)],
+        },
+    ]
+}
+
+/// |W_k(f)| of the analog cascade.
+pub fn iso_wk_magnitude(f: f64) -> f64 {
+    iso_wk_sections().iter().map(|s| s.magnitude(f)).product()
+}
+
+/// A streaming weighted r.m.s. meter over a time window.
+#[derive(Debug, Clone)]
+pub struct Meter {
+    sections: Vec<Digital>,
+    sum_sq: f64,
+    count: usize,
+}
+
+impl Meter {
+    pub fn new(sections: &[Analog], dt: f64) -> Meter {
+        Meter {
+            sections: sections.iter().map(|s| Digital::bilinear(s, dt)).collect(),
+            sum_sq: 0.0,
+            count: 0,
+        }
+    }
+    /// Feed one sample; it counts toward the r.m.s. when `inside` the window.
+    #[inline]
+    pub fn push(&mut self, x: f64, inside: bool) {
+        let mut y = x;
+        for s in &mut self.sections {
+            y = s.step(y);
+        }
+        if inside {
+            self.sum_sq += y * y;
+            self.count += 1;
+        }
+    }
+    pub fn rms(&self) -> f64 {
+        if self.count == 0 {
+            0.0
+        } else {
+            (self.sum_sq / self.count as f64).sqrt()
+        }
+    }
+}
+
+/// Sperling W_z from the weighted r.m.s. acceleration [m/s²].
+pub fn sperling_wz(aw_rms: f64) -> f64 {
+    4.42 * aw_rms.powf(0.3)
+}
+
+/// Comfort levels of one passage (MODEL.md §6).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ComfortLevels {
+    /// Max car-body vertical acceleration ≤ 0.49 m/s² (0.05 g; SNCF, Taiwan HSR; the paper's limit).
+    pub sncf_0_49_ok: bool,
+    /// EN 1990 A2 Table A2.9 level of the max car-body acceleration: "very good" (≤ 1.0),
+    /// "good" (≤ 1.3), "acceptable" (≤ 2.0), "not acceptable".
+    pub en1990_level: String,
+    /// Deck acceleration (EN 1990 A2.4.4.2.1, modes ≤ cutoff) ≤ 3.5 m/s² (ballasted track).
+    pub deck_ballasted_ok: bool,
+    /// Deck acceleration ≤ 5 m/s² (ballastless track).
+    pub deck_ballastless_ok: bool,
+    /// Sperling scale: "excellent" (< 2.5), "good" (< 2.75), "acceptable" (< 3.0), "poor".
+    pub sperling_level: String,
+    /// ISO 2631-1 Annex C: "not uncomfortable" (< 0.315), "a little uncomfortable" (< 0.63),
+    /// "fairly uncomfortable" (< 1.0), "uncomfortable" (< 1.6), "very uncomfortable" (< 2.5),
+    /// "extremely uncomfortable".
+    pub iso2631_level: String,
+}
+
+/// EN 1990 A2 level of a car-body acceleration [m/s²].
+pub fn en1990_level(a: f64) -> &'static str {
+    if a <= 1.0 {
+        "very good"
+    } else if a <= 1.3 {
+        "good"
+    } else if a <= 2.0 {
+        "acceptable"
+    } else {
+        "not acceptable"
+    }
+}
+
+/// Sperling level of W_z.
+pub fn sperling_level(wz: f64) -> &'static str {
+    if wz < 2.5 {
+        "excellent"
+    } else if wz < 2.75 {
+        "good"
+    } else if wz < 3.0 {
+        "acceptable"
+    } else {
+        "poor"
+    }
+}
+
+/// ISO 2631-1 Annex C level of a W_k-weighted r.m.s. [m/s²].
+pub fn iso2631_level(a: f64) -> &'static str {
+    if a < 0.315 {
+        "not uncomfortable"
+    } else if a < 0.63 {
+        "a little uncomfortable"
+    } else if a < 1.0 {
+        "fairly uncomfortable"
+    } else if a < 1.6 {
+        "uncomfortable"
+    } else if a < 2.5 {
+        "very uncomfortable"
+    } else {
+        "extremely uncomfortable"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Steady-state gain of a meter's filters for a sine of frequency f (r.m.s. ratio).
+    fn digital_gain(sections: &[Analog], f: f64, dt: f64) -> f64 {
+        let mut m = Meter::new(sections, dt);
+        let settle = (10.0 / f).max(20.0);
+        let total = settle + 20.0 / f;
+        let n = (total / dt) as usize;
+        for i in 0..n {
+            let t = i as f64 * dt;
+            m.push((2.0 * std::f64::consts::PI * f * t).sin(), t >= settle);
+        }
+        m.rms() * std::f64::consts::SQRT_2
+    }
+
+    #[test]
+    fn iso_wk_matches_the_iso_8041_values() {
+        // MODEL.md §6: |W_k| ≈ 0.482 at 1 Hz, 0.965 at 4 Hz, 0.988 at 10 Hz
+        for (f, want) in [(1.0, 0.482), (4.0, 0.965), (10.0, 0.988)] {
+            let got = iso_wk_magnitude(f);
+            assert!((got - want).abs() < 0.005, "|Wk({f})| = {got}, want {want}");
+        }
+        // the bilinear discretisation at Δt = 2.5e-4 s keeps the gain within 0.5 %
+        let s = iso_wk_sections();
+        for f in [0.5, 1.0, 4.0, 10.0, 30.0] {
+            let (d, a) = (digital_gain(&s, f, 2.5e-4), iso_wk_magnitude(f));
+            assert!((d / a - 1.0).abs() < 5e-3, "f = {f}: digital {d}, analog {a}");
+        }
+    }
+
+    #[test]
+    fn sperling_filter_is_the_closed_form_weighting() {
+        let h = sperling_weighting();
+        for f in [0.3, 1.0, 2.0, 5.0, 10.0, 20.0] {
+            let (a, c) = (h.magnitude(f), sperling_magnitude(f));
+            assert!((a / c - 1.0).abs() < 1e-12, "f = {f}: {a} vs {c}");
+            let d = digital_gain(std::slice::from_ref(&h), f, 2.5e-4);
+            assert!((d / c - 1.0).abs() < 5e-3, "f = {f}: digital {d} vs {c}");
+        }
+        assert!((sperling_wz(1.0) - 4.42).abs() < 1e-12);
+    }
+
+    #[test]
+    fn levels_follow_the_limits() {
+        assert_eq!(en1990_level(0.99), "very good");
+        assert_eq!(en1990_level(1.2), "good");
+        assert_eq!(en1990_level(2.0), "acceptable");
+        assert_eq!(en1990_level(2.01), "not acceptable");
+        assert_eq!(sperling_level(2.6), "good");
+        assert_eq!(iso2631_level(0.2), "not uncomfortable");
+    }
+}
