@@ -63,6 +63,11 @@ pub enum Command {
         /// Results folder.
         dir: PathBuf,
     },
+    /// Write DIR/report.html (self-contained) and DIR/report.md from DIR's results.
+    Report {
+        /// Results folder.
+        dir: PathBuf,
+    },
     /// Run the built-in reference problems and print tbi against the references.
     Validate {
         /// Print the table as JSON.
@@ -103,6 +108,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             quiet,
         } => run_study(&study, &out, threads, quiet),
         Command::Summarize { dir } => summarize(&dir).map(|_| 0),
+        Command::Report { dir } => report(&dir).map(|_| 0),
     }
 }
 
@@ -241,6 +247,7 @@ fn run_study(file: &std::path::Path, out: &std::path::Path, threads: Option<usiz
     let t0 = std::time::Instant::now();
     let rep = crate::runner::run(&study, out, &opts)?;
     let summary = write_summaries(&study, out, &[&opts.records])?;
+    crate::report::write_report(&study, &summary, out, &[&opts.records])?;
     if !quiet {
         eprintln!(
             "{}: {} jobs ({} run now, {} already done), {} failed, {:.1} s",
@@ -251,7 +258,7 @@ fn run_study(file: &std::path::Path, out: &std::path::Path, threads: Option<usiz
             rep.failed_total,
             t0.elapsed().as_secs_f64()
         );
-        eprintln!("wrote {}/summary.csv and summary.json", out.display());
+        eprintln!("wrote {}/summary.csv, summary.json, report.html and report.md", out.display());
     }
     if rep.interrupted {
         eprintln!(
@@ -296,4 +303,13 @@ fn summarize(dir: &std::path::Path) -> anyhow::Result<crate::stats::StudySummary
         dir.display()
     );
     Ok(s)
+}
+
+fn report(dir: &std::path::Path) -> anyhow::Result<()> {
+    let study = study_of_dir(dir)?;
+    let records = dir.join("jobs.jsonl");
+    let s = write_summaries(&study, dir, &[&records])?;
+    crate::report::write_report(&study, &s, dir, &[&records])?;
+    eprintln!("wrote {}/report.html and report.md", dir.display());
+    Ok(())
 }

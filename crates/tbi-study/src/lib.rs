@@ -7,6 +7,7 @@
 pub mod cli;
 pub mod input;
 pub mod output;
+pub mod report;
 pub mod runner;
 pub mod stats;
 pub mod study;
