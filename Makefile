@@ -2,7 +2,7 @@
 CARGO ?= cargo
 TBI    = target/release/tbi
 
-.PHONY: all build run test bench lint fmt fmt-check clippy validate bless paper clean-results
+.PHONY: all build run paper bless test bench lint fmt fmt-check clippy validate
 
 all: build
 
@@ -11,7 +11,11 @@ build:
 
 ## The main job: the paper's reference study (Figs. 6, 9, 10, 12) into results/paper/ with its report.
 run: build
-	$(TBI) simulate studies/paper_case.json --speed 80
+	$(TBI) paper --out results/paper --fresh
+
+## Regenerate every committed result in results/paper/ (all paper studies, reports).
+paper bless: build
+	$(TBI) paper --out results/paper --fresh --all
 
 ## Every test (release-optimised test profile), then the built-in validation table.
 test: build

@@ -63,6 +63,24 @@ pub enum Command {
         /// Results folder.
         dir: PathBuf,
     },
+    /// Run the paper's reference studies (embedded in the binary) into OUT/<study>/ with reports.
+    Paper {
+        /// Results folder.
+        #[arg(long, value_name = "DIR", default_value = "results/paper")]
+        out: PathBuf,
+        /// Run every paper study (Figs. 4, 6-16 and the mass calibration), not only Figs. 6, 9, 10, 12.
+        #[arg(long)]
+        all: bool,
+        /// Discard earlier results in the study folders first (recompute everything).
+        #[arg(long)]
+        fresh: bool,
+        /// Worker threads (default: SLURM_CPUS_PER_TASK, else all cores).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Write DIR/report.html (self-contained) and DIR/report.md from DIR's results.
     Report {
         /// Results folder.
@@ -109,6 +127,13 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
         } => run_study(&study, &out, threads, quiet),
         Command::Summarize { dir } => summarize(&dir).map(|_| 0),
         Command::Report { dir } => report(&dir).map(|_| 0),
+        Command::Paper {
+            out,
+            all,
+            fresh,
+            threads,
+            quiet,
+        } => paper(&out, all, fresh, threads, quiet),
     }
 }
 
@@ -237,6 +262,11 @@ fn human_time(s: f64) -> String {
 
 fn run_study(file: &std::path::Path, out: &std::path::Path, threads: Option<usize>, quiet: bool) -> anyhow::Result<i32> {
     let study = Study::load(file)?;
+    run_loaded(&study, out, threads, quiet)
+}
+
+fn run_loaded(study: &Study, out: &std::path::Path, threads: Option<usize>, quiet: bool) -> anyhow::Result<i32> {
+    let study = study.clone();
     prepare_dir(&study, out)?;
     let opts = RunOptions {
         threads: threads.unwrap_or_else(default_threads),
@@ -312,4 +342,49 @@ fn report(dir: &std::path::Path) -> anyhow::Result<()> {
     crate::report::write_report(&study, &s, dir, &[&records])?;
     eprintln!("wrote {}/report.html and report.md", dir.display());
     Ok(())
+}
+
+/// The paper's studies, embedded: (file stem, JSON, part of the reference set).
+pub const PAPER_STUDIES: &[(&str, &str, bool)] = &[
+    ("fig06_09_10", include_str!("../../../studies/paper/fig06_09_10.json"), true),
+    ("fig12", include_str!("../../../studies/paper/fig12.json"), true),
+    ("fig04", include_str!("../../../studies/paper/fig04.json"), false),
+    ("fig07_08", include_str!("../../../studies/paper/fig07_08.json"), false),
+    ("fig13_14", include_str!("../../../studies/paper/fig13_14.json"), false),
+    ("fig15", include_str!("../../../studies/paper/fig15.json"), false),
+    ("fig16", include_str!("../../../studies/paper/fig16.json"), false),
+    ("calibration_mass", include_str!("../../../studies/paper/calibration_mass.json"), false),
+];
+
+fn paper(out: &std::path::Path, all: bool, fresh: bool, threads: Option<usize>, quiet: bool) -> anyhow::Result<i32> {
+    let mut worst = 0;
+    for (stem, text, reference) in PAPER_STUDIES {
+        if !all && !reference {
+            continue;
+        }
+        let file = PathBuf::from(format!("studies/paper/{stem}.json (embedded)"));
+        let spec = crate::input::parse_json(&file, text)?;
+        let study = Study::from_spec(&file, spec)?;
+        let dir = out.join(stem);
+        if fresh {
+            for f in ["jobs.jsonl", "study.json", "summary.csv", "summary.json", "report.html", "report.md"] {
+                let p = dir.join(f);
+                if p.exists() {
+                    std::fs::remove_file(&p).with_context(|| format!("cannot remove {}", p.display()))?;
+                }
+            }
+            for d in ["histories", "plots", "shards"] {
+                let p = dir.join(d);
+                if p.exists() {
+                    std::fs::remove_dir_all(&p).with_context(|| format!("cannot remove {}", p.display()))?;
+                }
+            }
+        }
+        if !quiet {
+            eprintln!("== {} -> {}", study.spec.name, dir.display());
+        }
+        let code = run_loaded(&study, &dir, threads, quiet)?;
+        worst = worst.max(code);
+    }
+    Ok(worst)
 }
