@@ -1,0 +1,1680 @@
+//! Physics verification of the tbi solver against independent references.
+//!
+//! Every reference used here is implemented *inside this file* (closed-form modal moving-force
+//! response, exact Euler–Bernoulli influence lines, an RK4 sprung-mass integrator, spectral
+//! integrals), so that a bug in `tbi_solver::reference` or `tbi_solver::bridge::exact_influence`
+//! cannot hide a bug in the solver. Conventions: displacements positive downward, t = 0 when
+//! the first axle reaches the left support (history column `t_s`).
+//!
+//! Run with `cargo test --release -p tbi-solver --test physics -- --nocapture` to see the
+//! measured numbers.
+
+use std::f64::consts::PI;
+
+use proptest::prelude::*;
+use tbi_solver::bridge::{exact_influence, Bridge};
+use tbi_solver::case::{
+    AmplitudeConvention, BridgeSpec, Case, Damping, DefectSpec, RandomSpec, SolverSpec,
+    SpectrumKind, TrackSpec, VehicleModel, VehicleSpec,
+};
+use tbi_solver::model::Kinematics;
+use tbi_solver::monolithic::{static_solution, Monolithic};
+use tbi_solver::newmark::Kernel;
+use tbi_solver::structured::Structured;
+use tbi_solver::track::{Harmonics, RandomProfile, Side, Spectrum};
+use tbi_solver::{simulate, simulate_model, History, Method, Model};
+
+// ---------------------------------------------------------------------------------------------
+// Parameters, restated independently from MODEL.md (not read from the crate).
+// ---------------------------------------------------------------------------------------------
+
+const G: f64 = 9.81;
+const SPAN: f64 = 30.0;
+const E_PA: f64 = 29.43e9;
+const I_M4: f64 = 4.2155;
+const MASS_PER_M: f64 = 36_000.0;
+const XI: f64 = 0.025;
+const M0: f64 = 41_750.0;
+const M1: f64 = 3_040.0;
+const MW: f64 = 1_780.0;
+/// Axle offsets behind the car's front axle [m] (MODEL.md §1).
+const CAR_AXLES: [f64; 4] = [0.0, 2.5, 17.5, 20.0];
+/// Car period d [m].
+const CAR_PERIOD: f64 = 24.0;
+/// Newmark step of the paper [s].
+const DT0: f64 = 2.5e-4;
+
+fn ei() -> f64 {
+    E_PA * I_M4
+}
+
+/// R = (½(½m₀ + m₁) + m_w) g (MODEL.md §1).
+fn axle_load() -> f64 {
+    (0.5 * (0.5 * M0 + M1) + MW) * G
+}
+
+fn first_frequency_hz() -> f64 {
+    (PI / SPAN).powi(2) * (ei() / MASS_PER_M).sqrt() / (2.0 * PI)
+}
+
+fn paper_train_axles(cars: usize) -> Vec<f64> {
+    (0..cars)
+        .flat_map(|c| CAR_AXLES.iter().map(move |o| c as f64 * CAR_PERIOD + o))
+        .collect()
+}
+
+fn col(h: &History, name: &str) -> Vec<f64> {
+    h.column(name)
+        .unwrap_or_else(|| panic!("history has no column {name}; columns {:?}", h.columns))
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}
+
+// ---------------------------------------------------------------------------------------------
+// Independent closed forms
+// ---------------------------------------------------------------------------------------------
+
+/// Exact EB influence line: mid-span deflection of a simply supported beam under a unit load at
+/// x [m/N]: x(3L² − 4x²)/(48EI) for x ≤ L/2, symmetric; 0 off the span.
+fn midspan_influence_exact(l: f64, ei: f64, x: f64) -> f64 {
+    if !(0.0..=l).contains(&x) {
+        return 0.0;
+    }
+    let s = if x <= 0.5 * l { x } else { l - x };
+    s * (3.0 * l * l - 4.0 * s * s) / (48.0 * ei)
+}
+
+/// Exact EB influence line at a general point a under a unit load at x [m/N], written from the
+/// textbook formula for the left part of the beam, w(a) = P b a (L² − a² − b²)/(6 L EI), a ≤ x,
+/// b = L − x, and Maxwell symmetry otherwise.
+fn influence_exact(l: f64, ei: f64, a: f64, x: f64) -> f64 {
+    if !(0.0..=l).contains(&x) || !(0.0..=l).contains(&a) {
+        return 0.0;
+    }
+    let (aa, xx) = if a <= x { (a, x) } else { (x, a) };
+    let b = l - xx;
+    b * aa * (l * l - aa * aa - b * b) / (6.0 * l * ei)
+}
+
+/// (q, q̇) at τ of q̈ + 2ξωq̇ + ω²q = f₀ sin(Ωτ), q(0) = q̇(0) = 0, written from the complex
+/// particular solution q_p = Im(f₀ e^{iΩτ}/(ω² − Ω² + 2iξωΩ)) plus the damped homogeneous part.
+fn sdof_sine(omega: f64, xi: f64, f0: f64, big: f64, tau: f64) -> (f64, f64) {
+    let (dr, di) = (omega * omega - big * big, 2.0 * xi * omega * big);
+    let den = dr * dr + di * di;
+    assert!(
+        den > 0.0,
+        "exact undamped resonance is not used in these tests"
+    );
+    // C = f0 / (dr + i di)
+    let (cr, ci) = (f0 * dr / den, -f0 * di / den);
+    let (s, c) = (big * tau).sin_cos();
+    let qp = cr * s + ci * c;
+    let qpd = big * (cr * c - ci * s);
+    let wd = omega * (1.0 - xi * xi).sqrt();
+    let a = -ci; // q_h(0) = −q_p(0)
+    let b = (-big * cr + xi * omega * a) / wd; // q̇_h(0) = −q̇_p(0)
+    let e = (-xi * omega * tau).exp();
+    let (sd, cd) = (wd * tau).sin_cos();
+    let qh = e * (a * cd + b * sd);
+    let qhd = e * ((-xi * omega * a + wd * b) * cd + (-xi * omega * b - wd * a) * sd);
+    (qp + qh, qpd + qhd)
+}
+
+/// Free damped vibration from (q₀, q̇₀) after a time s.
+fn sdof_free(omega: f64, xi: f64, q0: f64, qd0: f64, s: f64) -> f64 {
+    let wd = omega * (1.0 - xi * xi).sqrt();
+    let (sn, cs) = (wd * s).sin_cos();
+    (-xi * omega * s).exp() * (q0 * cs + (qd0 + xi * omega * q0) / wd * sn)
+}
+
+/// Closed-form modal mid-span deflection at time t under equal forces P at `axles` (offsets
+/// behind the first) moving at v over the paper bridge, `modes` modes, damping ξ.
+struct MovingForces {
+    l: f64,
+    v: f64,
+    p: f64,
+    axles: Vec<f64>,
+    /// (ω_j, Ω_j, φ_j(L/2), state at exit (q, q̇) per unit f₀).
+    modes: Vec<(f64, f64, f64, (f64, f64))>,
+    f0: f64,
+    xi: f64,
+}
+
+impl MovingForces {
+    fn new(axles: &[f64], p: f64, v: f64, modes: usize) -> Self {
+        let l = SPAN;
+        let xi = XI;
+        let c = (ei() / MASS_PER_M).sqrt();
+        let modes = (1..=modes)
+            .map(|j| {
+                let kj = j as f64 * PI / l;
+                let omega = kj * kj * c;
+                let big = kj * v;
+                let exit = sdof_sine(omega, xi, 1.0, big, l / v);
+                (omega, big, (kj * 0.5 * l).sin(), exit)
+            })
+            .collect();
+        MovingForces {
+            l,
+            v,
+            p,
+            axles: axles.to_vec(),
+            modes,
+            f0: 2.0 * p / (MASS_PER_M * l),
+            xi,
+        }
+    }
+
+    fn midspan(&self, t: f64) -> f64 {
+        let t_on = self.l / self.v;
+        let mut w = 0.0;
+        for &(omega, big, phi_mid, (qe, qde)) in &self.modes {
+            if phi_mid.abs() < 1e-12 {
+                continue; // even modes have a node at mid-span
+            }
+            let mut q = 0.0;
+            for &o in &self.axles {
+                let tau = t - o / self.v;
+                if tau <= 0.0 {
+                    continue;
+                }
+                if tau <= t_on {
+                    q += sdof_sine(omega, self.xi, self.f0, big, tau).0;
+                } else {
+                    q += sdof_free(omega, self.xi, self.f0 * qe, self.f0 * qde, tau - t_on);
+                }
+            }
+            w += phi_mid * q;
+        }
+        w
+    }
+
+    /// Exact static maximum of the mid-span deflection under the same forces, scanning the
+    /// front-axle position at 1 mm and refining by golden section.
+    fn static_max_exact(&self) -> f64 {
+        let len = self.axles.iter().cloned().fold(0.0, f64::max);
+        let f = |xf: f64| -> f64 {
+            self.axles
+                .iter()
+                .map(|o| self.p * midspan_influence_exact(self.l, ei(), xf - o))
+                .sum()
+        };
+        let h = 1e-3;
+        let n = ((self.l + len) / h).ceil() as usize;
+        let (mut best, mut xb) = (f64::NEG_INFINITY, 0.0);
+        for i in 0..=n {
+            let x = i as f64 * h;
+            let w = f(x);
+            if w > best {
+                best = w;
+                xb = x;
+            }
+        }
+        golden_max(&f, xb - h, xb + h).max(best)
+    }
+}
+
+fn golden_max(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let mut c = b - g * (b - a);
+    let mut d = a + g * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..80 {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = f(d);
+        }
+    }
+    f(0.5 * (a + b))
+}
+
+fn moving_force_case(axles: Vec<f64>, p: f64, v: f64) -> Case {
+    Case {
+        speed_m_s: v,
+        vehicle: VehicleSpec {
+            model: VehicleModel::MovingForce,
+            force_n: Some(p),
+            axles_m: Some(axles),
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+/// Run tbi on moving forces and compare with the closed form: (history error / peak, DAF, DAF_ref).
+fn moving_force_errors(label: &str, axles: Vec<f64>, v: f64) -> (f64, f64, f64) {
+    let p = axle_load();
+    let case = moving_force_case(axles.clone(), p, v);
+    let out = simulate(&case, true).expect("moving-force case runs");
+    let h = out.history.expect("history");
+    let t = col(&h, "t_s");
+    let w = col(&h, "midspan_deflection_m");
+    assert!(
+        t[0].abs() < 1e-12,
+        "history starts at t = 0 (first force at the support)"
+    );
+    let cf = MovingForces::new(&axles, p, v, case.bridge.modes);
+    let wref: Vec<f64> = t.iter().map(|&ti| cf.midspan(ti)).collect();
+    let peak = max_abs(&wref);
+    let err = w
+        .iter()
+        .zip(&wref)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+        / peak;
+    // continuous-time maximum of the closed form, refined around the sampled maximum
+    let imax = wref
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.partial_cmp(b.1).unwrap())
+        .unwrap()
+        .0;
+    let (ta, tb) = (t[imax.saturating_sub(1)], t[(imax + 1).min(t.len() - 1)]);
+    let wmax_ref = (0..=400)
+        .map(|i| cf.midspan(ta + (tb - ta) * i as f64 / 400.0))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let stat = cf.static_max_exact();
+    let daf_ref = wmax_ref / stat;
+    let s = &out.summary;
+    println!(
+        "{label} v = {v:.2} m/s: history err/peak = {err:.3e}, DAF tbi = {:.6}, closed form = {daf_ref:.6} \
+         (rel {:.2e}); static tbi = {:.6e} m, exact = {stat:.6e} m",
+        s.daf,
+        rel(s.daf, daf_ref),
+        s.static_midspan_deflection_m
+    );
+    // the solver's static reference (same modes) against the exact influence lines
+    assert!(
+        rel(s.static_midspan_deflection_m, stat) < 1e-4,
+        "{label} v={v}: static {} vs exact {stat}",
+        s.static_midspan_deflection_m
+    );
+    (err, s.daf, daf_ref)
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. Moving forces against the closed form
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn closed_form_helper_matches_duhamel_quadrature() {
+    // Check the test's own closed form against Duhamel's integral by Simpson quadrature, so the
+    // reference used below is itself verified.
+    let c = (ei() / MASS_PER_M).sqrt();
+    for (j, v) in [(1usize, 77.76), (1, 20.0), (3, 100.0)] {
+        let kj = j as f64 * PI / SPAN;
+        let (omega, big) = (kj * kj * c, kj * v);
+        let wd = omega * (1.0 - XI * XI).sqrt();
+        let duhamel = |tau: f64| -> f64 {
+            let n = 20_000;
+            let h = tau / n as f64;
+            let f = |s: f64| {
+                (big * s).sin() * (-XI * omega * (tau - s)).exp() * (wd * (tau - s)).sin() / wd
+            };
+            let mut acc = f(0.0) + f(tau);
+            for i in 1..n {
+                acc += if i % 2 == 1 { 4.0 } else { 2.0 } * f(i as f64 * h);
+            }
+            acc * h / 3.0
+        };
+        let taus: Vec<f64> = (1..=12).map(|i| i as f64 * SPAN / v / 12.0).collect();
+        let qd: Vec<f64> = taus.iter().map(|&t| duhamel(t)).collect();
+        let peak = max_abs(&qd);
+        for (t, q) in taus.iter().zip(&qd) {
+            let (qc, _) = sdof_sine(omega, XI, 1.0, big, *t);
+            assert!(
+                (qc - q).abs() < 1e-9 * peak,
+                "mode {j}, v {v}, τ {t}: closed {qc} vs Duhamel {q}"
+            );
+        }
+        // velocity by central difference of the closed form
+        let t = 0.37 * SPAN / v;
+        let e = 1e-6;
+        let num = (sdof_sine(omega, XI, 1.0, big, t + e).0
+            - sdof_sine(omega, XI, 1.0, big, t - e).0)
+            / (2.0 * e);
+        let (_, qdot) = sdof_sine(omega, XI, 1.0, big, t);
+        assert!((num - qdot).abs() < 1e-6 * qdot.abs().max(peak * omega));
+    }
+}
+
+#[test]
+fn moving_single_force_matches_closed_form() {
+    for v in [20.0, 50.0, 100.0] {
+        let (err, daf, daf_ref) = moving_force_errors("single force", vec![0.0], v);
+        assert!(err < 5e-3, "v = {v}: history error {err:.3e} of the peak");
+        assert!(
+            rel(daf, daf_ref) < 5e-3,
+            "v = {v}: DAF {daf} vs closed form {daf_ref}"
+        );
+    }
+}
+
+#[test]
+fn moving_train_of_forces_matches_closed_form() {
+    let vcr = CAR_PERIOD * first_frequency_hz();
+    assert!((vcr - 77.76).abs() < 0.01, "v_cr = {vcr}");
+    for v in [40.0, vcr] {
+        let (err, daf, daf_ref) =
+            moving_force_errors("paper train (20 forces)", paper_train_axles(5), v);
+        assert!(err < 5e-3, "v = {v}: history error {err:.3e} of the peak");
+        assert!(
+            rel(daf, daf_ref) < 5e-3,
+            "v = {v}: DAF {daf} vs closed form {daf_ref}"
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. DAF → 1 as v → 0
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn daf_tends_to_one_as_speed_tends_to_zero() {
+    // Quasi-static theory: the dynamic part of the response is O(α²), α = v/(2 f₁ L) the speed
+    // parameter (damped bridge, load crossing slowly), so |DAF − 1| ≲ a few α².
+    let mut devs = Vec::new();
+    for v in [1.0, 0.5, 0.25] {
+        let case = Case {
+            speed_m_s: v,
+            solver: SolverSpec {
+                dt_s: 0.01,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let s = simulate(&case, false).unwrap().summary;
+        let alpha = v / (2.0 * first_frequency_hz() * SPAN);
+        let dev = (s.daf - 1.0).abs();
+        println!(
+            "slow crossing v = {v} m/s: DAF = {:.7}, |DAF − 1| = {dev:.3e} = {:.2} α² (α = {alpha:.2e})",
+            s.daf,
+            dev / (alpha * alpha)
+        );
+        assert!(dev < 10.0 * alpha * alpha, "v = {v}: |DAF − 1| = {dev}");
+        devs.push((v, dev));
+    }
+    for w in devs.windows(2) {
+        assert!(
+            w[1].1 < w[0].1 / 2.5,
+            "|DAF − 1| must fall about quadratically with v: {devs:?}"
+        );
+    }
+    assert!(devs[1].1 < 2e-3 && devs[2].1 < 1e-3);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. Sprung mass (MODEL.md §4)
+// ---------------------------------------------------------------------------------------------
+
+const SM_L: f64 = 25.0;
+const SM_EI: f64 = 2.87e9 * 2.90;
+const SM_M: f64 = 2303.0;
+const SM_MV: f64 = 5750.0;
+const SM_KV: f64 = 1595e3;
+const SM_V: f64 = 27.78;
+
+/// Independent RK4 modal solution of the sprung mass on the undamped beam:
+/// (max mid-span deflection, its time, max |z̈|, its time), sampled every RK4 step.
+fn sprung_mass_rk4(modes: usize, dt: f64) -> (f64, f64, f64, f64) {
+    let mm = 0.5 * SM_M * SM_L;
+    let om2: Vec<f64> = (1..=modes)
+        .map(|j| (j as f64 * PI / SM_L).powi(4) * SM_EI / SM_M)
+        .collect();
+    let n = modes;
+    // state: q[0..n], qd[n..2n], z, zd   (z measured from static equilibrium, downward)
+    let deriv = |t: f64, s: &[f64], d: &mut [f64]| -> f64 {
+        let x = SM_V * t;
+        let mut w = 0.0;
+        let mut phi = vec![0.0; n];
+        for j in 0..n {
+            phi[j] = ((j + 1) as f64 * PI * x / SM_L).sin();
+            w += phi[j] * s[j];
+        }
+        let nf = SM_MV * G + SM_KV * (s[2 * n] - w); // contact force, downward on the beam
+        for j in 0..n {
+            d[j] = s[n + j];
+            d[n + j] = -om2[j] * s[j] + phi[j] * nf / mm;
+        }
+        d[2 * n] = s[2 * n + 1];
+        let zdd = -SM_KV * (s[2 * n] - w) / SM_MV;
+        d[2 * n + 1] = zdd;
+        zdd
+    };
+    let t_end = SM_L / SM_V;
+    let steps = (t_end / dt).round() as usize;
+    let h = t_end / steps as f64;
+    let dim = 2 * n + 2;
+    let mut s = vec![0.0; dim];
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
+        vec![0.0; dim],
+        vec![0.0; dim],
+        vec![0.0; dim],
+        vec![0.0; dim],
+        vec![0.0; dim],
+    );
+    let mid: Vec<f64> = (1..=n).map(|j| (j as f64 * PI * 0.5).sin()).collect();
+    let (mut wmax, mut tw, mut amax, mut ta) = (0.0, 0.0, 0.0, 0.0);
+    for i in 0..steps {
+        let t = i as f64 * h;
+        let a = deriv(t, &s, &mut k1);
+        if a.abs() > amax {
+            amax = a.abs();
+            ta = t;
+        }
+        for d in 0..dim {
+            tmp[d] = s[d] + 0.5 * h * k1[d];
+        }
+        deriv(t + 0.5 * h, &tmp, &mut k2);
+        for d in 0..dim {
+            tmp[d] = s[d] + 0.5 * h * k2[d];
+        }
+        deriv(t + 0.5 * h, &tmp, &mut k3);
+        for d in 0..dim {
+            tmp[d] = s[d] + h * k3[d];
+        }
+        deriv(t + h, &tmp, &mut k4);
+        for d in 0..dim {
+            s[d] += h / 6.0 * (k1[d] + 2.0 * k2[d] + 2.0 * k3[d] + k4[d]);
+        }
+        let w: f64 = (0..n).map(|j| mid[j] * s[j]).sum();
+        if w > wmax {
+            wmax = w;
+            tw = t + h;
+        }
+    }
+    (wmax, tw, amax, ta)
+}
+
+fn sprung_mass_case(modes: usize, dt: f64) -> Case {
+    Case {
+        speed_m_s: SM_V,
+        bridge: BridgeSpec {
+            span_m: SM_L,
+            youngs_modulus_pa: Some(2.87e9),
+            second_moment_m4: Some(2.90),
+            mass_per_length_kg_m: SM_M,
+            damping_ratio: Damping::Uniform(0.0),
+            modes,
+            ..Default::default()
+        },
+        vehicle: VehicleSpec {
+            model: VehicleModel::SprungMass,
+            mass_kg: Some(SM_MV),
+            stiffness_n_m: Some(SM_KV),
+            damping_n_s_m: Some(0.0),
+            ..Default::default()
+        },
+        solver: SolverSpec {
+            dt_s: dt,
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+#[test]
+fn sprung_mass_benchmark() {
+    let dt = 1e-4;
+    let s = simulate(&sprung_mass_case(20, dt), false).unwrap().summary;
+    let (wr, twr, ar, tar) = sprung_mass_rk4(20, 1e-5);
+    let stat = SM_MV * G * SM_L.powi(3) / (48.0 * SM_EI);
+    println!(
+        "sprung mass: tbi max w = {:.6} mm at {:.4} s, max |z̈| = {:.6} m/s², static = {:.6} mm",
+        s.max_midspan_deflection_m * 1e3,
+        s.time_of_max_deflection_s,
+        s.max_car_body_accel_m_s2,
+        s.static_midspan_deflection_m * 1e3
+    );
+    println!(
+        "sprung mass: own RK4 (20 modes, 1e-5 s) max w = {:.6} mm at {twr:.4} s, max |z̈| = {ar:.6} m/s² at {tar:.4} s",
+        wr * 1e3
+    );
+    // MODEL.md §4 numbers
+    assert!(rel(s.max_midspan_deflection_m, 2.407e-3) < 0.01);
+    assert!(rel(s.max_car_body_accel_m_s2, 0.148) < 0.03);
+    assert!(
+        (s.time_of_max_deflection_s - 0.371).abs() <= 5.0 * dt,
+        "time of max deflection {}",
+        s.time_of_max_deflection_s
+    );
+    assert!(rel(s.static_midspan_deflection_m, stat) < 1e-4);
+    assert!((stat - 2.206e-3).abs() < 0.5e-6);
+    // own RK4 reference (much tighter)
+    assert!(rel(s.max_midspan_deflection_m, wr) < 1e-4, "vs RK4 {wr}");
+    assert!(rel(s.max_car_body_accel_m_s2, ar) < 1e-3, "vs RK4 {ar}");
+    assert!((s.time_of_max_deflection_s - twr).abs() <= 3.0 * dt);
+}
+
+/// Independent RK4 modal solution of one unsprung mass m in permanent contact crossing the
+/// undamped MODEL.md §4 beam: M q̈ = f with M = M_m I + m φφᵀ (inverted by Sherman–Morrison),
+/// f = −M_m ω² q + φ m (g − 2v φ′ᵀq̇ − v² φ″ᵀq). Returns samples every `every` steps:
+/// (t, mid-span deflection, contact force N = m(g − z̈_w)).
+fn moving_mass_rk4(v: f64, mass: f64, modes: usize, h: f64, every: usize) -> Vec<(f64, f64, f64)> {
+    let n = modes;
+    let mm = 0.5 * SM_M * SM_L;
+    let om2: Vec<f64> = (1..=n)
+        .map(|j| (j as f64 * PI / SM_L).powi(4) * SM_EI / SM_M)
+        .collect();
+    // returns q̈ and the contact force
+    let accel = |t: f64, q: &[f64], qd: &[f64], qdd: &mut [f64]| -> f64 {
+        let x = v * t;
+        let mut phi = vec![0.0; n];
+        let (mut d2q, mut d1qd) = (0.0, 0.0);
+        for j in 0..n {
+            let k = (j + 1) as f64 * PI / SM_L;
+            let (sn, cs) = (k * x).sin_cos();
+            phi[j] = sn;
+            d1qd += k * cs * qd[j]; // φ′ᵀq̇
+            d2q += -k * k * sn * q[j]; // φ″ᵀq
+        }
+        let known = 2.0 * v * d1qd + v * v * d2q; // z̈_w − φᵀq̈
+        let mut f: Vec<f64> = (0..n)
+            .map(|j| -mm * om2[j] * q[j] + phi[j] * mass * (G - known))
+            .collect();
+        let pf: f64 = (0..n).map(|j| phi[j] * f[j]).sum();
+        let pp: f64 = phi.iter().map(|p| p * p).sum();
+        let c = mass * pf / (mm + mass * pp);
+        for j in 0..n {
+            f[j] = (f[j] - c * phi[j]) / mm;
+            qdd[j] = f[j];
+        }
+        let pq: f64 = (0..n).map(|j| phi[j] * qdd[j]).sum();
+        mass * (G - known - pq)
+    };
+    let steps = ((SM_L / v) / h).floor() as usize;
+    let mid: Vec<f64> = (1..=n).map(|j| (j as f64 * PI * 0.5).sin()).collect();
+    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
+    let mut out = Vec::new();
+    let mut a = vec![vec![0.0; n]; 4];
+    let (mut tq, mut tqd) = (vec![0.0; n], vec![0.0; n]);
+    let mut kq = vec![vec![0.0; n]; 4];
+    for i in 0..=steps {
+        let t = i as f64 * h;
+        let nf = accel(t, &q, &qd, &mut a[0]);
+        if i % every == 0 {
+            out.push((t, (0..n).map(|j| mid[j] * q[j]).sum(), nf));
+        }
+        if i == steps {
+            break;
+        }
+        kq[0].copy_from_slice(&qd);
+        for st in 1..4 {
+            let c = if st == 3 { h } else { 0.5 * h };
+            for j in 0..n {
+                tq[j] = q[j] + c * kq[st - 1][j];
+                tqd[j] = qd[j] + c * a[st - 1][j];
+            }
+            kq[st].copy_from_slice(&tqd);
+            accel(t + c, &tq, &tqd, &mut a[st]);
+        }
+        for j in 0..n {
+            q[j] += h / 6.0 * (kq[0][j] + 2.0 * kq[1][j] + 2.0 * kq[2][j] + kq[3][j]);
+            qd[j] += h / 6.0 * (a[0][j] + 2.0 * a[1][j] + 2.0 * a[2][j] + a[3][j]);
+        }
+    }
+    out
+}
+
+#[test]
+fn moving_mass_matches_independent_rk4() {
+    // The moving mass exercises the wheel-inertia terms m_w(φᵀq̈ + 2v φ′ᵀq̇ + v² φ″ᵀq) that
+    // the moving-force and sprung-mass checks do not.
+    let mass = 5750.0;
+    let mut contact_errs = Vec::new();
+    // 20 modes: the deflection; 5 modes: the contact force, whose high-mode content (undamped,
+    // thousands of periods of mode 20 per passage) no method resolves in phase.
+    for (v, dt, modes) in [
+        (27.78, 1e-4, 20),
+        (60.0, 1e-4, 20),
+        (27.78, 1e-4, 5),
+        (60.0, 1e-4, 5),
+        (60.0, 5e-5, 5),
+    ] {
+        let mut case = sprung_mass_case(modes, dt);
+        case.speed_m_s = v;
+        case.vehicle = VehicleSpec {
+            model: VehicleModel::MovingMass,
+            mass_kg: Some(mass),
+            ..Default::default()
+        };
+        let h = simulate(&case, true).unwrap().history.unwrap();
+        let (t, w, nf) = (
+            col(&h, "t_s"),
+            col(&h, "midspan_deflection_m"),
+            col(&h, "wheel1_contact_n"),
+        );
+        let every = (dt / 1e-5f64).round() as usize;
+        let reference = moving_mass_rk4(v, mass, modes, 1e-5, every);
+        let peak = reference.iter().map(|r| r.1.abs()).fold(0.0, f64::max);
+        let (mut ew, mut en): (f64, f64) = (0.0, 0.0);
+        let mut cnt = 0;
+        for (i, r) in reference.iter().enumerate() {
+            if i >= t.len() {
+                break;
+            }
+            assert!((t[i] - r.0).abs() < 1e-9);
+            ew = ew.max((w[i] - r.1).abs());
+            en = en.max((nf[i] - r.2).abs());
+            cnt += 1;
+        }
+        assert!(cnt + 2 >= t.len());
+        let wmax = max_abs(&w);
+        let nmin = nf.iter().cloned().fold(f64::INFINITY, f64::min);
+        let rmin = reference.iter().map(|r| r.2).fold(f64::INFINITY, f64::min);
+        println!(
+            "moving mass v = {v}, dt = {dt:.0e}, {modes} modes: max w tbi {:.6e} m, RK4 {peak:.6e} m; history err/peak {:.2e}; \
+             contact force err/(mg) {:.2e}; min contact tbi {nmin:.1} N, RK4 {rmin:.1} N",
+            wmax,
+            ew / peak,
+            en / (mass * G)
+        );
+        assert!(
+            ew < 2e-4 * peak,
+            "v = {v}: deflection history error {:.3e} of the peak",
+            ew / peak
+        );
+        if modes == 5 {
+            assert!(
+                en < 2e-3 * mass * G,
+                "v = {v}: contact force error {:.3e} of mg",
+                en / (mass * G)
+            );
+            contact_errs.push(en);
+        }
+    }
+    // second order in Δt for the contact force too
+    let ratio = contact_errs[1] / contact_errs[2];
+    assert!(
+        (3.0..=5.0).contains(&ratio),
+        "contact-force error ratio {ratio}"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. Convergence in Δt
+// ---------------------------------------------------------------------------------------------
+
+struct Run {
+    t: Vec<f64>,
+    w: Vec<f64>,
+    acc: Vec<Vec<f64>>,
+}
+
+fn car_run(dt: f64, split: bool, cars: usize) -> Run {
+    let case = Case {
+        speed_m_s: 80.0,
+        vehicle: VehicleSpec {
+            cars: Some(cars),
+            ..Default::default()
+        },
+        track: TrackSpec {
+            defects: Some(DefectSpec::default()),
+            ..Default::default()
+        },
+        solver: SolverSpec {
+            dt_s: dt,
+            split_events: split,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let h = simulate(&case, true).unwrap().history.unwrap();
+    Run {
+        t: col(&h, "t_s"),
+        w: col(&h, "midspan_deflection_m"),
+        acc: (1..=cars)
+            .map(|c| col(&h, &format!("car{c}_accel_m_s2")))
+            .collect(),
+    }
+}
+
+/// (deflection error / peak, body-acceleration error / peak) of `run` against `reference`
+/// at the common samples.
+fn history_errors(run: &Run, reference: &Run, ratio: usize) -> (f64, f64) {
+    let mut ew: f64 = 0.0;
+    let mut ea: f64 = 0.0;
+    let mut n = 0;
+    for (i, &t) in run.t.iter().enumerate() {
+        let j = i * ratio;
+        if j >= reference.t.len() {
+            break;
+        }
+        assert!(
+            (reference.t[j] - t).abs() < 1e-9,
+            "sample {i}: t {t} vs {}",
+            reference.t[j]
+        );
+        ew = ew.max((run.w[i] - reference.w[j]).abs());
+        for c in 0..run.acc.len() {
+            ea = ea.max((run.acc[c][i] - reference.acc[c][j]).abs());
+        }
+        n += 1;
+    }
+    assert!(n + 2 >= run.t.len());
+    let pw = max_abs(&reference.w);
+    let pa = reference.acc.iter().map(|a| max_abs(a)).fold(0.0, f64::max);
+    (ew / pw, ea / pa)
+}
+
+#[test]
+fn newmark_converges_second_order_in_dt() {
+    let cars = 5;
+    let refine = 16usize;
+    let reference = car_run(DT0 / refine as f64, true, cars);
+    let factors = [2.0, 1.0, 0.5, 0.25];
+    let mut rows = Vec::new();
+    for split in [true, false] {
+        let mut errs = Vec::new();
+        for f in factors {
+            let dt = DT0 * f;
+            let ratio = (dt / (DT0 / refine as f64)).round() as usize;
+            let run = car_run(dt, split, cars);
+            errs.push(history_errors(&run, &reference, ratio));
+        }
+        for (i, f) in factors.iter().enumerate() {
+            let (ew, ea) = errs[i];
+            let ratios = if i > 0 {
+                format!(
+                    "  ratios w {:.2}, a {:.2}",
+                    errs[i - 1].0 / ew,
+                    errs[i - 1].1 / ea
+                )
+            } else {
+                String::new()
+            };
+            println!(
+                "split_events = {split:5}: dt = {:.4e} s  err w/peak = {ew:.3e}, err body accel/peak = {ea:.3e}{ratios}",
+                DT0 * f
+            );
+        }
+        rows.push(errs);
+    }
+    // with event splitting: second order for both quantities
+    let errs = &rows[0];
+    for i in 1..errs.len() {
+        let rw = errs[i - 1].0 / errs[i].0;
+        let ra = errs[i - 1].1 / errs[i].1;
+        assert!(
+            (3.0..=5.0).contains(&rw),
+            "deflection error ratio {rw:.2} at dt = {}",
+            DT0 * factors[i]
+        );
+        assert!(
+            (3.0..=5.0).contains(&ra),
+            "body acceleration error ratio {ra:.2} at dt = {}",
+            DT0 * factors[i]
+        );
+    }
+    // at the paper's Δt the split scheme is accurate
+    assert!(
+        errs[1].0 < 1e-3 && errs[1].1 < 1e-2,
+        "errors at dt0: {:?}",
+        errs[1]
+    );
+    // without splitting the error is never smaller than with it (reported, order not asserted)
+    let nosplit = &rows[1];
+    for i in 0..factors.len() {
+        assert!(nosplit[i].1 >= 0.5 * errs[i].1);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. Convergence with the number of modes
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn modal_truncation_converges() {
+    let mut res = Vec::new();
+    for modes in [5usize, 10, 20, 40] {
+        let case = Case {
+            speed_m_s: 80.0,
+            bridge: BridgeSpec {
+                modes,
+                ..Default::default()
+            },
+            track: TrackSpec {
+                defects: Some(DefectSpec::default()),
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let s = simulate(&case, false).unwrap().summary;
+        println!(
+            "modes = {modes:2}: DAF = {:.7}, max w = {:.7e} m, static = {:.7e} m",
+            s.daf, s.max_midspan_deflection_m, s.static_midspan_deflection_m
+        );
+        res.push((s.daf, s.max_midspan_deflection_m));
+    }
+    let d = |i: usize, k: usize| -> (f64, f64) {
+        (
+            (res[i].0 - res[k].0).abs() / res[k].0,
+            (res[i].1 - res[k].1).abs() / res[k].1,
+        )
+    };
+    let (d1, d2, d3) = (d(0, 1), d(1, 2), d(2, 3));
+    println!(
+        "modes: successive rel. differences DAF {:.2e} {:.2e} {:.2e}; max w {:.2e} {:.2e} {:.2e}",
+        d1.0, d2.0, d3.0, d1.1, d2.1, d3.1
+    );
+    assert!(d2.0 < d1.0 && d3.0 < d2.0, "DAF differences must shrink");
+    assert!(
+        d2.1 < d1.1 && d3.1 < d2.1,
+        "max deflection differences must shrink"
+    );
+    assert!(d3.0 < 1e-4 && d3.1 < 1e-4, "20 vs 40 modes: {d3:?}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// 6. Statics
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn static_axle_loads() {
+    let model = Model::new(&Case::default()).unwrap();
+    let r = axle_load();
+    assert!((r - 134_764.875).abs() < 1e-6);
+    assert!((r / 1e3 - 134.76).abs() < 0.005, "R = {r} N ≈ 134.76 kN");
+    assert_eq!(model.train.wheels.len(), 20);
+    for (k, w) in model.train.wheels.iter().enumerate() {
+        assert!(
+            rel(w.static_load_n, r) < 1e-12,
+            "wheel {k}: {}",
+            w.static_load_n
+        );
+        let expect = (k / 4) as f64 * CAR_PERIOD + CAR_AXLES[k % 4];
+        assert!(
+            (w.offset_m - expect).abs() < 1e-12,
+            "wheel {k} offset {}",
+            w.offset_m
+        );
+    }
+    assert!(rel(model.train.total_load_n(), 20.0 * r) < 1e-12);
+}
+
+#[test]
+fn static_sag_of_coupled_train_equals_exact_influence_lines() {
+    let model = Model::new(&Case::default()).unwrap();
+    let n = model.modes();
+    let r = axle_load();
+    let axles = paper_train_axles(5);
+    let mid: Vec<f64> = (1..=n).map(|j| (j as f64 * PI * 0.5).sin()).collect();
+    let exact_at = |a: f64, xf: f64| -> f64 {
+        axles
+            .iter()
+            .map(|o| r * influence_exact(SPAN, ei(), a, xf - o))
+            .sum()
+    };
+    for xf in [3.7, 15.0, 27.3, 40.0, 61.1, 88.8, 121.9, 140.0] {
+        let u = static_solution(&model, xf).expect("static solve");
+        let w: f64 = (0..n).map(|j| mid[j] * u[j]).sum();
+        let we = exact_at(0.5 * SPAN, xf);
+        println!(
+            "static: front axle at {xf:6.1} m: coupled {w:.6e} m, exact {we:.6e} m, rel {:.2e}",
+            rel(w, we)
+        );
+        assert!(rel(w, we) < 1e-4, "front axle at {xf}: {w} vs {we}");
+        // cross-check the crate's exact influence with ours
+        let wc: f64 = axles
+            .iter()
+            .map(|o| r * exact_influence(SPAN, ei(), 0.5 * SPAN, xf - o))
+            .sum();
+        assert!(rel(wc, we) < 1e-12);
+        // the statically determinate cars follow the rail: body bounce = mean of its wheel
+        // deflections, pitch = (front − rear bogie)/l₀
+        for c in 0..5 {
+            let o = model.unit_offset(c);
+            let zw: Vec<f64> = (0..4)
+                .map(|a| exact_at(xf - axles[4 * c + a], xf))
+                .collect();
+            let (zb1, zb2) = (0.5 * (zw[0] + zw[1]), 0.5 * (zw[2] + zw[3]));
+            let z0 = 0.5 * (zb1 + zb2);
+            let th0 = (zb1 - zb2) / 17.5;
+            let scale = we.abs().max(1e-6);
+            assert!(
+                (u[o] - z0).abs() < 1e-4 * scale,
+                "car {c}: z0 {} vs {z0}",
+                u[o]
+            );
+            assert!(
+                (u[o + 1] - th0).abs() * 17.5 < 1e-4 * scale,
+                "car {c}: θ0 {} vs {th0}",
+                u[o + 1]
+            );
+            assert!((u[o + 2] - zb1).abs() < 1e-4 * scale);
+            assert!((u[o + 4] - zb2).abs() < 1e-4 * scale);
+        }
+    }
+    // the largest static deflection (MODEL.md §1: ≈ 2.23 mm)
+    let cf = MovingForces::new(&axles, r, 1.0, 1);
+    let smax = cf.static_max_exact();
+    let (tbi_max, _) = tbi_solver::statics::static_max_midspan(&model);
+    println!("static max: exact {smax:.6e} m, tbi (20 modes) {tbi_max:.6e} m");
+    assert!(rel(tbi_max, smax) < 1e-4);
+    // Hand check: the worst position puts the rear bogie of one car and the front bogie of the
+    // next symmetrically about mid-span (axles at ±2 m and ±4.5 m): R·2(13·2024 + 10.5·2259)/(48EI).
+    let hand =
+        r * 2.0 * (13.0 * (2700.0 - 4.0 * 169.0) + 10.5 * (2700.0 - 4.0 * 110.25)) / (48.0 * ei());
+    assert!(rel(smax, hand) < 1e-6, "exact max {smax} vs hand {hand}");
+    // MODEL.md §1 quotes "≈ 2.23 mm"; the exact value is 2.2645 mm (1.5 % higher).
+    assert!(rel(smax, 2.23e-3) < 0.02);
+}
+
+/// Accelerations of a train standing still in its static equilibrium, with a given kernel.
+fn static_residual_accels<K: Kernel>(m: &Model, kernel: &mut K, u: &[f64]) -> Vec<f64> {
+    let nd = m.dofs();
+    let mut kin = Kinematics::new(m);
+    kin.update(m, 0.0, Side::Left);
+    let ud = vec![0.0; nd];
+    let mut b = vec![0.0; nd];
+    let mut a = vec![0.0; nd];
+    kernel.set_coefficients(m, 0.0, 0.0).unwrap();
+    kernel.rhs(m, &kin, u, &ud, &mut b);
+    kernel.solve(m, &kin, &b, &mut a).unwrap();
+    a
+}
+
+#[test]
+fn train_at_rest_in_static_equilibrium_stays_there() {
+    let model = Model::new(&Case::default()).unwrap();
+    let n = model.modes();
+    for xf in [10.0, 33.3, 62.0, 100.0] {
+        let u = static_solution(&model, xf).unwrap();
+        let u = u.as_slice().to_vec();
+        let mut m = model.clone();
+        m.speed_m_s = 0.0;
+        m.x_front0_m = xf;
+        let a_s = static_residual_accels(&m, &mut Structured::new(&m), &u);
+        let a_m = static_residual_accels(&m, &mut Monolithic::new(&m), &u);
+        let worst_s = max_abs(&a_s);
+        let worst_m = max_abs(&a_m);
+        // mid-span acceleration
+        let amid: f64 = (0..n)
+            .map(|j| (j as f64 * PI * 0.5 + PI * 0.5).sin() * a_s[j])
+            .sum();
+        println!("at rest, front axle {xf} m: max |accel| structured {worst_s:.2e}, monolithic {worst_m:.2e} (m/s², rad/s²)");
+        assert!(worst_s < 1e-9 * G, "structured: {a_s:?}");
+        assert!(worst_m < 1e-9 * G, "monolithic: {a_m:?}");
+        assert!(amid.abs() < 1e-9 * G);
+        // and the static state is not trivial
+        assert!(max_abs(&u[..n]) > 1e-4);
+    }
+}
+
+#[test]
+fn train_crawling_on_rigid_smooth_approach_has_no_accelerations() {
+    for v in [1.0, 20.0] {
+        let lead = 100.0;
+        let case = Case {
+            speed_m_s: v,
+            track: TrackSpec {
+                lead_in_m: Some(lead),
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let mut model = Model::new(&case).unwrap();
+        // stop with the first axle 5 m before the bridge
+        model.t_end_s = (lead - 5.0) / v;
+        model.case.solver.dt_s = if v < 10.0 { 0.01 } else { 1e-3 };
+        let out = simulate_model(&model, true, Method::Structured).unwrap();
+        let h = out.history.unwrap();
+        let s = out.summary;
+        assert!(s.steps > 100);
+        let t = col(&h, "t_s");
+        assert!(
+            (t[0] + lead / v).abs() < 1e-9,
+            "t starts at −lead/v: {}",
+            t[0]
+        );
+        assert!(*t.last().unwrap() < 0.0);
+        for c in 1..=5 {
+            for name in ["z_m", "accel_m_s2", "pitch_rad", "pitch_accel_rad_s2"] {
+                let x = col(&h, &format!("car{c}_{name}"));
+                assert_eq!(max_abs(&x), 0.0, "car{c}_{name}");
+            }
+        }
+        assert_eq!(max_abs(&col(&h, "midspan_deflection_m")), 0.0);
+        assert_eq!(s.max_car_body_accel_m_s2, 0.0);
+        assert_eq!(s.max_car_body_pitch_accel_rad_s2, 0.0);
+        assert_eq!(s.max_midspan_accel_m_s2, 0.0);
+        assert!(rel(s.min_contact_force_n, axle_load()) < 1e-12);
+        assert!(rel(s.max_contact_force_n, axle_load()) < 1e-12);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 7. Structured vs monolithic
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn structured_kernel_matches_monolithic_reference() {
+    let case = Case {
+        speed_m_s: 60.0,
+        vehicle: VehicleSpec {
+            cars: Some(5),
+            ..Default::default()
+        },
+        track: TrackSpec {
+            random: Some(RandomSpec {
+                class: Some(5),
+                seed: 7,
+                ..Default::default()
+            }),
+            defects: Some(DefectSpec::default()),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let model = Model::new(&case).unwrap();
+    let a = simulate_model(&model, true, Method::Structured).unwrap();
+    let b = simulate_model(&model, true, Method::Monolithic).unwrap();
+    let (ha, hb) = (a.history.unwrap(), b.history.unwrap());
+    assert_eq!(ha.columns, hb.columns);
+    assert_eq!(ha.rows(), hb.rows());
+    assert_eq!(a.summary.steps, b.summary.steps);
+    let mut worst: f64 = 0.0;
+    for name in ha.columns.iter().filter(|c| *c != "t_s") {
+        let (x, y) = (col(&ha, name), col(&hb, name));
+        let peak = max_abs(&y);
+        let d = x
+            .iter()
+            .zip(&y)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max)
+            / peak;
+        if name == "midspan_deflection_m"
+            || name.ends_with("_accel_m_s2")
+            || name.ends_with("contact_n")
+        {
+            assert!(
+                d < 1e-9,
+                "{name}: structured vs monolithic {d:.3e} of the peak"
+            );
+        }
+        worst = worst.max(d);
+    }
+    println!("structured vs monolithic (class 5 + defect, 5 cars, 60 m/s): worst rel. history difference {worst:.2e}");
+    assert!(rel(a.summary.daf, b.summary.daf) < 1e-9);
+    assert!(
+        rel(
+            a.summary.max_car_body_accel_m_s2,
+            b.summary.max_car_body_accel_m_s2
+        ) < 1e-9
+    );
+    assert!(
+        a.summary.max_car_body_accel_m_s2 > 0.05,
+        "the rough track excites the cars"
+    );
+}
+
+#[test]
+fn structured_kernel_matches_monolithic_for_simple_vehicles() {
+    // moving masses (wheel inertia only) and a sprung mass with unsprung mass and damping,
+    // over a rough track with a defect
+    let track = TrackSpec {
+        random: Some(RandomSpec {
+            class: Some(4),
+            seed: 3,
+            ..Default::default()
+        }),
+        defects: Some(DefectSpec::default()),
+        ..Default::default()
+    };
+    let vehicles = [
+        VehicleSpec {
+            model: VehicleModel::MovingMass,
+            mass_kg: Some(2000.0),
+            axles_m: Some(vec![0.0, 3.0, 11.0]),
+            ..Default::default()
+        },
+        VehicleSpec {
+            model: VehicleModel::SprungMass,
+            mass_kg: Some(20_000.0),
+            stiffness_n_m: Some(1.0e6),
+            damping_n_s_m: Some(2.0e4),
+            unsprung_mass_kg: Some(1500.0),
+            ..Default::default()
+        },
+    ];
+    for vehicle in vehicles {
+        let case = Case {
+            speed_m_s: 45.0,
+            vehicle: vehicle.clone(),
+            track: track.clone(),
+            ..Default::default()
+        };
+        let model = Model::new(&case).unwrap();
+        let a = simulate_model(&model, true, Method::Structured).unwrap();
+        let b = simulate_model(&model, true, Method::Monolithic).unwrap();
+        let (ha, hb) = (a.history.unwrap(), b.history.unwrap());
+        assert_eq!(ha.columns, hb.columns);
+        let mut worst: f64 = 0.0;
+        for name in ha.columns.iter().filter(|c| *c != "t_s") {
+            let (x, y) = (col(&ha, name), col(&hb, name));
+            let peak = max_abs(&y).max(1e-300);
+            let d = x
+                .iter()
+                .zip(&y)
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0, f64::max)
+                / peak;
+            worst = worst.max(d);
+        }
+        println!(
+            "structured vs monolithic, {:?}: worst rel. history difference {worst:.2e}",
+            vehicle.model
+        );
+        assert!(worst < 1e-9, "{:?}: {worst}", vehicle.model);
+    }
+}
+
+#[test]
+fn bridge_given_by_first_frequency() {
+    let case = Case {
+        bridge: BridgeSpec {
+            first_frequency_hz: Some(3.24),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let model = Model::new(&case).unwrap();
+    assert!(rel(model.bridge.first_frequency_hz(), 3.24) < 1e-12);
+    // EI = m (2 f₁ L²/π)²; with f₁ = 3.24 Hz this is the E·I of MODEL.md §1 to 4 digits
+    let ei_f = MASS_PER_M * (2.0 * 3.24 * SPAN * SPAN / PI).powi(2);
+    assert!(rel(model.bridge.ei_n_m2, ei_f) < 1e-12);
+    assert!(rel(model.bridge.ei_n_m2, ei()) < 1e-4);
+    for (j, w) in model.bridge.omega.iter().enumerate() {
+        let jj = (j + 1) as f64;
+        assert!(rel(*w, jj * jj * 2.0 * PI * 3.24) < 1e-12);
+    }
+    let s = simulate(&case, false).unwrap().summary;
+    assert!(rel(s.critical_speeds_m_s[0], 24.0 * 3.24) < 1e-12);
+    assert!(rel(s.critical_speeds_m_s[1], 24.0 * 3.24 / 2.0) < 1e-12);
+}
+
+#[test]
+fn deck_acceleration_bookkeeping() {
+    let case = Case {
+        track: TrackSpec {
+            defects: Some(DefectSpec::default()),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let model = Model::new(&case).unwrap();
+    // EN 1990 A2.4.4.2.1 cutoff max(30 Hz, 1.5 f₁, f₃) = max(30, 4.86, 29.16) = 30 Hz → modes 1–3
+    assert!(rel(model.bridge.deck_cutoff_hz, 30.0) < 1e-12);
+    assert_eq!(model.bridge.deck_modes, 3);
+    let s = simulate(&case, true).unwrap().summary;
+    // the 15 deck points i·L/16 include mid-span
+    assert!(s.max_deck_accel_m_s2 >= s.max_midspan_accel_m_s2);
+    assert!(s.max_deck_accel_en1990_m_s2 <= s.max_deck_accel_m_s2 * (1.0 + 1e-12));
+    assert!(s.max_deck_accel_en1990_m_s2 > 0.0);
+    println!(
+        "deck accel (case 1, 80 m/s): mid-span {:.3} m/s², deck all modes {:.3}, EN 1990 (≤ 30 Hz) {:.3}",
+        s.max_midspan_accel_m_s2, s.max_deck_accel_m_s2, s.max_deck_accel_en1990_m_s2
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// 8. Defect timing
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn defect_entry_times_and_contact_force_jumps() {
+    let v = 80.0;
+    let base = Case {
+        speed_m_s: v,
+        ..Default::default()
+    };
+    let defect = Case {
+        track: TrackSpec {
+            defects: Some(DefectSpec {
+                depth_m: 0.005,
+                length_m: 5.0,
+                first_m: 12.5,
+                spacing_m: 1000.0,
+                count: None,
+            }),
+            ..Default::default()
+        },
+        ..base.clone()
+    };
+    let hs = simulate(&base, true).unwrap().history.unwrap();
+    let hd = simulate(&defect, true).unwrap().history.unwrap();
+    let t = col(&hd, "t_s");
+    assert_eq!(t, col(&hs, "t_s"));
+    let dt = DT0;
+    let (zeta, eta, c0) = (0.005, 5.0, 12.5);
+    let kk = 2.0 * PI / eta;
+    let jump = MW * v * v * 0.5 * zeta * kk * kk;
+    // refined: the wheel shares the r″ jump with the bridge's local mass (20 modes)
+    let phi2: f64 = (1..=20)
+        .map(|j| (j as f64 * PI * c0 / SPAN).sin().powi(2))
+        .sum();
+    let jump_refined = jump / (1.0 + MW * phi2 / (0.5 * MASS_PER_M * SPAN));
+    let r = axle_load();
+    for (w, o) in CAR_AXLES.iter().enumerate() {
+        let t_in = (c0 + o) / v;
+        let t_out = (c0 + eta + o) / v;
+        let expect = [0.15625, 0.1875, 0.375, 0.40625][w];
+        assert!((t_in - expect).abs() < 1e-12);
+        let name = format!("wheel{}_contact_n", w + 1);
+        let (nd, ns) = (col(&hd, &name), col(&hs, &name));
+        let diff: Vec<f64> = nd.iter().zip(&ns).map(|(a, b)| a - b).collect();
+        // before the first wheel reaches the defect, nothing differs
+        let before = t.iter().zip(&diff).filter(|(ti, _)| **ti <= 0.15625 + 1e-9);
+        let pre = before.map(|(_, d)| d.abs()).fold(0.0, f64::max);
+        assert!(
+            pre <= 1e-9 * r,
+            "{name}: difference {pre} N before 0.15625 s"
+        );
+        // step-to-step changes of the difference
+        let steps: Vec<(usize, f64)> = diff.windows(2).map(|p| p[1] - p[0]).enumerate().collect();
+        let i_in = (t_in / dt).round() as usize;
+        let i_out = (t_out / dt).round() as usize;
+        let (jmax, dmax) = steps
+            .iter()
+            .max_by(|a, b| a.1.abs().partial_cmp(&b.1.abs()).unwrap())
+            .copied()
+            .unwrap();
+        let exit_step = steps[i_out].1;
+        println!(
+            "{name}: entry t = {t_in:.5} s (sample {i_in}); largest change of the difference over the run at step {jmax} \
+             [{:.5}, {:.5}] s: {dmax:.1} N; r″-jump m_w v² ζ/2 (2π/η)² = {jump:.1} N (ratio {:.4}), \
+             with bridge local mass {jump_refined:.1} N (ratio {:.4}); exit step {i_out}: {exit_step:.1} N",
+            t[jmax],
+            t[jmax + 1],
+            dmax.abs() / jump,
+            dmax.abs() / jump_refined
+        );
+        assert!(
+            t[jmax] <= t_in + 1e-9 && t_in <= t[jmax + 1] + 1e-9,
+            "{name}: largest change at [{}, {}] does not straddle the entry {t_in}",
+            t[jmax],
+            t[jmax + 1]
+        );
+        assert!(dmax < 0.0, "entering the dip unloads the wheel");
+        // The sampled change lies between the instantaneous jump of a wheel that shares its
+        // r″-jump with the bridge's local modal mass (J/(1 + m_w Σφ²/M_m)) and the bare r″-jump J
+        // (the high modes excited by the step partly ring out within one step).
+        assert!(
+            rel(dmax.abs(), jump) < 0.05,
+            "{name}: jump {dmax} vs {jump}"
+        );
+        assert!(
+            dmax.abs() >= jump_refined * (1.0 - 1e-3) && dmax.abs() <= jump * (1.0 + 1e-3),
+            "{name}: jump {dmax} outside [{jump_refined}, {jump}]"
+        );
+        // leaving the dip reloads it by about the same amount
+        assert!(
+            exit_step > 0.0 && rel(exit_step, jump) < 0.05,
+            "{name}: exit {exit_step}"
+        );
+        assert_eq!(
+            jmax, i_in,
+            "{name}: the sample at the entry records the state just before it"
+        );
+    }
+    // the car-body acceleration equals the smooth one until wheel 1 reaches the defect
+    let (ad, asm) = (col(&hd, "car1_accel_m_s2"), col(&hs, "car1_accel_m_s2"));
+    let mut after: f64 = 0.0;
+    for i in 0..t.len() {
+        let d = (ad[i] - asm[i]).abs();
+        if t[i] <= 0.15625 + 1e-9 {
+            assert!(
+                d <= 1e-12,
+                "car1 accel differs at t = {} before the defect: {d}",
+                t[i]
+            );
+        } else if t[i] < 0.15625 + 0.02 {
+            after = after.max(d);
+        }
+    }
+    let total = ad
+        .iter()
+        .zip(&asm)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!("car1 body acceleration: defect − smooth, max in the 20 ms after entry {after:.3e}, over the run {total:.3e} m/s²");
+    assert!(after > 1e-4, "car body must depart after entry: {after}");
+    // sign conventions: the leading wheel drops into the dip, so the body first moves down
+    // (z > 0) nose-first (θ > 0)
+    let (zd, zs) = (col(&hd, "car1_z_m"), col(&hs, "car1_z_m"));
+    let (pd, ps) = (col(&hd, "car1_pitch_rad"), col(&hs, "car1_pitch_rad"));
+    let i1 = (0.15625 / dt).round() as usize;
+    for i in i1 + 5..i1 + 100 {
+        assert!(
+            zd[i] - zs[i] > 0.0,
+            "body moves down into the dip at t = {}",
+            t[i]
+        );
+        assert!(pd[i] - ps[i] > 0.0, "nose down (θ > 0) at t = {}", t[i]);
+    }
+    println!(
+        "car1 25 ms after entry: Δz = {:.3e} m, Δθ = {:.3e} rad",
+        zd[i1 + 100] - zs[i1 + 100],
+        pd[i1 + 100] - ps[i1 + 100]
+    );
+    assert!(total > 0.05, "the defect excites the car body: {total}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// 9. Random profiles
+// ---------------------------------------------------------------------------------------------
+
+fn spec(class: u32, seed: u64, conv: AmplitudeConvention) -> RandomSpec {
+    RandomSpec {
+        spectrum: SpectrumKind::FraFryba,
+        class: Some(class),
+        seed,
+        amplitude: conv,
+        ..Default::default()
+    }
+}
+
+/// Frýba's FRA PSD, restated from MODEL.md §3.
+fn fryba_psd(a: f64, n: f64) -> f64 {
+    let (n1, n2) = (0.0233, 0.131);
+    a * n2 * n2 * (n * n + n1 * n1) / (n.powi(4) * (n * n + n2 * n2))
+}
+
+const FRYBA_A: [f64; 6] = [15.53e-8, 8.85e-8, 4.92e-8, 2.75e-8, 1.57e-8, 0.98e-8];
+
+#[test]
+fn random_harmonics_are_seeded_and_follow_the_spectrum() {
+    let h1 = Harmonics::from_spec(&spec(4, 1, AmplitudeConvention::Paper));
+    let h1b = Harmonics::from_spec(&spec(4, 1, AmplitudeConvention::Paper));
+    let h2 = Harmonics::from_spec(&spec(4, 2, AmplitudeConvention::Paper));
+    assert_eq!(h1, h1b, "same seed, same harmonics");
+    assert_eq!(h1.amplitude, h2.amplitude);
+    assert_ne!(h1.phase, h2.phase, "different seed, different phases");
+    let same = h1
+        .phase
+        .iter()
+        .zip(&h2.phase)
+        .filter(|(a, b)| a == b)
+        .count();
+    assert_eq!(same, 0);
+    assert_eq!(h1.amplitude.len(), 180);
+    for p in &h1.phase {
+        assert!((0.0..2.0 * PI).contains(p));
+    }
+    // phases look uniform: mean ≈ π, no obvious clustering
+    let mean = h1.phase.iter().sum::<f64>() / 180.0;
+    assert!((mean - PI).abs() < 0.5, "phase mean {mean}");
+    // profiles: same seed identical, different seed different
+    let p1 = RandomProfile::new(h1.clone(), 0.0, 20.0, 500.0);
+    let p1b = RandomProfile::new(h1b, 0.0, 20.0, 500.0);
+    let p2 = RandomProfile::new(h2, 0.0, 20.0, 500.0);
+    let mut dmax: f64 = 0.0;
+    for i in 0..2000 {
+        let x = 0.25 * i as f64 + 0.1;
+        assert_eq!(p1.eval(x), p1b.eval(x));
+        dmax = dmax.max((p1.eval(x).0 - p2.eval(x).0).abs());
+    }
+    assert!(
+        dmax > 1e-3,
+        "different seeds give different profiles: {dmax}"
+    );
+
+    // amplitudes from the independently written PSD, midpoint wavenumbers (both conventions)
+    let dn = (0.131 - 0.0233) / 180.0;
+    let one = Harmonics::from_spec(&spec(4, 1, AmplitudeConvention::OneSided));
+    for k in 0..180 {
+        let nk = 0.0233 + (k as f64 + 0.5) * dn;
+        assert!(rel(h1.wavenumber[k], 2.0 * PI * nk) < 1e-12);
+        assert!(rel(h1.amplitude[k], (4.0 * fryba_psd(2.75e-8, nk) * dn).sqrt()) < 1e-12);
+        assert!(rel(one.amplitude[k], (2.0 * fryba_psd(2.75e-8, nk) * dn).sqrt()) < 1e-12);
+        assert_eq!(one.phase[k], h1.phase[k]);
+    }
+    // the spectrum type agrees with our formula
+    let s = Spectrum::from_spec(&spec(4, 1, AmplitudeConvention::Paper));
+    for n in [0.03, 0.05, 0.1, 0.13] {
+        assert!(rel(s.psd(n), fryba_psd(2.75e-8, n)) < 1e-12);
+    }
+    // US FRA form converted to m²/(cycle/m): S(n) = 2π·1e-4·k A_v Ω_c²/(Ω²(Ω² + Ω_c²)), Ω = 2πn
+    let us = Spectrum::from_spec(&RandomSpec {
+        spectrum: SpectrumKind::FraUs,
+        class: Some(4),
+        ..Default::default()
+    });
+    for n in [0.03, 0.05, 0.1] {
+        let om = 2.0 * PI * n;
+        let oc: f64 = 0.8245;
+        let sv = 0.25 * 0.5376 * oc * oc / (om * om * (om * om + oc * oc));
+        assert!(rel(us.psd(n), 2.0 * PI * 1e-4 * sv) < 1e-12);
+    }
+    // one-sided variance = ∫ S dn over the band (midpoint rule vs fine Simpson quadrature)
+    let m = 200_000;
+    let hq = (0.131 - 0.0233) / m as f64;
+    let mut integral = fryba_psd(2.75e-8, 0.0233) + fryba_psd(2.75e-8, 0.131);
+    for i in 1..m {
+        integral += if i % 2 == 1 { 4.0 } else { 2.0 } * fryba_psd(2.75e-8, 0.0233 + i as f64 * hq);
+    }
+    integral *= hq / 3.0;
+    println!(
+        "one-sided variance Σa²/2 = {:.6e} m², ∫S dn = {integral:.6e} m² (rel {:.2e}); σ = {:.3} mm (paper convention {:.3} mm)",
+        one.variance(),
+        rel(one.variance(), integral),
+        one.variance().sqrt() * 1e3,
+        h1.variance().sqrt() * 1e3
+    );
+    assert!(rel(one.variance(), integral) < 2e-3);
+}
+
+#[test]
+fn random_profile_sample_variance_matches_theory() {
+    let xlen = 50_000.0;
+    let dx = 0.5;
+    let n = (xlen / dx) as usize;
+    for seed in [1u64, 2, 3] {
+        let h = Harmonics::from_spec(&spec(4, seed, AmplitudeConvention::Paper));
+        let (mut s1, mut s2) = (0.0, 0.0);
+        for i in 0..n {
+            let (r, _, _) = h.eval(i as f64 * dx);
+            s1 += r;
+            s2 += r * r;
+        }
+        let mean = s1 / n as f64;
+        let var = s2 / n as f64 - mean * mean;
+        let th = h.variance();
+        let th_sum: f64 = h.amplitude.iter().map(|a| a * a / 2.0).sum();
+        println!(
+            "seed {seed}: sample variance over {xlen} m = {var:.5e} m², Σa²/2 = {th:.5e} m² (rel {:.2e}), mean {mean:.2e} m",
+            rel(var, th)
+        );
+        assert!(rel(th, th_sum) < 1e-12);
+        assert!(rel(var, th) < 0.03, "seed {seed}: {var} vs {th}");
+        assert!(mean.abs() < 0.05 * th.sqrt());
+    }
+}
+
+#[test]
+fn random_classes_and_conventions_scale_exactly() {
+    let h4 = Harmonics::from_spec(&spec(4, 11, AmplitudeConvention::Paper));
+    let h5 = Harmonics::from_spec(&spec(5, 11, AmplitudeConvention::Paper));
+    let h6 = Harmonics::from_spec(&spec(6, 11, AmplitudeConvention::Paper));
+    assert_eq!(h4.phase, h5.phase);
+    assert_eq!(h4.phase, h6.phase);
+    assert!(rel(h5.variance() / h4.variance(), FRYBA_A[4] / FRYBA_A[3]) < 1e-12);
+    assert!(rel(h6.variance() / h4.variance(), FRYBA_A[5] / FRYBA_A[3]) < 1e-12);
+    let one = Harmonics::from_spec(&spec(4, 11, AmplitudeConvention::OneSided));
+    assert!(
+        rel(h4.variance(), 2.0 * one.variance()) < 1e-12,
+        "paper = 2 × one-sided variance"
+    );
+    // profiles are proportional (same phases, amplitudes scaled by √(A ratio))
+    let (p4, p5, p6) = (
+        RandomProfile::new(h4, 0.0, 0.0, 300.0),
+        RandomProfile::new(h5, 0.0, 0.0, 300.0),
+        RandomProfile::new(h6, 0.0, 0.0, 300.0),
+    );
+    let (k5, k6) = (
+        (FRYBA_A[4] / FRYBA_A[3]).sqrt(),
+        (FRYBA_A[5] / FRYBA_A[3]).sqrt(),
+    );
+    let scale = p4.harmonics.variance().sqrt();
+    for i in 1..1000 {
+        let x = 0.29 * i as f64;
+        let (a, b, c) = (p4.eval(x), p5.eval(x), p6.eval(x));
+        assert!((b.0 - k5 * a.0).abs() < 1e-12 * scale);
+        assert!((c.0 - k6 * a.0).abs() < 1e-12 * scale);
+        assert!((b.2 - k5 * a.2).abs() < 1e-9 * scale);
+    }
+}
+
+#[test]
+fn tabulated_profile_matches_direct_sum_and_fades_in() {
+    let h = Harmonics::from_spec(&spec(4, 5, AmplitudeConvention::Paper));
+    let (x0, fade, xhi) = (-40.0, 20.0, 400.0);
+    let p = RandomProfile::new(h, x0, fade, xhi);
+    // amplitude scales of r, r′, r″
+    let sig: [f64; 3] = {
+        let hs = &p.harmonics;
+        let mut s = [0.0; 3];
+        for k in 0..hs.amplitude.len() {
+            let (a, w) = (hs.amplitude[k], hs.wavenumber[k]);
+            s[0] += 0.5 * a * a;
+            s[1] += 0.5 * (a * w).powi(2);
+            s[2] += 0.5 * (a * w * w).powi(2);
+        }
+        [s[0].sqrt(), s[1].sqrt(), s[2].sqrt()]
+    };
+    let mut err = [0.0f64; 3];
+    let mut state: u64 = 0x2545F4914F6CDD1D;
+    for _ in 0..20_000 {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let x = x0 + (xhi - x0) * (state >> 11) as f64 / (1u64 << 53) as f64;
+        let (a, b) = (p.eval(x), p.eval_direct(x));
+        err[0] = err[0].max((a.0 - b.0).abs() / sig[0]);
+        err[1] = err[1].max((a.1 - b.1).abs() / sig[1]);
+        err[2] = err[2].max((a.2 - b.2).abs() / sig[2]);
+    }
+    println!(
+        "tabulated vs direct: max error / rms: r {:.2e}, r′ {:.2e}, r″ {:.2e}",
+        err[0], err[1], err[2]
+    );
+    assert!(err[0] < 1e-9 && err[1] < 1e-8 && err[2] < 1e-6, "{err:?}");
+    // zero before the start of the fade-in
+    for x in [-1000.0, -41.0, -40.000001, -40.0] {
+        assert_eq!(p.eval(x), (0.0, 0.0, 0.0), "x = {x}");
+        assert_eq!(p.eval_direct(x), (0.0, 0.0, 0.0), "x = {x}");
+    }
+    // continuous (r, r′, r″) at both ends of the window
+    for xe in [x0, x0 + fade] {
+        for e in [1e-4, 1e-6] {
+            let (a, b) = (p.eval_direct(xe - e), p.eval_direct(xe + e));
+            assert!(
+                (a.0 - b.0).abs() < 10.0 * e * sig[1] + 1e-15,
+                "r jump at {xe}"
+            );
+            assert!(
+                (a.1 - b.1).abs() < 10.0 * e * sig[2] + 1e-15,
+                "r′ jump at {xe}"
+            );
+            assert!(
+                (a.2 - b.2).abs() < 1e4 * e * sig[2],
+                "r″ jump at {xe}: {} vs {}",
+                a.2,
+                b.2
+            );
+            let (c, d) = (p.eval(xe - e), p.eval(xe + e));
+            assert!(
+                (c.2 - d.2).abs() < 1e4 * e * sig[2],
+                "tabulated r″ jump at {xe}"
+            );
+        }
+    }
+    // after the window the profile is the plain harmonic sum
+    let x = x0 + fade + 3.3;
+    let (a, b) = (p.eval_direct(x), p.harmonics.eval(x));
+    assert_eq!(a, b);
+}
+
+#[test]
+fn rough_track_train_starts_in_equilibrium() {
+    // with roughness the front axle starts where the fade-in starts, so the first steps are at rest
+    let case = Case {
+        speed_m_s: 60.0,
+        track: TrackSpec {
+            random: Some(RandomSpec {
+                class: Some(4),
+                ..Default::default()
+            }),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let out = simulate(&case, true).unwrap();
+    let h = out.history.unwrap();
+    let t = col(&h, "t_s");
+    let a = col(&h, "car1_accel_m_s2");
+    assert!(
+        (t[0] + 40.0 / 60.0).abs() < 1e-9,
+        "lead-in of 40 m: t0 = {}",
+        t[0]
+    );
+    assert_eq!(a[0], 0.0);
+    // the start-up is smooth: the first 10 ms are far below the later level
+    let early = max_abs(&a[..40]);
+    let later = max_abs(&a);
+    println!("rough start: max |car1 accel| in the first 10 ms {early:.2e}, over the run {later:.3e} m/s², first step {:.2e}", a[1].abs());
+    assert!(early < 1e-3 * later, "start-up jolt: {early} vs {later}");
+    assert!(a[1].abs() < 1e-8 * later, "first step: {}", a[1]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 10. Property tests
+// ---------------------------------------------------------------------------------------------
+
+fn bridge40() -> Bridge {
+    Bridge::from_spec(&BridgeSpec {
+        modes: 40,
+        ..Default::default()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn modal_influence_is_symmetric_and_converges_to_exact(a in 0.0f64..30.0, x in 0.0f64..30.0) {
+        let b = bridge40();
+        let scale = SPAN.powi(3) / (48.0 * ei());
+        let m1 = b.modal_influence(a, x);
+        let m2 = b.modal_influence(x, a);
+        prop_assert!((m1 - m2).abs() <= 1e-12 * scale, "Maxwell symmetry: {} vs {}", m1, m2);
+        let ex = influence_exact(SPAN, ei(), a, x);
+        prop_assert!((m1 - ex).abs() <= 2e-5 * scale, "modal {} vs exact {}", m1, ex);
+        let exc = exact_influence(SPAN, ei(), a, x);
+        prop_assert!((exc - ex).abs() <= 1e-12 * scale, "crate exact {} vs ours {}", exc, ex);
+    }
+
+    #[test]
+    fn tabulated_profile_agrees_with_direct_sum(seed in 0u64..1000, x in 0.0f64..200.0) {
+        let h = Harmonics::from_spec(&spec(4, seed, AmplitudeConvention::Paper));
+        let sd = h.variance().sqrt();
+        let p = RandomProfile::new(h, -1.0, 0.0, 201.0);
+        let (a, b) = (p.eval(x), p.eval_direct(x));
+        prop_assert!((a.0 - b.0).abs() <= 1e-9 * sd, "r {} vs {}", a.0, b.0);
+    }
+}

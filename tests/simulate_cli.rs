@@ -1,0 +1,337 @@
+//! End-to-end tests of `tbi simulate` and `tbi validate` (the binary of crate tbi-study).
+//!
+//! Contract: `tbi simulate CASE.json --out DIR` writes DIR/summary.json and DIR/history.csv;
+//! `--out -` prints the summary JSON on stdout; bad input exits with code 2, names the file and
+//! the field (and the accepted range for range errors) on stderr, and writes nothing.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+const SUMMARY_KEYS: [&str; 9] = [
+    "daf",
+    "max_midspan_deflection_m",
+    "static_midspan_deflection_m",
+    "max_midspan_accel_m_s2",
+    "max_car_body_accel_m_s2",
+    "max_car_body_pitch_accel_rad_s2",
+    "min_contact_force_n",
+    "contact_loss",
+    "steps",
+];
+
+const HISTORY_COLUMNS: [&str; 7] = [
+    "t_s",
+    "midspan_deflection_m",
+    "midspan_accel_m_s2",
+    "car1_z_m",
+    "car1_accel_m_s2",
+    "car1_pitch_rad",
+    "car1_pitch_accel_rad_s2",
+];
+
+/// A small smooth-track case: two cars at 70 m/s on the paper's bridge.
+const SMOOTH_CASE: &str = r#"{ "speed_m_s": 70.0, "vehicle": { "model": "car10", "cars": 2 } }"#;
+
+#[allow(deprecated)]
+fn tbi() -> Command {
+    Command::cargo_bin("tbi").expect("the tbi binary is built")
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .expect("header line")
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .collect();
+    let rows = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            l.split(',')
+                .map(|x| {
+                    x.trim()
+                        .parse::<f64>()
+                        .unwrap_or_else(|e| panic!("bad number {x:?}: {e}"))
+                })
+                .collect::<Vec<f64>>()
+        })
+        .collect();
+    (header, rows)
+}
+
+fn check_summary_keys(v: &Value) {
+    let obj = v.as_object().expect("summary is a JSON object");
+    for k in SUMMARY_KEYS {
+        assert!(obj.contains_key(k), "summary lacks `{k}`: {v}");
+    }
+    for k in SUMMARY_KEYS
+        .iter()
+        .filter(|k| **k != "contact_loss" && **k != "steps")
+    {
+        assert!(
+            obj[*k].is_f64() || obj[*k].is_i64() || obj[*k].is_u64(),
+            "`{k}` is a number: {}",
+            obj[*k]
+        );
+    }
+    assert!(obj["contact_loss"].is_boolean());
+    assert!(obj["steps"].is_u64());
+}
+
+#[test]
+fn simulate_writes_summary_and_history() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case_path = write(tmp.path(), "case.json", SMOOTH_CASE);
+    let out = tmp.path().join("out");
+    tbi()
+        .arg("simulate")
+        .arg(&case_path)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+
+    // summary.json
+    let text = std::fs::read_to_string(out.join("summary.json")).expect("summary.json written");
+    let s: Value = serde_json::from_str(&text).expect("summary.json is JSON");
+    check_summary_keys(&s);
+    let f = |k: &str| s[k].as_f64().unwrap();
+    assert!(f("daf") > 1.0 && f("daf") < 3.0, "daf {}", f("daf"));
+    assert!(
+        (f("daf") - f("max_midspan_deflection_m") / f("static_midspan_deflection_m")).abs() < 1e-12
+    );
+    assert!(f("static_midspan_deflection_m") > 1e-3 && f("static_midspan_deflection_m") < 3e-3);
+    assert!(f("min_contact_force_n") > 0.0 && f("min_contact_force_n") < 134_765.0);
+    assert_eq!(s["contact_loss"], Value::Bool(false));
+    let steps = s["steps"].as_u64().unwrap();
+    assert!(steps > 1000);
+
+    // the same numbers as the library
+    let case: tbi_solver::Case = serde_json::from_str(SMOOTH_CASE).unwrap();
+    let lib = tbi_solver::simulate(&case, false).unwrap().summary;
+    assert_eq!(f("daf"), lib.daf);
+    assert_eq!(f("max_car_body_accel_m_s2"), lib.max_car_body_accel_m_s2);
+    assert_eq!(steps as usize, lib.steps);
+
+    // history.csv
+    let text = std::fs::read_to_string(out.join("history.csv")).expect("history.csv written");
+    let (header, rows) = parse_csv(&text);
+    for c in HISTORY_COLUMNS {
+        assert!(
+            header.iter().any(|h| h == c),
+            "history lacks column {c}: {header:?}"
+        );
+    }
+    assert!(header.iter().any(|h| h == "car2_accel_m_s2"), "{header:?}");
+    assert!(rows.len() > 1000);
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    let ic = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (it, iw, ia) = (ic("t_s"), ic("midspan_deflection_m"), ic("car1_accel_m_s2"));
+    assert_eq!(
+        rows[0][it], 0.0,
+        "a smooth case starts with the first axle at the support, t = 0"
+    );
+    let dt = 2.5e-4;
+    for (i, r) in rows.iter().enumerate().take(rows.len() - 1) {
+        assert!(
+            (r[it] - i as f64 * dt).abs() < 1e-9,
+            "row {i}: t = {}",
+            r[it]
+        );
+    }
+    let duration = s["duration_s"].as_f64().unwrap_or((30.0 + 44.0) / 70.0);
+    assert!((rows.last().unwrap()[it] - duration).abs() < 1e-9);
+    // nominal rows bracket the summary peaks (the summary also sees event sub-steps)
+    let wmax = rows.iter().map(|r| r[iw]).fold(f64::NEG_INFINITY, f64::max);
+    let amax = rows.iter().map(|r| r[ia].abs()).fold(0.0, f64::max);
+    assert!(wmax <= f("max_midspan_deflection_m") * (1.0 + 1e-12));
+    assert!((wmax - f("max_midspan_deflection_m")).abs() < 1e-3 * wmax);
+    assert!(
+        amax <= f("max_car_body_accel_m_s2") * (1.0 + 1e-12)
+            && amax > 0.5 * f("max_car_body_accel_m_s2")
+    );
+    // the car starts at rest
+    assert_eq!(rows[0][ia], 0.0);
+    assert_eq!(rows[0][iw], 0.0);
+}
+
+#[test]
+fn simulate_out_dash_prints_json() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case_path = write(tmp.path(), "case.json", SMOOTH_CASE);
+    let assert = tbi()
+        .current_dir(tmp.path())
+        .arg("simulate")
+        .arg(&case_path)
+        .arg("--out")
+        .arg("-")
+        .assert()
+        .success();
+    let stdout = &assert.get_output().stdout;
+    let s: Value = serde_json::from_slice(stdout).expect("stdout is exactly one JSON document");
+    check_summary_keys(&s);
+    let case: tbi_solver::Case = serde_json::from_str(SMOOTH_CASE).unwrap();
+    let lib = tbi_solver::simulate(&case, false).unwrap().summary;
+    assert_eq!(s["daf"].as_f64().unwrap(), lib.daf);
+    // nothing but the case file in the working directory (no folder named "-")
+    let entries: Vec<_> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(entries.len(), 1, "{entries:?}");
+}
+
+#[test]
+fn validate_exits_zero() {
+    let assert = tbi().arg("validate").arg("--json").assert().success();
+    let v: Value =
+        serde_json::from_slice(&assert.get_output().stdout).expect("validate --json prints JSON");
+    let checks = v.as_array().expect("a list of checks");
+    assert!(checks.len() >= 5);
+    for c in checks {
+        assert_eq!(c["pass"], Value::Bool(true), "failed check: {c}");
+    }
+    tbi().arg("validate").assert().success().code(0);
+}
+
+/// Run `tbi simulate` on bad input and check the contract: exit 2, stderr names the file and
+/// every string in `needles`, nothing written.
+fn bad_input(name: &str, text: &str, needles: &[&str]) {
+    for pre_existing in [false, true] {
+        let tmp = tempfile::tempdir().unwrap();
+        let case_path = write(tmp.path(), name, text);
+        let out = tmp.path().join("out");
+        if pre_existing {
+            std::fs::create_dir(&out).unwrap();
+        }
+        let assert = tbi()
+            .current_dir(tmp.path())
+            .arg("simulate")
+            .arg(&case_path)
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .code(2);
+        let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+        assert!(
+            stderr.contains(name),
+            "{name}: stderr does not name the file: {stderr}"
+        );
+        for n in needles {
+            assert!(stderr.contains(n), "{name}: stderr lacks {n:?}: {stderr}");
+        }
+        if pre_existing {
+            let left: Vec<_> = std::fs::read_dir(&out).unwrap().collect();
+            assert!(
+                left.is_empty(),
+                "{name}: the out dir must stay empty, has {left:?}"
+            );
+        } else {
+            assert!(!out.exists(), "{name}: the out dir must not be created");
+        }
+        // no stray files next to the case either
+        let entries: Vec<_> = std::fs::read_dir(tmp.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(
+            entries.len(),
+            1 + pre_existing as usize,
+            "{name}: {entries:?}"
+        );
+    }
+}
+
+#[test]
+fn malformed_json_is_rejected() {
+    bad_input(
+        "malformed.json",
+        r#"{ "speed_m_s": 60.0, "bridge": { "modes": 20 "#,
+        &["line"],
+    );
+    bad_input("not_json.json", "speed = 60", &[]);
+}
+
+#[test]
+fn unknown_top_level_field_is_rejected() {
+    bad_input(
+        "unknown_top.json",
+        r#"{ "speed_m_s": 60.0, "spam": 1 }"#,
+        &["spam"],
+    );
+}
+
+#[test]
+fn unknown_nested_field_is_rejected() {
+    bad_input(
+        "unknown_nested.json",
+        r#"{ "bridge": { "span_m": 30.0, "spam": 1 } }"#,
+        &["bridge", "spam"],
+    );
+    bad_input(
+        "unknown_deep.json",
+        r#"{ "track": { "defects": { "depth_m": 0.005, "spam": true } } }"#,
+        &["defects", "spam"],
+    );
+}
+
+#[test]
+fn wrong_type_is_rejected() {
+    bad_input(
+        "wrong_type.json",
+        r#"{ "speed_m_s": "fast" }"#,
+        &["speed_m_s"],
+    );
+}
+
+#[test]
+fn negative_speed_is_rejected() {
+    bad_input(
+        "negative_speed.json",
+        r#"{ "speed_m_s": -10.0 }"#,
+        &["speed_m_s", ">= 0", "-10"],
+    );
+}
+
+#[test]
+fn negative_span_is_rejected() {
+    bad_input(
+        "negative_span.json",
+        r#"{ "bridge": { "span_m": -30.0 } }"#,
+        &["bridge.span_m", "> 0", "-30"],
+    );
+}
+
+#[test]
+fn zero_modes_is_rejected() {
+    bad_input(
+        "zero_modes.json",
+        r#"{ "bridge": { "modes": 0 } }"#,
+        &["bridge.modes", "1..=1000"],
+    );
+}
+
+#[test]
+fn missing_case_file_is_rejected() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let assert = tbi()
+        .arg("simulate")
+        .arg(tmp.path().join("no_such_case.json"))
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(2);
+    let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+    assert!(stderr.contains("no_such_case.json"), "{stderr}");
+    assert!(!out.exists());
+}
