@@ -47,7 +47,10 @@ fn records(dir: &Path) -> BTreeMap<String, Value> {
         let mut v: Value = serde_json::from_str(line).unwrap();
         v.as_object_mut().unwrap().remove("elapsed_s");
         let key = v["key"].as_str().unwrap().to_string();
-        assert!(m.insert(key.clone(), v).is_none(), "job {key} recorded twice");
+        assert!(
+            m.insert(key.clone(), v).is_none(),
+            "job {key} recorded twice"
+        );
     }
     m
 }
@@ -71,11 +74,26 @@ fn job_counts_and_exact_ranges() {
     assert_eq!(s.points.len(), 18 * 4 * 5);
     // smooth points run once, random points `samples` times
     assert_eq!(s.jobs.len(), 18 * 5 * (1 + 3 * 4));
-    let d: Vec<f64> = s.axes[2].values.iter().map(|v| v[0].as_f64().unwrap()).collect();
+    let d: Vec<f64> = s.axes[2]
+        .values
+        .iter()
+        .map(|v| v[0].as_f64().unwrap())
+        .collect();
     assert_eq!(d, vec![0.01, 0.015, 0.02, 0.025, 0.03]);
-    let r = tbi_study::study::RangeSpec { from: 0.1, to: 0.7, step: 0.1 };
-    assert_eq!(r.values("x").unwrap(), vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]);
-    let r = tbi_study::study::RangeSpec { from: 0.0, to: 1.0, step: 0.3 };
+    let r = tbi_study::study::RangeSpec {
+        from: 0.1,
+        to: 0.7,
+        step: 0.1,
+    };
+    assert_eq!(
+        r.values("x").unwrap(),
+        vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]
+    );
+    let r = tbi_study::study::RangeSpec {
+        from: 0.0,
+        to: 1.0,
+        step: 0.3,
+    };
     assert_eq!(r.values("x").unwrap(), vec![0.0, 0.3, 0.6, 0.9]);
     // keys are unique
     let keys: std::collections::HashSet<_> = s.jobs.iter().map(|j| &j.key).collect();
@@ -128,8 +146,30 @@ fn threads_do_not_change_results_and_added_values_keep_results() {
     let tmp = tempfile::tempdir().unwrap();
     let study = write(tmp.path(), "s.json", &small_study());
     let (d1, d2) = (tmp.path().join("t1"), tmp.path().join("t2"));
-    tbi().args(["run", study.to_str().unwrap(), "--out", d1.to_str().unwrap(), "--threads", "1", "-q"]).assert().success();
-    tbi().args(["run", study.to_str().unwrap(), "--out", d2.to_str().unwrap(), "--threads", "2", "-q"]).assert().success();
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            d1.to_str().unwrap(),
+            "--threads",
+            "1",
+            "-q",
+        ])
+        .assert()
+        .success();
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            d2.to_str().unwrap(),
+            "--threads",
+            "2",
+            "-q",
+        ])
+        .assert()
+        .success();
     let (r1, r2) = (records(&d1), records(&d2));
     assert_eq!(r1.len(), 21);
     assert_eq!(r1, r2);
@@ -142,7 +182,16 @@ fn threads_do_not_change_results_and_added_values_keep_results() {
     more["grid"][0] = json!({"path": "speed_m_s", "values": [40, 50, 60, 80]});
     let study3 = write(tmp.path(), "s3.json", &more);
     let d3 = tmp.path().join("t3");
-    tbi().args(["run", study3.to_str().unwrap(), "--out", d3.to_str().unwrap(), "-q"]).assert().success();
+    tbi()
+        .args([
+            "run",
+            study3.to_str().unwrap(),
+            "--out",
+            d3.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .success();
     let r3 = records(&d3);
     assert_eq!(r3.len(), 28);
     for (k, v) in &r1 {
@@ -150,7 +199,13 @@ fn threads_do_not_change_results_and_added_values_keep_results() {
     }
     // a different study into the same folder is refused with exit 2
     tbi()
-        .args(["run", study3.to_str().unwrap(), "--out", d1.to_str().unwrap(), "-q"])
+        .args([
+            "run",
+            study3.to_str().unwrap(),
+            "--out",
+            d1.to_str().unwrap(),
+            "-q",
+        ])
         .assert()
         .code(2)
         .stderr(predicates::str::contains("different study"));
@@ -163,16 +218,31 @@ fn statistics_match_an_independent_computation() {
     s["samples"] = json!(5);
     let study = write(tmp.path(), "s.json", &s);
     let d = tmp.path().join("out");
-    tbi().args(["run", study.to_str().unwrap(), "--out", d.to_str().unwrap(), "-q"]).assert().success();
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            d.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .success();
     let recs = records(&d);
-    let summary: Value = serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
     let mut checked = 0;
     for p in summary["points"].as_array().unwrap() {
         let params = &p["params"];
         let mut vals: Vec<(u64, f64)> = recs
             .values()
             .filter(|r| &r["params"] == params)
-            .map(|r| (r["sample"].as_u64().unwrap(), r["summary"]["max_car_body_accel_m_s2"].as_f64().unwrap()))
+            .map(|r| {
+                (
+                    r["sample"].as_u64().unwrap(),
+                    r["summary"]["max_car_body_accel_m_s2"].as_f64().unwrap(),
+                )
+            })
             .collect();
         vals.sort_by_key(|v| v.0);
         let x: Vec<f64> = vals.iter().map(|v| v.1).collect();
@@ -208,7 +278,10 @@ fn statistics_match_an_independent_computation() {
     // summarize rebuilds the same files
     let before = std::fs::read(d.join("summary.csv")).unwrap();
     std::fs::remove_file(d.join("summary.csv")).unwrap();
-    tbi().args(["summarize", d.to_str().unwrap()]).assert().success();
+    tbi()
+        .args(["summarize", d.to_str().unwrap()])
+        .assert()
+        .success();
     assert_eq!(std::fs::read(d.join("summary.csv")).unwrap(), before);
 }
 
@@ -226,20 +299,39 @@ fn sigkill_then_resume_gives_the_uninterrupted_results() {
     });
     let study = write(tmp.path(), "s.json", &s);
     let full = tmp.path().join("full");
-    tbi().args(["run", study.to_str().unwrap(), "--out", full.to_str().unwrap(), "-q"]).assert().success();
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            full.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .success();
     let want = records(&full);
     assert_eq!(want.len(), 60);
 
     let part = tmp.path().join("part");
     let bin = assert_cmd::cargo::cargo_bin("tbi");
     let mut child = StdCommand::new(&bin)
-        .args(["run", study.to_str().unwrap(), "--out", part.to_str().unwrap(), "-q", "--threads", "1"])
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            part.to_str().unwrap(),
+            "-q",
+            "--threads",
+            "1",
+        ])
         .spawn()
         .unwrap();
     let jobs = part.join("jobs.jsonl");
     let t0 = Instant::now();
     loop {
-        let n = std::fs::read_to_string(&jobs).map(|t| t.lines().count()).unwrap_or(0);
+        let n = std::fs::read_to_string(&jobs)
+            .map(|t| t.lines().count())
+            .unwrap_or(0);
         if n >= 5 || t0.elapsed() > Duration::from_secs(60) {
             break;
         }
@@ -253,14 +345,32 @@ fn sigkill_then_resume_gives_the_uninterrupted_results() {
     let mut text = std::fs::read_to_string(&jobs).unwrap();
     text.push_str("{\"key\":\"trunc");
     std::fs::write(&jobs, text).unwrap();
-    tbi().args(["run", study.to_str().unwrap(), "--out", part.to_str().unwrap(), "-q"]).assert().success();
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            part.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .success();
     assert_eq!(records(&part), want);
     assert_eq!(
         std::fs::read(part.join("summary.csv")).unwrap(),
         std::fs::read(full.join("summary.csv")).unwrap()
     );
     // a third run has nothing to do
-    tbi().args(["run", study.to_str().unwrap(), "--out", part.to_str().unwrap(), "-q"]).assert().success();
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            part.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .success();
     assert_eq!(records(&part).len(), 60);
 }
 
@@ -276,14 +386,27 @@ fn a_failing_job_is_recorded_and_the_study_goes_on() {
     });
     let study = write(tmp.path(), "s.json", &s);
     let d = tmp.path().join("out");
-    tbi().args(["run", study.to_str().unwrap(), "--out", d.to_str().unwrap(), "-q"]).assert().code(1);
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            d.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .code(1);
     let recs = records(&d);
     assert_eq!(recs.len(), 4);
     let failed: Vec<&Value> = recs.values().filter(|r| r["status"] == "failed").collect();
     assert_eq!(failed.len(), 1);
-    assert!(failed[0]["error"].as_str().unwrap().contains("contact loss"));
+    assert!(failed[0]["error"]
+        .as_str()
+        .unwrap()
+        .contains("contact loss"));
     assert_eq!(failed[0]["params"]["speed_m_s"], 90);
-    let summary: Value = serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["jobs_failed"], 1);
     assert_eq!(summary["jobs_ok"], 3);
 }
@@ -293,39 +416,76 @@ fn bad(dir: &Path, name: &str, text: &str, needles: &[&str]) {
     std::fs::write(&p, text).unwrap();
     let out = dir.join(format!("{name}.out"));
     let a = tbi()
-        .args(["run", p.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"])
+        .args([
+            "run",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ])
         .assert()
         .code(2);
     let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
-    assert!(err.contains(name), "{name}: stderr does not name the file: {err}");
+    assert!(
+        err.contains(name),
+        "{name}: stderr does not name the file: {err}"
+    );
     for n in needles {
         assert!(err.contains(n), "{name}: stderr lacks `{n}`: {err}");
     }
     assert!(!out.exists(), "{name}: output written for bad input");
-    tbi().args(["plan", p.to_str().unwrap(), "--no-calibrate"]).assert().code(2);
+    tbi()
+        .args(["plan", p.to_str().unwrap(), "--no-calibrate"])
+        .assert()
+        .code(2);
 }
 
 #[test]
 fn bad_study_input_exits_2_naming_file_and_path() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    bad(d, "malformed.json", "{\"name\": \"x\", \"seed\": 1,", &["EOF"]);
-    bad(d, "unknown.json", r#"{"name":"x","seed":1,"smaples":3}"#, &["smaples"]);
-    bad(d, "unknown_base.json", r#"{"name":"x","seed":1,"base":{"bridge":{"spam":1}}}"#, &["bridge.spam"]);
+    bad(
+        d,
+        "malformed.json",
+        "{\"name\": \"x\", \"seed\": 1,",
+        &["EOF"],
+    );
+    bad(
+        d,
+        "unknown.json",
+        r#"{"name":"x","seed":1,"smaples":3}"#,
+        &["smaples"],
+    );
+    bad(
+        d,
+        "unknown_base.json",
+        r#"{"name":"x","seed":1,"base":{"bridge":{"spam":1}}}"#,
+        &["bridge.spam"],
+    );
     bad(
         d,
         "nopath.json",
         r#"{"name":"x","seed":1,"grid":[{"path":"bridge.spann_m","values":[30]}]}"#,
         &["bridge.spann_m"],
     );
-    bad(d, "empty.json", r#"{"name":"x","seed":1,"grid":[{"path":"speed_m_s","values":[]}]}"#, &["speed_m_s", "no values"]);
+    bad(
+        d,
+        "empty.json",
+        r#"{"name":"x","seed":1,"grid":[{"path":"speed_m_s","values":[]}]}"#,
+        &["speed_m_s", "no values"],
+    );
     bad(
         d,
         "step.json",
         r#"{"name":"x","seed":1,"grid":[{"path":"speed_m_s","range":{"from":5,"to":90,"step":0}}]}"#,
         &["speed_m_s", "step must be > 0"],
     );
-    bad(d, "negsamples.json", r#"{"name":"x","seed":1,"samples":-3}"#, &["samples"]);
+    bad(
+        d,
+        "negsamples.json",
+        r#"{"name":"x","seed":1,"samples":-3}"#,
+        &["samples"],
+    );
     bad(
         d,
         "range.json",

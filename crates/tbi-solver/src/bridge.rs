@@ -43,7 +43,9 @@ impl Bridge {
             .map(|j| (j as f64 * std::f64::consts::PI / l).powi(2) * c)
             .collect();
         let xi = (0..spec.modes).map(|j| spec.damping_of_mode(j)).collect();
-        let f = |j: usize| (j as f64 * std::f64::consts::PI / l).powi(2) * c / (2.0 * std::f64::consts::PI);
+        let f = |j: usize| {
+            (j as f64 * std::f64::consts::PI / l).powi(2) * c / (2.0 * std::f64::consts::PI)
+        };
         let cutoff = spec
             .deck_accel_cutoff_hz
             .unwrap_or_else(|| 30.0_f64.max(1.5 * f(1)).max(f(3)));
@@ -90,7 +92,13 @@ impl Bridge {
     }
 
     /// φ_j, φ′_j, φ″_j at x for all modes.
-    pub fn shapes_with_derivatives(&self, x: f64, phi: &mut [f64], dphi: &mut [f64], ddphi: &mut [f64]) {
+    pub fn shapes_with_derivatives(
+        &self,
+        x: f64,
+        phi: &mut [f64],
+        dphi: &mut [f64],
+        ddphi: &mut [f64],
+    ) {
         let k1 = std::f64::consts::PI / self.span_m;
         let theta = k1 * x;
         let (s1, c1) = theta.sin_cos();

@@ -531,7 +531,11 @@ impl CarParams {
 
     /// Axle positions behind the car's front axle [m]: 0, l₁, a₁l₁ + l₀ − a₂l₂... (paper Eq. 15).
     pub fn axle_offsets_m(&self) -> [f64; 4] {
-        let (a, l0, l1) = (self.bogie_cg_ratio, self.bogie_distance_m, self.axle_spacing_m);
+        let (a, l0, l1) = (
+            self.bogie_cg_ratio,
+            self.bogie_distance_m,
+            self.axle_spacing_m,
+        );
         let rear_bogie = a * l1 + l0;
         [0.0, l1, rear_bogie - a * l1, rear_bogie + (1.0 - a) * l1]
     }
@@ -569,8 +573,12 @@ impl VehicleSpec {
             secondary_damping_n_s_m: self
                 .secondary_damping_n_s_m
                 .unwrap_or(d.secondary_damping_n_s_m),
-            primary_stiffness_n_m: self.primary_stiffness_n_m.unwrap_or(d.primary_stiffness_n_m),
-            primary_damping_n_s_m: self.primary_damping_n_s_m.unwrap_or(d.primary_damping_n_s_m),
+            primary_stiffness_n_m: self
+                .primary_stiffness_n_m
+                .unwrap_or(d.primary_stiffness_n_m),
+            primary_damping_n_s_m: self
+                .primary_damping_n_s_m
+                .unwrap_or(d.primary_damping_n_s_m),
             bogie_distance_m: self.bogie_distance_m.unwrap_or(d.bogie_distance_m),
             axle_spacing_m: self.axle_spacing_m.unwrap_or(d.axle_spacing_m),
             body_cg_ratio: self.body_cg_ratio.unwrap_or(d.body_cg_ratio),
@@ -588,14 +596,32 @@ impl VehicleSpec {
             ("cars", self.cars.is_some()),
             ("gap_m", self.gap_m.is_some()),
             ("body_mass_kg", self.body_mass_kg.is_some()),
-            ("body_pitch_inertia_kg_m2", self.body_pitch_inertia_kg_m2.is_some()),
+            (
+                "body_pitch_inertia_kg_m2",
+                self.body_pitch_inertia_kg_m2.is_some(),
+            ),
             ("bogie_mass_kg", self.bogie_mass_kg.is_some()),
-            ("bogie_pitch_inertia_kg_m2", self.bogie_pitch_inertia_kg_m2.is_some()),
+            (
+                "bogie_pitch_inertia_kg_m2",
+                self.bogie_pitch_inertia_kg_m2.is_some(),
+            ),
             ("wheelset_mass_kg", self.wheelset_mass_kg.is_some()),
-            ("secondary_stiffness_n_m", self.secondary_stiffness_n_m.is_some()),
-            ("secondary_damping_n_s_m", self.secondary_damping_n_s_m.is_some()),
-            ("primary_stiffness_n_m", self.primary_stiffness_n_m.is_some()),
-            ("primary_damping_n_s_m", self.primary_damping_n_s_m.is_some()),
+            (
+                "secondary_stiffness_n_m",
+                self.secondary_stiffness_n_m.is_some(),
+            ),
+            (
+                "secondary_damping_n_s_m",
+                self.secondary_damping_n_s_m.is_some(),
+            ),
+            (
+                "primary_stiffness_n_m",
+                self.primary_stiffness_n_m.is_some(),
+            ),
+            (
+                "primary_damping_n_s_m",
+                self.primary_damping_n_s_m.is_some(),
+            ),
             ("bogie_distance_m", self.bogie_distance_m.is_some()),
             ("axle_spacing_m", self.axle_spacing_m.is_some()),
             ("body_cg_ratio", self.body_cg_ratio.is_some()),
@@ -677,7 +703,10 @@ impl VehicleSpec {
                 }
                 non_negative("vehicle.gap_m", c.gap_m)?;
                 positive("vehicle.body_mass_kg", c.body_mass_kg)?;
-                positive("vehicle.body_pitch_inertia_kg_m2", c.body_pitch_inertia_kg_m2)?;
+                positive(
+                    "vehicle.body_pitch_inertia_kg_m2",
+                    c.body_pitch_inertia_kg_m2,
+                )?;
                 positive("vehicle.bogie_mass_kg", c.bogie_mass_kg)?;
                 positive(
                     "vehicle.bogie_pitch_inertia_kg_m2",
@@ -844,7 +873,9 @@ impl SolverSpec {
         if !(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 0.1) {
             return Err(ParamError::range("solver.dt_s", self.dt_s, "in (0, 0.1] s"));
         }
-        if !(self.newmark_gamma.is_finite() && self.newmark_gamma >= 0.5 && self.newmark_gamma <= 1.0)
+        if !(self.newmark_gamma.is_finite()
+            && self.newmark_gamma >= 0.5
+            && self.newmark_gamma <= 1.0)
         {
             return Err(ParamError::range(
                 "solver.newmark_gamma",

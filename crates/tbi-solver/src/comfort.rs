@@ -312,7 +312,10 @@ mod tests {
         let s = iso_wk_sections();
         for f in [0.5, 1.0, 4.0, 10.0, 30.0] {
             let (d, a) = (digital_gain(&s, f, 2.5e-4), iso_wk_magnitude(f));
-            assert!((d / a - 1.0).abs() < 5e-3, "f = {f}: digital {d}, analog {a}");
+            assert!(
+                (d / a - 1.0).abs() < 5e-3,
+                "f = {f}: digital {d}, analog {a}"
+            );
         }
     }
 

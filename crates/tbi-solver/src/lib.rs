@@ -94,7 +94,10 @@ pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Ou
             .map(|w| w.static_load_n)
             .fold(f64::NEG_INFINITY, f64::max);
         summary.contact_loss = summary.min_contact_force_n < 0.0;
-        return Ok(Outcome { summary, history: hist });
+        return Ok(Outcome {
+            summary,
+            history: hist,
+        });
     }
     let steps = match method {
         Method::Structured => {

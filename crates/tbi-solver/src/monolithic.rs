@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::model::{Kinematics, Model};
-use crate::newmark::Kernel;
+use crate::newmark::{Kernel, Singular};
 use crate::vehicle::UNIT_DOFS;
 
 /// Dense M, C, K and load vector F of the coupled system at one instant.
@@ -45,7 +45,12 @@ pub fn assemble(model: &Model, kin: &Kinematics) -> Assembled {
     }
     for (kw, wh) in model.train.wheels.iter().enumerate() {
         let o = model.unit_offset(wh.unit);
-        let (mw, k1, c1, rk) = (wh.mass_kg, wh.stiffness_n_m, wh.damping_n_s_m, wh.static_load_n);
+        let (mw, k1, c1, rk) = (
+            wh.mass_kg,
+            wh.stiffness_n_m,
+            wh.damping_n_s_m,
+            wh.static_load_n,
+        );
         let e = &wh.pattern;
         let [r, r1, r2] = kin.rail[kw];
         // vehicle load from the rail profile under every wheel
@@ -90,7 +95,7 @@ impl Monolithic {
 }
 
 impl Kernel for Monolithic {
-    fn set_coefficients(&mut self, _model: &Model, cc: f64, ck: f64) -> Result<(), ()> {
+    fn set_coefficients(&mut self, _model: &Model, cc: f64, ck: f64) -> Result<(), Singular> {
         self.coeffs = (cc, ck);
         Ok(())
     }
@@ -104,11 +109,20 @@ impl Kernel for Monolithic {
         self.sys = Some(sys);
     }
 
-    fn solve(&mut self, _model: &Model, _kin: &Kinematics, b: &[f64], a: &mut [f64]) -> Result<(), ()> {
+    fn solve(
+        &mut self,
+        _model: &Model,
+        _kin: &Kinematics,
+        b: &[f64],
+        a: &mut [f64],
+    ) -> Result<(), Singular> {
         let sys = self.sys.as_ref().expect("rhs before solve");
         let (cc, ck) = self.coeffs;
         let eff = &sys.m + cc * &sys.c + ck * &sys.k;
-        let x = eff.lu().solve(&DVector::from_column_slice(b)).ok_or(())?;
+        let x = eff
+            .lu()
+            .solve(&DVector::from_column_slice(b))
+            .ok_or(Singular)?;
         a.copy_from_slice(x.as_slice());
         Ok(())
     }

@@ -15,19 +15,33 @@ use crate::model::{Kinematics, Model};
 use crate::response::Recorder;
 use crate::track::Side;
 
+/// A linear system of the step could not be solved (singular or non-finite pivot).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Singular;
+
 /// The linear algebra of one step; [`crate::structured::Structured`] is the production one,
 /// [`crate::monolithic::Monolithic`] the dense reference.
 pub trait Kernel {
     /// Set the effective-matrix coefficients A = M + cc·C + ck·K. Err if a vehicle block is singular.
-    fn set_coefficients(&mut self, model: &Model, cc: f64, ck: f64) -> Result<(), ()>;
+    fn set_coefficients(&mut self, model: &Model, cc: f64, ck: f64) -> Result<(), Singular>;
     /// b = F − C u̇ − K u at the configuration `kin`.
     fn rhs(&mut self, model: &Model, kin: &Kinematics, u: &[f64], ud: &[f64], b: &mut [f64]);
     /// Solve A a = b at the configuration of the last `rhs`. Err if singular.
-    fn solve(&mut self, model: &Model, kin: &Kinematics, b: &[f64], a: &mut [f64]) -> Result<(), ()>;
+    fn solve(
+        &mut self,
+        model: &Model,
+        kin: &Kinematics,
+        b: &[f64],
+        a: &mut [f64],
+    ) -> Result<(), Singular>;
 }
 
 /// Integrate one passage with `kernel`, feeding every step to `rec`.
-pub fn integrate<K: Kernel>(model: &Model, kernel: &mut K, rec: &mut Recorder) -> Result<usize, SolveError> {
+pub fn integrate<K: Kernel>(
+    model: &Model,
+    kernel: &mut K,
+    rec: &mut Recorder,
+) -> Result<usize, SolveError> {
     let nd = model.dofs();
     let spec = &model.case.solver;
     let (beta, gamma, dt) = (spec.newmark_beta, spec.newmark_gamma, spec.dt_s);
@@ -46,20 +60,22 @@ pub fn integrate<K: Kernel>(model: &Model, kernel: &mut K, rec: &mut Recorder) -
     };
     // Initial accelerations from equilibrium (zero for a train at rest off the span).
     let equilibrate = |kernel: &mut K,
-                           kin: &mut Kinematics,
-                           t: f64,
-                           step: usize,
-                           u: &[f64],
-                           ud: &[f64],
-                           a: &mut [f64],
-                           b: &mut [f64]|
+                       kin: &mut Kinematics,
+                       t: f64,
+                       step: usize,
+                       u: &[f64],
+                       ud: &[f64],
+                       a: &mut [f64],
+                       b: &mut [f64]|
      -> Result<(), SolveError> {
         kin.update(model, t, Side::Right);
         kernel
             .set_coefficients(model, 0.0, 0.0)
             .map_err(|_| singular(t, step))?;
         kernel.rhs(model, kin, u, ud, b);
-        kernel.solve(model, kin, b, a).map_err(|_| singular(t, step))
+        kernel
+            .solve(model, kin, b, a)
+            .map_err(|_| singular(t, step))
     };
     equilibrate(kernel, &mut kin, 0.0, 0, &u, &ud, &mut a, &mut b)?;
     rec.observe(model, &kin, 0.0, &u, &ud, &a, true)?;

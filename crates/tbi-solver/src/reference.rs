@@ -51,7 +51,13 @@ pub struct Beam {
 
 /// Closed-form deflection at `x_m` and time t (t = 0: first force at the left support) under
 /// forces `forces` = (offset behind the first [m], P [N]) moving at `v` [m/s].
-pub fn moving_forces_deflection(beam: &Beam, forces: &[(f64, f64)], v: f64, x_m: f64, t: f64) -> f64 {
+pub fn moving_forces_deflection(
+    beam: &Beam,
+    forces: &[(f64, f64)],
+    v: f64,
+    x_m: f64,
+    t: f64,
+) -> f64 {
     let l = beam.span_m;
     let m = beam.mass_per_length_kg_m;
     let mut w = 0.0;
@@ -70,7 +76,8 @@ pub fn moving_forces_deflection(beam: &Beam, forces: &[(f64, f64)], v: f64, x_m:
             if t <= t_out {
                 q += sdof_sine_response(omega, beam.damping_ratio, f0, big, t - t_in).0;
             } else {
-                let (q0, qd0) = sdof_sine_response(omega, beam.damping_ratio, f0, big, t_out - t_in);
+                let (q0, qd0) =
+                    sdof_sine_response(omega, beam.damping_ratio, f0, big, t_out - t_in);
                 q += sdof_free(omega, beam.damping_ratio, q0, qd0, t - t_out);
             }
         }

@@ -130,7 +130,10 @@ impl Recorder {
         for (p, &x) in br.deck_points_m.iter().enumerate() {
             br.shapes(x, &mut deck_phi[p * n..(p + 1) * n]);
         }
-        let has_cars = matches!(model.train.model, VehicleModel::Car10 | VehicleModel::SprungMass);
+        let has_cars = matches!(
+            model.train.model,
+            VehicleModel::Car10 | VehicleModel::SprungMass
+        );
         let history = record_history.then(|| {
             let mut cols: Vec<String> = ["t_s", "midspan_deflection_m", "midspan_accel_m_s2"]
                 .iter()
@@ -162,7 +165,11 @@ impl Recorder {
             critical_speeds_m_s: model
                 .train
                 .period_m
-                .map(|d| (1..=4).map(|k| d * br.first_frequency_hz() / k as f64).collect())
+                .map(|d| {
+                    (1..=4)
+                        .map(|k| d * br.first_frequency_hz() / k as f64)
+                        .collect()
+                })
                 .unwrap_or_default(),
             cars: vec![CarPeaks::default(); nc],
             ..Summary::default()
@@ -170,7 +177,10 @@ impl Recorder {
         let dt = model.case.solver.dt_s;
         let sperling = [comfort::sperling_weighting()];
         let wk = comfort::iso_wk_sections();
-        let unit = [comfort::Analog { num: vec![1.0], den: vec![1.0] }];
+        let unit = [comfort::Analog {
+            num: vec![1.0],
+            den: vec![1.0],
+        }];
         let v = model.speed_m_s.max(f64::MIN_POSITIVE);
         let meters = (0..nc)
             .map(|c| {
@@ -239,8 +249,10 @@ impl Recorder {
                 peaks.max_body_displacement_m = peaks.max_body_displacement_m.max(u[o].abs());
                 peaks.max_body_pitch_rad = peaks.max_body_pitch_rad.max(u[o + 1].abs());
                 peaks.max_body_accel_m_s2 = peaks.max_body_accel_m_s2.max(a[o].abs());
-                peaks.max_body_pitch_accel_rad_s2 = peaks.max_body_pitch_accel_rad_s2.max(a[o + 1].abs());
-                s.max_car_body_accel_m_s2 = s.max_car_body_accel_m_s2.max(peaks.max_body_accel_m_s2);
+                peaks.max_body_pitch_accel_rad_s2 =
+                    peaks.max_body_pitch_accel_rad_s2.max(a[o + 1].abs());
+                s.max_car_body_accel_m_s2 =
+                    s.max_car_body_accel_m_s2.max(peaks.max_body_accel_m_s2);
                 s.max_car_body_pitch_accel_rad_s2 = s
                     .max_car_body_pitch_accel_rad_s2
                     .max(peaks.max_body_pitch_accel_rad_s2);
@@ -306,7 +318,12 @@ impl Recorder {
     }
 
     /// Finish: DAF and bookkeeping.
-    pub fn finish(mut self, model: &Model, static_max: f64, steps: usize) -> (Summary, Option<History>) {
+    pub fn finish(
+        mut self,
+        model: &Model,
+        static_max: f64,
+        steps: usize,
+    ) -> (Summary, Option<History>) {
         let s = &mut self.summary;
         s.static_midspan_deflection_m = static_max;
         s.daf = if static_max != 0.0 {

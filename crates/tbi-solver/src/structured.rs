@@ -16,7 +16,7 @@
 use nalgebra::{Matrix6, Vector6};
 
 use crate::model::{dot, wheel_motion, Kinematics, Model};
-use crate::newmark::Kernel;
+use crate::newmark::{Kernel, Singular};
 use crate::vehicle::UNIT_DOFS;
 
 /// Structured step kernel (see module docs).
@@ -44,7 +44,13 @@ impl Structured {
         let n = model.modes();
         let nw = model.train.wheels.len();
         let nu = model.train.units.len();
-        let hw = model.train.units.iter().map(|u| u.wheels.len()).max().unwrap_or(0);
+        let hw = model
+            .train
+            .units
+            .iter()
+            .map(|u| u.wheels.len())
+            .max()
+            .unwrap_or(0);
         Structured {
             n,
             coeffs: None,
@@ -109,7 +115,7 @@ pub(crate) fn lu_solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> bool 
 }
 
 impl Kernel for Structured {
-    fn set_coefficients(&mut self, model: &Model, cc: f64, ck: f64) -> Result<(), ()> {
+    fn set_coefficients(&mut self, model: &Model, cc: f64, ck: f64) -> Result<(), Singular> {
         if self.coeffs == Some((cc, ck)) {
             return Ok(());
         }
@@ -120,7 +126,7 @@ impl Kernel for Structured {
         }
         for (u, unit) in model.train.units.iter().enumerate() {
             let a = unit.mass + cc * unit.damping + ck * unit.stiffness;
-            self.ainv[u] = a.try_inverse().ok_or(())?;
+            self.ainv[u] = a.try_inverse().ok_or(Singular)?;
             for k in unit.wheels.clone() {
                 self.ainv_e[k] = self.ainv[u] * model.train.wheels[k].pattern;
             }
@@ -178,7 +184,13 @@ impl Kernel for Structured {
         }
     }
 
-    fn solve(&mut self, model: &Model, kin: &Kinematics, b: &[f64], a: &mut [f64]) -> Result<(), ()> {
+    fn solve(
+        &mut self,
+        model: &Model,
+        kin: &Kinematics,
+        b: &[f64],
+        a: &mut [f64],
+    ) -> Result<(), Singular> {
         let n = self.n;
         let (cc, ck) = self.coeffs.expect("coefficients set before solve");
         let v = model.speed_m_s;
@@ -254,7 +266,7 @@ impl Kernel for Structured {
                 }
             }
             if !lu_solve_in_place(&mut self.cap[..w_on * w_on], w_on, &mut self.s[..w_on]) {
-                return Err(());
+                return Err(Singular);
             }
             for j in 0..n {
                 let mut acc = 0.0;

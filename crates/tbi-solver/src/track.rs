@@ -157,7 +157,11 @@ impl Harmonics {
 /// C² fade-in window W(s) = 10s³ − 15s⁴ + 6s⁵ on [x0, x0 + len], with derivatives in x.
 fn window(x: f64, x0: f64, len: f64) -> (f64, f64, f64) {
     if len <= 0.0 {
-        return if x >= x0 { (1.0, 0.0, 0.0) } else { (0.0, 0.0, 0.0) };
+        return if x >= x0 {
+            (1.0, 0.0, 0.0)
+        } else {
+            (0.0, 0.0, 0.0)
+        };
     }
     let s = (x - x0) / len;
     if s <= 0.0 {
@@ -321,9 +325,10 @@ impl Track {
     /// Build a track; `fade_start_m` is where the train's front axle starts, `x_hi` the
     /// largest position any wheel reaches.
     pub fn from_spec(spec: &TrackSpec, span_m: f64, fade_start_m: f64, x_hi: f64) -> Track {
-        let random = spec.random.as_ref().map(|r| {
-            RandomProfile::new(Harmonics::from_spec(r), fade_start_m, r.fade_in_m, x_hi)
-        });
+        let random = spec
+            .random
+            .as_ref()
+            .map(|r| RandomProfile::new(Harmonics::from_spec(r), fade_start_m, r.fade_in_m, x_hi));
         let defects = spec
             .defects
             .as_ref()

@@ -5,7 +5,9 @@
 use serde::Serialize;
 
 use crate::bridge::exact_influence;
-use crate::case::{BridgeSpec, Case, CarParams, Damping, SolverSpec, TrackSpec, VehicleModel, VehicleSpec};
+use crate::case::{
+    BridgeSpec, CarParams, Case, Damping, SolverSpec, TrackSpec, VehicleModel, VehicleSpec,
+};
 use crate::model::Model;
 use crate::reference::{moving_forces_deflection, sprung_mass_benchmark as sm, Beam};
 use crate::{monolithic, simulate, simulate_model, statics, Method};
@@ -102,7 +104,11 @@ pub fn run_all() -> Vec<Check> {
         checks.push(moving_force_check("single force", &single, v));
     }
     let train = paper_train_forces(&car);
-    let vcr = car.period_m() * Model::new(&Case::default()).unwrap().bridge.first_frequency_hz();
+    let vcr = car.period_m()
+        * Model::new(&Case::default())
+            .unwrap()
+            .bridge
+            .first_frequency_hz();
     for v in [40.0, vcr] {
         checks.push(moving_force_check("paper train of forces", &train, v));
     }
@@ -205,7 +211,9 @@ pub fn run_all() -> Vec<Check> {
     // stop before the first axle reaches the span
     crawl_model.t_end_s = 9.0;
     crawl_model.events_s.clear();
-    let s = simulate_model(&crawl_model, false, Method::Structured).unwrap().summary;
+    let s = simulate_model(&crawl_model, false, Method::Structured)
+        .unwrap()
+        .summary;
     checks.push(Check::rel(
         "train at rest on rigid smooth track: max body accel [m/s2] (abs)",
         s.max_car_body_accel_m_s2,

@@ -8,9 +8,9 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 
 use crate::input::{load_case, InputError};
+use crate::output::{print_summary, write_atomic, write_history_csv, write_json_atomic};
 use crate::runner::{default_threads, prepare_dir, read_header, RunOptions};
 use crate::study::Study;
-use crate::output::{print_summary, write_atomic, write_history_csv, write_json_atomic};
 
 /// tbi — train–bridge dynamic interaction studies.
 #[derive(Debug, Parser)]
@@ -137,7 +137,11 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     }
 }
 
-fn simulate(case: Option<PathBuf>, out: Option<PathBuf>, speed: Option<f64>) -> anyhow::Result<i32> {
+fn simulate(
+    case: Option<PathBuf>,
+    out: Option<PathBuf>,
+    speed: Option<f64>,
+) -> anyhow::Result<i32> {
     let mut c = load_case(case.as_ref())?;
     if let Some(v) = speed {
         c.speed_m_s = v;
@@ -148,7 +152,11 @@ fn simulate(case: Option<PathBuf>, out: Option<PathBuf>, speed: Option<f64>) -> 
     let outcome = match tbi_solver::simulate(&c, want_history) {
         Ok(o) => o,
         Err(tbi_solver::SolveError::Param(e)) => {
-            return Err(InputError(format!("{}: {e}", case.map(|p| p.display().to_string()).unwrap_or_default())).into())
+            return Err(InputError(format!(
+                "{}: {e}",
+                case.map(|p| p.display().to_string()).unwrap_or_default()
+            ))
+            .into())
         }
         Err(e) => {
             eprintln!("error: solve failed: {e}");
@@ -161,7 +169,8 @@ fn simulate(case: Option<PathBuf>, out: Option<PathBuf>, speed: Option<f64>) -> 
             println!("{text}");
         }
         Some(dir) => {
-            std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+            std::fs::create_dir_all(&dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
             write_json_atomic(&dir.join("summary.json"), &outcome.summary)?;
             if let Some(h) = &outcome.history {
                 let mut buf = Vec::new();
@@ -184,7 +193,11 @@ fn validate(json: bool) -> anyhow::Result<i32> {
         println!("{}", serde_json::to_string_pretty(&checks)?);
     } else {
         let mut o = std::io::stdout().lock();
-        writeln!(o, "{:<72} {:>14} {:>14} {:>10} {:>9}  result", "check", "tbi", "reference", "error", "tol")?;
+        writeln!(
+            o,
+            "{:<72} {:>14} {:>14} {:>10} {:>9}  result",
+            "check", "tbi", "reference", "error", "tol"
+        )?;
         for c in &checks {
             writeln!(
                 o,
@@ -208,18 +221,38 @@ fn plan(file: &std::path::Path, threads: Option<usize>, calibrate: bool) -> anyh
     let mut o = std::io::stdout().lock();
     writeln!(o, "study        {}", study.spec.name)?;
     writeln!(o, "seed         {}", study.spec.seed)?;
-    writeln!(o, "samples      {} per grid point with random roughness", study.spec.samples)?;
+    writeln!(
+        o,
+        "samples      {} per grid point with random roughness",
+        study.spec.samples
+    )?;
     for a in &study.axes {
         let shown: Vec<&str> = a.labels.iter().map(|s| s.as_str()).collect();
         let text = if shown.len() > 12 {
-            format!("{} … {} ({} values)", shown[..6].join(", "), shown[shown.len() - 3..].join(", "), shown.len())
+            format!(
+                "{} … {} ({} values)",
+                shown[..6].join(", "),
+                shown[shown.len() - 3..].join(", "),
+                shown.len()
+            )
         } else {
             format!("{} ({} values)", shown.join(", "), shown.len())
         };
-        writeln!(o, "axis         {} [{}]: {}", a.name, a.paths.join(" + "), text)?;
+        writeln!(
+            o,
+            "axis         {} [{}]: {}",
+            a.name,
+            a.paths.join(" + "),
+            text
+        )?;
     }
     let random = study.point_random.iter().filter(|r| **r).count();
-    writeln!(o, "grid points  {} ({} with random roughness)", study.points.len(), random)?;
+    writeln!(
+        o,
+        "grid points  {} ({} with random roughness)",
+        study.points.len(),
+        random
+    )?;
     writeln!(o, "jobs         {}", study.jobs.len())?;
     let steps = study.total_steps();
     writeln!(o, "time steps   {steps}")?;
@@ -234,7 +267,10 @@ fn plan(file: &std::path::Path, threads: Option<usize>, calibrate: bool) -> anyh
             let t0 = std::time::Instant::now();
             let (rec, _) = crate::runner::execute(&study, job);
             let el = t0.elapsed().as_secs_f64();
-            let ns = rec.summary.map_or(study.point_steps[job.point], |s| s.steps).max(1);
+            let ns = rec
+                .summary
+                .map_or(study.point_steps[job.point], |s| s.steps)
+                .max(1);
             let per_step = el / ns as f64;
             let wall = steps as f64 * per_step / threads as f64;
             writeln!(
@@ -244,7 +280,12 @@ fn plan(file: &std::path::Path, threads: Option<usize>, calibrate: bool) -> anyh
                 ns,
                 el
             )?;
-            writeln!(o, "estimate     {} on {} thread(s)", human_time(wall), threads)?;
+            writeln!(
+                o,
+                "estimate     {} on {} thread(s)",
+                human_time(wall),
+                threads
+            )?;
         }
     }
     Ok(0)
@@ -260,12 +301,22 @@ fn human_time(s: f64) -> String {
     }
 }
 
-fn run_study(file: &std::path::Path, out: &std::path::Path, threads: Option<usize>, quiet: bool) -> anyhow::Result<i32> {
+fn run_study(
+    file: &std::path::Path,
+    out: &std::path::Path,
+    threads: Option<usize>,
+    quiet: bool,
+) -> anyhow::Result<i32> {
     let study = Study::load(file)?;
     run_loaded(&study, out, threads, quiet)
 }
 
-fn run_loaded(study: &Study, out: &std::path::Path, threads: Option<usize>, quiet: bool) -> anyhow::Result<i32> {
+fn run_loaded(
+    study: &Study,
+    out: &std::path::Path,
+    threads: Option<usize>,
+    quiet: bool,
+) -> anyhow::Result<i32> {
     let study = study.clone();
     prepare_dir(&study, out)?;
     let opts = RunOptions {
@@ -288,7 +339,10 @@ fn run_loaded(study: &Study, out: &std::path::Path, threads: Option<usize>, quie
             rep.failed_total,
             t0.elapsed().as_secs_f64()
         );
-        eprintln!("wrote {}/summary.csv, summary.json, report.html and report.md", out.display());
+        eprintln!(
+            "wrote {}/summary.csv, summary.json, report.html and report.md",
+            out.display()
+        );
     }
     if rep.interrupted {
         eprintln!(
@@ -346,17 +400,55 @@ fn report(dir: &std::path::Path) -> anyhow::Result<()> {
 
 /// The paper's studies, embedded: (file stem, JSON, part of the reference set).
 pub const PAPER_STUDIES: &[(&str, &str, bool)] = &[
-    ("fig06_09_10", include_str!("../../../studies/paper/fig06_09_10.json"), true),
-    ("fig12", include_str!("../../../studies/paper/fig12.json"), true),
-    ("fig04", include_str!("../../../studies/paper/fig04.json"), false),
-    ("fig07_08", include_str!("../../../studies/paper/fig07_08.json"), false),
-    ("fig13_14", include_str!("../../../studies/paper/fig13_14.json"), false),
-    ("fig15", include_str!("../../../studies/paper/fig15.json"), false),
-    ("fig16", include_str!("../../../studies/paper/fig16.json"), false),
-    ("calibration_mass", include_str!("../../../studies/paper/calibration_mass.json"), false),
+    (
+        "fig06_09_10",
+        include_str!("../../../studies/paper/fig06_09_10.json"),
+        true,
+    ),
+    (
+        "fig12",
+        include_str!("../../../studies/paper/fig12.json"),
+        true,
+    ),
+    (
+        "fig04",
+        include_str!("../../../studies/paper/fig04.json"),
+        false,
+    ),
+    (
+        "fig07_08",
+        include_str!("../../../studies/paper/fig07_08.json"),
+        false,
+    ),
+    (
+        "fig13_14",
+        include_str!("../../../studies/paper/fig13_14.json"),
+        false,
+    ),
+    (
+        "fig15",
+        include_str!("../../../studies/paper/fig15.json"),
+        false,
+    ),
+    (
+        "fig16",
+        include_str!("../../../studies/paper/fig16.json"),
+        false,
+    ),
+    (
+        "calibration_mass",
+        include_str!("../../../studies/paper/calibration_mass.json"),
+        false,
+    ),
 ];
 
-fn paper(out: &std::path::Path, all: bool, fresh: bool, threads: Option<usize>, quiet: bool) -> anyhow::Result<i32> {
+fn paper(
+    out: &std::path::Path,
+    all: bool,
+    fresh: bool,
+    threads: Option<usize>,
+    quiet: bool,
+) -> anyhow::Result<i32> {
     let mut worst = 0;
     for (stem, text, reference) in PAPER_STUDIES {
         if !all && !reference {
@@ -367,16 +459,25 @@ fn paper(out: &std::path::Path, all: bool, fresh: bool, threads: Option<usize>, 
         let study = Study::from_spec(&file, spec)?;
         let dir = out.join(stem);
         if fresh {
-            for f in ["jobs.jsonl", "study.json", "summary.csv", "summary.json", "report.html", "report.md"] {
+            for f in [
+                "jobs.jsonl",
+                "study.json",
+                "summary.csv",
+                "summary.json",
+                "report.html",
+                "report.md",
+            ] {
                 let p = dir.join(f);
                 if p.exists() {
-                    std::fs::remove_file(&p).with_context(|| format!("cannot remove {}", p.display()))?;
+                    std::fs::remove_file(&p)
+                        .with_context(|| format!("cannot remove {}", p.display()))?;
                 }
             }
             for d in ["histories", "plots", "shards"] {
                 let p = dir.join(d);
                 if p.exists() {
-                    std::fs::remove_dir_all(&p).with_context(|| format!("cannot remove {}", p.display()))?;
+                    std::fs::remove_dir_all(&p)
+                        .with_context(|| format!("cannot remove {}", p.display()))?;
                 }
             }
         }

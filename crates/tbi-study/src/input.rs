@@ -42,7 +42,11 @@ pub fn parse_json<T: DeserializeOwned>(file: &Path, text: &str) -> Result<T, Inp
 }
 
 /// Deserialize a JSON value into `T`, naming the path of a wrong field.
-pub fn from_value<T: DeserializeOwned>(file: &Path, what: &str, value: serde_json::Value) -> Result<T, InputError> {
+pub fn from_value<T: DeserializeOwned>(
+    file: &Path,
+    what: &str,
+    value: serde_json::Value,
+) -> Result<T, InputError> {
     serde_path_to_error::deserialize(value).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();

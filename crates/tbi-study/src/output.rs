@@ -20,7 +20,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
         std::process::id()
     ));
     {
-        let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let mut f = std::fs::File::create(&tmp)
+            .with_context(|| format!("cannot create {}", tmp.display()))?;
         f.write_all(bytes)?;
         f.sync_all().ok();
     }
@@ -45,17 +46,60 @@ pub fn write_history_csv<W: Write>(out: W, h: &History) -> anyhow::Result<()> {
 /// A human-readable summary.
 pub fn print_summary(s: &Summary, out: &mut impl Write) -> std::io::Result<()> {
     writeln!(out, "DAF                               {:.4}", s.daf)?;
-    writeln!(out, "max mid-span deflection           {:.4} mm (t = {:.3} s)", s.max_midspan_deflection_m * 1e3, s.time_of_max_deflection_s)?;
-    writeln!(out, "static mid-span deflection        {:.4} mm", s.static_midspan_deflection_m * 1e3)?;
-    writeln!(out, "max mid-span acceleration         {:.4} m/s2", s.max_midspan_accel_m_s2)?;
-    writeln!(out, "max deck acceleration (<= {:.1} Hz) {:.4} m/s2 (all modes {:.4})", s.deck_accel_cutoff_hz, s.max_deck_accel_en1990_m_s2, s.max_deck_accel_m_s2)?;
-    writeln!(out, "max car-body acceleration         {:.4} m/s2", s.max_car_body_accel_m_s2)?;
-    writeln!(out, "max car-body pitch acceleration   {:.4} rad/s2", s.max_car_body_pitch_accel_rad_s2)?;
-    writeln!(out, "contact force min / max           {:.1} / {:.1} kN{}", s.min_contact_force_n / 1e3, s.max_contact_force_n / 1e3, if s.contact_loss { "  CONTACT LOSS" } else { "" })?;
-    writeln!(out, "first bridge frequency            {:.3} Hz", s.first_frequency_hz)?;
+    writeln!(
+        out,
+        "max mid-span deflection           {:.4} mm (t = {:.3} s)",
+        s.max_midspan_deflection_m * 1e3,
+        s.time_of_max_deflection_s
+    )?;
+    writeln!(
+        out,
+        "static mid-span deflection        {:.4} mm",
+        s.static_midspan_deflection_m * 1e3
+    )?;
+    writeln!(
+        out,
+        "max mid-span acceleration         {:.4} m/s2",
+        s.max_midspan_accel_m_s2
+    )?;
+    writeln!(
+        out,
+        "max deck acceleration (<= {:.1} Hz) {:.4} m/s2 (all modes {:.4})",
+        s.deck_accel_cutoff_hz, s.max_deck_accel_en1990_m_s2, s.max_deck_accel_m_s2
+    )?;
+    writeln!(
+        out,
+        "max car-body acceleration         {:.4} m/s2",
+        s.max_car_body_accel_m_s2
+    )?;
+    writeln!(
+        out,
+        "max car-body pitch acceleration   {:.4} rad/s2",
+        s.max_car_body_pitch_accel_rad_s2
+    )?;
+    writeln!(
+        out,
+        "contact force min / max           {:.1} / {:.1} kN{}",
+        s.min_contact_force_n / 1e3,
+        s.max_contact_force_n / 1e3,
+        if s.contact_loss { "  CONTACT LOSS" } else { "" }
+    )?;
+    writeln!(
+        out,
+        "first bridge frequency            {:.3} Hz",
+        s.first_frequency_hz
+    )?;
     if !s.critical_speeds_m_s.is_empty() {
-        let v: Vec<String> = s.critical_speeds_m_s.iter().map(|v| format!("{v:.2}")).collect();
-        writeln!(out, "critical speeds d*f1/k (k=1..4)   {} m/s", v.join(", "))?;
+        let v: Vec<String> = s
+            .critical_speeds_m_s
+            .iter()
+            .map(|v| format!("{v:.2}"))
+            .collect();
+        writeln!(
+            out,
+            "critical speeds d*f1/k (k=1..4)   {} m/s",
+            v.join(", ")
+        )?;
     }
     writeln!(out, "time steps                        {}", s.steps)?;
     Ok(())

@@ -44,15 +44,32 @@ struct MetricPlot {
 fn metric_plots() -> Vec<MetricPlot> {
     let l = |value, label| Limit { value, label };
     vec![
-        MetricPlot { metric: "daf", title: "Dynamic amplification factor (mid-span deflection)", unit: "DAF [-]", limits: vec![], scale: 1.0 },
+        MetricPlot {
+            metric: "daf",
+            title: "Dynamic amplification factor (mid-span deflection)",
+            unit: "DAF [-]",
+            limits: vec![],
+            scale: 1.0,
+        },
         MetricPlot {
             metric: "max_car_body_accel_m_s2",
             title: "Max car-body vertical acceleration",
             unit: "acceleration [m/s²]",
-            limits: vec![l(0.49, "0.49 m/s² SNCF/THSR"), l(1.0, "1.0 EN 1990 very good"), l(1.3, "1.3 good"), l(2.0, "2.0 acceptable")],
+            limits: vec![
+                l(0.49, "0.49 m/s² SNCF/THSR"),
+                l(1.0, "1.0 EN 1990 very good"),
+                l(1.3, "1.3 good"),
+                l(2.0, "2.0 acceptable"),
+            ],
             scale: 1.0,
         },
-        MetricPlot { metric: "max_car_body_pitch_accel_rad_s2", title: "Max car-body pitch acceleration", unit: "pitch acceleration [rad/s²]", limits: vec![], scale: 1.0 },
+        MetricPlot {
+            metric: "max_car_body_pitch_accel_rad_s2",
+            title: "Max car-body pitch acceleration",
+            unit: "pitch acceleration [rad/s²]",
+            limits: vec![],
+            scale: 1.0,
+        },
         MetricPlot {
             metric: "max_deck_accel_en1990_m_s2",
             title: "Max deck acceleration (EN 1990 A2.4.4.2.1 band)",
@@ -60,19 +77,32 @@ fn metric_plots() -> Vec<MetricPlot> {
             limits: vec![l(3.5, "3.5 m/s² ballasted"), l(5.0, "5 m/s² ballastless")],
             scale: 1.0,
         },
-        MetricPlot { metric: "max_midspan_deflection_m", title: "Max mid-span deflection", unit: "deflection [mm]", limits: vec![], scale: 1e3 },
+        MetricPlot {
+            metric: "max_midspan_deflection_m",
+            title: "Max mid-span deflection",
+            unit: "deflection [mm]",
+            limits: vec![],
+            scale: 1e3,
+        },
         MetricPlot {
             metric: "sperling_wz",
             title: "Sperling ride index W_z (worst car, on the span)",
             unit: "W_z [-]",
-            limits: vec![l(2.5, "2.5 excellent"), l(2.75, "2.75 good"), l(3.0, "3.0 acceptable")],
+            limits: vec![
+                l(2.5, "2.5 excellent"),
+                l(2.75, "2.75 good"),
+                l(3.0, "3.0 acceptable"),
+            ],
             scale: 1.0,
         },
         MetricPlot {
             metric: "iso2631_wk_rms_m_s2",
             title: "ISO 2631-1 W_k-weighted r.m.s. car-body acceleration (worst car)",
             unit: "a_wk r.m.s. [m/s²]",
-            limits: vec![l(0.315, "0.315 not uncomfortable"), l(0.63, "0.63 a little uncomfortable")],
+            limits: vec![
+                l(0.315, "0.315 not uncomfortable"),
+                l(0.63, "0.63 a little uncomfortable"),
+            ],
             scale: 1.0,
         },
     ]
@@ -114,7 +144,9 @@ pub fn sig4(x: f64) -> String {
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// Draw a line plot as an SVG string.
@@ -131,7 +163,9 @@ pub fn plot_svg(
         let root = SVGBackend::with_string(&mut svg, (860, 500)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
         let xs = series.iter().flat_map(|s| s.x.iter().copied());
-        let (mut x0, mut x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        let (mut x0, mut x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
         if !x0.is_finite() {
             (x0, x1) = (0.0, 1.0);
         }
@@ -145,7 +179,9 @@ pub fn plot_svg(
                 .copied()
                 .filter(|v| v.is_finite())
         });
-        let (mut y0, mut y1) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
+        let (mut y0, mut y1) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+            (a.min(y), b.max(y))
+        });
         if !y0.is_finite() {
             (y0, y1) = (0.0, 1.0);
         }
@@ -157,7 +193,14 @@ pub fn plot_svg(
             }
         }
         let pad = 0.06 * (y1 - y0).max(1e-12);
-        let (y0, y1) = (if y0 >= 0.0 { (y0 - pad).max(0.0) } else { y0 - pad }, y1 + pad);
+        let (y0, y1) = (
+            if y0 >= 0.0 {
+                (y0 - pad).max(0.0)
+            } else {
+                y0 - pad
+            },
+            y1 + pad,
+        );
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 20))
             .margin(12)
@@ -176,7 +219,8 @@ pub fn plot_svg(
         for (i, s) in series.iter().enumerate() {
             let color = PALETTE[i % PALETTE.len()].to_rgba();
             if let (Some(lo), Some(hi)) = (&s.lo, &s.hi) {
-                let mut pts: Vec<(f64, f64)> = s.x.iter().copied().zip(hi.iter().copied()).collect();
+                let mut pts: Vec<(f64, f64)> =
+                    s.x.iter().copied().zip(hi.iter().copied()).collect();
                 pts.extend(s.x.iter().copied().zip(lo.iter().copied()).rev());
                 if lo.iter().zip(hi).any(|(a, b)| b > a) {
                     chart
@@ -189,7 +233,9 @@ pub fn plot_svg(
                 .draw_series(LineSeries::new(line.clone(), color.stroke_width(2)))
                 .map_err(|e| anyhow::anyhow!("{e}"))?
                 .label(s.name.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
             if line.len() <= 60 {
                 chart
                     .draw_series(line.iter().map(|&p| Circle::new(p, 3, color.filled())))
@@ -200,7 +246,9 @@ pub fn plot_svg(
             if *v > y1 || *v < y0 {
                 continue;
             }
-            let style = RGBColor(200, 30, 30).mix(0.85 - 0.15 * i as f64).stroke_width(1);
+            let style = RGBColor(200, 30, 30)
+                .mix(0.85 - 0.15 * i as f64)
+                .stroke_width(1);
             chart
                 .draw_series(DashedLineSeries::new(vec![(x0, *v), (x1, *v)], 6, 4, style))
                 .map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -223,7 +271,14 @@ pub fn plot_svg(
             chart
                 .draw_series(std::iter::once(Text::new(
                     label.clone(),
-                    (if *v > x0 + 0.85 * (x1 - x0) { *v - 0.14 * (x1 - x0) } else { *v + 0.005 * (x1 - x0) }, y1 - 0.04 * (y1 - y0)),
+                    (
+                        if *v > x0 + 0.85 * (x1 - x0) {
+                            *v - 0.14 * (x1 - x0)
+                        } else {
+                            *v + 0.005 * (x1 - x0)
+                        },
+                        y1 - 0.04 * (y1 - y0),
+                    ),
                     ("sans-serif", 12).into_font().color(&RGBColor(40, 40, 160)),
                 )))
                 .map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -253,12 +308,22 @@ pub fn layout(study: &Study) -> Layout {
     let numeric = |a: usize| study.axes[a].values.iter().all(|v| v[0].as_f64().is_some());
     let x_axis = X_PREFERENCE
         .iter()
-        .find_map(|p| study.axes.iter().position(|a| a.paths.len() == 1 && a.paths[0] == *p && a.len() > 1))
+        .find_map(|p| {
+            study
+                .axes
+                .iter()
+                .position(|a| a.paths.len() == 1 && a.paths[0] == *p && a.len() > 1)
+        })
         .filter(|&a| numeric(a))
         .or_else(|| (0..study.axes.len()).find(|&a| numeric(a) && study.axes[a].len() > 1));
     let mut groups: BTreeMap<Vec<usize>, Vec<usize>> = BTreeMap::new();
     for (p, lv) in study.points.iter().enumerate() {
-        let key: Vec<usize> = lv.iter().enumerate().filter(|(a, _)| Some(*a) != x_axis).map(|(_, l)| *l).collect();
+        let key: Vec<usize> = lv
+            .iter()
+            .enumerate()
+            .filter(|(a, _)| Some(*a) != x_axis)
+            .map(|(_, l)| *l)
+            .collect();
         groups.entry(key).or_default().push(p);
     }
     let series = groups
@@ -275,7 +340,11 @@ pub fn layout(study: &Study) -> Layout {
                 .zip(&key)
                 .map(|((_, ax), &l)| ax.labels[l].clone())
                 .collect();
-            let name = if names.is_empty() { "all".to_string() } else { names.join(" · ") };
+            let name = if names.is_empty() {
+                "all".to_string()
+            } else {
+                names.join(" · ")
+            };
             (name, pts)
         })
         .collect();
@@ -288,7 +357,9 @@ fn stat(summary: &StudySummary, p: usize, metric: &str, field: &str) -> Option<f
 
 fn x_of(study: &Study, lay: &Layout, p: usize) -> f64 {
     match lay.x_axis {
-        Some(a) => study.axes[a].values[study.points[p][a]][0].as_f64().unwrap_or(f64::NAN),
+        Some(a) => study.axes[a].values[study.points[p][a]][0]
+            .as_f64()
+            .unwrap_or(f64::NAN),
         None => p as f64,
     }
 }
@@ -302,7 +373,11 @@ fn ranges_text(xs: &[(f64, bool)]) -> String {
         match (ok, start) {
             (true, None) => start = Some(x),
             (false, Some(s)) => {
-                out.push(if s == last { sig4(s) } else { format!("{}–{}", sig4(s), sig4(last)) });
+                out.push(if s == last {
+                    sig4(s)
+                } else {
+                    format!("{}–{}", sig4(s), sig4(last))
+                });
                 start = None;
             }
             _ => {}
@@ -310,7 +385,11 @@ fn ranges_text(xs: &[(f64, bool)]) -> String {
         last = x;
     }
     if let Some(s) = start {
-        out.push(if s == last { sig4(s) } else { format!("{}–{}", sig4(s), sig4(last)) });
+        out.push(if s == last {
+            sig4(s)
+        } else {
+            format!("{}–{}", sig4(s), sig4(last))
+        });
     }
     if out.is_empty() {
         "none".into()
@@ -334,11 +413,20 @@ fn critical_speeds(study: &Study) -> Vec<f64> {
 }
 
 /// Write report.html, report.md and plots/*.svg into `dir`.
-pub fn write_report(study: &Study, summary: &StudySummary, dir: &Path, records: &[&Path]) -> anyhow::Result<()> {
+pub fn write_report(
+    study: &Study,
+    summary: &StudySummary,
+    dir: &Path,
+    records: &[&Path],
+) -> anyhow::Result<()> {
     let lay = layout(study);
     let plots_dir = dir.join("plots");
-    std::fs::create_dir_all(&plots_dir).with_context(|| format!("cannot create {}", plots_dir.display()))?;
-    let xname = lay.x_axis.map(|a| study.axes[a].name.clone()).unwrap_or_else(|| "grid point".into());
+    std::fs::create_dir_all(&plots_dir)
+        .with_context(|| format!("cannot create {}", plots_dir.display()))?;
+    let xname = lay
+        .x_axis
+        .map(|a| study.axes[a].name.clone())
+        .unwrap_or_else(|| "grid point".into());
     let xlabel = match xname.as_str() {
         "speed_m_s" => "train speed v [m/s]".to_string(),
         "track.defects.first_m" => "defect position B [m]".to_string(),
@@ -348,7 +436,10 @@ pub fn write_report(study: &Study, summary: &StudySummary, dir: &Path, records: 
     };
     let vcr = critical_speeds(study);
     let vlines: Vec<(f64, String)> = if xname == "speed_m_s" {
-        vcr.iter().enumerate().map(|(k, v)| (*v, format!("v_cr,{} = {:.1}", k + 1, v))).collect()
+        vcr.iter()
+            .enumerate()
+            .map(|(k, v)| (*v, format!("v_cr,{} = {:.1}", k + 1, v)))
+            .collect()
     } else {
         vec![]
     };
@@ -380,7 +471,11 @@ pub fn write_report(study: &Study, summary: &StudySummary, dir: &Path, records: 
     }
     if !vcr.is_empty() {
         let v: Vec<String> = vcr.iter().map(|v| format!("{v:.2}")).collect();
-        let _ = writeln!(md, "Critical speeds v_cr,k = d·f₁/k (k = 1…4): {} m/s.\n", v.join(", "));
+        let _ = writeln!(
+            md,
+            "Critical speeds v_cr,k = d·f₁/k (k = 1…4): {} m/s.\n",
+            v.join(", ")
+        );
     }
     let _ = writeln!(md, "Plots show the mean over the Monte Carlo samples with the p05–p95 band; comfort limits dashed.\n");
 
@@ -392,8 +487,16 @@ pub fn write_report(study: &Study, summary: &StudySummary, dir: &Path, records: 
                 .series
                 .iter()
                 .map(|(name, pts)| {
-                    let pts: Vec<usize> = pts.iter().copied().filter(|&p| stat(summary, p, mp.metric, "mean").is_some()).collect();
-                    let get = |f: &str| -> Vec<f64> { pts.iter().map(|&p| stat(summary, p, mp.metric, f).unwrap_or(f64::NAN) * mp.scale).collect() };
+                    let pts: Vec<usize> = pts
+                        .iter()
+                        .copied()
+                        .filter(|&p| stat(summary, p, mp.metric, "mean").is_some())
+                        .collect();
+                    let get = |f: &str| -> Vec<f64> {
+                        pts.iter()
+                            .map(|&p| stat(summary, p, mp.metric, f).unwrap_or(f64::NAN) * mp.scale)
+                            .collect()
+                    };
                     Series {
                         name: name.clone(),
                         x: pts.iter().map(|&p| x_of(study, &lay, p)).collect(),
@@ -407,8 +510,16 @@ pub fn write_report(study: &Study, summary: &StudySummary, dir: &Path, records: 
             if series.is_empty() {
                 continue;
             }
-            let limits: Vec<(f64, String)> = mp.limits.iter().map(|l| (l.value, l.label.to_string())).collect();
-            let vl = if mp.metric == "daf" || mp.metric == "max_midspan_deflection_m" { vlines.clone() } else { vec![] };
+            let limits: Vec<(f64, String)> = mp
+                .limits
+                .iter()
+                .map(|l| (l.value, l.label.to_string()))
+                .collect();
+            let vl = if mp.metric == "daf" || mp.metric == "max_midspan_deflection_m" {
+                vlines.clone()
+            } else {
+                vec![]
+            };
             let svg = plot_svg(mp.title, &xlabel, mp.unit, &series, &limits, &vl)?;
             let file = format!("{}.svg", mp.metric);
             write_atomic(&plots_dir.join(&file), svg.as_bytes())?;
@@ -426,9 +537,30 @@ pub fn write_report(study: &Study, summary: &StudySummary, dir: &Path, records: 
     // tables
     let mut tables_md = String::new();
     let mut tables_html = String::new();
-    table_peaks(study, summary, &lay, &xname, &mut tables_md, &mut tables_html);
-    table_comfort(study, summary, &lay, &xname, &mut tables_md, &mut tables_html);
-    table_convergence(study, summary, &lay, records, &mut tables_md, &mut tables_html)?;
+    table_peaks(
+        study,
+        summary,
+        &lay,
+        &xname,
+        &mut tables_md,
+        &mut tables_html,
+    );
+    table_comfort(
+        study,
+        summary,
+        &lay,
+        &xname,
+        &mut tables_md,
+        &mut tables_html,
+    );
+    table_convergence(
+        study,
+        summary,
+        &lay,
+        records,
+        &mut tables_md,
+        &mut tables_html,
+    )?;
     table_points(study, summary, &mut tables_md, &mut tables_html);
     md.push_str(&tables_md);
     write_atomic(&dir.join("report.md"), md.as_bytes())?;
@@ -465,11 +597,24 @@ pub fn write_report(study: &Study, summary: &StudySummary, dir: &Path, records: 
     }
     if !vcr.is_empty() {
         let v: Vec<String> = vcr.iter().map(|v| format!("{v:.2}")).collect();
-        let _ = writeln!(html, "<p>Critical speeds v<sub>cr,k</sub> = d·f<sub>1</sub>/k (k = 1…4): {} m/s.</p>", v.join(", "));
+        let _ = writeln!(
+            html,
+            "<p>Critical speeds v<sub>cr,k</sub> = d·f<sub>1</sub>/k (k = 1…4): {} m/s.</p>",
+            v.join(", ")
+        );
     }
     html.push_str("<p>Plots show the mean over the Monte Carlo samples with the p05–p95 band; comfort limits dashed.</p>\n");
-    for (title, svg) in figures.iter().map(|(t, s)| (t, s)).chain(hist.iter().map(|(t, _, s)| (t, s))) {
-        let _ = writeln!(html, "<figure>\n<figcaption><b>{}</b></figcaption>\n{}\n</figure>", esc(title), strip_xml_decl(svg));
+    for (title, svg) in figures
+        .iter()
+        .map(|(t, s)| (t, s))
+        .chain(hist.iter().map(|(t, _, s)| (t, s)))
+    {
+        let _ = writeln!(
+            html,
+            "<figure>\n<figcaption><b>{}</b></figcaption>\n{}\n</figure>",
+            esc(title),
+            strip_xml_decl(svg)
+        );
     }
     html.push_str(&tables_html);
     html.push_str("</body>\n</html>\n");
@@ -488,13 +633,23 @@ fn strip_xml_decl(svg: &str) -> &str {
 fn html_table(head: &[String], rows: &[Vec<String>], left_cols: usize) -> String {
     let mut h = String::from("<table>\n<tr>");
     for (i, c) in head.iter().enumerate() {
-        let _ = write!(h, "<th{}>{}</th>", if i < left_cols { " class=\"l\"" } else { "" }, esc(c));
+        let _ = write!(
+            h,
+            "<th{}>{}</th>",
+            if i < left_cols { " class=\"l\"" } else { "" },
+            esc(c)
+        );
     }
     h.push_str("</tr>\n");
     for r in rows {
         h.push_str("<tr>");
         for (i, c) in r.iter().enumerate() {
-            let _ = write!(h, "<td{}>{}</td>", if i < left_cols { " class=\"l\"" } else { "" }, esc(c));
+            let _ = write!(
+                h,
+                "<td{}>{}</td>",
+                if i < left_cols { " class=\"l\"" } else { "" },
+                esc(c)
+            );
         }
         h.push_str("</tr>\n");
     }
@@ -503,7 +658,11 @@ fn html_table(head: &[String], rows: &[Vec<String>], left_cols: usize) -> String
 }
 
 fn md_table(head: &[String], rows: &[Vec<String>]) -> String {
-    let mut m = format!("| {} |\n|{}|\n", head.join(" | "), head.iter().map(|_| "---").collect::<Vec<_>>().join("|"));
+    let mut m = format!(
+        "| {} |\n|{}|\n",
+        head.join(" | "),
+        head.iter().map(|_| "---").collect::<Vec<_>>().join("|")
+    );
     for r in rows {
         let _ = writeln!(m, "| {} |", r.join(" | "));
     }
@@ -511,7 +670,15 @@ fn md_table(head: &[String], rows: &[Vec<String>]) -> String {
     m
 }
 
-fn emit(title: &str, note: &str, head: Vec<String>, rows: Vec<Vec<String>>, left: usize, md: &mut String, html: &mut String) {
+fn emit(
+    title: &str,
+    note: &str,
+    head: Vec<String>,
+    rows: Vec<Vec<String>>,
+    left: usize,
+    md: &mut String,
+    html: &mut String,
+) {
     let _ = writeln!(md, "## {title}\n");
     if !note.is_empty() {
         let _ = writeln!(md, "{note}\n");
@@ -524,7 +691,14 @@ fn emit(title: &str, note: &str, head: Vec<String>, rows: Vec<Vec<String>>, left
     html.push_str(&html_table(&head, &rows, left));
 }
 
-fn table_peaks(study: &Study, s: &StudySummary, lay: &Layout, xname: &str, md: &mut String, html: &mut String) {
+fn table_peaks(
+    study: &Study,
+    s: &StudySummary,
+    lay: &Layout,
+    xname: &str,
+    md: &mut String,
+    html: &mut String,
+) {
     let Some(_) = lay.x_axis else { return };
     let mut rows = Vec::new();
     for (name, pts) in &lay.series {
@@ -565,11 +739,22 @@ fn table_peaks(study: &Study, s: &StudySummary, lay: &Layout, xname: &str, md: &
     );
 }
 
-fn table_comfort(study: &Study, s: &StudySummary, lay: &Layout, xname: &str, md: &mut String, html: &mut String) {
+fn table_comfort(
+    study: &Study,
+    s: &StudySummary,
+    lay: &Layout,
+    xname: &str,
+    md: &mut String,
+    html: &mut String,
+) {
     let Some(_) = lay.x_axis else { return };
     let limits: [(&str, &str, f64); 6] = [
         ("max_car_body_accel_m_s2", "body ≤ 0.49 (SNCF)", 0.49),
-        ("max_car_body_accel_m_s2", "body ≤ 1.0 (EN 1990 very good)", 1.0),
+        (
+            "max_car_body_accel_m_s2",
+            "body ≤ 1.0 (EN 1990 very good)",
+            1.0,
+        ),
         ("max_car_body_accel_m_s2", "body ≤ 1.3 (good)", 1.3),
         ("max_car_body_accel_m_s2", "body ≤ 2.0 (acceptable)", 2.0),
         ("max_deck_accel_en1990_m_s2", "deck ≤ 3.5 (ballasted)", 3.5),
@@ -600,7 +785,14 @@ fn table_comfort(study: &Study, s: &StudySummary, lay: &Layout, xname: &str, md:
     );
 }
 
-fn table_convergence(study: &Study, s: &StudySummary, lay: &Layout, records: &[&Path], md: &mut String, html: &mut String) -> anyhow::Result<()> {
+fn table_convergence(
+    study: &Study,
+    s: &StudySummary,
+    lay: &Layout,
+    records: &[&Path],
+    md: &mut String,
+    html: &mut String,
+) -> anyhow::Result<()> {
     if study.spec.samples < 2 || !study.point_random.iter().any(|r| *r) {
         return Ok(());
     }
@@ -625,8 +817,13 @@ fn table_convergence(study: &Study, s: &StudySummary, lay: &Layout, records: &[&
     let mut vals: BTreeMap<usize, BTreeMap<u64, (f64, f64)>> = BTreeMap::new();
     for f in records {
         for_each_record(f, |r| {
-            if let (Some(&p), Status::Ok, Some(sm)) = (key_point.get(r.key.as_str()), r.status, r.summary.as_ref()) {
-                vals.entry(p).or_default().entry(r.sample).or_insert((sm.daf, sm.max_car_body_accel_m_s2));
+            if let (Some(&p), Status::Ok, Some(sm)) =
+                (key_point.get(r.key.as_str()), r.status, r.summary.as_ref())
+            {
+                vals.entry(p)
+                    .or_default()
+                    .entry(r.sample)
+                    .or_insert((sm.daf, sm.max_car_body_accel_m_s2));
             }
         })?;
     }
@@ -683,7 +880,10 @@ pub const POINT_TABLE: &[(&str, &str)] = &[
     ("daf", "DAF mean"),
     ("max_midspan_deflection_m", "max deflection mean [m]"),
     ("max_car_body_accel_m_s2", "body accel mean [m/s²]"),
-    ("max_car_body_pitch_accel_rad_s2", "pitch accel mean [rad/s²]"),
+    (
+        "max_car_body_pitch_accel_rad_s2",
+        "pitch accel mean [rad/s²]",
+    ),
     ("max_deck_accel_en1990_m_s2", "deck accel mean [m/s²]"),
     ("sperling_wz", "Sperling W_z mean"),
 ];
@@ -721,16 +921,40 @@ fn table_points(study: &Study, s: &StudySummary, md: &mut String, html: &mut Str
 /// Plots of the kept time histories: one figure per quantity, the kept jobs overlaid.
 fn history_figures(study: &Study, dir: &Path) -> anyhow::Result<Vec<(String, String, String)>> {
     let hdir = dir.join("histories");
-    let kept: Vec<&crate::study::Job> = study.jobs.iter().filter(|j| j.keep_history && hdir.join(format!("{}.csv", j.key)).exists()).collect();
+    let kept: Vec<&crate::study::Job> = study
+        .jobs
+        .iter()
+        .filter(|j| j.keep_history && hdir.join(format!("{}.csv", j.key)).exists())
+        .collect();
     if kept.is_empty() {
         return Ok(vec![]);
     }
     let quantities: [(&str, &str, &str, f64); 5] = [
-        ("midspan_deflection_m", "Mid-span deflection", "deflection [mm]", 1e3),
-        ("car1_z_m", "Car 1 body vertical displacement", "displacement [mm]", 1e3),
-        ("car1_accel_m_s2", "Car 1 body vertical acceleration", "acceleration [m/s²]", 1.0),
+        (
+            "midspan_deflection_m",
+            "Mid-span deflection",
+            "deflection [mm]",
+            1e3,
+        ),
+        (
+            "car1_z_m",
+            "Car 1 body vertical displacement",
+            "displacement [mm]",
+            1e3,
+        ),
+        (
+            "car1_accel_m_s2",
+            "Car 1 body vertical acceleration",
+            "acceleration [m/s²]",
+            1.0,
+        ),
         ("car1_pitch_rad", "Car 1 body pitch", "pitch [mrad]", 1e3),
-        ("car1_pitch_accel_rad_s2", "Car 1 body pitch acceleration", "pitch acceleration [rad/s²]", 1.0),
+        (
+            "car1_pitch_accel_rad_s2",
+            "Car 1 body pitch acceleration",
+            "pitch acceleration [rad/s²]",
+            1.0,
+        ),
     ];
     let mut data: Vec<(String, BTreeMap<String, Vec<f64>>)> = Vec::new();
     for j in kept.iter().take(8) {
@@ -744,7 +968,9 @@ fn history_figures(study: &Study, dir: &Path) -> anyhow::Result<Vec<(String, Str
             }
             let rec = rec?;
             for (h, v) in head.iter().zip(rec.iter()) {
-                cols.entry(h.clone()).or_default().push(v.parse().unwrap_or(f64::NAN));
+                cols.entry(h.clone())
+                    .or_default()
+                    .push(v.parse().unwrap_or(f64::NAN));
             }
         }
         let mut label = study.point_text(j.point);
@@ -760,20 +986,39 @@ fn history_figures(study: &Study, dir: &Path) -> anyhow::Result<Vec<(String, Str
             .filter_map(|(label, cols)| {
                 let t = cols.get("t_s")?;
                 let y = cols.get(col)?;
-                Some(Series { name: label.clone(), x: t.clone(), y: y.iter().map(|v| v * scale).collect(), lo: None, hi: None })
+                Some(Series {
+                    name: label.clone(),
+                    x: t.clone(),
+                    y: y.iter().map(|v| v * scale).collect(),
+                    lo: None,
+                    hi: None,
+                })
             })
             .collect();
         if series.is_empty() {
             continue;
         }
-        let svg = plot_svg(title, "time t [s] (0: first axle on the bridge)", unit, &series, &[], &[])?;
-        out.push((format!("{title} (time history)"), format!("history_{col}.svg"), svg));
+        let svg = plot_svg(
+            title,
+            "time t [s] (0: first axle on the bridge)",
+            unit,
+            &series,
+            &[],
+            &[],
+        )?;
+        out.push((
+            format!("{title} (time history)"),
+            format!("history_{col}.svg"),
+            svg,
+        ));
     }
     Ok(out)
 }
 
 fn rdr_len_hint(p: &Path) -> usize {
-    std::fs::metadata(p).map(|m| m.len() as usize / 200).unwrap_or(0)
+    std::fs::metadata(p)
+        .map(|m| m.len() as usize / 200)
+        .unwrap_or(0)
 }
 
 /// Values of the "All grid points" table as the report prints them, for tests.
@@ -783,7 +1028,13 @@ pub fn point_table_values(s: &StudySummary) -> Vec<Vec<String>> {
         .map(|p| {
             POINT_TABLE
                 .iter()
-                .map(|(m, _)| p.stats.get(*m).and_then(|v| v.get("mean")).and_then(Value::as_f64).map_or("–".into(), sig4))
+                .map(|(m, _)| {
+                    p.stats
+                        .get(*m)
+                        .and_then(|v| v.get("mean"))
+                        .and_then(Value::as_f64)
+                        .map_or("–".into(), sig4)
+                })
                 .collect()
         })
         .collect()

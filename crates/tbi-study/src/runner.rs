@@ -140,9 +140,14 @@ pub fn prepare_dir(study: &Study, dir: &Path) -> anyhow::Result<()> {
 /// Read the header of a results folder.
 pub fn read_header(dir: &Path) -> anyhow::Result<StudyHeader> {
     let p = dir.join("study.json");
-    let text = std::fs::read_to_string(&p)
-        .map_err(|e| InputError(format!("{}: cannot read ({e}); is this a tbi results folder?", p.display())))?;
-    Ok(serde_json::from_str(&text).with_context(|| format!("{} is not a tbi study header", p.display()))?)
+    let text = std::fs::read_to_string(&p).map_err(|e| {
+        InputError(format!(
+            "{}: cannot read ({e}); is this a tbi results folder?",
+            p.display()
+        ))
+    })?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a tbi study header", p.display()))
 }
 
 /// Drop a truncated last line (no newline) from a records file; returns bytes dropped.
@@ -168,7 +173,8 @@ pub fn for_each_record(path: &Path, mut f: impl FnMut(JobRecord)) -> anyhow::Res
     if !path.exists() {
         return Ok(0);
     }
-    let file = std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    let file =
+        std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
     let mut bad = 0;
     for line in BufReader::new(file).lines() {
         let line = line?;
@@ -186,10 +192,12 @@ pub fn for_each_record(path: &Path, mut f: impl FnMut(JobRecord)) -> anyhow::Res
 /// Run one job, catching panics.
 pub fn execute(study: &Study, job: &Job) -> (JobRecord, Option<tbi_solver::History>) {
     let t0 = Instant::now();
-    let result = catch_unwind(AssertUnwindSafe(|| -> Result<tbi_solver::Outcome, String> {
-        let case = study.job_case(job).map_err(|e| e.0)?;
-        tbi_solver::simulate(&case, job.keep_history).map_err(|e| e.to_string())
-    }));
+    let result = catch_unwind(AssertUnwindSafe(
+        || -> Result<tbi_solver::Outcome, String> {
+            let case = study.job_case(job).map_err(|e| e.0)?;
+            tbi_solver::simulate(&case, job.keep_history).map_err(|e| e.to_string())
+        },
+    ));
     let (status, error, summary, history) = match result {
         Ok(Ok(o)) => (Status::Ok, None, Some(o.summary), o.history),
         Ok(Err(e)) => (Status::Failed, Some(e), None, None),
@@ -230,12 +238,18 @@ pub fn run(study: &Study, dir: &Path, opts: &RunOptions) -> anyhow::Result<RunRe
             opts.records.display()
         );
     }
-    let owned: Vec<usize> = opts.subset.clone().unwrap_or_else(|| (0..study.jobs.len()).collect());
+    let owned: Vec<usize> = opts
+        .subset
+        .clone()
+        .unwrap_or_else(|| (0..study.jobs.len()).collect());
     let owned_keys: HashSet<&str> = owned.iter().map(|&i| study.jobs[i].key.as_str()).collect();
     let mut done: HashSet<String> = HashSet::new();
     let mut failed_before = 0;
     for_each_record(&opts.records, |r| {
-        if owned_keys.contains(r.key.as_str()) && done.insert(r.key.clone()) && r.status == Status::Failed {
+        if owned_keys.contains(r.key.as_str())
+            && done.insert(r.key.clone())
+            && r.status == Status::Failed
+        {
             failed_before += 1;
         }
     })?;
@@ -305,7 +319,11 @@ pub fn run(study: &Study, dir: &Path, opts: &RunOptions) -> anyhow::Result<RunRe
                 let nf = failed.fetch_add(1, Ordering::SeqCst) + 1;
                 bar.set_message(format!("failed: {nf}"));
                 if opts.quiet {
-                    eprintln!("job {} failed: {}", rec.key, rec.error.as_deref().unwrap_or(""));
+                    eprintln!(
+                        "job {} failed: {}",
+                        rec.key,
+                        rec.error.as_deref().unwrap_or("")
+                    );
                 } else {
                     bar.println(format!(
                         "job {} ({}, sample {}) failed: {}",

@@ -67,9 +67,8 @@ pub fn stats(values: &[f64]) -> Option<Stats> {
         return None;
     }
     let mean = values.iter().sum::<f64>() / n as f64;
-    let std = (n > 1).then(|| {
-        (values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
-    });
+    let std = (n > 1)
+        .then(|| (values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt());
     let mut sorted = values.to_vec();
     sorted.sort_by(|a, b| a.total_cmp(b));
     let (lo, hi) = match std {
@@ -185,10 +184,16 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
         failed[p].sort_by_key(|(s, _)| *s);
         let mut st = Map::new();
         for (mi, m) in METRICS.iter().enumerate() {
-            let vals: Vec<f64> = ok[p].iter().map(|(_, v)| v[mi]).filter(|x| x.is_finite()).collect();
+            let vals: Vec<f64> = ok[p]
+                .iter()
+                .map(|(_, v)| v[mi])
+                .filter(|x| x.is_finite())
+                .collect();
             st.insert(
                 m.to_string(),
-                stats(&vals).map_or(Value::Null, |s| serde_json::to_value(s).unwrap_or(Value::Null)),
+                stats(&vals).map_or(Value::Null, |s| {
+                    serde_json::to_value(s).unwrap_or(Value::Null)
+                }),
             );
         }
         let n_ok = ok[p].len();
@@ -201,7 +206,11 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
             n_ok,
             n_failed,
             n_missing: jobs_per_point[p] - n_ok - n_failed,
-            failures: failed[p].iter().take(3).map(|(s, e)| format!("sample {s}: {e}")).collect(),
+            failures: failed[p]
+                .iter()
+                .take(3)
+                .map(|(s, e)| format!("sample {s}: {e}"))
+                .collect(),
             stats: st,
         });
     }
@@ -229,7 +238,17 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
 }
 
 /// The statistics columns, in order.
-pub const STAT_FIELDS: &[&str] = &["mean", "std", "min", "p05", "p50", "p95", "max", "ci95_low", "ci95_high"];
+pub const STAT_FIELDS: &[&str] = &[
+    "mean",
+    "std",
+    "min",
+    "p05",
+    "p50",
+    "p95",
+    "max",
+    "ci95_low",
+    "ci95_high",
+];
 
 fn cell(v: Option<&Value>) -> String {
     match v.and_then(|v| v.as_f64()) {

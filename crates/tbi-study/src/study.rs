@@ -119,7 +119,9 @@ impl RangeSpec {
                 self.to, self.from
             ));
         }
-        let d = decimals(self.from).max(decimals(self.step)).max(decimals(self.to));
+        let d = decimals(self.from)
+            .max(decimals(self.step))
+            .max(decimals(self.to));
         let n = ((self.to - self.from) / self.step + 1e-9).floor() as usize + 1;
         if n > 1_000_000 {
             return Err(format!("{field}: {n} values is more than 1e6"));
@@ -214,7 +216,9 @@ pub fn set_path(root: &mut Value, path: &str, value: &Value) {
                     obj.remove(*p);
                 }
                 Value::Object(new) => {
-                    let slot = obj.entry(p.to_string()).or_insert_with(|| Value::Object(Map::new()));
+                    let slot = obj
+                        .entry(p.to_string())
+                        .or_insert_with(|| Value::Object(Map::new()));
                     if let Value::Object(existing) = slot {
                         for (k, v) in new {
                             set_path_in_map(existing, k, v);
@@ -229,7 +233,9 @@ pub fn set_path(root: &mut Value, path: &str, value: &Value) {
             }
             return;
         }
-        cur = obj.entry(p.to_string()).or_insert_with(|| Value::Object(Map::new()));
+        cur = obj
+            .entry(p.to_string())
+            .or_insert_with(|| Value::Object(Map::new()));
     }
 }
 
@@ -256,7 +262,10 @@ pub fn job_key(params: &Map<String, Value>, sample: u64) -> String {
 }
 
 fn hash_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 impl Study {
@@ -274,10 +283,15 @@ impl Study {
             return Err(err("field `samples` must be >= 1, got 0".into()));
         }
         if spec.samples > 1_000_000 {
-            return Err(err(format!("field `samples` must be <= 1000000, got {}", spec.samples)));
+            return Err(err(format!(
+                "field `samples` must be <= 1000000, got {}",
+                spec.samples
+            )));
         }
         if !spec.base.is_object() {
-            return Err(err("field `base` must be a JSON object (a partial case)".into()));
+            return Err(err(
+                "field `base` must be a JSON object (a partial case)".into()
+            ));
         }
         // The base must be a valid case by itself.
         let base_case: Case = from_value(file, "base: ", spec.base.clone())?;
@@ -295,7 +309,10 @@ impl Study {
                     )));
                 }
                 if let Some(prev) = seen.insert(p.clone(), a.name.clone()) {
-                    return Err(err(format!("path `{p}` appears in two axes (`{prev}` and `{}`)", a.name)));
+                    return Err(err(format!(
+                        "path `{p}` appears in two axes (`{prev}` and `{}`)",
+                        a.name
+                    )));
                 }
             }
         }
@@ -337,11 +354,17 @@ impl Study {
                 InputError::at(file, format!("grid point {}: {}", study.point_text(p), e.0))
             })?;
             study.point_random.push(case.track.random.is_some());
-            study.point_steps.push(tbi_solver::model::nominal_steps(&case));
+            study
+                .point_steps
+                .push(tbi_solver::model::nominal_steps(&case));
         }
         for p in 0..total {
             let params = study.point_params(p);
-            let samples = if study.point_random[p] { study.spec.samples } else { 1 };
+            let samples = if study.point_random[p] {
+                study.spec.samples
+            } else {
+                1
+            };
             for s in 0..samples {
                 let seed = study.point_random[p].then(|| sample_seed(study.spec.seed, s));
                 let keep_history = keep.iter().any(|m| matches(m, &params, s));
@@ -412,7 +435,10 @@ impl Study {
 
     /// Nominal time steps of all jobs.
     pub fn total_steps(&self) -> u64 {
-        self.jobs.iter().map(|j| self.point_steps[j.point] as u64).sum()
+        self.jobs
+            .iter()
+            .map(|j| self.point_steps[j.point] as u64)
+            .sum()
     }
 }
 
@@ -441,7 +467,9 @@ fn resolve_axis(file: &Path, at: &str, a: &AxisSpec, base: &Value) -> Result<Axi
     let err = |m: String| InputError::at(file, format!("{at}: {m}"));
     if let Some(zip) = &a.zip {
         if a.path.is_some() || a.values.is_some() || a.range.is_some() {
-            return Err(err("an axis has either `zip` or `path` with `values`/`range`, not both".into()));
+            return Err(err(
+                "an axis has either `zip` or `path` with `values`/`range`, not both".into(),
+            ));
         }
         if zip.is_empty() {
             return Err(err("`zip` is empty".into()));
@@ -467,17 +495,24 @@ fn resolve_axis(file: &Path, at: &str, a: &AxisSpec, base: &Value) -> Result<Axi
                 bad.len()
             )));
         }
-        let name = a
-            .name
-            .clone()
-            .unwrap_or_else(|| subs.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join("+"));
+        let name = a.name.clone().unwrap_or_else(|| {
+            subs.iter()
+                .map(|s| s.name.as_str())
+                .collect::<Vec<_>>()
+                .join("+")
+        });
         let values: Vec<Vec<Value>> = (0..n)
             .map(|l| subs.iter().map(|s| s.values[l][0].clone()).collect())
             .collect();
         let labels = match &a.labels {
             Some(l) => check_labels(file, at, l, n)?,
             None => (0..n)
-                .map(|l| subs.iter().map(|s| s.labels[l].clone()).collect::<Vec<_>>().join("/"))
+                .map(|l| {
+                    subs.iter()
+                        .map(|s| s.labels[l].clone())
+                        .collect::<Vec<_>>()
+                        .join("/")
+                })
                 .collect(),
         };
         return Ok(Axis {
@@ -495,7 +530,11 @@ fn resolve_axis(file: &Path, at: &str, a: &AxisSpec, base: &Value) -> Result<Axi
         return Err(err(format!("path `{path}` is not a dotted path")));
     }
     let values: Vec<Value> = match (&a.values, &a.range) {
-        (Some(_), Some(_)) => return Err(err(format!("axis `{path}`: give `values` or `range`, not both"))),
+        (Some(_), Some(_)) => {
+            return Err(err(format!(
+                "axis `{path}`: give `values` or `range`, not both"
+            )))
+        }
         (None, None) => return Err(err(format!("axis `{path}`: give `values` or `range`"))),
         (Some(v), None) => v.clone(),
         (None, Some(r)) => r
@@ -513,7 +552,11 @@ fn resolve_axis(file: &Path, at: &str, a: &AxisSpec, base: &Value) -> Result<Axi
         let mut c = base.clone();
         set_path(&mut c, &path, v);
         if let Err(e) = from_value::<Case>(file, "", c) {
-            return Err(err(format!("axis `{path}` = {}: {}", value_label(v), strip_file(file, &e.0))));
+            return Err(err(format!(
+                "axis `{path}` = {}: {}",
+                value_label(v),
+                strip_file(file, &e.0)
+            )));
         }
     }
     let labels = match &a.labels {

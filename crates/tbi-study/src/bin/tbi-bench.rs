@@ -24,19 +24,31 @@ fn best_of<F: FnMut() -> usize>(reps: usize, mut f: F) -> (f64, usize) {
 }
 
 fn per_step(case: &Case, reps: usize) -> (f64, f64) {
-    let (t, steps) = best_of(reps, || tbi_solver::simulate(case, false).unwrap().summary.steps);
+    let (t, steps) = best_of(reps, || {
+        tbi_solver::simulate(case, false).unwrap().summary.steps
+    });
     (t * 1e6 / steps as f64, 1.0 / t)
 }
 
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let reps = if quick { 2 } else { 5 };
-    println!("tbi-bench {} ({} reps, best of)", env!("CARGO_PKG_VERSION"), reps);
-    println!("machine: {} logical CPUs", std::thread::available_parallelism().map_or(1, |n| n.get()));
+    println!(
+        "tbi-bench {} ({} reps, best of)",
+        env!("CARGO_PKG_VERSION"),
+        reps
+    );
+    println!(
+        "machine: {} logical CPUs",
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    );
     println!();
     println!("paper case (5 cars, 20 modes, dt = 2.5e-4 s), smooth track / class 4 + defect:");
     for v in [20.0, 80.0] {
-        let smooth = Case { speed_m_s: v, ..Default::default() };
+        let smooth = Case {
+            speed_m_s: v,
+            ..Default::default()
+        };
         let mut rough: Case = serde_json::from_value(json!({
             "speed_m_s": v,
             "track": {"random": {"class": 4}, "defects": {}}
@@ -77,14 +89,22 @@ fn main() {
     let steps = study.total_steps();
     let mut t1 = 0.0;
     for threads in [1usize, 2] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         let (t, _) = best_of(if quick { 1 } else { 2 }, || {
             use rayon::prelude::*;
             pool.install(|| {
                 study
                     .jobs
                     .par_iter()
-                    .map(|j| tbi_study::runner::execute(&study, j).0.summary.map_or(0, |s| s.steps))
+                    .map(|j| {
+                        tbi_study::runner::execute(&study, j)
+                            .0
+                            .summary
+                            .map_or(0, |s| s.steps)
+                    })
                     .sum::<usize>()
             })
         });

@@ -1,0 +1,175 @@
+//! Reports: well-formed self-contained HTML, parsable SVG, numbers equal to summary.csv; and
+//! the committed paper results are what the current code produces.
+
+use std::path::Path;
+
+use assert_cmd::Command;
+use serde_json::{json, Value};
+use tbi_study::report::sig4;
+use tbi_study::study::Study;
+
+#[allow(deprecated)]
+fn tbi() -> Command {
+    Command::cargo_bin("tbi").unwrap()
+}
+
+fn run_small(dir: &Path) {
+    let s = json!({
+        "name": "report test",
+        "description": "two classes, three speeds",
+        "assumptions": ["a <tag> & an ampersand are escaped"],
+        "seed": 11, "samples": 4,
+        "base": {"vehicle": {"cars": 2}, "bridge": {"modes": 10}, "solver": {"dt_s": 5e-4}},
+        "grid": [
+            {"path": "speed_m_s", "values": [30, 60, 80]},
+            {"path": "track.random", "values": [null, {"class": 4}], "labels": ["smooth", "FRA class 4"]}
+        ],
+        "keep_history": [{"speed_m_s": 80, "sample": 0}]
+    });
+    let f = dir.join("s.json");
+    std::fs::write(&f, s.to_string()).unwrap();
+    tbi()
+        .args([
+            "run",
+            f.to_str().unwrap(),
+            "--out",
+            dir.join("out").to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .success();
+}
+
+#[test]
+fn report_is_well_formed_self_contained_and_matches_summary_csv() {
+    let tmp = tempfile::tempdir().unwrap();
+    run_small(tmp.path());
+    let out = tmp.path().join("out");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    // XHTML-compatible: the whole page parses as XML
+    let body = html.trim_start_matches("<!DOCTYPE html>\n");
+    let doc = roxmltree::Document::parse(body).expect("report.html is well-formed");
+    let svgs: Vec<_> = doc
+        .descendants()
+        .filter(|n| n.tag_name().name() == "svg")
+        .collect();
+    assert!(
+        svgs.len() >= 7 + 5,
+        "expected metric and history plots, got {}",
+        svgs.len()
+    );
+    // no network: no external scripts, stylesheets or images
+    for n in doc.descendants() {
+        for a in ["src", "href"] {
+            if let Some(v) = n.attribute(a) {
+                assert!(!v.starts_with("http"), "external reference {a}={v}");
+            }
+        }
+        assert_ne!(n.tag_name().name(), "script");
+    }
+    assert!(html.contains("a &lt;tag&gt; &amp; an ampersand"));
+    // every plot file parses as SVG
+    let mut n = 0;
+    for e in std::fs::read_dir(out.join("plots")).unwrap() {
+        let p = e.unwrap().path();
+        let text = std::fs::read_to_string(&p).unwrap();
+        let d =
+            roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert_eq!(d.root_element().tag_name().name(), "svg");
+        n += 1;
+    }
+    assert!(n >= 12);
+    // the "All grid points" table of report.md equals summary.csv
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let table = md.split("## All grid points").nth(1).unwrap();
+    let rows: Vec<Vec<String>> = table
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| point"))
+        .map(|l| {
+            l.trim_matches('|')
+                .split('|')
+                .map(|c| c.trim().to_string())
+                .collect()
+        })
+        .collect();
+    let mut rdr = csv::Reader::from_path(out.join("summary.csv")).unwrap();
+    let head = rdr.headers().unwrap().clone();
+    let recs: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), recs.len());
+    let metrics = tbi_study::report::POINT_TABLE;
+    for (row, rec) in rows.iter().zip(&recs) {
+        assert_eq!(row[0], rec[0].to_string());
+        for (k, (m, _)) in metrics.iter().enumerate() {
+            let col = head.iter().position(|h| h == format!("{m}_mean")).unwrap();
+            let want = sig4(rec[col].parse::<f64>().unwrap());
+            assert_eq!(row[5 + k], want, "point {} metric {m}", rec[0].to_string());
+        }
+    }
+    // the HTML carries the same table cells
+    for rec in &recs {
+        let col = head.iter().position(|h| h == "daf_mean").unwrap();
+        assert!(html.contains(&format!(
+            "<td>{}</td>",
+            sig4(rec[col].parse::<f64>().unwrap())
+        )));
+    }
+}
+
+fn committed(stem: &str) -> Option<(Study, Vec<Value>)> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../results/paper")
+        .join(stem);
+    let jobs = std::fs::read_to_string(root.join("jobs.jsonl")).ok()?;
+    let study = tbi_study::cli::study_of_dir(&root).unwrap();
+    let recs = jobs
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    Some((study, recs))
+}
+
+#[test]
+fn committed_paper_results_are_what_the_code_produces() {
+    // Fig. 12 (deterministic) at 40 and 80 m/s, and Fig. 6 class 4 sample 0 at 80 m/s.
+    let mut checked = 0;
+    for (stem, pick) in [("fig12", vec![40.0, 80.0]), ("fig06_09_10", vec![80.0])] {
+        let Some((study, recs)) = committed(stem) else {
+            panic!("results/paper/{stem}/jobs.jsonl is missing: run `make paper`");
+        };
+        for job in &study.jobs {
+            let params = study.point_params(job.point);
+            let v = params["speed_m_s"].as_f64().unwrap();
+            if !pick.contains(&v) || job.sample != 0 {
+                continue;
+            }
+            if stem == "fig06_09_10" && params["track.random"].get("class") != Some(&json!(4)) {
+                continue;
+            }
+            let rec = recs
+                .iter()
+                .find(|r| r["key"] == job.key.as_str())
+                .expect("job in committed results");
+            let (now, _) = tbi_study::runner::execute(&study, job);
+            let now = serde_json::to_value(now.summary.unwrap()).unwrap();
+            for m in [
+                "daf",
+                "max_midspan_deflection_m",
+                "max_car_body_accel_m_s2",
+                "max_car_body_pitch_accel_rad_s2",
+                "sperling_wz",
+            ] {
+                let (a, b) = (
+                    now[m].as_f64().unwrap(),
+                    rec["summary"][m].as_f64().unwrap(),
+                );
+                assert!(
+                    (a - b).abs() <= 1e-9 * b.abs().max(1e-12),
+                    "{stem} {}: {m} now {a}, committed {b}",
+                    study.point_text(job.point)
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 3 + 3 + 1);
+}
