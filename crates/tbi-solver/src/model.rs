@@ -121,6 +121,9 @@ pub struct Kinematics {
     pub phi: Vec<f64>,
     pub dphi: Vec<f64>,
     pub ddphi: Vec<f64>,
+    /// (sin θ, cos θ) of each on-span wheel, θ = πx/L, and the running (sin jθ, cos jθ).
+    rot: Vec<(f64, f64)>,
+    sc: Vec<(f64, f64)>,
 }
 
 impl Kinematics {
@@ -135,13 +138,20 @@ impl Kinematics {
             phi: vec![0.0; w * n],
             dphi: vec![0.0; w * n],
             ddphi: vec![0.0; w * n],
+            rot: vec![(0.0, 0.0); w],
+            sc: vec![(0.0, 0.0); w],
         }
     }
 
     /// Evaluate at simulation time `t_sim`, on `side` of any event at that instant.
+    ///
+    /// The mode shapes of all wheels on the span are evaluated together by the angle-addition
+    /// recurrence sin((j+1)θ) = sin jθ cos θ + cos jθ sin θ (one sin/cos pair per wheel), the
+    /// loop over wheels innermost so the independent recurrences run side by side.
     pub fn update(&mut self, model: &Model, t_sim: f64, side: Side) {
         let n = self.n;
         let l = model.bridge.span_m;
+        let k1 = std::f64::consts::PI / l;
         self.on.clear();
         for k in 0..self.x.len() {
             let x = model.wheel_x(k, t_sim);
@@ -151,13 +161,23 @@ impl Kinematics {
             if inside(x, 0.0, l, side) {
                 let i = self.on.len();
                 self.on.push(k);
-                let s = i * n..(i + 1) * n;
-                model.bridge.shapes_with_derivatives(
-                    x,
-                    &mut self.phi[s.clone()],
-                    &mut self.dphi[s.clone()],
-                    &mut self.ddphi[s],
-                );
+                let (s1, c1) = (k1 * x).sin_cos();
+                self.rot[i] = (s1, c1);
+                self.sc[i] = (s1, c1);
+            }
+        }
+        let w = self.on.len();
+        for j in 0..n {
+            let kj = k1 * (j + 1) as f64;
+            let kj2 = kj * kj;
+            for i in 0..w {
+                let (s, c) = self.sc[i];
+                let idx = i * n + j;
+                self.phi[idx] = s;
+                self.dphi[idx] = kj * c;
+                self.ddphi[idx] = -kj2 * s;
+                let (s1, c1) = self.rot[i];
+                self.sc[i] = (s * c1 + c * s1, c * c1 - s * s1);
             }
         }
     }
@@ -177,9 +197,26 @@ impl Kinematics {
     }
 }
 
+/// Dot product with four independent accumulators (breaks the add-latency chain and lets
+/// the compiler use SIMD without reassociating a single sum).
 #[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    let mut acc = [0.0f64; 4];
+    for (x, y) in ca.zip(cb) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
+        acc[2] += x[2] * y[2];
+        acc[3] += x[3] * y[3];
+    }
+    let mut s = (acc[0] + acc[2]) + (acc[1] + acc[3]);
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
 }
 
 /// Wheel displacement, velocity and the part of the acceleration not proportional to q̈
@@ -197,10 +234,16 @@ pub(crate) fn wheel_motion(
     match slot {
         Some(i) => {
             let (phi, dphi, ddphi) = (kin.phi(i), kin.dphi(i), kin.ddphi(i));
-            let w = dot(phi, q);
-            let wd = dot(phi, qd) + v * dot(dphi, q);
-            let wdd_known = 2.0 * v * dot(dphi, qd) + v * v * dot(ddphi, q);
-            (w + r, wd + v * r1, wdd_known + v * v * r2)
+            // five dot products in one pass
+            let (mut w, mut wd, mut w1, mut w1d, mut w2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for j in 0..phi.len() {
+                w += phi[j] * q[j];
+                wd += phi[j] * qd[j];
+                w1 += dphi[j] * q[j];
+                w1d += dphi[j] * qd[j];
+                w2 += ddphi[j] * q[j];
+            }
+            (w + r, wd + v * w1 + v * r1, 2.0 * v * w1d + v * v * w2 + v * v * r2)
         }
         None => (r, v * r1, v * v * r2),
     }

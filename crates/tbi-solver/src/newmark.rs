@@ -34,6 +34,10 @@ pub trait Kernel {
         b: &[f64],
         a: &mut [f64],
     ) -> Result<(), Singular>;
+    /// Contact forces of every wheel at the state (u, u̇, ü) the last `solve` produced.
+    fn contact_forces(&mut self, model: &Model, kin: &Kinematics, u: &[f64], ud: &[f64], a: &[f64], out: &mut [f64]) {
+        crate::response::contact_forces_from_state(model, kin, u, ud, a, out);
+    }
 }
 
 /// Integrate one passage with `kernel`, feeding every step to `rec`.
@@ -53,6 +57,7 @@ pub fn integrate<K: Kernel>(
     let mut vt = vec![0.0; nd];
     let mut b = vec![0.0; nd];
     let mut kin = Kinematics::new(model);
+    let mut contact = vec![0.0; model.train.wheels.len()];
 
     let singular = |t: f64, step: usize| SolveError::Singular {
         time_s: t - model.t_shift_s,
@@ -78,7 +83,8 @@ pub fn integrate<K: Kernel>(
             .map_err(|_| singular(t, step))
     };
     equilibrate(kernel, &mut kin, 0.0, 0, &u, &ud, &mut a, &mut b)?;
-    rec.observe(model, &kin, 0.0, &u, &ud, &a, true)?;
+    kernel.contact_forces(model, &kin, &u, &ud, &a, &mut contact);
+    rec.observe(model, 0.0, &u, &a, &contact, true)?;
 
     let snap = 1e-6 * dt;
     let mut t = 0.0;
@@ -129,7 +135,8 @@ pub fn integrate<K: Kernel>(
                 step: steps,
             });
         }
-        rec.observe(model, &kin, t_next, &u, &ud, &a, is_nominal)?;
+        kernel.contact_forces(model, &kin, &u, &ud, &a, &mut contact);
+        rec.observe(model, t_next, &u, &a, &contact, is_nominal)?;
         t = t_next;
         if is_nominal {
             k_nom += 1;
@@ -137,7 +144,8 @@ pub fn integrate<K: Kernel>(
         at_nominal = is_nominal;
         if is_event {
             equilibrate(kernel, &mut kin, t, steps, &u, &ud, &mut a, &mut b)?;
-            rec.observe(model, &kin, t, &u, &ud, &a, false)?;
+            kernel.contact_forces(model, &kin, &u, &ud, &a, &mut contact);
+            rec.observe(model, t, &u, &a, &contact, false)?;
         }
     }
     Ok(steps)

@@ -104,6 +104,32 @@ impl History {
     }
 }
 
+/// Contact forces N_k = R_k − m_w z̈_w + k₁(e_kᵀx − z_w) + c₁(e_kᵀẋ − ż_w) of every wheel
+/// from the full state (u, u̇, ü) at the configuration `kin`.
+pub fn contact_forces_from_state(model: &Model, kin: &Kinematics, u: &[f64], ud: &[f64], a: &[f64], out: &mut [f64]) {
+    let n = model.modes();
+    let (q, qd, qdd) = (&u[..n], &ud[..n], &a[..n]);
+    let v = model.speed_m_s;
+    let mut slot = 0;
+    for (k, wh) in model.train.wheels.iter().enumerate() {
+        let on = kin.on.get(slot) == Some(&k);
+        let sl = on.then_some(slot);
+        let (zw, zwd, mut zwdd) = wheel_motion(kin, sl, k, v, q, qd);
+        if on {
+            zwdd += dot(kin.phi(slot), qdd);
+            slot += 1;
+        }
+        let o = model.unit_offset(wh.unit);
+        let e = &wh.pattern;
+        let (mut ex, mut exd) = (0.0, 0.0);
+        for d in 0..6 {
+            ex += e[d] * u[o + d];
+            exd += e[d] * ud[o + d];
+        }
+        out[k] = wh.static_load_n - wh.mass_kg * zwdd + wh.stiffness_n_m * (ex - zw) + wh.damping_n_s_m * (exd - zwd);
+    }
+}
+
 /// Observer of the integration: tracks peaks and records histories without allocating.
 pub struct Recorder {
     n: usize,
@@ -217,15 +243,14 @@ impl Recorder {
     pub fn observe(
         &mut self,
         model: &Model,
-        kin: &Kinematics,
         t_sim: f64,
         u: &[f64],
-        ud: &[f64],
         a: &[f64],
+        contact: &[f64],
         nominal: bool,
     ) -> Result<(), SolveError> {
         let n = self.n;
-        let (q, qd, qdd) = (&u[..n], &ud[..n], &a[..n]);
+        let (q, qdd) = (&u[..n], &a[..n]);
         let s = &mut self.summary;
         let t_rep = t_sim - model.t_shift_s;
         let w_mid = dot(&self.mid_phi, q);
@@ -258,27 +283,8 @@ impl Recorder {
                     .max(peaks.max_body_pitch_accel_rad_s2);
             }
         }
-        // contact forces
-        let v = model.speed_m_s;
-        let mut slot = 0;
-        for (k, wh) in model.train.wheels.iter().enumerate() {
-            let on = kin.on.get(slot) == Some(&k);
-            let sl = on.then_some(slot);
-            let (zw, zwd, mut zwdd) = wheel_motion(kin, sl, k, v, q, qd);
-            if on {
-                zwdd += dot(kin.phi(slot), qdd);
-                slot += 1;
-            }
-            let o = model.unit_offset(wh.unit);
-            let e = &wh.pattern;
-            let (mut ex, mut exd) = (0.0, 0.0);
-            for d in 0..6 {
-                ex += e[d] * u[o + d];
-                exd += e[d] * ud[o + d];
-            }
-            let nk = wh.static_load_n - wh.mass_kg * zwdd
-                + wh.stiffness_n_m * (ex - zw)
-                + wh.damping_n_s_m * (exd - zwd);
+        // contact forces (computed by the kernel)
+        for (k, &nk) in contact.iter().enumerate() {
             self.contact_n[k] = nk;
             s.min_contact_force_n = s.min_contact_force_n.min(nk);
             s.max_contact_force_n = s.max_contact_force_n.max(nk);

@@ -24,6 +24,9 @@ pub struct Structured {
     n: usize,
     coeffs: Option<(f64, f64)>,
     d: Vec<f64>,
+    inv_d: Vec<f64>,
+    /// φ_l / D for on-span slot l (W × n).
+    phid: Vec<f64>,
     ainv: Vec<Matrix6<f64>>,
     ainv_e: Vec<Vector6<f64>>,
     /// H_kl, row k (global wheel), column l − first wheel of unit(k).
@@ -33,6 +36,10 @@ pub struct Structured {
     g: Vec<f64>,
     chi: Vec<f64>,
     kappa: Vec<f64>,
+    /// ψ rows of the on-span slots (W × n), for the contact forces.
+    psi: Vec<f64>,
+    /// Contact force of each wheel from the predictors (the part known before the solve).
+    n_known: Vec<f64>,
     cap: Vec<f64>,
     s: Vec<f64>,
     y: Vec<f64>,
@@ -55,6 +62,8 @@ impl Structured {
             n,
             coeffs: None,
             d: vec![0.0; n],
+            inv_d: vec![0.0; n],
+            phid: vec![0.0; nw * n],
             ainv: vec![Matrix6::zeros(); nu],
             ainv_e: vec![Vector6::zeros(); nw],
             h: vec![0.0; nw * hw],
@@ -63,6 +72,8 @@ impl Structured {
             g: vec![0.0; nw * n],
             chi: vec![0.0; nw * n],
             kappa: vec![0.0; nw],
+            psi: vec![0.0; nw * n],
+            n_known: vec![0.0; nw],
             cap: vec![0.0; nw * nw],
             s: vec![0.0; nw],
             y: vec![0.0; n],
@@ -123,6 +134,7 @@ impl Kernel for Structured {
         for j in 0..self.n {
             let w = br.omega[j];
             self.d[j] = br.modal_mass_kg * (1.0 + cc * 2.0 * br.xi[j] * w + ck * w * w);
+            self.inv_d[j] = 1.0 / self.d[j];
         }
         for (u, unit) in model.train.units.iter().enumerate() {
             let a = unit.mass + cc * unit.damping + ck * unit.stiffness;
@@ -175,8 +187,9 @@ impl Kernel for Structured {
                 ex += e[d] * u[o + d];
                 exd += e[d] * ud[o + d];
             }
+            let nk = wh.static_load_n - wh.mass_kg * zwdd + k1 * (ex - zw) + c1 * (exd - zwd);
+            self.n_known[k] = nk;
             if let Some(i) = slot {
-                let nk = wh.static_load_n - wh.mass_kg * zwdd + k1 * (ex - zw) + c1 * (exd - zwd);
                 for (bj, p) in b[..n].iter_mut().zip(kin.phi(i)) {
                     *bj += p * nk;
                 }
@@ -226,8 +239,10 @@ impl Kernel for Structured {
             let (phi, dphi, ddphi) = (kin.phi(i), kin.dphi(i), kin.ddphi(i));
             let g = &mut self.g[i * n..(i + 1) * n];
             let chi = &mut self.chi[i * n..(i + 1) * n];
+            let psi = &mut self.psi[i * n..(i + 1) * n];
             for j in 0..n {
                 g[j] = al * phi[j] + be * dphi[j] + ga * ddphi[j];
+                psi[j] = g[j];
                 chi[j] = -kap * phi[j] - ch * dphi[j];
             }
         }
@@ -249,31 +264,32 @@ impl Kernel for Structured {
             }
         }
         // 4. Sherman–Morrison–Woodbury: S⁻¹b̂ = D⁻¹b̂ − D⁻¹Φᵀ(I + G D⁻¹ Φᵀ)⁻¹ G D⁻¹ b̂
-        for j in 0..n {
-            self.y[j] /= self.d[j];
+        for (yj, dj) in self.y.iter_mut().zip(&self.inv_d) {
+            *yj *= dj;
         }
         if w_on > 0 {
+            for l in 0..w_on {
+                let row = &mut self.phid[l * n..(l + 1) * n];
+                for ((p, f), dj) in row.iter_mut().zip(kin.phi(l)).zip(&self.inv_d) {
+                    *p = f * dj;
+                }
+            }
             for i in 0..w_on {
-                self.s[i] = dot(&self.g[i * n..(i + 1) * n], &self.y[..n]);
                 let gi = &self.g[i * n..(i + 1) * n];
+                self.s[i] = dot(gi, &self.y[..n]);
                 for l in 0..w_on {
-                    let phil = kin.phi(l);
-                    let mut acc = if i == l { 1.0 } else { 0.0 };
-                    for j in 0..n {
-                        acc += gi[j] * phil[j] / self.d[j];
-                    }
-                    self.cap[i * w_on + l] = acc;
+                    let delta = if i == l { 1.0 } else { 0.0 };
+                    self.cap[i * w_on + l] = delta + dot(gi, &self.phid[l * n..(l + 1) * n]);
                 }
             }
             if !lu_solve_in_place(&mut self.cap[..w_on * w_on], w_on, &mut self.s[..w_on]) {
                 return Err(Singular);
             }
-            for j in 0..n {
-                let mut acc = 0.0;
-                for l in 0..w_on {
-                    acc += kin.phi[l * n + j] * self.s[l];
+            for l in 0..w_on {
+                let sl = self.s[l];
+                for (yj, p) in self.y.iter_mut().zip(&self.phid[l * n..(l + 1) * n]) {
+                    *yj -= sl * p;
                 }
-                self.y[j] -= acc / self.d[j];
             }
         }
         a[..n].copy_from_slice(&self.y[..n]);
@@ -293,5 +309,27 @@ impl Kernel for Structured {
             }
         }
         Ok(())
+    }
+
+    /// N_k = N_k(predictors) − ψ_k·q̈ + κ_k e_k·ẍ: the contact force is linear in the solved
+    /// accelerations (u = ũ + c_K ü, u̇ = ũ̇ + c_C ü), so one dot product per wheel on the span.
+    fn contact_forces(&mut self, model: &Model, kin: &Kinematics, _u: &[f64], _ud: &[f64], a: &[f64], out: &mut [f64]) {
+        let n = self.n;
+        let (cc, ck) = self.coeffs.expect("coefficients set before solve");
+        let mut slot = 0;
+        for (k, wh) in model.train.wheels.iter().enumerate() {
+            let o = model.unit_offset(wh.unit);
+            let kappa = cc * wh.damping_n_s_m + ck * wh.stiffness_n_m;
+            let mut ex = 0.0;
+            for d in 0..UNIT_DOFS {
+                ex += wh.pattern[d] * a[o + d];
+            }
+            let mut nk = self.n_known[k] + kappa * ex;
+            if kin.on.get(slot) == Some(&k) {
+                nk -= dot(&self.psi[slot * n..(slot + 1) * n], &a[..n]);
+                slot += 1;
+            }
+            out[k] = nk;
+        }
     }
 }
