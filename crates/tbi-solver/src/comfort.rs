@@ -62,18 +62,23 @@ fn poly_mul(a: &[f64], b: &[f64]) -> Vec<f64> {
     c
 }
 
-/// A digital filter section in transposed direct form II.
-#[derive(Debug, Clone, PartialEq)]
+/// Largest section order the fixed-size digital filter holds.
+const MAX_ORDER: usize = 3;
+
+/// A digital filter section (order ≤ 3) in transposed direct form II, fixed-size (no heap).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Digital {
-    b: Vec<f64>,
-    a: Vec<f64>,
-    state: Vec<f64>,
+    order: usize,
+    b: [f64; MAX_ORDER + 1],
+    a: [f64; MAX_ORDER + 1],
+    state: [f64; MAX_ORDER],
 }
 
 impl Digital {
-    /// Bilinear transform s = (2/Δt)(1 − z⁻¹)/(1 + z⁻¹) of an analog section.
+    /// Bilinear transform s = (2/Δt)(1 − z⁻¹)/(1 + z⁻¹) of an analog section (order ≤ 3).
     pub fn bilinear(h: &Analog, dt: f64) -> Digital {
         let m = h.num.len().max(h.den.len()) - 1;
+        assert!(m <= MAX_ORDER, "filter sections are of order <= {MAX_ORDER}");
         let k = 2.0 / dt;
         let map = |c: &[f64]| {
             let mut out = vec![0.0; m + 1];
@@ -95,24 +100,25 @@ impl Digital {
             }
             out
         };
-        let b = map(&h.num);
-        let a = map(&h.den);
-        let a0 = a[0];
-        Digital {
-            b: b.iter().map(|x| x / a0).collect(),
-            a: a.iter().map(|x| x / a0).collect(),
-            state: vec![0.0; m],
+        let (bv, av) = (map(&h.num), map(&h.den));
+        let mut d = Digital {
+            order: m,
+            b: [0.0; MAX_ORDER + 1],
+            a: [0.0; MAX_ORDER + 1],
+            state: [0.0; MAX_ORDER],
+        };
+        for i in 0..=m {
+            d.b[i] = bv[i] / av[0];
+            d.a[i] = av[i] / av[0];
         }
+        d
     }
 
     /// Filter one sample.
     #[inline]
     pub fn step(&mut self, x: f64) -> f64 {
-        let m = self.state.len();
-        if m == 0 {
-            return self.b[0] * x;
-        }
-        let y = self.b[0] * x + self.state[0];
+        let m = self.order;
+        let y = self.b[0] * x + if m > 0 { self.state[0] } else { 0.0 };
         for i in 0..m {
             let next = if i + 1 < m { self.state[i + 1] } else { 0.0 };
             self.state[i] = self.b[i + 1] * x - self.a[i + 1] * y + next;
@@ -179,7 +185,7 @@ pub fn iso_wk_magnitude(f: f64) -> f64 {
     iso_wk_sections().iter().map(|s| s.magnitude(f)).product()
 }
 
-/// A streaming weighted r.m.s. meter over a time window.
+/// A streaming weighted r.m.s. meter over a time window (no filter = unweighted).
 #[derive(Debug, Clone)]
 pub struct Meter {
     sections: Vec<Digital>,

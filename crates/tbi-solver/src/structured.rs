@@ -240,10 +240,16 @@ impl Kernel for Structured {
             let g = &mut self.g[i * n..(i + 1) * n];
             let chi = &mut self.chi[i * n..(i + 1) * n];
             let psi = &mut self.psi[i * n..(i + 1) * n];
-            for j in 0..n {
-                g[j] = al * phi[j] + be * dphi[j] + ga * ddphi[j];
-                psi[j] = g[j];
-                chi[j] = -kap * phi[j] - ch * dphi[j];
+            for ((((gj, pj), cj), (f, df)), ddf) in g
+                .iter_mut()
+                .zip(psi.iter_mut())
+                .zip(chi.iter_mut())
+                .zip(phi.iter().zip(dphi))
+                .zip(ddphi)
+            {
+                *gj = al * f + be * df + ga * ddf;
+                *pj = *gj;
+                *cj = -kap * f - ch * df;
             }
         }
         for i in 0..w_on {
@@ -258,8 +264,9 @@ impl Kernel for Structured {
                     continue;
                 }
                 let f = self.kappa[i] * self.h[k * self.hw + (kl - unit.wheels.start)];
-                for j in 0..n {
-                    self.g[i * n + j] += f * self.chi[l * n + j];
+                let chi = &self.chi[l * n..(l + 1) * n];
+                for (gj, cj) in self.g[i * n..(i + 1) * n].iter_mut().zip(chi) {
+                    *gj += f * cj;
                 }
             }
         }
