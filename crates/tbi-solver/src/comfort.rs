@@ -78,7 +78,10 @@ impl Digital {
     /// Bilinear transform s = (2/Δt)(1 − z⁻¹)/(1 + z⁻¹) of an analog section (order ≤ 3).
     pub fn bilinear(h: &Analog, dt: f64) -> Digital {
         let m = h.num.len().max(h.den.len()) - 1;
-        assert!(m <= MAX_ORDER, "filter sections are of order <= {MAX_ORDER}");
+        assert!(
+            m <= MAX_ORDER,
+            "filter sections are of order <= {MAX_ORDER}"
+        );
         let k = 2.0 / dt;
         let map = |c: &[f64]| {
             let mut out = vec![0.0; m + 1];

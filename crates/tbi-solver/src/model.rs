@@ -243,7 +243,11 @@ pub(crate) fn wheel_motion(
                 w1d += dphi[j] * qd[j];
                 w2 += ddphi[j] * q[j];
             }
-            (w + r, wd + v * w1 + v * r1, 2.0 * v * w1d + v * v * w2 + v * v * r2)
+            (
+                w + r,
+                wd + v * w1 + v * r1,
+                2.0 * v * w1d + v * v * w2 + v * v * r2,
+            )
         }
         None => (r, v * r1, v * v * r2),
     }

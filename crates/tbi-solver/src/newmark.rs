@@ -35,7 +35,15 @@ pub trait Kernel {
         a: &mut [f64],
     ) -> Result<(), Singular>;
     /// Contact forces of every wheel at the state (u, u̇, ü) the last `solve` produced.
-    fn contact_forces(&mut self, model: &Model, kin: &Kinematics, u: &[f64], ud: &[f64], a: &[f64], out: &mut [f64]) {
+    fn contact_forces(
+        &mut self,
+        model: &Model,
+        kin: &Kinematics,
+        u: &[f64],
+        ud: &[f64],
+        a: &[f64],
+        out: &mut [f64],
+    ) {
         crate::response::contact_forces_from_state(model, kin, u, ud, a, out);
     }
 }

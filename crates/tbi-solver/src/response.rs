@@ -106,7 +106,14 @@ impl History {
 
 /// Contact forces N_k = R_k − m_w z̈_w + k₁(e_kᵀx − z_w) + c₁(e_kᵀẋ − ż_w) of every wheel
 /// from the full state (u, u̇, ü) at the configuration `kin`.
-pub fn contact_forces_from_state(model: &Model, kin: &Kinematics, u: &[f64], ud: &[f64], a: &[f64], out: &mut [f64]) {
+pub fn contact_forces_from_state(
+    model: &Model,
+    kin: &Kinematics,
+    u: &[f64],
+    ud: &[f64],
+    a: &[f64],
+    out: &mut [f64],
+) {
     let n = model.modes();
     let (q, qd, qdd) = (&u[..n], &ud[..n], &a[..n]);
     let v = model.speed_m_s;
@@ -126,7 +133,9 @@ pub fn contact_forces_from_state(model: &Model, kin: &Kinematics, u: &[f64], ud:
             ex += e[d] * u[o + d];
             exd += e[d] * ud[o + d];
         }
-        out[k] = wh.static_load_n - wh.mass_kg * zwdd + wh.stiffness_n_m * (ex - zw) + wh.damping_n_s_m * (exd - zwd);
+        out[k] = wh.static_load_n - wh.mass_kg * zwdd
+            + wh.stiffness_n_m * (ex - zw)
+            + wh.damping_n_s_m * (exd - zwd);
     }
 }
 

@@ -320,7 +320,15 @@ impl Kernel for Structured {
 
     /// N_k = N_k(predictors) − ψ_k·q̈ + κ_k e_k·ẍ: the contact force is linear in the solved
     /// accelerations (u = ũ + c_K ü, u̇ = ũ̇ + c_C ü), so one dot product per wheel on the span.
-    fn contact_forces(&mut self, model: &Model, kin: &Kinematics, _u: &[f64], _ud: &[f64], a: &[f64], out: &mut [f64]) {
+    fn contact_forces(
+        &mut self,
+        model: &Model,
+        kin: &Kinematics,
+        _u: &[f64],
+        _ud: &[f64],
+        a: &[f64],
+        out: &mut [f64],
+    ) {
         let n = self.n;
         let (cc, ck) = self.coeffs.expect("coefficients set before solve");
         let mut slot = 0;

@@ -57,6 +57,40 @@ pub enum Command {
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
+        /// Run only shard I of N (0-based, e.g. "$SLURM_ARRAY_TASK_ID/8") into DIR/shards/I.jsonl.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<crate::study::ShardSpec>,
+    },
+    /// Check that every shard of DIR is complete, then write jobs.jsonl, summaries and report.
+    Merge {
+        /// Results folder with shards/.
+        dir: PathBuf,
+    },
+    /// Write (and with --submit, submit) a Slurm array script of N shards and a merge job.
+    Slurm {
+        /// Study file (JSON).
+        study: PathBuf,
+        /// Results folder (on a file system the compute nodes share).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Number of array tasks (shards).
+        #[arg(long, value_name = "N")]
+        shards: usize,
+        /// Run at most K tasks at once (`--array=0-(N-1)%K`).
+        #[arg(long, value_name = "K")]
+        throttle: Option<usize>,
+        /// CPUs per task (tbi sizes its thread pool from SLURM_CPUS_PER_TASK).
+        #[arg(long, value_name = "C", default_value_t = 1)]
+        cpus_per_task: usize,
+        /// An extra #SBATCH line for both scripts, e.g. --sbatch "--account=abc" --sbatch "--time=02:00:00".
+        #[arg(long = "sbatch", value_name = "LINE", allow_hyphen_values = true)]
+        sbatch_lines: Vec<String>,
+        /// How the merge job depends on the array.
+        #[arg(long, value_enum, default_value = "afterok")]
+        merge_after: crate::cluster::MergeDependency,
+        /// Submit both scripts with sbatch --parsable and print the job ids.
+        #[arg(long)]
+        submit: bool,
     },
     /// Rebuild summary.csv and summary.json of DIR from its job records (also of a partial run).
     Summarize {
@@ -124,7 +158,37 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             out,
             threads,
             quiet,
+            shard: None,
         } => run_study(&study, &out, threads, quiet),
+        Command::Run {
+            study,
+            out,
+            threads,
+            quiet,
+            shard: Some(shard),
+        } => run_shard(&study, &out, threads, quiet, shard),
+        Command::Merge { dir } => merge(&dir),
+        Command::Slurm {
+            study,
+            out,
+            shards,
+            throttle,
+            cpus_per_task,
+            sbatch_lines,
+            merge_after,
+            submit,
+        } => slurm(
+            &study,
+            &out,
+            crate::cluster::SlurmOptions {
+                shards,
+                throttle,
+                cpus_per_task,
+                sbatch_lines,
+                merge_dependency: merge_after,
+                submit,
+            },
+        ),
         Command::Summarize { dir } => summarize(&dir).map(|_| 0),
         Command::Report { dir } => report(&dir).map(|_| 0),
         Command::Paper {
@@ -488,4 +552,143 @@ fn paper(
         worst = worst.max(code);
     }
     Ok(worst)
+}
+
+fn run_shard(
+    file: &std::path::Path,
+    out: &std::path::Path,
+    threads: Option<usize>,
+    quiet: bool,
+    shard: crate::study::ShardSpec,
+) -> anyhow::Result<i32> {
+    let study = Study::load(file)?;
+    let t0 = std::time::Instant::now();
+    let rep = crate::cluster::run_shard(
+        &study,
+        out,
+        shard,
+        threads.unwrap_or_else(default_threads),
+        quiet,
+    )?;
+    eprintln!(
+        "{} shard {}/{}: {} jobs ({} run now, {} already done), {} failed, {:.1} s -> {}",
+        study.spec.name,
+        shard.index,
+        shard.count,
+        rep.owned,
+        rep.ran,
+        rep.already_done,
+        rep.failed_total,
+        t0.elapsed().as_secs_f64(),
+        crate::cluster::shard_file(out, shard.index).display()
+    );
+    if rep.interrupted {
+        return Ok(130);
+    }
+    Ok(if rep.failed_total > 0 { 1 } else { 0 })
+}
+
+fn merge(dir: &std::path::Path) -> anyhow::Result<i32> {
+    let study = study_of_dir(dir)?;
+    let c = crate::cluster::merge(&study, dir)?;
+    if !c.missing.is_empty() {
+        let ids: Vec<usize> = c.missing.iter().map(|m| m.0).collect();
+        eprintln!(
+            "{}: {} of {} jobs present; {} shard(s) incomplete:",
+            dir.display(),
+            c.present,
+            c.jobs,
+            c.missing.len()
+        );
+        for (s, n) in &c.missing {
+            eprintln!(
+                "  shard {s}: {n} job(s) missing ({})",
+                crate::cluster::shard_file(dir, *s).display()
+            );
+        }
+        eprintln!(
+            "re-run them with:\n  sbatch --array={} {}/slurm/array.sbatch\nor locally: tbi run STUDY --out {} --shard I/{}",
+            crate::cluster::array_line(&ids),
+            dir.display(),
+            dir.display(),
+            c.shards
+        );
+        return Ok(1);
+    }
+    if c.duplicates > 0 {
+        eprintln!(
+            "note: {} job(s) were recorded twice (a re-run task); each is kept once",
+            c.duplicates
+        );
+    }
+    eprintln!(
+        "{}: merged {} shards, {} jobs ({} failed); wrote jobs.jsonl, summary.csv, summary.json, report.html, report.md",
+        dir.display(),
+        c.shards,
+        c.jobs,
+        c.failed
+    );
+    Ok(if c.failed > 0 { 1 } else { 0 })
+}
+
+fn slurm(
+    file: &std::path::Path,
+    out: &std::path::Path,
+    o: crate::cluster::SlurmOptions,
+) -> anyhow::Result<i32> {
+    if o.shards == 0 || o.shards > 100_000 {
+        return Err(InputError(format!("--shards must be in 1..=100000, got {}", o.shards)).into());
+    }
+    if o.cpus_per_task == 0 {
+        return Err(InputError("--cpus-per-task must be >= 1".into()).into());
+    }
+    let study = Study::load(file)?;
+    let shards = study.shards(o.shards);
+    let costs = study.shard_costs(&shards);
+    let (lo, hi) = costs
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), c| (a.min(*c), b.max(*c)));
+    let ids = crate::cluster::slurm(&study, file, out, &o)?;
+    let sdir = out.join("slurm");
+    let mut so = std::io::stdout().lock();
+    writeln!(
+        so,
+        "{} jobs in {} shards ({} to {} jobs each; estimated cost spread {:.1} %)",
+        study.jobs.len(),
+        o.shards,
+        shards.iter().map(|s| s.len()).min().unwrap_or(0),
+        shards.iter().map(|s| s.len()).max().unwrap_or(0),
+        if hi > 0.0 {
+            100.0 * (hi - lo) / hi
+        } else {
+            0.0
+        }
+    )?;
+    for f in ["array.sbatch", "merge.sbatch"] {
+        let p = sdir.join(f);
+        writeln!(so, "---- {} ----", p.display())?;
+        write!(so, "{}", std::fs::read_to_string(&p)?)?;
+    }
+    match ids {
+        Some((a, m)) => {
+            writeln!(so, "submitted array job {a} and merge job {m}")?;
+            writeln!(so, "follow:   squeue -j {a},{m}")?;
+            writeln!(so, "logs:     {}/logs/", sdir.display())?;
+            writeln!(
+                so,
+                "results:  {}/report.html once job {m} has run",
+                out.display()
+            )?;
+        }
+        None => {
+            writeln!(
+                so,
+                "submit with:  sbatch {}/array.sbatch, then",
+                sdir.display()
+            )?;
+            writeln!(so, "              sbatch --dependency=afterok:<ARRAY_ID> --kill-on-invalid-dep=yes {}/merge.sbatch", sdir.display())?;
+            writeln!(so, "(or run again with --submit)")?;
+        }
+    }
+    Ok(0)
 }

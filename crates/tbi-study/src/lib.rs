@@ -5,6 +5,7 @@
 //! 0 success, 1 some jobs (or validation checks) failed, 2 bad input or I/O.
 
 pub mod cli;
+pub mod cluster;
 pub mod input;
 pub mod output;
 pub mod report;

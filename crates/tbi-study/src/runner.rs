@@ -231,6 +231,19 @@ pub fn run(study: &Study, dir: &Path, opts: &RunOptions) -> anyhow::Result<RunRe
     if let Some(parent) = opts.records.parent() {
         std::fs::create_dir_all(parent)?;
     }
+    // One writer per records file: an advisory lock, held for the whole run.
+    let file = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&opts.records)
+        .with_context(|| format!("cannot open {}", opts.records.display()))?;
+    if let Err(e) = file.try_lock() {
+        return Err(InputError(format!(
+            "{} is being written by another tbi process ({e}); wait for it or stop it",
+            opts.records.display()
+        ))
+        .into());
+    }
     let dropped = repair_records(&opts.records)?;
     if dropped > 0 && !opts.quiet {
         eprintln!(
@@ -267,11 +280,6 @@ pub fn run(study: &Study, dir: &Path, opts: &RunOptions) -> anyhow::Result<RunRe
         report.failed_total = failed_before;
         return Ok(report);
     }
-    let file = OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&opts.records)
-        .with_context(|| format!("cannot open {}", opts.records.display()))?;
     let writer = Arc::new(Mutex::new(file));
     let hist_dir = dir.join("histories");
     if pending.iter().any(|&i| study.jobs[i].keep_history) {

@@ -195,6 +195,8 @@ pub struct Study {
     pub point_random: Vec<bool>,
     /// Nominal time steps of each grid point's case.
     pub point_steps: Vec<usize>,
+    /// Estimated relative cost of one job at each grid point (steps × per-step work).
+    pub point_cost: Vec<f64>,
     pub jobs: Vec<Job>,
     /// sha256 of the canonical JSON of the spec.
     pub hash: String,
@@ -347,6 +349,7 @@ impl Study {
             points,
             point_random: Vec::with_capacity(total),
             point_steps: Vec::with_capacity(total),
+            point_cost: Vec::with_capacity(total),
             jobs: Vec::new(),
         };
         for p in 0..total {
@@ -354,9 +357,15 @@ impl Study {
                 InputError::at(file, format!("grid point {}: {}", study.point_text(p), e.0))
             })?;
             study.point_random.push(case.track.random.is_some());
-            study
-                .point_steps
-                .push(tbi_solver::model::nominal_steps(&case));
+            let steps = tbi_solver::model::nominal_steps(&case);
+            study.point_steps.push(steps);
+            // per-step work grows with the modes and the units (measured: tbi-bench)
+            let units = match case.vehicle.model {
+                tbi_solver::case::VehicleModel::Car10 => case.vehicle.car_params().cars,
+                _ => 1,
+            };
+            let per_step = 20.0 + case.bridge.modes as f64 + 8.0 * units as f64;
+            study.point_cost.push(1.0 + steps as f64 * per_step);
         }
         for p in 0..total {
             let params = study.point_params(p);
@@ -585,4 +594,75 @@ fn check_labels(file: &Path, at: &str, l: &[String], n: usize) -> Result<Vec<Str
         ));
     }
     Ok(l.to_vec())
+}
+
+impl Study {
+    /// Deterministic balanced split of the jobs into `n` shards by estimated cost (longest
+    /// processing time first: jobs by decreasing cost, ties by key, each to the least loaded
+    /// shard, ties to the lowest index). Returns the job indices of each shard, in job order.
+    pub fn shards(&self, n: usize) -> Vec<Vec<usize>> {
+        let mut order: Vec<usize> = (0..self.jobs.len()).collect();
+        order.sort_by(|&a, &b| {
+            let (ca, cb) = (
+                self.point_cost[self.jobs[a].point],
+                self.point_cost[self.jobs[b].point],
+            );
+            cb.total_cmp(&ca)
+                .then_with(|| self.jobs[a].key.cmp(&self.jobs[b].key))
+        });
+        let mut load = vec![0.0f64; n];
+        let mut out = vec![Vec::new(); n];
+        for j in order {
+            let s = (0..n)
+                .min_by(|&x, &y| load[x].total_cmp(&load[y]).then(x.cmp(&y)))
+                .expect("n > 0");
+            load[s] += self.point_cost[self.jobs[j].point];
+            out[s].push(j);
+        }
+        for v in &mut out {
+            v.sort_unstable();
+        }
+        out
+    }
+
+    /// Estimated cost of each shard (same units as `point_cost`).
+    pub fn shard_costs(&self, shards: &[Vec<usize>]) -> Vec<f64> {
+        shards
+            .iter()
+            .map(|s| s.iter().map(|&j| self.point_cost[self.jobs[j].point]).sum())
+            .collect()
+    }
+}
+
+/// A shard spec `I/N` (0 ≤ I < N).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ShardSpec {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl std::str::FromStr for ShardSpec {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (i, n) = s
+            .split_once('/')
+            .ok_or_else(|| format!("`{s}` is not I/N (e.g. 3/8)"))?;
+        let index: usize = i
+            .trim()
+            .parse()
+            .map_err(|_| format!("shard index `{i}` is not a number"))?;
+        let count: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("shard count `{n}` is not a number"))?;
+        if count == 0 || count > 100_000 {
+            return Err(format!("shard count must be in 1..=100000, got {count}"));
+        }
+        if index >= count {
+            return Err(format!(
+                "shard index must be in 0..{count} (0-based, as SLURM_ARRAY_TASK_ID), got {index}"
+            ));
+        }
+        Ok(ShardSpec { index, count })
+    }
 }
