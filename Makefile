@@ -2,7 +2,8 @@
 CARGO ?= cargo
 TBI    = target/release/tbi
 
-.PHONY: all build run paper bless test bench lint fmt fmt-check clippy validate
+
+.PHONY: all build run paper bless test slurm-test bench lint fmt fmt-check clippy validate
 
 all: build
 
@@ -17,10 +18,17 @@ run: build
 paper bless: build
 	$(TBI) paper --out results/paper --fresh --all
 
-## Every test (release-optimised test profile), then the built-in validation table.
+## Every test (release-optimised test profile), the Slurm integration test on a real
+## single-node cluster (installed and started by scripts/, skipped only when impossible),
+## then the built-in validation table.
 test: build
 	$(CARGO) test --release --workspace
+	scripts/slurm-test.sh
 	$(TBI) validate
+
+## Only the Slurm integration test.
+slurm-test: build
+	scripts/slurm-test.sh
 
 ## Performance figures of the README (bench binary; prints its figures).
 bench:

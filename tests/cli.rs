@@ -493,3 +493,276 @@ fn bad_study_input_exits_2_naming_file_and_path() {
         &["speed_m_s", ">= 0"],
     );
 }
+
+#[test]
+fn shards_merge_to_the_local_results_and_missing_shards_are_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = write(tmp.path(), "s.json", &small_study());
+    let local = tmp.path().join("local");
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            local.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .success();
+    let d = tmp.path().join("sharded");
+    let ds = d.to_str().unwrap();
+    for i in [0, 1, 3] {
+        tbi()
+            .args([
+                "run",
+                study.to_str().unwrap(),
+                "--out",
+                ds,
+                "--shard",
+                &format!("{i}/4"),
+                "-q",
+            ])
+            .assert()
+            .success();
+    }
+    // shard 2 missing: named, with the --array line, exit 1, nothing merged
+    let a = tbi().args(["merge", ds]).assert().code(1);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(err.contains("shard 2"), "{err}");
+    assert!(err.contains("--array=2"), "{err}");
+    assert!(!d.join("jobs.jsonl").exists());
+    // a different shard count into the same folder is refused
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            ds,
+            "--shard",
+            "1/3",
+            "-q",
+        ])
+        .assert()
+        .code(2);
+    // shard 2 killed mid-run (simulated: half its records and a torn line), then re-run
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            ds,
+            "--shard",
+            "2/4",
+            "-q",
+        ])
+        .assert()
+        .success();
+    let f = d.join("shards/2.jsonl");
+    let text = std::fs::read_to_string(&f).unwrap();
+    let keep: Vec<&str> = text.lines().take(text.lines().count() / 2).collect();
+    std::fs::write(&f, keep.join("\n") + "\n{\"key\":\"torn").unwrap();
+    tbi().args(["merge", ds]).assert().code(1);
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            ds,
+            "--shard",
+            "2/4",
+            "-q",
+        ])
+        .assert()
+        .success();
+    // re-running a finished shard changes nothing
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            ds,
+            "--shard",
+            "0/4",
+            "-q",
+        ])
+        .assert()
+        .success();
+    tbi().args(["merge", ds]).assert().success();
+    let (m, l) = (records(&d), records(&local));
+    assert_eq!(m, l);
+    let n: usize = (0..4)
+        .map(|i| {
+            std::fs::read_to_string(d.join(format!("shards/{i}.jsonl")))
+                .unwrap()
+                .lines()
+                .count()
+        })
+        .sum();
+    assert_eq!(n, 21, "every job recorded exactly once across the shards");
+    assert_eq!(
+        std::fs::read(d.join("summary.csv")).unwrap(),
+        std::fs::read(local.join("summary.csv")).unwrap()
+    );
+}
+
+#[test]
+fn shards_are_balanced_and_cover_every_job_once() {
+    let s = Study::from_spec(
+        Path::new("t.json"),
+        spec(json!({"name": "b", "seed": 1, "samples": 5,
+            "grid": [{"path": "speed_m_s", "range": {"from": 10, "to": 90, "step": 10}},
+                     {"path": "track.random.class", "values": [4, 5]}]})),
+    )
+    .unwrap();
+    for n in [1, 3, 8] {
+        let sh = s.shards(n);
+        let mut all: Vec<usize> = sh.iter().flatten().copied().collect();
+        all.sort_unstable();
+        assert_eq!(all, (0..s.jobs.len()).collect::<Vec<_>>());
+        let c = s.shard_costs(&sh);
+        let (lo, hi) = c
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(*x), b.max(*x)));
+        let max_job = s
+            .jobs
+            .iter()
+            .map(|j| s.point_cost[j.point])
+            .fold(0.0, f64::max);
+        assert!(
+            hi - lo <= max_job,
+            "{n} shards: spread {} > largest job {}",
+            hi - lo,
+            max_job
+        );
+        assert_eq!(s.shards(n), sh, "the split is deterministic");
+    }
+}
+
+#[test]
+fn slurm_scripts_bake_in_the_shard_count_and_user_lines() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = write(tmp.path(), "s.json", &small_study());
+    let d = tmp.path().join("c");
+    let a = tbi()
+        .args([
+            "slurm",
+            study.to_str().unwrap(),
+            "--out",
+            d.to_str().unwrap(),
+            "--shards",
+            "6",
+            "--throttle",
+            "2",
+            "--cpus-per-task",
+            "2",
+            "--sbatch",
+            "--account=abc",
+            "--sbatch",
+            "--time=01:00:00",
+        ])
+        .assert()
+        .success();
+    let out = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+    let arr = std::fs::read_to_string(d.join("slurm/array.sbatch")).unwrap();
+    let mer = std::fs::read_to_string(d.join("slurm/merge.sbatch")).unwrap();
+    assert!(arr.contains("#SBATCH --array=0-5%2"));
+    assert!(arr.contains("#SBATCH --cpus-per-task=2"));
+    assert!(arr.contains("#SBATCH --account=abc") && mer.contains("#SBATCH --account=abc"));
+    assert!(arr.contains("#SBATCH --time=01:00:00"));
+    assert!(arr.contains("--shard \"${SLURM_ARRAY_TASK_ID}/6\""));
+    assert!(mer.contains(" merge "));
+    assert!(out.contains("--kill-on-invalid-dep=yes"));
+    assert!(
+        !d.join("shards/0.jsonl").exists(),
+        "nothing runs without --submit"
+    );
+}
+
+#[test]
+fn a_shard_killed_by_sigkill_and_rerun_merges_to_the_local_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = json!({
+        "name": "kill shard", "seed": 9, "samples": 10,
+        "base": {"vehicle": {"cars": 2}, "bridge": {"modes": 10}},
+        "grid": [{"path": "speed_m_s", "values": [30, 50, 70]}, {"path": "track.random.class", "values": [4, 6]}]
+    });
+    let study = write(tmp.path(), "s.json", &s);
+    let local = tmp.path().join("local");
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            local.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .success();
+    let d = tmp.path().join("sh");
+    let ds = d.to_str().unwrap().to_string();
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            &ds,
+            "--shard",
+            "0/2",
+            "-q",
+        ])
+        .assert()
+        .success();
+    let bin = assert_cmd::cargo::cargo_bin("tbi");
+    let mut child = StdCommand::new(&bin)
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            &ds,
+            "--shard",
+            "1/2",
+            "-q",
+            "--threads",
+            "1",
+        ])
+        .spawn()
+        .unwrap();
+    let f = d.join("shards/1.jsonl");
+    let t0 = Instant::now();
+    while std::fs::read_to_string(&f)
+        .map(|t| t.lines().count())
+        .unwrap_or(0)
+        < 3
+        && t0.elapsed() < Duration::from_secs(60)
+    {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let partial = std::fs::read_to_string(&f).unwrap().lines().count();
+    assert!(partial < 30, "shard 1 finished before it was killed");
+    tbi().args(["merge", &ds]).assert().code(1);
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            &ds,
+            "--shard",
+            "1/2",
+            "-q",
+        ])
+        .assert()
+        .success();
+    tbi().args(["merge", &ds]).assert().success();
+    assert_eq!(records(&d), records(&local));
+    let n: usize = (0..2)
+        .map(|i| {
+            std::fs::read_to_string(d.join(format!("shards/{i}.jsonl")))
+                .unwrap()
+                .lines()
+                .count()
+        })
+        .sum();
+    assert_eq!(n, 60, "each job exactly once");
+}

@@ -1,0 +1,133 @@
+//! A study sharded over a real Slurm job array (`tbi slurm --submit`) gives exactly the results
+//! of a local run. Needs a running cluster: `scripts/slurm-test.sh` (called by `make test`)
+//! brings one up and sets TBI_SLURM=1; without it the test says it is skipped.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command as StdCommand;
+use std::time::{Duration, Instant};
+
+use assert_cmd::Command;
+use serde_json::{json, Value};
+
+#[allow(deprecated)]
+fn tbi() -> Command {
+    Command::cargo_bin("tbi").unwrap()
+}
+
+fn records(path: &Path) -> BTreeMap<String, Value> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: Value = serde_json::from_str(l).unwrap();
+            v.as_object_mut().unwrap().remove("elapsed_s");
+            (v["key"].as_str().unwrap().to_string(), v)
+        })
+        .collect()
+}
+
+#[test]
+fn a_study_as_a_4_shard_slurm_array_equals_a_local_run() {
+    if std::env::var("TBI_SLURM").as_deref() != Ok("1") {
+        eprintln!("SKIPPED: no Slurm cluster (run scripts/slurm-test.sh, as `make test` does)");
+        return;
+    }
+    // the compute "node" is this machine: a folder every task can reach
+    let tmp = tempfile::tempdir().unwrap();
+    let study = tmp.path().join("study.json");
+    std::fs::write(
+        &study,
+        json!({
+            "name": "slurm integration",
+            "seed": 5, "samples": 4,
+            "base": {"vehicle": {"cars": 2}, "bridge": {"modes": 10}, "solver": {"dt_s": 5e-4}},
+            "grid": [
+                {"path": "speed_m_s", "values": [30, 50, 70, 90]},
+                {"path": "track.random", "values": [null, {"class": 4}, {"class": 6}]}
+            ]
+        })
+        .to_string(),
+    )
+    .unwrap();
+    let local = tmp.path().join("local");
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            local.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .success();
+
+    let dir = tmp.path().join("cluster");
+    let out = tbi()
+        .args([
+            "slurm",
+            study.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+            "--shards",
+            "4",
+            "--submit",
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    eprintln!("{text}");
+    assert!(
+        out.status.success(),
+        "tbi slurm --submit failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("submitted array job"))
+        .expect("job ids printed");
+    let ids: Vec<&str> = line
+        .split_whitespace()
+        .filter(|w| w.chars().all(|c| c.is_ascii_digit()))
+        .collect();
+    assert_eq!(ids.len(), 2, "{line}");
+    // wait until both jobs have left the queue
+    let t0 = Instant::now();
+    loop {
+        let q = StdCommand::new("squeue")
+            .args(["-h", "-j", &ids.join(",")])
+            .output()
+            .unwrap();
+        if String::from_utf8_lossy(&q.stdout).trim().is_empty() {
+            break;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(600),
+            "the array did not finish in 10 min"
+        );
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    eprintln!(
+        "array and merge done in {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+    for i in 0..4 {
+        let log = std::fs::read_to_string(dir.join(format!("slurm/logs/{}_{i}.out", ids[0])))
+            .unwrap_or_default();
+        eprintln!("task {i}: {}", log.trim());
+        assert!(
+            dir.join(format!("shards/{i}.jsonl")).exists(),
+            "shard {i} wrote nothing"
+        );
+    }
+    let merged = dir.join("jobs.jsonl");
+    assert!(merged.exists(), "the merge job wrote no jobs.jsonl");
+    let (a, b) = (records(&merged), records(&local.join("jobs.jsonl")));
+    assert_eq!(a.len(), 4 + 8 * 4);
+    assert_eq!(a, b, "merged results differ from the local run");
+    assert_eq!(
+        std::fs::read(dir.join("summary.csv")).unwrap(),
+        std::fs::read(local.join("summary.csv")).unwrap()
+    );
+    assert!(dir.join("report.html").exists());
+}
