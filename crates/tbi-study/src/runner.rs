@@ -21,7 +21,6 @@ use std::time::Instant;
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
@@ -266,11 +265,17 @@ pub fn run(study: &Study, dir: &Path, opts: &RunOptions) -> anyhow::Result<RunRe
             failed_before += 1;
         }
     })?;
-    let pending: Vec<usize> = owned
+    let mut pending: Vec<usize> = owned
         .iter()
         .copied()
         .filter(|&i| !done.contains(&study.jobs[i].key))
         .collect();
+    // Longest jobs first, so the slow end of a speed grid does not run alone at the end
+    // (the order of the records changes, their content does not).
+    pending.sort_by(|&a, &b| {
+        let (ca, cb) = (study.point_cost[study.jobs[a].point], study.point_cost[study.jobs[b].point]);
+        cb.total_cmp(&ca).then(a.cmp(&b))
+    });
     let mut report = RunReport {
         owned: owned.len(),
         already_done: owned.len() - pending.len(),
@@ -299,8 +304,16 @@ pub fn run(study: &Study, dir: &Path, opts: &RunOptions) -> anyhow::Result<RunRe
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.max(1))
         .build()?;
-    pool.install(|| {
-        pending.par_iter().for_each(|&i| {
+    // Dynamic scheduling from one queue in longest-first order (greedy LPT): each worker takes
+    // the next pending job when it is free, so the slow jobs start first and the tail is short.
+    let next = AtomicUsize::new(0);
+    let workers = opts.threads.max(1).min(pending.len());
+    let work = || loop {
+        let slot = next.fetch_add(1, Ordering::SeqCst);
+        let Some(&i) = pending.get(slot) else {
+            return;
+        };
+        {
             if INTERRUPTED.load(Ordering::SeqCst) || io_error.lock().unwrap().is_some() {
                 return;
             }
@@ -343,7 +356,12 @@ pub fn run(study: &Study, dir: &Path, opts: &RunOptions) -> anyhow::Result<RunRe
                 }
             }
             bar.inc(1);
-        })
+        }
+    };
+    pool.scope(|sc| {
+        for _ in 0..workers {
+            sc.spawn(|_| work());
+        }
     });
     bar.finish_and_clear();
     if let Some(e) = io_error.into_inner().unwrap() {

@@ -77,45 +77,52 @@ fn main() {
         println!("  {cars:>3} cars    {us:7.3} us/step");
     }
     println!();
-    // A 200-job study: 20 speeds × class 4 × 10 samples, 5 cars, 20 modes.
-    let spec: StudySpec = serde_json::from_value(json!({
+    // Studies through the runner (the scheduler and record streaming of `tbi run`).
+    let bench200: StudySpec = serde_json::from_value(json!({
         "name": "bench200", "seed": 1, "samples": 10,
         "base": {"track": {"random": {"class": 4}}},
         "grid": [{"path": "speed_m_s", "range": {"from": 45, "to": 140, "step": 5}}]
     }))
     .unwrap();
-    let study = Study::from_spec(Path::new("bench200"), spec).unwrap();
-    assert_eq!(study.jobs.len(), 200);
+    study_throughput("study of 200 jobs (20 speeds 45-140 m/s x class 4 x 10 samples)", bench200);
+    if !quick {
+        let fig6: StudySpec = serde_json::from_value(json!({
+            "name": "fig6", "seed": 1, "samples": 10,
+            "grid": [{"path": "speed_m_s", "range": {"from": 0, "to": 90, "step": 5}},
+                     {"path": "track.random", "values": [null, {"class": 4}, {"class": 5}, {"class": 6}]}]
+        }))
+        .unwrap();
+        study_throughput("full Fig. 6 grid (19 speeds 0-90 m/s x smooth + classes 4-6 x 10 samples)", fig6);
+    }
+}
+
+fn study_throughput(label: &str, spec: StudySpec) {
+    let study = Study::from_spec(Path::new("bench"), spec).unwrap();
     let steps = study.total_steps();
+    println!("{label}: {} jobs, {steps} steps", study.jobs.len());
     let mut t1 = 0.0;
     for threads in [1usize, 2] {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        let (t, _) = best_of(if quick { 1 } else { 2 }, || {
-            use rayon::prelude::*;
-            pool.install(|| {
-                study
-                    .jobs
-                    .par_iter()
-                    .map(|j| {
-                        tbi_study::runner::execute(&study, j)
-                            .0
-                            .summary
-                            .map_or(0, |s| s.steps)
-                    })
-                    .sum::<usize>()
-            })
-        });
+        let dir = std::env::temp_dir().join(format!("tbi-bench-{}-{threads}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        tbi_study::runner::prepare_dir(&study, &dir).unwrap();
+        let opts = tbi_study::runner::RunOptions {
+            threads,
+            quiet: true,
+            records: dir.join("jobs.jsonl"),
+            subset: None,
+        };
+        let t0 = Instant::now();
+        tbi_study::runner::run(&study, &dir, &opts).unwrap();
+        let t = t0.elapsed().as_secs_f64();
+        let _ = std::fs::remove_dir_all(&dir);
         if threads == 1 {
             t1 = t;
         }
         println!(
-            "study of 200 jobs ({steps} steps) on {threads} thread(s): {t:.2} s, {:.1} jobs/s, {:.3} us/step{}",
-            200.0 / t,
-            t * 1e6 / steps as f64,
-            if threads > 1 { format!(", speedup {:.2}", t1 / t) } else { String::new() }
+            "  {threads} thread(s): {t:7.2} s  {:7.1} jobs/s  {:.3} us/step{}",
+            study.jobs.len() as f64 / t,
+            t * 1e6 / steps as f64 * threads as f64,
+            if threads > 1 { format!("  speedup {:.2}", t1 / t) } else { String::new() }
         );
     }
 }
