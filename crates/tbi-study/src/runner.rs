@@ -273,7 +273,10 @@ pub fn run(study: &Study, dir: &Path, opts: &RunOptions) -> anyhow::Result<RunRe
     // Longest jobs first, so the slow end of a speed grid does not run alone at the end
     // (the order of the records changes, their content does not).
     pending.sort_by(|&a, &b| {
-        let (ca, cb) = (study.point_cost[study.jobs[a].point], study.point_cost[study.jobs[b].point]);
+        let (ca, cb) = (
+            study.point_cost[study.jobs[a].point],
+            study.point_cost[study.jobs[b].point],
+        );
         cb.total_cmp(&ca).then(a.cmp(&b))
     });
     let mut report = RunReport {

@@ -84,7 +84,10 @@ fn main() {
         "grid": [{"path": "speed_m_s", "range": {"from": 45, "to": 140, "step": 5}}]
     }))
     .unwrap();
-    study_throughput("study of 200 jobs (20 speeds 45-140 m/s x class 4 x 10 samples)", bench200);
+    study_throughput(
+        "study of 200 jobs (20 speeds 45-140 m/s x class 4 x 10 samples)",
+        bench200,
+    );
     if !quick {
         let fig6: StudySpec = serde_json::from_value(json!({
             "name": "fig6", "seed": 1, "samples": 10,
@@ -92,7 +95,10 @@ fn main() {
                      {"path": "track.random", "values": [null, {"class": 4}, {"class": 5}, {"class": 6}]}]
         }))
         .unwrap();
-        study_throughput("full Fig. 6 grid (19 speeds 0-90 m/s x smooth + classes 4-6 x 10 samples)", fig6);
+        study_throughput(
+            "full Fig. 6 grid (19 speeds 0-90 m/s x smooth + classes 4-6 x 10 samples)",
+            fig6,
+        );
     }
 }
 
@@ -122,7 +128,11 @@ fn study_throughput(label: &str, spec: StudySpec) {
             "  {threads} thread(s): {t:7.2} s  {:7.1} jobs/s  {:.3} us/step{}",
             study.jobs.len() as f64 / t,
             t * 1e6 / steps as f64 * threads as f64,
-            if threads > 1 { format!("  speedup {:.2}", t1 / t) } else { String::new() }
+            if threads > 1 {
+                format!("  speedup {:.2}", t1 / t)
+            } else {
+                String::new()
+            }
         );
     }
 }
