@@ -102,7 +102,7 @@ fn report_is_well_formed_self_contained_and_matches_summary_csv() {
         for (k, (m, _)) in metrics.iter().enumerate() {
             let col = head.iter().position(|h| h == format!("{m}_mean")).unwrap();
             let want = sig4(rec[col].parse::<f64>().unwrap());
-            assert_eq!(row[5 + k], want, "point {} metric {m}", rec[0].to_string());
+            assert_eq!(row[5 + k], want, "point {} metric {m}", &rec[0]);
         }
     }
     // the HTML carries the same table cells
