@@ -39,6 +39,24 @@ fn small_study() -> Value {
     })
 }
 
+/// Start `tbi ARGS`, SIGKILL it once `records` has `lines` lines; returns the lines written.
+fn run_and_sigkill(args: &[&str], records: &Path, lines: usize) -> usize {
+    let bin = assert_cmd::cargo::cargo_bin("tbi");
+    let mut child = StdCommand::new(&bin).args(args).spawn().unwrap();
+    let t0 = Instant::now();
+    while std::fs::read_to_string(records)
+        .map(|t| t.lines().count())
+        .unwrap_or(0)
+        < lines
+        && t0.elapsed() < Duration::from_secs(60)
+    {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    std::fs::read_to_string(records).unwrap().lines().count()
+}
+
 /// jobs.jsonl as key → record without elapsed time.
 fn records(dir: &Path) -> BTreeMap<String, Value> {
     let text = std::fs::read_to_string(dir.join("jobs.jsonl")).unwrap();
@@ -313,9 +331,9 @@ fn sigkill_then_resume_gives_the_uninterrupted_results() {
     assert_eq!(want.len(), 60);
 
     let part = tmp.path().join("part");
-    let bin = assert_cmd::cargo::cargo_bin("tbi");
-    let mut child = StdCommand::new(&bin)
-        .args([
+    let jobs = part.join("jobs.jsonl");
+    let got = run_and_sigkill(
+        &[
             "run",
             study.to_str().unwrap(),
             "--out",
@@ -323,23 +341,10 @@ fn sigkill_then_resume_gives_the_uninterrupted_results() {
             "-q",
             "--threads",
             "1",
-        ])
-        .spawn()
-        .unwrap();
-    let jobs = part.join("jobs.jsonl");
-    let t0 = Instant::now();
-    loop {
-        let n = std::fs::read_to_string(&jobs)
-            .map(|t| t.lines().count())
-            .unwrap_or(0);
-        if n >= 5 || t0.elapsed() > Duration::from_secs(60) {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap(); // SIGKILL
-    child.wait().unwrap();
-    let got = std::fs::read_to_string(&jobs).unwrap().lines().count();
+        ],
+        &jobs,
+        5,
+    );
     assert!(got < 60, "the run finished before it could be killed");
     // simulate a kill mid-write: a truncated last line
     let mut text = std::fs::read_to_string(&jobs).unwrap();
@@ -712,9 +717,9 @@ fn a_shard_killed_by_sigkill_and_rerun_merges_to_the_local_results() {
         ])
         .assert()
         .success();
-    let bin = assert_cmd::cargo::cargo_bin("tbi");
-    let mut child = StdCommand::new(&bin)
-        .args([
+    let f = d.join("shards/1.jsonl");
+    let partial = run_and_sigkill(
+        &[
             "run",
             study.to_str().unwrap(),
             "--out",
@@ -724,22 +729,10 @@ fn a_shard_killed_by_sigkill_and_rerun_merges_to_the_local_results() {
             "-q",
             "--threads",
             "1",
-        ])
-        .spawn()
-        .unwrap();
-    let f = d.join("shards/1.jsonl");
-    let t0 = Instant::now();
-    while std::fs::read_to_string(&f)
-        .map(|t| t.lines().count())
-        .unwrap_or(0)
-        < 3
-        && t0.elapsed() < Duration::from_secs(60)
-    {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-    let partial = std::fs::read_to_string(&f).unwrap().lines().count();
+        ],
+        &f,
+        3,
+    );
     assert!(partial < 30, "shard 1 finished before it was killed");
     tbi().args(["merge", &ds]).assert().code(1);
     tbi()

@@ -274,7 +274,12 @@ fn validate(json: bool) -> anyhow::Result<i32> {
                 if c.pass { "ok" } else { "FAIL" }
             )?;
         }
-        writeln!(o, "validate: {} passed, {} failed", checks.len() - failed, failed)?;
+        writeln!(
+            o,
+            "validate: {} passed, {} failed",
+            checks.len() - failed,
+            failed
+        )?;
     }
     Ok(if failed == 0 { 0 } else { 1 })
 }

@@ -449,9 +449,8 @@ pub fn write_report(
     if !study.spec.description.is_empty() {
         let _ = writeln!(md, "{}\n", study.spec.description);
     }
-    let _ = writeln!(
-        md,
-        "tbi {} · study hash `{}` · {} grid points · {} jobs: {} ok, {} failed, {} missing · seed {} · {} samples per rough grid point\n",
+    let meta = format!(
+        "tbi {} · study hash {} · {} grid points · {} jobs: {} ok, {} failed, {} missing · seed {} · {} samples per rough grid point",
         env!("CARGO_PKG_VERSION"),
         &summary.study_hash[..16],
         summary.points.len(),
@@ -462,6 +461,7 @@ pub fn write_report(
         study.spec.seed,
         study.spec.samples
     );
+    let _ = writeln!(md, "{meta}\n");
     if !study.spec.assumptions.is_empty() {
         let _ = writeln!(md, "## Assumptions\n");
         for a in &study.spec.assumptions {
@@ -575,19 +575,7 @@ pub fn write_report(
     if !study.spec.description.is_empty() {
         let _ = writeln!(html, "<p>{}</p>", esc(&study.spec.description));
     }
-    let _ = writeln!(
-        html,
-        "<p>tbi {} · study hash <code>{}</code> · {} grid points · {} jobs: {} ok, {} failed, {} missing · seed {} · {} samples per rough grid point</p>",
-        env!("CARGO_PKG_VERSION"),
-        &summary.study_hash[..16],
-        summary.points.len(),
-        summary.jobs,
-        summary.jobs_ok,
-        summary.jobs_failed,
-        summary.jobs_missing,
-        study.spec.seed,
-        study.spec.samples
-    );
+    let _ = writeln!(html, "<p>{}</p>", esc(&meta));
     if !study.spec.assumptions.is_empty() {
         html.push_str("<h2>Assumptions</h2>\n<ul>\n");
         for a in &study.spec.assumptions {
