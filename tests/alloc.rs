@@ -1,0 +1,69 @@
+//! No allocation in the time-step loop: the number of heap allocations of a passage does not
+//! depend on its number of time steps (counted with a counting global allocator).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations(case: &tbi_solver::Case, history: bool) -> (usize, usize) {
+    let model = tbi_solver::Model::new(case).unwrap();
+    let before = ALLOCS.load(Ordering::SeqCst);
+    let out = tbi_solver::simulate_model(&model, history, tbi_solver::Method::Structured).unwrap();
+    (ALLOCS.load(Ordering::SeqCst) - before, out.summary.steps)
+}
+
+#[test]
+fn a_passage_allocates_the_same_whatever_its_number_of_steps() {
+    // rough track, a defect (event sub-steps), 5 cars; 80 m/s vs 40 m/s (twice the steps)
+    let case = |v: f64| -> tbi_solver::Case {
+        serde_json::from_value(serde_json::json!({
+            "speed_m_s": v,
+            "track": {"random": {"class": 5}, "defects": {"first_m": 10}}
+        }))
+        .unwrap()
+    };
+    for history in [false, true] {
+        let (a80, s80) = allocations(&case(80.0), history);
+        let (a40, s40) = allocations(&case(40.0), history);
+        assert!(s40 > 2 * s80 - 100, "{s40} vs {s80} steps");
+        assert_eq!(
+            a40, a80,
+            "history {history}: {a80} allocations for {s80} steps, {a40} for {s40} steps"
+        );
+    }
+    event_substeps_do_not_allocate();
+}
+
+/// Part of the single test above: the counter is global, so the checks never run in parallel.
+fn event_substeps_do_not_allocate() {
+    // no events at all vs 111 split steps with equilibrium restarts (3 defects, 20 wheels)
+    let none: tbi_solver::Case =
+        serde_json::from_value(serde_json::json!({"solver": {"split_events": false}})).unwrap();
+    let many: tbi_solver::Case = serde_json::from_value(serde_json::json!({
+        "track": {"defects": {"first_m": 0, "spacing_m": 5}}
+    }))
+    .unwrap();
+    assert!(tbi_solver::Model::new(&many).unwrap().events_s.len() > 100);
+    let (a, _) = allocations(&none, false);
+    let (b, _) = allocations(&many, false);
+    assert_eq!(a, b, "event handling allocates: {a} vs {b}");
+}
