@@ -759,3 +759,78 @@ fn a_shard_killed_by_sigkill_and_rerun_merges_to_the_local_results() {
         .sum();
     assert_eq!(n, 60, "each job exactly once");
 }
+
+#[test]
+fn ctrl_c_stops_cleanly_keeping_finished_jobs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = json!({
+        "name": "interrupt", "seed": 4, "samples": 10,
+        "base": {"vehicle": {"cars": 2}, "bridge": {"modes": 10}},
+        "grid": [{"path": "speed_m_s", "values": [30, 50, 70]}, {"path": "track.random.class", "values": [4, 6]}]
+    });
+    let study = write(tmp.path(), "s.json", &s);
+    let full = tmp.path().join("full");
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            full.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .success();
+    let d = tmp.path().join("int");
+    let jobs = d.join("jobs.jsonl");
+    let bin = assert_cmd::cargo::cargo_bin("tbi");
+    let mut child = StdCommand::new(&bin)
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            d.to_str().unwrap(),
+            "-q",
+            "--threads",
+            "1",
+        ])
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while std::fs::read_to_string(&jobs)
+        .map(|t| t.lines().count())
+        .unwrap_or(0)
+        < 3
+        && t0.elapsed() < Duration::from_secs(60)
+    {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let ok = StdCommand::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "interrupted run exits 130");
+    let text = std::fs::read_to_string(&jobs).unwrap();
+    assert!(text.ends_with('\n'), "no torn line after a clean stop");
+    let n = text.lines().count();
+    assert!((3..60).contains(&n), "{n} jobs kept");
+    for l in text.lines() {
+        serde_json::from_str::<Value>(l).expect("every kept record is whole");
+    }
+    // the partial summary counts what is missing
+    let sm: Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(sm["jobs_missing"].as_u64().unwrap() as usize, 60 - n);
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            d.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .success();
+    assert_eq!(records(&d), records(&full));
+}
