@@ -364,6 +364,62 @@ fn x_of(study: &Study, lay: &Layout, p: usize) -> f64 {
     }
 }
 
+/// Series of the peak (over the x axis) of a metric's mean against the levels of axis `ea`,
+/// one series per combination of the other axes.
+fn effect_series(
+    study: &Study,
+    summary: &StudySummary,
+    lay: &Layout,
+    ea: usize,
+    metric: &str,
+) -> Vec<Series> {
+    let mut groups: BTreeMap<Vec<usize>, BTreeMap<usize, f64>> = BTreeMap::new();
+    for (p, lv) in study.points.iter().enumerate() {
+        let Some(v) = stat(summary, p, metric, "mean") else {
+            continue;
+        };
+        let key: Vec<usize> = lv
+            .iter()
+            .enumerate()
+            .filter(|(a, _)| *a != ea && Some(*a) != lay.x_axis)
+            .map(|(_, l)| *l)
+            .collect();
+        let e = groups
+            .entry(key)
+            .or_default()
+            .entry(lv[ea])
+            .or_insert(f64::NEG_INFINITY);
+        *e = e.max(v);
+    }
+    groups
+        .into_iter()
+        .map(|(key, by_level)| {
+            let names: Vec<String> = study
+                .axes
+                .iter()
+                .enumerate()
+                .filter(|(a, _)| *a != ea && Some(*a) != lay.x_axis)
+                .zip(&key)
+                .map(|((_, ax), &l)| ax.labels[l].clone())
+                .collect();
+            Series {
+                name: if names.is_empty() {
+                    "all".into()
+                } else {
+                    names.join(" · ")
+                },
+                x: by_level
+                    .keys()
+                    .map(|&l| study.axes[ea].values[l][0].as_f64().unwrap_or(f64::NAN))
+                    .collect(),
+                y: by_level.values().copied().collect(),
+                lo: None,
+                hi: None,
+            }
+        })
+        .collect()
+}
+
 /// Contiguous x ranges (as text) of the points where `ok` holds.
 fn ranges_text(xs: &[(f64, bool)]) -> String {
     let mut out: Vec<String> = Vec::new();
@@ -525,6 +581,53 @@ pub fn write_report(
             write_atomic(&plots_dir.join(&file), svg.as_bytes())?;
             let _ = writeln!(md, "## {}\n\n![{}](plots/{})\n", mp.title, mp.title, file);
             figures.push((mp.title.to_string(), svg));
+        }
+    }
+    // effect of the defect position B or depth ζ when they are axes but not the x axis:
+    // per series, the peak over the x axis of the mean, against B or ζ
+    for (path, what) in [
+        ("track.defects.first_m", "defect position B [m]"),
+        ("track.defects.depth_m", "defect depth ζ [m]"),
+    ] {
+        let Some(ea) = study
+            .axes
+            .iter()
+            .position(|a| a.paths.len() == 1 && a.paths[0] == path && a.len() > 1)
+        else {
+            continue;
+        };
+        if Some(ea) == lay.x_axis {
+            continue;
+        }
+        for (metric, title, unit) in [
+            (
+                "max_car_body_accel_m_s2",
+                "Max car-body vertical acceleration",
+                "acceleration [m/s²]",
+            ),
+            ("daf", "DAF", "DAF [-]"),
+        ] {
+            let series = effect_series(study, summary, &lay, ea, metric);
+            if series.is_empty() {
+                continue;
+            }
+            let t = format!("{title} against the {what} (peak over {xname})");
+            let limits: Vec<(f64, String)> = if metric == "daf" {
+                vec![]
+            } else {
+                vec![
+                    (0.49, "0.49 m/s² SNCF/THSR".into()),
+                    (1.0, "1.0 EN 1990 very good".into()),
+                ]
+            };
+            let svg = plot_svg(&t, what, unit, &series, &limits, &[])?;
+            let file = format!(
+                "effect_{}_{metric}.svg",
+                path.rsplit('.').next().unwrap_or(path)
+            );
+            write_atomic(&plots_dir.join(&file), svg.as_bytes())?;
+            let _ = writeln!(md, "## {t}\n\n![{t}](plots/{file})\n");
+            figures.push((t, svg));
         }
     }
     // time histories
