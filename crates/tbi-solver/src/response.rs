@@ -143,7 +143,9 @@ pub fn contact_forces_from_state(
 pub struct Recorder {
     n: usize,
     mid_phi: Vec<f64>,
-    deck_phi: Vec<f64>,
+    /// φ_j(x_p) with the points innermost: `deck_phi_t[j * P + p]`.
+    deck_phi_t: Vec<f64>,
+    deck_acc: Vec<f64>,
     deck_modes: usize,
     has_cars: bool,
     history: Option<History>,
@@ -237,7 +239,17 @@ impl Recorder {
             meters,
             n,
             mid_phi,
-            deck_phi,
+            deck_acc: vec![0.0; br.deck_points_m.len()],
+            deck_phi_t: {
+                let np = br.deck_points_m.len();
+                let mut t = vec![0.0; n * np];
+                for p in 0..np {
+                    for j in 0..n {
+                        t[j * np + p] = deck_phi[p * n + j];
+                    }
+                }
+                t
+            },
             deck_modes: br.deck_modes,
             has_cars,
             history,
@@ -269,13 +281,30 @@ impl Recorder {
             s.time_of_max_deflection_s = t_rep;
         }
         s.max_midspan_accel_m_s2 = s.max_midspan_accel_m_s2.max(a_mid.abs());
+        // deck accelerations at all points at once (points innermost: independent sums),
+        // the EN 1990 band being the partial sum over the first `deck_modes` modes
         let m = self.deck_modes.min(n);
-        for p in 0..self.deck_phi.len() / n.max(1) {
-            let row = &self.deck_phi[p * n..(p + 1) * n];
-            s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(dot(row, qdd).abs());
-            s.max_deck_accel_en1990_m_s2 = s
-                .max_deck_accel_en1990_m_s2
-                .max(dot(&row[..m], &qdd[..m]).abs());
+        let np = self.deck_acc.len();
+        self.deck_acc.iter_mut().for_each(|x| *x = 0.0);
+        for (j, &qj) in qdd.iter().enumerate() {
+            if j == m {
+                for &x in &self.deck_acc {
+                    s.max_deck_accel_en1990_m_s2 = s.max_deck_accel_en1990_m_s2.max(x.abs());
+                }
+            }
+            for (acc, f) in self
+                .deck_acc
+                .iter_mut()
+                .zip(&self.deck_phi_t[j * np..(j + 1) * np])
+            {
+                *acc += f * qj;
+            }
+        }
+        for &x in &self.deck_acc {
+            s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(x.abs());
+            if m >= n {
+                s.max_deck_accel_en1990_m_s2 = s.max_deck_accel_en1990_m_s2.max(x.abs());
+            }
         }
         if self.has_cars {
             for (c, peaks) in s.cars.iter_mut().enumerate() {
