@@ -653,7 +653,7 @@ fn slurm(
     let (lo, hi) = costs
         .iter()
         .fold((f64::INFINITY, 0.0f64), |(a, b), c| (a.min(*c), b.max(*c)));
-    let ids = crate::cluster::slurm(&study, file, out, &o)?;
+    let ids = crate::cluster::slurm(&study, out, &o)?;
     let sdir = out.join("slurm");
     let mut so = std::io::stdout().lock();
     writeln!(

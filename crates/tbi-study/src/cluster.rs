@@ -320,7 +320,6 @@ pub fn slurm(
     // the tasks read a copy of the study, so editing the original later changes nothing
     let copy = sdir.join("study.json");
     write_atomic(&copy, serde_json::to_string_pretty(&study.spec)?.as_bytes())?;
-    let _ = study_file;
     let tbi = std::env::current_exe().context("cannot locate the tbi binary")?;
     let (array, merge) = slurm_scripts(&copy, &dir, &tbi, &study.spec.name, o);
     let (ap, mp) = (sdir.join("array.sbatch"), sdir.join("merge.sbatch"));
