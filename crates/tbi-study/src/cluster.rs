@@ -301,7 +301,6 @@ pub fn slurm_scripts(
 /// Write (and optionally submit) the scripts. Returns (array id, merge id) when submitted.
 pub fn slurm(
     study: &Study,
-    study_file: &Path,
     dir: &Path,
     o: &SlurmOptions,
 ) -> anyhow::Result<Option<(String, String)>> {
