@@ -33,6 +33,8 @@ pub struct Structured {
     h: Vec<f64>,
     hw: usize,
     slot_of: Vec<Option<usize>>,
+    /// Units at rest off the span on a zero rail at the current configuration.
+    idle: Vec<bool>,
     g: Vec<f64>,
     chi: Vec<f64>,
     kappa: Vec<f64>,
@@ -69,6 +71,7 @@ impl Structured {
             h: vec![0.0; nw * hw],
             hw,
             slot_of: vec![None; nw],
+            idle: vec![false; nu],
             g: vec![0.0; nw * n],
             chi: vec![0.0; nw * n],
             kappa: vec![0.0; nw],
@@ -162,18 +165,34 @@ impl Kernel for Structured {
             let w = br.omega[j];
             b[j] = -br.modal_mass_kg * (2.0 * br.xi[j] * w * qd[j] + w * w * q[j]);
         }
+        self.slot_of.iter_mut().for_each(|s| *s = None);
+        for (i, &k) in kin.on.iter().enumerate() {
+            self.slot_of[k] = Some(i);
+        }
+        // A unit at rest in static equilibrium, all wheels off the span on a zero rail, stays
+        // there exactly this step: its rows are zero (cars waiting on a smooth approach).
         for (ui, unit) in model.train.units.iter().enumerate() {
             let o = model.unit_offset(ui);
+            let dofs = o..o + UNIT_DOFS;
+            self.idle[ui] = u[dofs.clone()].iter().chain(&ud[dofs]).all(|x| *x == 0.0)
+                && unit
+                    .wheels
+                    .clone()
+                    .all(|k| self.slot_of[k].is_none() && kin.rail[k] == [0.0; 3]);
+            if self.idle[ui] {
+                b[o..o + UNIT_DOFS].iter_mut().for_each(|x| *x = 0.0);
+                continue;
+            }
             let x = Vector6::from_column_slice(&u[o..o + UNIT_DOFS]);
             let xd = Vector6::from_column_slice(&ud[o..o + UNIT_DOFS]);
             let bx = -(unit.damping * xd + unit.stiffness * x);
             b[o..o + UNIT_DOFS].copy_from_slice(bx.as_slice());
         }
-        self.slot_of.iter_mut().for_each(|s| *s = None);
-        for (i, &k) in kin.on.iter().enumerate() {
-            self.slot_of[k] = Some(i);
-        }
         for (k, wh) in model.train.wheels.iter().enumerate() {
+            if self.idle[wh.unit] {
+                self.n_known[k] = wh.static_load_n;
+                continue;
+            }
             let slot = self.slot_of[k];
             let (zw, zwd, zwdd) = wheel_motion(kin, slot, k, v, q, qd);
             let o = model.unit_offset(wh.unit);
@@ -212,7 +231,11 @@ impl Kernel for Structured {
         // 1. vehicle elimination: y_u = A_v⁻¹ b_x,u
         for (ui, _) in model.train.units.iter().enumerate() {
             let o = model.unit_offset(ui);
-            self.yx[ui] = self.ainv[ui] * Vector6::from_column_slice(&b[o..o + UNIT_DOFS]);
+            self.yx[ui] = if self.idle[ui] {
+                Vector6::zeros()
+            } else {
+                self.ainv[ui] * Vector6::from_column_slice(&b[o..o + UNIT_DOFS])
+            };
         }
         // 2. b̂_q = b_q − A_qx y  (= b_q + Σ φ_k κ_k e_kᵀ y_u)
         self.y[..n].copy_from_slice(&b[..n]);
