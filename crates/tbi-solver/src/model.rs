@@ -43,13 +43,9 @@ impl Model {
         let v = case.speed_m_s;
         let lead = case.track.lead_in();
         let l = bridge.span_m;
-        let len = train.length_m();
         let x0 = -lead;
-        let (t_end, t_shift) = if v > 0.0 {
-            ((l + len + lead) / v + case.solver.tail_s, lead / v)
-        } else {
-            (0.0, 0.0)
-        };
+        let t_end = passage_duration_s(case);
+        let t_shift = if v > 0.0 { lead / v } else { 0.0 };
         let x_hi = x0 + v * t_end + 1.0;
         let track = Track::from_spec(&case.track, l, x0, x_hi);
         let mut events = Vec::new();

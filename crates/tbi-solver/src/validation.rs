@@ -201,10 +201,6 @@ pub fn run_all() -> Vec<Check> {
             lead_in_m: Some(10.0),
             ..Default::default()
         },
-        solver: SolverSpec {
-            tail_s: 0.0,
-            ..Default::default()
-        },
         ..Default::default()
     };
     let mut crawl_model = Model::new(&crawl).unwrap();

@@ -16,7 +16,7 @@ use std::io::{BufRead, BufReader, IsTerminal, Write};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::Context;
@@ -288,7 +288,7 @@ pub fn run(study: &Study, dir: &Path, opts: &RunOptions) -> anyhow::Result<RunRe
         report.failed_total = failed_before;
         return Ok(report);
     }
-    let writer = Arc::new(Mutex::new(file));
+    let writer = Mutex::new(file);
     let hist_dir = dir.join("histories");
     if pending.iter().any(|&i| study.jobs[i].keep_history) {
         std::fs::create_dir_all(&hist_dir)?;
