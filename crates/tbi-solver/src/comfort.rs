@@ -194,6 +194,9 @@ pub struct Meter {
     sections: Vec<Digital>,
     sum_sq: f64,
     count: usize,
+    /// No non-zero sample yet: every filter state is exactly zero, so a zero sample gives a
+    /// zero output without running the filters (a car waiting at rest on the approach).
+    quiet: bool,
 }
 
 impl Meter {
@@ -202,11 +205,17 @@ impl Meter {
             sections: sections.iter().map(|s| Digital::bilinear(s, dt)).collect(),
             sum_sq: 0.0,
             count: 0,
+            quiet: true,
         }
     }
     /// Feed one sample; it counts toward the r.m.s. when `inside` the window.
     #[inline]
     pub fn push(&mut self, x: f64, inside: bool) {
+        if self.quiet && x == 0.0 {
+            self.count += usize::from(inside);
+            return;
+        }
+        self.quiet = false;
         let mut y = x;
         for s in &mut self.sections {
             y = s.step(y);

@@ -115,8 +115,14 @@ pub struct Kinematics {
     pub on: Vec<usize>,
     /// φ(x_k) for on-span wheel slot i at `phi[i*n..(i+1)*n]`.
     pub phi: Vec<f64>,
+    /// φ′(x_k), same layout.
     pub dphi: Vec<f64>,
-    pub ddphi: Vec<f64>,
+    /// −(jπ/L)², j = 1…n: φ″_j = curv_j φ_j for the sine modes (not stored per wheel).
+    pub curv: Vec<f64>,
+    /// jπ/L, j = 1…n.
+    wavenumber: Vec<f64>,
+    /// (sin, cos) of π o_k / L for every wheel (o_k its offset behind the first axle).
+    offset_rot: Vec<(f64, f64)>,
     /// (sin θ, cos θ) of each on-span wheel, θ = πx/L, and the running (sin jθ, cos jθ).
     rot: Vec<(f64, f64)>,
     sc: Vec<(f64, f64)>,
@@ -126,6 +132,8 @@ impl Kinematics {
     pub fn new(model: &Model) -> Kinematics {
         let n = model.modes();
         let w = model.train.wheels.len();
+        let k1 = std::f64::consts::PI / model.bridge.span_m;
+        let wavenumber: Vec<f64> = (1..=n).map(|j| k1 * j as f64).collect();
         Kinematics {
             n,
             x: vec![0.0; w],
@@ -133,7 +141,14 @@ impl Kinematics {
             on: Vec::with_capacity(w),
             phi: vec![0.0; w * n],
             dphi: vec![0.0; w * n],
-            ddphi: vec![0.0; w * n],
+            curv: wavenumber.iter().map(|k| -k * k).collect(),
+            wavenumber,
+            offset_rot: model
+                .train
+                .wheels
+                .iter()
+                .map(|wh| (k1 * wh.offset_m).sin_cos())
+                .collect(),
             rot: vec![(0.0, 0.0); w],
             sc: vec![(0.0, 0.0); w],
         }
@@ -141,13 +156,16 @@ impl Kinematics {
 
     /// Evaluate at simulation time `t_sim`, on `side` of any event at that instant.
     ///
-    /// The mode shapes of all wheels on the span are evaluated together by the angle-addition
-    /// recurrence sin((j+1)θ) = sin jθ cos θ + cos jθ sin θ (one sin/cos pair per wheel), the
-    /// loop over wheels innermost so the independent recurrences run side by side.
+    /// θ_k = π x_k/L = θ_front − π o_k/L: one sin/cos pair per instant, the wheels' by angle
+    /// subtraction. The mode shapes of all wheels on the span are then evaluated together by
+    /// the angle-addition recurrence sin((j+1)θ) = sin jθ cos θ + cos jθ sin θ, the loop over
+    /// wheels innermost so the independent recurrences run side by side.
     pub fn update(&mut self, model: &Model, t_sim: f64, side: Side) {
         let n = self.n;
         let l = model.bridge.span_m;
         let k1 = std::f64::consts::PI / l;
+        let x_front = model.x_front0_m + model.speed_m_s * t_sim;
+        let (sf, cf) = (k1 * x_front).sin_cos();
         self.on.clear();
         for k in 0..self.x.len() {
             let x = model.wheel_x(k, t_sim);
@@ -157,21 +175,19 @@ impl Kinematics {
             if inside(x, 0.0, l, side) {
                 let i = self.on.len();
                 self.on.push(k);
-                let (s1, c1) = (k1 * x).sin_cos();
-                self.rot[i] = (s1, c1);
-                self.sc[i] = (s1, c1);
+                let (so, co) = self.offset_rot[k];
+                let rot = (sf * co - cf * so, cf * co + sf * so);
+                self.rot[i] = rot;
+                self.sc[i] = rot;
             }
         }
         let w = self.on.len();
-        for j in 0..n {
-            let kj = k1 * (j + 1) as f64;
-            let kj2 = kj * kj;
+        for (j, &kj) in self.wavenumber.iter().enumerate() {
             for i in 0..w {
                 let (s, c) = self.sc[i];
                 let idx = i * n + j;
                 self.phi[idx] = s;
                 self.dphi[idx] = kj * c;
-                self.ddphi[idx] = -kj2 * s;
                 let (s1, c1) = self.rot[i];
                 self.sc[i] = (s * c1 + c * s1, c * c1 - s * s1);
             }
@@ -183,13 +199,10 @@ impl Kinematics {
     pub fn phi(&self, i: usize) -> &[f64] {
         &self.phi[i * self.n..(i + 1) * self.n]
     }
+    /// φ′ of on-span slot i.
     #[inline]
     pub fn dphi(&self, i: usize) -> &[f64] {
         &self.dphi[i * self.n..(i + 1) * self.n]
-    }
-    #[inline]
-    pub fn ddphi(&self, i: usize) -> &[f64] {
-        &self.ddphi[i * self.n..(i + 1) * self.n]
     }
 }
 
@@ -229,15 +242,16 @@ pub(crate) fn wheel_motion(
     let [r, r1, r2] = kin.rail[k];
     match slot {
         Some(i) => {
-            let (phi, dphi, ddphi) = (kin.phi(i), kin.dphi(i), kin.ddphi(i));
-            // five dot products in one pass
+            let (phi, dphi) = (kin.phi(i), kin.dphi(i));
+            let curv = &kin.curv[..phi.len()];
+            // five dot products in one pass (φ″ = curv ∘ φ)
             let (mut w, mut wd, mut w1, mut w1d, mut w2) = (0.0, 0.0, 0.0, 0.0, 0.0);
             for j in 0..phi.len() {
                 w += phi[j] * q[j];
                 wd += phi[j] * qd[j];
                 w1 += dphi[j] * q[j];
                 w1d += dphi[j] * qd[j];
-                w2 += ddphi[j] * q[j];
+                w2 += (curv[j] * phi[j]) * q[j];
             }
             (
                 w + r,

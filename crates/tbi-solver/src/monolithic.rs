@@ -60,7 +60,8 @@ pub fn assemble(model: &Model, kin: &Kinematics) -> Assembled {
         let Some(slot) = kin.on.iter().position(|&x| x == kw) else {
             continue;
         };
-        let (phi, dphi, ddphi) = (kin.phi(slot), kin.dphi(slot), kin.ddphi(slot));
+        let (phi, dphi) = (kin.phi(slot), kin.dphi(slot));
+        let ddphi: Vec<f64> = phi.iter().zip(&kin.curv).map(|(p, c)| c * p).collect();
         for i in 0..n {
             for j in 0..n {
                 m[(i, j)] += mw * phi[i] * phi[j];

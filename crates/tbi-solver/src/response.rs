@@ -143,9 +143,8 @@ pub fn contact_forces_from_state(
 pub struct Recorder {
     n: usize,
     mid_phi: Vec<f64>,
-    /// φ_j(x_p) with the points innermost: `deck_phi_t[j * P + p]`.
-    deck_phi_t: Vec<f64>,
-    deck_acc: Vec<f64>,
+    /// φ_j(x_p) of deck point p at `deck_phi[p * n + j]`.
+    deck_phi: Vec<f64>,
     deck_modes: usize,
     has_cars: bool,
     history: Option<History>,
@@ -239,17 +238,7 @@ impl Recorder {
             meters,
             n,
             mid_phi,
-            deck_acc: vec![0.0; br.deck_points_m.len()],
-            deck_phi_t: {
-                let np = br.deck_points_m.len();
-                let mut t = vec![0.0; n * np];
-                for p in 0..np {
-                    for j in 0..n {
-                        t[j * np + p] = deck_phi[p * n + j];
-                    }
-                }
-                t
-            },
+            deck_phi,
             deck_modes: br.deck_modes,
             has_cars,
             history,
@@ -281,30 +270,13 @@ impl Recorder {
             s.time_of_max_deflection_s = t_rep;
         }
         s.max_midspan_accel_m_s2 = s.max_midspan_accel_m_s2.max(a_mid.abs());
-        // deck accelerations at all points at once (points innermost: independent sums),
-        // the EN 1990 band being the partial sum over the first `deck_modes` modes
+        // deck accelerations: one dot per point, split at the EN 1990 band's last mode
         let m = self.deck_modes.min(n);
-        let np = self.deck_acc.len();
-        self.deck_acc.iter_mut().for_each(|x| *x = 0.0);
-        for (j, &qj) in qdd.iter().enumerate() {
-            if j == m {
-                for &x in &self.deck_acc {
-                    s.max_deck_accel_en1990_m_s2 = s.max_deck_accel_en1990_m_s2.max(x.abs());
-                }
-            }
-            for (acc, f) in self
-                .deck_acc
-                .iter_mut()
-                .zip(&self.deck_phi_t[j * np..(j + 1) * np])
-            {
-                *acc += f * qj;
-            }
-        }
-        for &x in &self.deck_acc {
-            s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(x.abs());
-            if m >= n {
-                s.max_deck_accel_en1990_m_s2 = s.max_deck_accel_en1990_m_s2.max(x.abs());
-            }
+        for phi in self.deck_phi.chunks_exact(n) {
+            let band = dot(&phi[..m], &qdd[..m]);
+            let all = band + dot(&phi[m..], &qdd[m..]);
+            s.max_deck_accel_en1990_m_s2 = s.max_deck_accel_en1990_m_s2.max(band.abs());
+            s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(all.abs());
         }
         if self.has_cars {
             for (c, peaks) in s.cars.iter_mut().enumerate() {
@@ -339,8 +311,11 @@ impl Recorder {
         }
         if nominal {
             for (c, m) in self.meters.iter_mut().enumerate() {
+                if t_sim > m.4 + 1e-12 {
+                    continue; // the car's window is over: its meters are final
+                }
                 let acc = a[model.unit_offset(c)];
-                let inside = t_sim >= m.3 - 1e-12 && t_sim <= m.4 + 1e-12;
+                let inside = t_sim >= m.3 - 1e-12;
                 m.0.push(acc, inside);
                 m.1.push(acc, inside);
                 m.2.push(acc, inside);

@@ -197,14 +197,12 @@ impl Kernel for Structured {
             let (zw, zwd, zwdd) = wheel_motion(kin, slot, k, v, q, qd);
             let o = model.unit_offset(wh.unit);
             let (k1, c1) = (wh.stiffness_n_m, wh.damping_n_s_m);
-            let e = &wh.pattern;
+            let e = &wh.attach;
             let f = k1 * zw + c1 * zwd;
-            let mut ex = 0.0;
-            let mut exd = 0.0;
-            for d in 0..UNIT_DOFS {
-                b[o + d] += e[d] * f;
-                ex += e[d] * u[o + d];
-                exd += e[d] * ud[o + d];
+            let ex = e.dot(&u[o..o + UNIT_DOFS]);
+            let exd = e.dot(&ud[o..o + UNIT_DOFS]);
+            for (d, c) in e.dof.iter().zip(e.coef) {
+                b[o + d] += c * f;
             }
             let nk = wh.static_load_n - wh.mass_kg * zwdd + k1 * (ex - zw) + c1 * (exd - zwd);
             self.n_known[k] = nk;
@@ -243,7 +241,7 @@ impl Kernel for Structured {
             let wh = &wheels[k];
             let kappa = cc * wh.damping_n_s_m + ck * wh.stiffness_n_m;
             self.kappa[i] = kappa;
-            let f = kappa * wh.pattern.dot(&self.yx[wh.unit]);
+            let f = kappa * wh.attach.dot(self.yx[wh.unit].as_slice());
             if f != 0.0 {
                 for (yj, p) in self.y.iter_mut().zip(kin.phi(i)) {
                     *yj += p * f;
@@ -259,18 +257,18 @@ impl Kernel for Structured {
             let ga = ck * v * v * mw;
             let kap = self.kappa[i];
             let ch = ck * v * c1;
-            let (phi, dphi, ddphi) = (kin.phi(i), kin.dphi(i), kin.ddphi(i));
+            let (phi, dphi) = (kin.phi(i), kin.dphi(i));
             let g = &mut self.g[i * n..(i + 1) * n];
             let chi = &mut self.chi[i * n..(i + 1) * n];
             let psi = &mut self.psi[i * n..(i + 1) * n];
-            for ((((gj, pj), cj), (f, df)), ddf) in g
+            for ((((gj, pj), cj), (f, df)), curv) in g
                 .iter_mut()
                 .zip(psi.iter_mut())
                 .zip(chi.iter_mut())
                 .zip(phi.iter().zip(dphi))
-                .zip(ddphi)
+                .zip(&kin.curv)
             {
-                *gj = al * f + be * df + ga * ddf;
+                *gj = al * f + be * df + ga * (curv * f);
                 *pj = *gj;
                 *cj = -kap * f - ch * df;
             }
@@ -358,10 +356,7 @@ impl Kernel for Structured {
         for (k, wh) in model.train.wheels.iter().enumerate() {
             let o = model.unit_offset(wh.unit);
             let kappa = cc * wh.damping_n_s_m + ck * wh.stiffness_n_m;
-            let mut ex = 0.0;
-            for d in 0..UNIT_DOFS {
-                ex += wh.pattern[d] * a[o + d];
-            }
+            let ex = wh.attach.dot(&a[o..o + UNIT_DOFS]);
             let mut nk = self.n_known[k] + kappa * ex;
             if kin.on.get(slot) == Some(&k) {
                 nk -= dot(&self.psi[slot * n..(slot + 1) * n], &a[..n]);

@@ -50,8 +50,45 @@ pub struct Wheel {
     pub damping_n_s_m: f64,
     /// Attachment pattern e_k in the unit's DOFs.
     pub pattern: Vector6<f64>,
+    /// The same pattern in sparse form (the step loop's).
+    pub attach: Attach,
     /// Static load R_k [N].
     pub static_load_n: f64,
+}
+
+/// An attachment pattern e_k with at most two non-zero entries (bogie bounce and pitch, or a
+/// sprung mass's bounce) as (DOF, coefficient) pairs; a padding pair has coefficient 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Attach {
+    pub dof: [usize; 2],
+    pub coef: [f64; 2],
+}
+
+impl Attach {
+    /// Sparse form of `e`. Panics if `e` has more than two non-zero entries (no vehicle
+    /// model attaches a wheel to more than a point of one body).
+    pub fn from_pattern(e: &Vector6<f64>) -> Attach {
+        let mut a = Attach {
+            dof: [0; 2],
+            coef: [0.0; 2],
+        };
+        let mut n = 0;
+        for (d, &c) in e.iter().enumerate() {
+            if c != 0.0 {
+                assert!(n < 2, "wheel attachment pattern with more than two entries");
+                a.dof[n] = d;
+                a.coef[n] = c;
+                n += 1;
+            }
+        }
+        a
+    }
+
+    /// e_kᵀ x for a unit's DOFs `x`.
+    #[inline]
+    pub fn dot(&self, x: &[f64]) -> f64 {
+        self.coef[0] * x[self.dof[0]] + self.coef[1] * x[self.dof[1]]
+    }
 }
 
 /// A train of units.
@@ -104,6 +141,7 @@ impl Train {
                 stiffness_n_m: 0.0,
                 damping_n_s_m: 0.0,
                 pattern: Vector6::zeros(),
+                attach: Attach::from_pattern(&Vector6::zeros()),
                 static_load_n: force,
             })
             .collect();
@@ -144,6 +182,7 @@ impl Train {
                 stiffness_n_m: kv,
                 damping_n_s_m: cv,
                 pattern: Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+                attach: Attach::from_pattern(&Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0)),
                 static_load_n: (mv + mu) * GRAVITY_M_S2,
             }],
             period_m: None,
@@ -203,6 +242,7 @@ impl Train {
                     stiffness_n_m: k1,
                     damping_n_s_m: c1,
                     pattern: prim[a],
+                    attach: Attach::from_pattern(&prim[a]),
                     static_load_n: loads[a],
                 });
             }

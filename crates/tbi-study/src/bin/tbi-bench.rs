@@ -4,6 +4,7 @@
 //! passages per second at 20 and 80 m/s; the cost per step against the number of modes and
 //! of cars; and the throughput of a 200-job study on 1 and 2 threads with the speedup.
 //! Each figure is the best of several repetitions (least disturbed by other load).
+//! `--quick`: fewer repetitions, no Fig. 6 grid; `--solver`: the paper-case lines only.
 
 use std::path::Path;
 use std::time::Instant;
@@ -32,6 +33,8 @@ fn per_step(case: &Case, reps: usize) -> (f64, f64) {
 
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
+    // `--solver`: only the paper-case figures (a fast loop while optimising the solver)
+    let solver_only = std::env::args().any(|a| a == "--solver");
     let reps = if quick { 2 } else { 5 };
     println!(
         "tbi-bench {} ({} reps, best of)",
@@ -60,6 +63,9 @@ fn main() {
         println!(
             "  v = {v:>4} m/s   smooth {us:6.3} us/step {pps:8.2} passages/s   rough+defect {us_r:6.3} us/step {pps_r:8.2} passages/s"
         );
+    }
+    if solver_only {
+        return;
     }
     println!();
     println!("cost per step vs modes (5 cars, 80 m/s):");
