@@ -113,7 +113,8 @@ pub struct Kinematics {
     pub rail: Vec<[f64; 3]>,
     /// Indices of the wheels on the span, in wheel order.
     pub on: Vec<usize>,
-    /// φ(x_k) for on-span wheel slot i at `phi[i*n..(i+1)*n]`.
+    /// φ(x_k) for on-span wheel slot i at `phi[i*n..(i+1)*n]` (rows past the wheels on the
+    /// span are scratch).
     pub phi: Vec<f64>,
     /// φ′(x_k), same layout.
     pub dphi: Vec<f64>,
@@ -123,10 +124,12 @@ pub struct Kinematics {
     wavenumber: Vec<f64>,
     /// (sin, cos) of π o_k / L for every wheel (o_k its offset behind the first axle).
     offset_rot: Vec<(f64, f64)>,
-    /// (sin θ, cos θ) of each on-span wheel, θ = πx/L, and the running (sin jθ, cos jθ).
+    /// (sin θ, cos θ) of each on-span wheel, θ = πx/L.
     rot: Vec<(f64, f64)>,
-    sc: Vec<(f64, f64)>,
 }
+
+/// Wheels whose mode shapes are evaluated together.
+const LANES: usize = 4;
 
 impl Kinematics {
     pub fn new(model: &Model) -> Kinematics {
@@ -139,8 +142,8 @@ impl Kinematics {
             x: vec![0.0; w],
             rail: vec![[0.0; 3]; w],
             on: Vec::with_capacity(w),
-            phi: vec![0.0; w * n],
-            dphi: vec![0.0; w * n],
+            phi: vec![0.0; (w + LANES) * n],
+            dphi: vec![0.0; (w + LANES) * n],
             curv: wavenumber.iter().map(|k| -k * k).collect(),
             wavenumber,
             offset_rot: model
@@ -150,7 +153,6 @@ impl Kinematics {
                 .map(|wh| (k1 * wh.offset_m).sin_cos())
                 .collect(),
             rot: vec![(0.0, 0.0); w],
-            sc: vec![(0.0, 0.0); w],
         }
     }
 
@@ -176,20 +178,29 @@ impl Kinematics {
                 let i = self.on.len();
                 self.on.push(k);
                 let (so, co) = self.offset_rot[k];
-                let rot = (sf * co - cf * so, cf * co + sf * so);
-                self.rot[i] = rot;
-                self.sc[i] = rot;
+                self.rot[i] = (sf * co - cf * so, cf * co + sf * so);
             }
         }
+        // four wheels at a time, their (sin jθ, cos jθ) in registers; the lanes past the last
+        // wheel on the span fill padding rows
         let w = self.on.len();
-        for (j, &kj) in self.wavenumber.iter().enumerate() {
-            for i in 0..w {
-                let (s, c) = self.sc[i];
-                let idx = i * n + j;
-                self.phi[idx] = s;
-                self.dphi[idx] = kj * c;
-                let (s1, c1) = self.rot[i];
-                self.sc[i] = (s * c1 + c * s1, c * c1 - s * s1);
+        for i0 in (0..w).step_by(LANES) {
+            let mut s1 = [0.0; LANES];
+            let mut c1 = [1.0; LANES];
+            for q in 0..LANES.min(w - i0) {
+                (s1[q], c1[q]) = self.rot[i0 + q];
+            }
+            let (mut s, mut c) = (s1, c1);
+            let rows = i0 * n..(i0 + LANES) * n;
+            let (phi, dphi) = (&mut self.phi[rows.clone()], &mut self.dphi[rows]);
+            for (j, &kj) in self.wavenumber.iter().enumerate() {
+                for q in 0..LANES {
+                    phi[q * n + j] = s[q];
+                    dphi[q * n + j] = kj * c[q];
+                    let sn = s[q] * c1[q] + c[q] * s1[q];
+                    c[q] = c[q] * c1[q] - s[q] * s1[q];
+                    s[q] = sn;
+                }
             }
         }
     }
