@@ -120,12 +120,14 @@ impl Digital {
     /// Filter one sample.
     #[inline]
     pub fn step(&mut self, x: f64) -> f64 {
-        let m = self.order;
-        let y = self.b[0] * x + if m > 0 { self.state[0] } else { 0.0 };
-        for i in 0..m {
-            let next = if i + 1 < m { self.state[i + 1] } else { 0.0 };
-            self.state[i] = self.b[i + 1] * x - self.a[i + 1] * y + next;
+        // transposed direct form II over the full MAX_ORDER: the coefficients past the
+        // section's order are zero, so its extra states stay exactly zero (branch-free)
+        let (b, a, z) = (&self.b, &self.a, &mut self.state);
+        let y = b[0] * x + z[0];
+        for i in 0..MAX_ORDER - 1 {
+            z[i] = b[i + 1] * x - a[i + 1] * y + z[i + 1];
         }
+        z[MAX_ORDER - 1] = b[MAX_ORDER] * x - a[MAX_ORDER] * y;
         y
     }
 }
