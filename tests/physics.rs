@@ -1185,6 +1185,67 @@ fn structured_kernel_matches_monolithic_for_simple_vehicles() {
 }
 
 #[test]
+fn vector_width_does_not_change_a_single_bit() {
+    // the production step loop runs with AVX2 where the CPU has it; the baseline build of the
+    // same source must give the same numbers exactly (no FMA, no reassociation)
+    let case: Case = serde_json::from_value(serde_json::json!({
+        "speed_m_s": 70.0,
+        "track": {"random": {"class": 4, "seed": 3}, "defects": {}}
+    }))
+    .unwrap();
+    let model = Model::new(&case).unwrap();
+    let a = simulate_model(&model, true, Method::Structured).unwrap();
+    let b = simulate_model(&model, true, Method::StructuredBaseline).unwrap();
+    assert_eq!(a.summary, b.summary);
+    assert_eq!(a.history, b.history);
+}
+
+#[test]
+fn deck_points_by_mirror_pairs_equal_the_direct_sum() {
+    // the recorder evaluates the deck points two at a time through φ_j(L − x) = (−1)^(j+1) φ_j(x);
+    // feed it arbitrary modal accelerations and compare with Σ_j φ_j(x_p) q̈_j point by point
+    for (points, modes) in [(15usize, 20usize), (9, 7), (4, 5), (1, 3)] {
+        let case: Case = serde_json::from_value(serde_json::json!({
+            "speed_m_s": 75.0, "bridge": {"deck_points": points, "modes": modes}
+        }))
+        .unwrap();
+        let model = Model::new(&case).unwrap();
+        let br = &model.bridge;
+        let n = model.modes();
+        let m = br.deck_modes.min(n);
+        let mut rec = tbi_solver::response::Recorder::new(&model, false);
+        let u = vec![0.0; model.dofs()];
+        let contact = vec![1.0; model.train.wheels.len()];
+        let (mut want_all, mut want_band) = (0.0f64, 0.0f64);
+        for step in 0..50 {
+            let mut a = vec![0.0; model.dofs()];
+            for (j, aj) in a[..n].iter_mut().enumerate() {
+                *aj = ((step * 7 + j * 13) as f64 * 0.37).sin() / (j + 1) as f64;
+            }
+            rec.observe(&model, step as f64 * 1e-3, &u, &a, &contact, true)
+                .unwrap();
+            for &x in &br.deck_points_m {
+                let mut phi = vec![0.0; n];
+                br.shapes(x, &mut phi);
+                let all: f64 = phi.iter().zip(&a[..n]).map(|(p, q)| p * q).sum();
+                let band: f64 = phi[..m].iter().zip(&a[..m]).map(|(p, q)| p * q).sum();
+                want_all = want_all.max(all.abs());
+                want_band = want_band.max(band.abs());
+            }
+        }
+        let s = &rec.summary;
+        assert!(
+            rel(s.max_deck_accel_m_s2, want_all) < 1e-12,
+            "{points} points, {modes} modes"
+        );
+        assert!(
+            rel(s.max_deck_accel_en1990_m_s2, want_band) < 1e-12,
+            "{points} points"
+        );
+    }
+}
+
+#[test]
 fn bridge_given_by_first_frequency() {
     let case = Case {
         bridge: BridgeSpec {
@@ -1222,8 +1283,8 @@ fn deck_acceleration_bookkeeping() {
     assert!(rel(model.bridge.deck_cutoff_hz, 30.0) < 1e-12);
     assert_eq!(model.bridge.deck_modes, 3);
     let s = simulate(&case, true).unwrap().summary;
-    // the 15 deck points i·L/16 include mid-span
-    assert!(s.max_deck_accel_m_s2 >= s.max_midspan_accel_m_s2);
+    // the 15 deck points i·L/16 include mid-span (summed in another order: round-off apart)
+    assert!(s.max_deck_accel_m_s2 >= s.max_midspan_accel_m_s2 * (1.0 - 1e-12));
     assert!(s.max_deck_accel_en1990_m_s2 <= s.max_deck_accel_m_s2 * (1.0 + 1e-12));
     assert!(s.max_deck_accel_en1990_m_s2 > 0.0);
     println!(

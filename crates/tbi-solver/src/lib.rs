@@ -59,8 +59,12 @@ pub struct Outcome {
 /// Which linear algebra to use for the steps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
-    /// Structured elimination + Sherman–Morrison–Woodbury (production).
+    /// Structured elimination + Sherman–Morrison–Woodbury (production); on x86-64 the step
+    /// loop runs with AVX2 when the CPU has it (bit-identical to the baseline build).
     Structured,
+    /// The structured solver compiled for the baseline ISA only (to check that the AVX2
+    /// step loop gives identical numbers).
+    StructuredBaseline,
     /// Dense assembly and LU of the whole system (reference).
     Monolithic,
 }
@@ -102,6 +106,10 @@ pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Ou
     let steps = match method {
         Method::Structured => {
             let mut k = structured::Structured::new(model);
+            integrate_fastest(model, &mut k, &mut rec)?
+        }
+        Method::StructuredBaseline => {
+            let mut k = structured::Structured::new(model);
             newmark::integrate(model, &mut k, &mut rec)?
         }
         Method::Monolithic => {
@@ -111,4 +119,32 @@ pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Ou
     };
     let (summary, history) = rec.finish(model, static_max, steps);
     Ok(Outcome { summary, history })
+}
+
+/// The production step loop on the widest vectors the CPU has: the same source compiled a
+/// second time with AVX2 enabled (the step functions are `#[inline(always)]` into it) and
+/// chosen at run time. Rust never fuses a multiply and an add, and the vectoriser does not
+/// reassociate floating-point sums, so both copies give bit-identical results; only the
+/// vector width (2 or 4 doubles) differs.
+fn integrate_fastest(
+    model: &Model,
+    kernel: &mut structured::Structured,
+    rec: &mut response::Recorder,
+) -> Result<usize, SolveError> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { integrate_avx2(model, kernel, rec) };
+    }
+    newmark::integrate(model, kernel, rec)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn integrate_avx2(
+    model: &Model,
+    kernel: &mut structured::Structured,
+    rec: &mut response::Recorder,
+) -> Result<usize, SolveError> {
+    newmark::integrate(model, kernel, rec)
 }

@@ -162,6 +162,7 @@ impl Kinematics {
     /// subtraction. The mode shapes of all wheels on the span are then evaluated together by
     /// the angle-addition recurrence sin((j+1)θ) = sin jθ cos θ + cos jθ sin θ, the loop over
     /// wheels innermost so the independent recurrences run side by side.
+    #[inline(always)]
     pub fn update(&mut self, model: &Model, t_sim: f64, side: Side) {
         let n = self.n;
         let l = model.bridge.span_m;
@@ -239,9 +240,41 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     s
 }
 
+/// The five sums of a wheel on the span in one pass over the modes, four lanes each (as
+/// [`dot`]): (φ·q, φ·q̇, φ′·q, φ′·q̇, (c∘φ)·q) with φ″ = c∘φ.
+#[inline(always)]
+fn wheel_sums(phi: &[f64], dphi: &[f64], c: &[f64], q: &[f64], qd: &[f64]) -> [f64; 5] {
+    let n = phi.len();
+    let (dphi, c, q, qd) = (&dphi[..n], &c[..n], &q[..n], &qd[..n]);
+    let mut acc = [[0.0f64; 4]; 5];
+    let chunks = phi
+        .chunks_exact(4)
+        .zip(dphi.chunks_exact(4))
+        .zip(c.chunks_exact(4))
+        .zip(q.chunks_exact(4).zip(qd.chunks_exact(4)));
+    for (((p, dp), cj), (x, xd)) in chunks {
+        for o in 0..4 {
+            acc[0][o] += p[o] * x[o];
+            acc[1][o] += p[o] * xd[o];
+            acc[2][o] += dp[o] * x[o];
+            acc[3][o] += dp[o] * xd[o];
+            acc[4][o] += (cj[o] * p[o]) * x[o];
+        }
+    }
+    let mut out = acc.map(|a| (a[0] + a[2]) + (a[1] + a[3]));
+    for j in n / 4 * 4..n {
+        out[0] += phi[j] * q[j];
+        out[1] += phi[j] * qd[j];
+        out[2] += dphi[j] * q[j];
+        out[3] += dphi[j] * qd[j];
+        out[4] += (c[j] * phi[j]) * q[j];
+    }
+    out
+}
+
 /// Wheel displacement, velocity and the part of the acceleration not proportional to q̈
 /// (z_w, ż_w, z̈_w − φᵀq̈) from bridge state (q, q̇).
-#[inline]
+#[inline(always)]
 pub(crate) fn wheel_motion(
     kin: &Kinematics,
     slot: Option<usize>,
@@ -253,17 +286,7 @@ pub(crate) fn wheel_motion(
     let [r, r1, r2] = kin.rail[k];
     match slot {
         Some(i) => {
-            let (phi, dphi) = (kin.phi(i), kin.dphi(i));
-            let curv = &kin.curv[..phi.len()];
-            // five dot products in one pass (φ″ = curv ∘ φ)
-            let (mut w, mut wd, mut w1, mut w1d, mut w2) = (0.0, 0.0, 0.0, 0.0, 0.0);
-            for j in 0..phi.len() {
-                w += phi[j] * q[j];
-                wd += phi[j] * qd[j];
-                w1 += dphi[j] * q[j];
-                w1d += dphi[j] * qd[j];
-                w2 += (curv[j] * phi[j]) * q[j];
-            }
+            let [w, wd, w1, w1d, w2] = wheel_sums(kin.phi(i), kin.dphi(i), &kin.curv, q, qd);
             (
                 w + r,
                 wd + v * w1 + v * r1,

@@ -49,6 +49,7 @@ pub trait Kernel {
 }
 
 /// Integrate one passage with `kernel`, feeding every step to `rec`.
+#[inline(always)]
 pub fn integrate<K: Kernel>(
     model: &Model,
     kernel: &mut K,

@@ -139,12 +139,37 @@ pub fn contact_forces_from_state(
     }
 }
 
+/// Σ a_j b_j over the even and over the odd indices j, four lanes at a time.
+#[inline(always)]
+fn lane_sums(a: &[f64], b: &[f64]) -> (f64, f64) {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    for (x, y) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+        for o in 0..4 {
+            acc[o] += x[o] * y[o];
+        }
+    }
+    let (mut even, mut odd) = (acc[0] + acc[2], acc[1] + acc[3]);
+    for j in n / 4 * 4..n {
+        if j % 2 == 0 {
+            even += a[j] * b[j];
+        } else {
+            odd += a[j] * b[j];
+        }
+    }
+    (even, odd)
+}
+
 /// Observer of the integration: tracks peaks and records histories without allocating.
 pub struct Recorder {
     n: usize,
     mid_phi: Vec<f64>,
-    /// φ_j(x_p) of deck point p at `deck_phi[p * n + j]`.
+    /// φ_j(x_r) of the deck points x_r ≤ L/2 at `deck_phi[r * n + j]`; with
+    /// φ_j(L − x) = (−1)^(j+1) φ_j(x), one pass gives x_r and, when `deck_mirror[r]`, the
+    /// point L − x_r as well.
     deck_phi: Vec<f64>,
+    deck_mirror: Vec<bool>,
     deck_modes: usize,
     has_cars: bool,
     history: Option<History>,
@@ -162,9 +187,26 @@ impl Recorder {
         let br = &model.bridge;
         let mut mid_phi = vec![0.0; n];
         br.shapes(0.5 * br.span_m, &mut mid_phi);
-        let mut deck_phi = vec![0.0; n * br.deck_points_m.len()];
-        for (p, &x) in br.deck_points_m.iter().enumerate() {
-            br.shapes(x, &mut deck_phi[p * n..(p + 1) * n]);
+        // deck points grouped in mirror pairs about mid-span (a point without a mirror
+        // among the others stands alone)
+        let (mut deck_phi, mut deck_mirror) = (Vec::new(), Vec::new());
+        let pts = &br.deck_points_m;
+        let tol = 1e-9 * br.span_m;
+        let mut used = vec![false; pts.len()];
+        for (p, &x) in pts.iter().enumerate() {
+            if used[p] {
+                continue;
+            }
+            used[p] = true;
+            let mirror = (0..pts.len())
+                .find(|&o| !used[o] && (pts[o] - (br.span_m - x)).abs() <= tol && x < pts[o]);
+            if let Some(o) = mirror {
+                used[o] = true;
+            }
+            let mut row = vec![0.0; n];
+            br.shapes(x, &mut row);
+            deck_phi.extend(row);
+            deck_mirror.push(mirror.is_some());
         }
         let has_cars = matches!(
             model.train.model,
@@ -239,6 +281,7 @@ impl Recorder {
             n,
             mid_phi,
             deck_phi,
+            deck_mirror,
             deck_modes: br.deck_modes,
             has_cars,
             history,
@@ -250,6 +293,7 @@ impl Recorder {
 
     /// Observe the state at simulation time `t_sim`; `nominal` rows go to the history.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     pub fn observe(
         &mut self,
         model: &Model,
@@ -270,13 +314,32 @@ impl Recorder {
             s.time_of_max_deflection_s = t_rep;
         }
         s.max_midspan_accel_m_s2 = s.max_midspan_accel_m_s2.max(a_mid.abs());
-        // deck accelerations: one dot per point, split at the EN 1990 band's last mode
+        // deck accelerations: one pass per mirror pair, odd and even modes apart, the EN 1990
+        // band being the modes up to `deck_modes`
         let m = self.deck_modes.min(n);
-        for phi in self.deck_phi.chunks_exact(n) {
-            let band = dot(&phi[..m], &qdd[..m]);
-            let all = band + dot(&phi[m..], &qdd[m..]);
-            s.max_deck_accel_en1990_m_s2 = s.max_deck_accel_en1990_m_s2.max(band.abs());
-            s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(all.abs());
+        for (phi, &paired) in self.deck_phi.chunks_exact(n).zip(&self.deck_mirror) {
+            let (mut odd, mut even) = (0.0, 0.0); // modes j = 1, 3, … and 2, 4, …
+            for j in 0..m {
+                if j % 2 == 0 {
+                    odd += phi[j] * qdd[j];
+                } else {
+                    even += phi[j] * qdd[j];
+                }
+            }
+            let band = [odd + even, odd - even];
+            let (lane0, lane1) = lane_sums(&phi[m..], &qdd[m..]);
+            let (o, e) = if m % 2 == 0 {
+                (lane0, lane1)
+            } else {
+                (lane1, lane0)
+            };
+            let (odd, even) = (odd + o, even + e);
+            let all = [odd + even, odd - even];
+            let k = if paired { 2 } else { 1 };
+            for (b, x) in band.iter().zip(&all).take(k) {
+                s.max_deck_accel_en1990_m_s2 = s.max_deck_accel_en1990_m_s2.max(b.abs());
+                s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(x.abs());
+            }
         }
         if self.has_cars {
             for (c, peaks) in s.cars.iter_mut().enumerate() {

@@ -107,9 +107,9 @@ pub(crate) fn lu_solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> bool 
             }
             b.swap(col, p);
         }
-        let piv = a[col * m + col];
+        let inv = 1.0 / a[col * m + col];
         for r in col + 1..m {
-            let f = a[r * m + col] / piv;
+            let f = a[r * m + col] * inv;
             if f != 0.0 {
                 for c in col + 1..m {
                     a[r * m + c] -= f * a[col * m + c];
@@ -126,6 +126,32 @@ pub(crate) fn lu_solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> bool 
         b[r] = acc / a[r * m + r];
     }
     true
+}
+
+/// Solve the m×m row-major system `a x = b` in place (b becomes x): nalgebra's fixed-size LU
+/// (partial pivoting, unrolled) for m ≤ 8, the loop version above beyond.
+fn solve_small(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
+    macro_rules! fixed {
+        ($n:literal) => {{
+            let lu = nalgebra::SMatrix::<f64, $n, $n>::from_row_slice(a).lu();
+            let mut x = nalgebra::SVector::<f64, $n>::from_column_slice(b);
+            let ok = lu.solve_mut(&mut x) && x.iter().all(|v| v.is_finite());
+            b.copy_from_slice(x.as_slice());
+            ok
+        }};
+    }
+    match m {
+        0 => true,
+        1 => fixed!(1),
+        2 => fixed!(2),
+        3 => fixed!(3),
+        4 => fixed!(4),
+        5 => fixed!(5),
+        6 => fixed!(6),
+        7 => fixed!(7),
+        8 => fixed!(8),
+        _ => lu_solve_in_place(a, m, b),
+    }
 }
 
 impl Kernel for Structured {
@@ -156,6 +182,7 @@ impl Kernel for Structured {
         Ok(())
     }
 
+    #[inline(always)]
     fn rhs(&mut self, model: &Model, kin: &Kinematics, u: &[f64], ud: &[f64], b: &mut [f64]) {
         let n = self.n;
         let v = model.speed_m_s;
@@ -194,13 +221,18 @@ impl Kernel for Structured {
                 continue;
             }
             let slot = self.slot_of[k];
-            let (zw, zwd, zwdd) = wheel_motion(kin, slot, k, v, q, qd);
             let o = model.unit_offset(wh.unit);
             let (k1, c1) = (wh.stiffness_n_m, wh.damping_n_s_m);
             let e = &wh.attach;
-            let f = k1 * zw + c1 * zwd;
             let ex = e.dot(&u[o..o + UNIT_DOFS]);
             let exd = e.dot(&ud[o..o + UNIT_DOFS]);
+            if slot.is_none() && kin.rail[k] == [0.0; 3] {
+                // off the span on a zero rail: z_w = ż_w = z̈_w = 0
+                self.n_known[k] = wh.static_load_n + k1 * ex + c1 * exd;
+                continue;
+            }
+            let (zw, zwd, zwdd) = wheel_motion(kin, slot, k, v, q, qd);
+            let f = k1 * zw + c1 * zwd;
             for (d, c) in e.dof.iter().zip(e.coef) {
                 b[o + d] += c * f;
             }
@@ -214,6 +246,7 @@ impl Kernel for Structured {
         }
     }
 
+    #[inline(always)]
     fn solve(
         &mut self,
         model: &Model,
@@ -273,18 +306,24 @@ impl Kernel for Structured {
                 *cj = -kap * f - ch * df;
             }
         }
+        // the wheels of one unit on the span are consecutive slots
+        let mut first = 0;
         for i in 0..w_on {
             let k = kin.on[i];
-            let unit = &model.train.units[wheels[k].unit];
+            let ui = wheels[k].unit;
+            if wheels[kin.on[first]].unit != ui {
+                first = i;
+            }
             if self.kappa[i] == 0.0 {
                 continue;
             }
-            for l in 0..w_on {
+            let start = model.train.units[ui].wheels.start;
+            for l in first..w_on {
                 let kl = kin.on[l];
-                if !unit.wheels.contains(&kl) {
-                    continue;
+                if wheels[kl].unit != ui {
+                    break;
                 }
-                let f = self.kappa[i] * self.h[k * self.hw + (kl - unit.wheels.start)];
+                let f = self.kappa[i] * self.h[k * self.hw + (kl - start)];
                 let chi = &self.chi[l * n..(l + 1) * n];
                 for (gj, cj) in self.g[i * n..(i + 1) * n].iter_mut().zip(chi) {
                     *gj += f * cj;
@@ -310,7 +349,7 @@ impl Kernel for Structured {
                     self.cap[i * w_on + l] = delta + dot(gi, &self.phid[l * n..(l + 1) * n]);
                 }
             }
-            if !lu_solve_in_place(&mut self.cap[..w_on * w_on], w_on, &mut self.s[..w_on]) {
+            if !solve_small(&mut self.cap[..w_on * w_on], w_on, &mut self.s[..w_on]) {
                 return Err(Singular);
             }
             for l in 0..w_on {
@@ -341,6 +380,7 @@ impl Kernel for Structured {
 
     /// N_k = N_k(predictors) − ψ_k·q̈ + κ_k e_k·ẍ: the contact force is linear in the solved
     /// accelerations (u = ũ + c_K ü, u̇ = ũ̇ + c_C ü), so one dot product per wheel on the span.
+    #[inline(always)]
     fn contact_forces(
         &mut self,
         model: &Model,

@@ -347,7 +347,7 @@ impl Track {
     }
 
     /// (r, r′, r″) at x, on `side` of any defect edge.
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, x: f64, side: Side) -> (f64, f64, f64) {
         let mut out = match &self.random {
             Some(p) => p.eval(x),
