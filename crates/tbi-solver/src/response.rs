@@ -328,7 +328,7 @@ impl Recorder {
             }
             let band = [odd + even, odd - even];
             let (lane0, lane1) = lane_sums(&phi[m..], &qdd[m..]);
-            let (o, e) = if m % 2 == 0 {
+            let (o, e) = if m.is_multiple_of(2) {
                 (lane0, lane1)
             } else {
                 (lane1, lane0)
