@@ -317,6 +317,7 @@ impl Recorder {
         // deck accelerations: one pass per mirror pair, odd and even modes apart, the EN 1990
         // band being the modes up to `deck_modes`
         let m = self.deck_modes.min(n);
+        let (mut band_max, mut all_max) = (0.0f64, 0.0f64);
         for (phi, &paired) in self.deck_phi.chunks_exact(n).zip(&self.deck_mirror) {
             let (mut odd, mut even) = (0.0, 0.0); // modes j = 1, 3, … and 2, 4, …
             for j in 0..m {
@@ -337,10 +338,12 @@ impl Recorder {
             let all = [odd + even, odd - even];
             let k = if paired { 2 } else { 1 };
             for (b, x) in band.iter().zip(&all).take(k) {
-                s.max_deck_accel_en1990_m_s2 = s.max_deck_accel_en1990_m_s2.max(b.abs());
-                s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(x.abs());
+                band_max = band_max.max(b.abs());
+                all_max = all_max.max(x.abs());
             }
         }
+        s.max_deck_accel_en1990_m_s2 = s.max_deck_accel_en1990_m_s2.max(band_max);
+        s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(all_max);
         if self.has_cars {
             for (c, peaks) in s.cars.iter_mut().enumerate() {
                 let o = model.unit_offset(c);
@@ -357,20 +360,24 @@ impl Recorder {
             }
         }
         // contact forces (computed by the kernel)
-        for (k, &nk) in contact.iter().enumerate() {
-            self.contact_n[k] = nk;
-            s.min_contact_force_n = s.min_contact_force_n.min(nk);
-            s.max_contact_force_n = s.max_contact_force_n.max(nk);
-            if nk < 0.0 {
-                if !s.contact_loss && self.fail_on_contact_loss {
-                    return Err(SolveError::ContactLoss {
-                        wheel: k + 1,
-                        force_n: nk,
-                        time_s: t_rep,
-                    });
-                }
-                s.contact_loss = true;
+        self.contact_n.copy_from_slice(contact);
+        let (lo, hi) = contact
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &nk| {
+                (lo.min(nk), hi.max(nk))
+            });
+        s.min_contact_force_n = s.min_contact_force_n.min(lo);
+        s.max_contact_force_n = s.max_contact_force_n.max(hi);
+        if lo < 0.0 {
+            if !s.contact_loss && self.fail_on_contact_loss {
+                let k = contact.iter().position(|&nk| nk < 0.0).unwrap_or(0);
+                return Err(SolveError::ContactLoss {
+                    wheel: k + 1,
+                    force_n: contact[k],
+                    time_s: t_rep,
+                });
             }
+            s.contact_loss = true;
         }
         if nominal {
             for (c, m) in self.meters.iter_mut().enumerate() {
