@@ -170,11 +170,15 @@ impl Kinematics {
         let x_front = model.x_front0_m + model.speed_m_s * t_sim;
         let (sf, cf) = (k1 * x_front).sin_cos();
         self.on.clear();
+        // a smooth rail stays zero under every wheel (`rail` is zero from `new`)
+        let flat = model.track.random.is_none() && model.track.defects.is_empty();
         for k in 0..self.x.len() {
             let x = model.wheel_x(k, t_sim);
             self.x[k] = x;
-            let (r, r1, r2) = model.track.eval(x, side);
-            self.rail[k] = [r, r1, r2];
+            if !flat {
+                let (r, r1, r2) = model.track.eval(x, side);
+                self.rail[k] = [r, r1, r2];
+            }
             if inside(x, 0.0, l, side) {
                 let i = self.on.len();
                 self.on.push(k);
