@@ -91,29 +91,6 @@ impl Bridge {
         }
     }
 
-    /// φ_j, φ′_j, φ″_j at x for all modes.
-    pub fn shapes_with_derivatives(
-        &self,
-        x: f64,
-        phi: &mut [f64],
-        dphi: &mut [f64],
-        ddphi: &mut [f64],
-    ) {
-        let k1 = std::f64::consts::PI / self.span_m;
-        let theta = k1 * x;
-        let (s1, c1) = theta.sin_cos();
-        let (mut s, mut c) = (s1, c1);
-        for j in 0..phi.len() {
-            let kj = k1 * (j + 1) as f64;
-            phi[j] = s;
-            dphi[j] = kj * c;
-            ddphi[j] = -kj * kj * s;
-            let sn = s * c1 + c * s1;
-            c = c * c1 - s * s1;
-            s = sn;
-        }
-    }
-
     /// Static modal mid-span-type influence: deflection at `a` under a unit load at `x`, with
     /// the same n modes as the dynamics: Σ_j φ_j(a) φ_j(x) / (M_m ω_j²).
     pub fn modal_influence(&self, a: f64, x: f64) -> f64 {

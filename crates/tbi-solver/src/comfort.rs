@@ -68,7 +68,6 @@ const MAX_ORDER: usize = 3;
 /// A digital filter section (order ≤ 3) in transposed direct form II, fixed-size (no heap).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Digital {
-    order: usize,
     b: [f64; MAX_ORDER + 1],
     a: [f64; MAX_ORDER + 1],
     state: [f64; MAX_ORDER],
@@ -105,7 +104,6 @@ impl Digital {
         };
         let (bv, av) = (map(&h.num), map(&h.den));
         let mut d = Digital {
-            order: m,
             b: [0.0; MAX_ORDER + 1],
             a: [0.0; MAX_ORDER + 1],
             state: [0.0; MAX_ORDER],
