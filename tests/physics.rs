@@ -1739,3 +1739,44 @@ proptest! {
         prop_assert!((a.0 - b.0).abs() <= 1e-9 * sd, "r {} vs {}", a.0, b.0);
     }
 }
+
+/// The mode shapes the step loop uses (sin jθ by blocks of four modes rotated by 4θ, the
+/// wheels' θ by angle subtraction from the front axle's) against direct sines and cosines,
+/// for mode counts that fill the blocks partly and wholly, every wheel on the span.
+#[test]
+fn mode_shapes_by_recurrence_match_direct_sines() {
+    for modes in [1, 2, 3, 5, 20, 80] {
+        let mut case = Case::default();
+        case.bridge.modes = modes;
+        case.speed_m_s = 20.0;
+        let m = Model::new(&case).unwrap();
+        let l = m.bridge.span_m;
+        let mut kin = Kinematics::new(&m);
+        let mut worst: f64 = 0.0;
+        let mut seen = 0;
+        for step in 0..4000 {
+            let t = step as f64 * 1.37e-3 * m.t_end_s;
+            kin.update(&m, t, Side::Left);
+            for (i, &k) in kin.on.iter().enumerate() {
+                let x = m.wheel_x(k, t);
+                assert_eq!(x, kin.x[k]);
+                for j in 0..modes {
+                    let kj = (j + 1) as f64 * PI / l;
+                    let (s, c) = (kj * x).sin_cos();
+                    worst = worst.max((kin.phi(i)[j] - s).abs());
+                    worst = worst.max((kin.dphi(i)[j] / kj - c).abs());
+                }
+                seen += 1;
+            }
+        }
+        println!(
+            "{modes} modes: max |error| of φ and φ′/(jπ/L) {worst:.2e} over {seen} wheel positions"
+        );
+        assert!(seen > 1000);
+        // a few ulp per rotation, n/4 rotations
+        assert!(
+            worst < 1e-14 * (1.0 + modes as f64 / 4.0),
+            "{modes} modes: {worst:e}"
+        );
+    }
+}

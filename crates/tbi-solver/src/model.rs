@@ -113,14 +113,16 @@ pub struct Kinematics {
     pub rail: Vec<[f64; 3]>,
     /// Indices of the wheels on the span, in wheel order.
     pub on: Vec<usize>,
-    /// φ(x_k) for on-span wheel slot i at `phi[i*n..(i+1)*n]` (rows past the wheels on the
-    /// span are scratch).
+    /// Row stride of `phi` and `dphi`: n rounded up to a multiple of [`BLOCK`].
+    stride: usize,
+    /// φ(x_k) for on-span wheel slot i at `phi[i*stride..i*stride + n]` (the padding past n
+    /// and the rows past the wheels on the span are scratch).
     pub phi: Vec<f64>,
     /// φ′(x_k), same layout.
     pub dphi: Vec<f64>,
     /// −(jπ/L)², j = 1…n: φ″_j = curv_j φ_j for the sine modes (not stored per wheel).
     pub curv: Vec<f64>,
-    /// jπ/L, j = 1…n.
+    /// jπ/L, j = 1…n, zero-padded to `stride`.
     wavenumber: Vec<f64>,
     /// (sin, cos) of π o_k / L for every wheel (o_k its offset behind the first axle).
     offset_rot: Vec<(f64, f64)>,
@@ -128,23 +130,27 @@ pub struct Kinematics {
     rot: Vec<(f64, f64)>,
 }
 
-/// Wheels whose mode shapes are evaluated together.
-const LANES: usize = 4;
+/// Modes whose shapes are evaluated together (one vector of four doubles).
+const BLOCK: usize = 4;
 
 impl Kinematics {
     pub fn new(model: &Model) -> Kinematics {
         let n = model.modes();
         let w = model.train.wheels.len();
         let k1 = std::f64::consts::PI / model.bridge.span_m;
-        let wavenumber: Vec<f64> = (1..=n).map(|j| k1 * j as f64).collect();
+        let stride = n.div_ceil(BLOCK) * BLOCK;
+        let wavenumber: Vec<f64> = (1..=stride)
+            .map(|j| if j <= n { k1 * j as f64 } else { 0.0 })
+            .collect();
         Kinematics {
             n,
+            stride,
             x: vec![0.0; w],
             rail: vec![[0.0; 3]; w],
             on: Vec::with_capacity(w),
-            phi: vec![0.0; (w + LANES) * n],
-            dphi: vec![0.0; (w + LANES) * n],
-            curv: wavenumber.iter().map(|k| -k * k).collect(),
+            phi: vec![0.0; w * stride],
+            dphi: vec![0.0; w * stride],
+            curv: wavenumber[..n].iter().map(|k| -k * k).collect(),
             wavenumber,
             offset_rot: model
                 .train
@@ -159,12 +165,13 @@ impl Kinematics {
     /// Evaluate at simulation time `t_sim`, on `side` of any event at that instant.
     ///
     /// θ_k = π x_k/L = θ_front − π o_k/L: one sin/cos pair per instant, the wheels' by angle
-    /// subtraction. The mode shapes of all wheels on the span are then evaluated together by
-    /// the angle-addition recurrence sin((j+1)θ) = sin jθ cos θ + cos jθ sin θ, the loop over
-    /// wheels innermost so the independent recurrences run side by side.
+    /// subtraction. The mode shapes of a wheel then follow four modes at a time: (sin jθ,
+    /// cos jθ) for j = 1…4 by the double-angle formulas, and each next block of four by the
+    /// rotation sin((j+4)θ) = sin jθ cos 4θ + cos jθ sin 4θ, cos((j+4)θ) = cos jθ cos 4θ −
+    /// sin jθ sin 4θ (one vector operation per block, contiguous stores, a dependency chain
+    /// of n/4 rotations).
     #[inline(always)]
     pub fn update(&mut self, model: &Model, t_sim: f64, side: Side) {
-        let n = self.n;
         let l = model.bridge.span_m;
         let k1 = std::f64::consts::PI / l;
         let x_front = model.x_front0_m + model.speed_m_s * t_sim;
@@ -186,26 +193,28 @@ impl Kinematics {
                 self.rot[i] = (sf * co - cf * so, cf * co + sf * so);
             }
         }
-        // four wheels at a time, their (sin jθ, cos jθ) in registers; the lanes past the last
-        // wheel on the span fill padding rows
-        let w = self.on.len();
-        for i0 in (0..w).step_by(LANES) {
-            let mut s1 = [0.0; LANES];
-            let mut c1 = [1.0; LANES];
-            for q in 0..LANES.min(w - i0) {
-                (s1[q], c1[q]) = self.rot[i0 + q];
-            }
-            let (mut s, mut c) = (s1, c1);
-            let rows = i0 * n..(i0 + LANES) * n;
+        let np = self.stride;
+        for (i, &(s, c)) in self.rot[..self.on.len()].iter().enumerate() {
+            let (s2, c2) = (2.0 * s * c, (c - s) * (c + s));
+            let (s3, c3) = (s2 * c + c2 * s, c2 * c - s2 * s);
+            let (s4, c4) = (2.0 * s2 * c2, (c2 - s2) * (c2 + s2));
+            let (mut sv, mut cv) = ([s, s2, s3, s4], [c, c2, c3, c4]);
+            let rows = i * np..(i + 1) * np;
             let (phi, dphi) = (&mut self.phi[rows.clone()], &mut self.dphi[rows]);
-            for (j, &kj) in self.wavenumber.iter().enumerate() {
-                for q in 0..LANES {
-                    phi[q * n + j] = s[q];
-                    dphi[q * n + j] = kj * c[q];
-                    let sn = s[q] * c1[q] + c[q] * s1[q];
-                    c[q] = c[q] * c1[q] - s[q] * s1[q];
-                    s[q] = sn;
-                }
+            for ((p, d), kw) in phi
+                .chunks_exact_mut(BLOCK)
+                .zip(dphi.chunks_exact_mut(BLOCK))
+                .zip(self.wavenumber.chunks_exact(BLOCK))
+            {
+                // all loads before the stores (the rows and the wavenumbers are separate
+                // buffers, which the compiler cannot prove), whole blocks at a time
+                let kw: [f64; BLOCK] = kw.try_into().unwrap();
+                let dv: [f64; BLOCK] = std::array::from_fn(|o| kw[o] * cv[o]);
+                p.copy_from_slice(&sv);
+                d.copy_from_slice(&dv);
+                let sn: [f64; BLOCK] = std::array::from_fn(|o| sv[o] * c4 + cv[o] * s4);
+                cv = std::array::from_fn(|o| cv[o] * c4 - sv[o] * s4);
+                sv = sn;
             }
         }
     }
@@ -213,12 +222,12 @@ impl Kinematics {
     /// φ of on-span slot i.
     #[inline]
     pub fn phi(&self, i: usize) -> &[f64] {
-        &self.phi[i * self.n..(i + 1) * self.n]
+        &self.phi[i * self.stride..i * self.stride + self.n]
     }
     /// φ′ of on-span slot i.
     #[inline]
     pub fn dphi(&self, i: usize) -> &[f64] {
-        &self.dphi[i * self.n..(i + 1) * self.n]
+        &self.dphi[i * self.stride..i * self.stride + self.n]
     }
 }
 
