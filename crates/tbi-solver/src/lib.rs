@@ -37,6 +37,7 @@ pub mod monolithic;
 pub mod newmark;
 pub mod reference;
 pub mod response;
+pub mod simd;
 pub mod statics;
 pub mod structured;
 pub mod track;
@@ -104,10 +105,7 @@ pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Ou
         });
     }
     let steps = match method {
-        Method::Structured => {
-            let mut k = structured::Structured::new(model);
-            integrate_fastest(model, &mut k, &mut rec)?
-        }
+        Method::Structured => integrate_fastest(model, &mut rec)?,
         Method::StructuredBaseline => {
             let mut k = structured::Structured::new(model);
             newmark::integrate(model, &mut k, &mut rec)?
@@ -121,30 +119,29 @@ pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Ou
     Ok(Outcome { summary, history })
 }
 
-/// The production step loop on the widest vectors the CPU has: the same source compiled a
-/// second time with AVX2 enabled (the step functions are `#[inline(always)]` into it) and
-/// chosen at run time. Rust never fuses a multiply and an add, and the vectoriser does not
-/// reassociate floating-point sums, so both copies give bit-identical results; only the
-/// vector width (2 or 4 doubles) differs.
-fn integrate_fastest(
-    model: &Model,
-    kernel: &mut structured::Structured,
-    rec: &mut response::Recorder,
-) -> Result<usize, SolveError> {
+/// The production step loop on the widest vectors the CPU has: with AVX2, the same source
+/// compiled a second time with AVX2 enabled (the step functions are `#[inline(always)]` into
+/// it) and its kernels on [`simd::Avx`] lanes, chosen at run time; otherwise the baseline
+/// build on [`simd::Baseline`] lanes. Rust never fuses a multiply and an add and the kernels
+/// reduce their four lanes in one fixed order, so both give bit-identical results.
+fn integrate_fastest(model: &Model, rec: &mut response::Recorder) -> Result<usize, SolveError> {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { integrate_avx2(model, kernel, rec) };
+    if let Some(avx) = simd::Avx::detect() {
+        let mut k = structured::Structured::with_lanes(model, avx);
+        // SAFETY: the token proves the CPU has AVX2.
+        return unsafe { integrate_avx2(model, &mut k, rec, avx) };
     }
-    newmark::integrate(model, kernel, rec)
+    let mut k = structured::Structured::new(model);
+    newmark::integrate(model, &mut k, rec)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn integrate_avx2(
     model: &Model,
-    kernel: &mut structured::Structured,
+    kernel: &mut structured::Structured<simd::Avx>,
     rec: &mut response::Recorder,
+    avx: simd::Avx,
 ) -> Result<usize, SolveError> {
-    newmark::integrate(model, kernel, rec)
+    newmark::integrate_with(model, kernel, rec, avx)
 }

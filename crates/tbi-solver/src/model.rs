@@ -12,6 +12,7 @@
 use crate::bridge::Bridge;
 use crate::case::Case;
 use crate::error::ParamError;
+use crate::simd::{self, Baseline, Lanes};
 use crate::track::{inside, Side, Track};
 use crate::vehicle::{Train, UNIT_DOFS};
 
@@ -170,8 +171,13 @@ impl Kinematics {
     /// rotation sin((j+4)θ) = sin jθ cos 4θ + cos jθ sin 4θ, cos((j+4)θ) = cos jθ cos 4θ −
     /// sin jθ sin 4θ (one vector operation per block, contiguous stores, a dependency chain
     /// of n/4 rotations).
-    #[inline(always)]
     pub fn update(&mut self, model: &Model, t_sim: f64, side: Side) {
+        self.update_with(Baseline::default(), model, t_sim, side);
+    }
+
+    /// [`Kinematics::update`] on `lanes`.
+    #[inline(always)]
+    pub fn update_with<L: Lanes>(&mut self, lanes: L, model: &Model, t_sim: f64, side: Side) {
         let l = model.bridge.span_m;
         let k1 = std::f64::consts::PI / l;
         let x_front = model.x_front0_m + model.speed_m_s * t_sim;
@@ -198,7 +204,9 @@ impl Kinematics {
             let (s2, c2) = (2.0 * s * c, (c - s) * (c + s));
             let (s3, c3) = (s2 * c + c2 * s, c2 * c - s2 * s);
             let (s4, c4) = (2.0 * s2 * c2, (c2 - s2) * (c2 + s2));
-            let (mut sv, mut cv) = ([s, s2, s3, s4], [c, c2, c3, c4]);
+            let mut sv = lanes.from_array([s, s2, s3, s4]);
+            let mut cv = lanes.from_array([c, c2, c3, c4]);
+            let (s4, c4) = (lanes.splat(s4), lanes.splat(c4));
             let rows = i * np..(i + 1) * np;
             let (phi, dphi) = (&mut self.phi[rows.clone()], &mut self.dphi[rows]);
             for ((p, d), kw) in phi
@@ -206,14 +214,10 @@ impl Kinematics {
                 .zip(dphi.chunks_exact_mut(BLOCK))
                 .zip(self.wavenumber.chunks_exact(BLOCK))
             {
-                // all loads before the stores (the rows and the wavenumbers are separate
-                // buffers, which the compiler cannot prove), whole blocks at a time
-                let kw: [f64; BLOCK] = kw.try_into().unwrap();
-                let dv: [f64; BLOCK] = std::array::from_fn(|o| kw[o] * cv[o]);
-                p.copy_from_slice(&sv);
-                d.copy_from_slice(&dv);
-                let sn: [f64; BLOCK] = std::array::from_fn(|o| sv[o] * c4 + cv[o] * s4);
-                cv = std::array::from_fn(|o| cv[o] * c4 - sv[o] * s4);
+                lanes.store(sv, p);
+                lanes.store(lanes.mul(lanes.load(kw), cv), d);
+                let sn = lanes.add(lanes.mul(sv, c4), lanes.mul(cv, s4));
+                cv = lanes.sub(lanes.mul(cv, c4), lanes.mul(sv, s4));
                 sv = sn;
             }
         }
@@ -231,50 +235,40 @@ impl Kinematics {
     }
 }
 
-/// Dot product with four independent accumulators (breaks the add-latency chain and lets
-/// the compiler use SIMD without reassociating a single sum).
+/// Dot product with four independent accumulators on the baseline lanes ([`simd::dot`]).
 #[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    let mut acc = [0.0f64; 4];
-    for (x, y) in ca.zip(cb) {
-        acc[0] += x[0] * y[0];
-        acc[1] += x[1] * y[1];
-        acc[2] += x[2] * y[2];
-        acc[3] += x[3] * y[3];
-    }
-    let mut s = (acc[0] + acc[2]) + (acc[1] + acc[3]);
-    for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
-    }
-    s
+    simd::dot(Baseline::default(), a, b)
 }
 
 /// The five sums of a wheel on the span in one pass over the modes, four lanes each (as
 /// [`dot`]): (φ·q, φ·q̇, φ′·q, φ′·q̇, (c∘φ)·q) with φ″ = c∘φ.
 #[inline(always)]
-fn wheel_sums(phi: &[f64], dphi: &[f64], c: &[f64], q: &[f64], qd: &[f64]) -> [f64; 5] {
+fn wheel_sums<L: Lanes>(
+    l: L,
+    phi: &[f64],
+    dphi: &[f64],
+    c: &[f64],
+    q: &[f64],
+    qd: &[f64],
+) -> [f64; 5] {
     let n = phi.len();
     let (dphi, c, q, qd) = (&dphi[..n], &c[..n], &q[..n], &qd[..n]);
-    let mut acc = [[0.0f64; 4]; 5];
+    let mut acc = [l.zero(); 5];
     let chunks = phi
         .chunks_exact(4)
         .zip(dphi.chunks_exact(4))
         .zip(c.chunks_exact(4))
         .zip(q.chunks_exact(4).zip(qd.chunks_exact(4)));
     for (((p, dp), cj), (x, xd)) in chunks {
-        for o in 0..4 {
-            acc[0][o] += p[o] * x[o];
-            acc[1][o] += p[o] * xd[o];
-            acc[2][o] += dp[o] * x[o];
-            acc[3][o] += dp[o] * xd[o];
-            acc[4][o] += (cj[o] * p[o]) * x[o];
-        }
+        let (p, dp, x, xd) = (l.load(p), l.load(dp), l.load(x), l.load(xd));
+        acc[0] = l.mul_add(acc[0], p, x);
+        acc[1] = l.mul_add(acc[1], p, xd);
+        acc[2] = l.mul_add(acc[2], dp, x);
+        acc[3] = l.mul_add(acc[3], dp, xd);
+        acc[4] = l.mul_add(acc[4], l.mul(l.load(cj), p), x);
     }
-    let mut out = acc.map(|a| (a[0] + a[2]) + (a[1] + a[3]));
+    let mut out = acc.map(|a| l.sum(a));
     for j in n / 4 * 4..n {
         out[0] += phi[j] * q[j];
         out[1] += phi[j] * qd[j];
@@ -288,7 +282,8 @@ fn wheel_sums(phi: &[f64], dphi: &[f64], c: &[f64], q: &[f64], qd: &[f64]) -> [f
 /// Wheel displacement, velocity and the part of the acceleration not proportional to q̈
 /// (z_w, ż_w, z̈_w − φᵀq̈) from bridge state (q, q̇).
 #[inline(always)]
-pub(crate) fn wheel_motion(
+pub(crate) fn wheel_motion<L: Lanes>(
+    l: L,
     kin: &Kinematics,
     slot: Option<usize>,
     k: usize,
@@ -299,7 +294,7 @@ pub(crate) fn wheel_motion(
     let [r, r1, r2] = kin.rail[k];
     match slot {
         Some(i) => {
-            let [w, wd, w1, w1d, w2] = wheel_sums(kin.phi(i), kin.dphi(i), &kin.curv, q, qd);
+            let [w, wd, w1, w1d, w2] = wheel_sums(l, kin.phi(i), kin.dphi(i), &kin.curv, q, qd);
             (
                 w + r,
                 wd + v * w1 + v * r1,

@@ -13,6 +13,7 @@
 use crate::error::SolveError;
 use crate::model::{Kinematics, Model};
 use crate::response::Recorder;
+use crate::simd::{Baseline, Lanes};
 use crate::track::Side;
 
 /// A linear system of the step could not be solved (singular or non-finite pivot).
@@ -49,11 +50,54 @@ pub trait Kernel {
 }
 
 /// Integrate one passage with `kernel`, feeding every step to `rec`.
-#[inline(always)]
 pub fn integrate<K: Kernel>(
     model: &Model,
     kernel: &mut K,
     rec: &mut Recorder,
+) -> Result<usize, SolveError> {
+    integrate_with(model, kernel, rec, Baseline::default())
+}
+
+/// The error of a singular step at simulation time t.
+fn singular(model: &Model, t: f64, step: usize) -> SolveError {
+    SolveError::Singular {
+        time_s: t - model.t_shift_s,
+        step,
+    }
+}
+
+/// Accelerations from equilibrium M ü = F − C u̇ − K u at t, just after any event there
+/// (zero for a train at rest off the span).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn equilibrate<K: Kernel, L: Lanes>(
+    lanes: L,
+    model: &Model,
+    kernel: &mut K,
+    kin: &mut Kinematics,
+    t: f64,
+    step: usize,
+    (u, ud): (&[f64], &[f64]),
+    a: &mut [f64],
+    b: &mut [f64],
+) -> Result<(), SolveError> {
+    kin.update_with(lanes, model, t, Side::Right);
+    kernel
+        .set_coefficients(model, 0.0, 0.0)
+        .map_err(|_| singular(model, t, step))?;
+    kernel.rhs(model, kin, u, ud, b);
+    kernel
+        .solve(model, kin, b, a)
+        .map_err(|_| singular(model, t, step))
+}
+
+/// [`integrate`] with the kinematics and the recorder on `lanes`.
+#[inline(always)]
+pub fn integrate_with<K: Kernel, L: Lanes>(
+    model: &Model,
+    kernel: &mut K,
+    rec: &mut Recorder,
+    lanes: L,
 ) -> Result<usize, SolveError> {
     let nd = model.dofs();
     let spec = &model.case.solver;
@@ -68,32 +112,19 @@ pub fn integrate<K: Kernel>(
     let mut kin = Kinematics::new(model);
     let mut contact = vec![0.0; model.train.wheels.len()];
 
-    let singular = |t: f64, step: usize| SolveError::Singular {
-        time_s: t - model.t_shift_s,
-        step,
-    };
-    // Initial accelerations from equilibrium (zero for a train at rest off the span).
-    let equilibrate = |kernel: &mut K,
-                       kin: &mut Kinematics,
-                       t: f64,
-                       step: usize,
-                       u: &[f64],
-                       ud: &[f64],
-                       a: &mut [f64],
-                       b: &mut [f64]|
-     -> Result<(), SolveError> {
-        kin.update(model, t, Side::Right);
-        kernel
-            .set_coefficients(model, 0.0, 0.0)
-            .map_err(|_| singular(t, step))?;
-        kernel.rhs(model, kin, u, ud, b);
-        kernel
-            .solve(model, kin, b, a)
-            .map_err(|_| singular(t, step))
-    };
-    equilibrate(kernel, &mut kin, 0.0, 0, &u, &ud, &mut a, &mut b)?;
+    equilibrate(
+        lanes,
+        model,
+        kernel,
+        &mut kin,
+        0.0,
+        0,
+        (&u, &ud),
+        &mut a,
+        &mut b,
+    )?;
     kernel.contact_forces(model, &kin, &u, &ud, &a, &mut contact);
-    rec.observe(model, 0.0, &u, &a, &contact, true)?;
+    rec.observe_with(lanes, model, 0.0, &u, &a, &contact, true)?;
 
     let snap = 1e-6 * dt;
     let mut t = 0.0;
@@ -118,18 +149,18 @@ pub fn integrate<K: Kernel>(
         };
         kernel
             .set_coefficients(model, gamma * h, beta * h * h)
-            .map_err(|_| singular(t_next, steps))?;
+            .map_err(|_| singular(model, t_next, steps))?;
         let c1 = h * h * (0.5 - beta);
         let c2 = h * (1.0 - gamma);
         for i in 0..nd {
             ut[i] = u[i] + h * ud[i] + c1 * a[i];
             vt[i] = ud[i] + c2 * a[i];
         }
-        kin.update(model, t_next, Side::Left);
+        kin.update_with(lanes, model, t_next, Side::Left);
         kernel.rhs(model, &kin, &ut, &vt, &mut b);
         kernel
             .solve(model, &kin, &b, &mut a)
-            .map_err(|_| singular(t_next, steps))?;
+            .map_err(|_| singular(model, t_next, steps))?;
         let (bh2, gh) = (beta * h * h, gamma * h);
         let mut finite = true;
         for i in 0..nd {
@@ -145,16 +176,26 @@ pub fn integrate<K: Kernel>(
             });
         }
         kernel.contact_forces(model, &kin, &u, &ud, &a, &mut contact);
-        rec.observe(model, t_next, &u, &a, &contact, is_nominal)?;
+        rec.observe_with(lanes, model, t_next, &u, &a, &contact, is_nominal)?;
         t = t_next;
         if is_nominal {
             k_nom += 1;
         }
         at_nominal = is_nominal;
         if is_event {
-            equilibrate(kernel, &mut kin, t, steps, &u, &ud, &mut a, &mut b)?;
+            equilibrate(
+                lanes,
+                model,
+                kernel,
+                &mut kin,
+                t,
+                steps,
+                (&u, &ud),
+                &mut a,
+                &mut b,
+            )?;
             kernel.contact_forces(model, &kin, &u, &ud, &a, &mut contact);
-            rec.observe(model, t, &u, &a, &contact, false)?;
+            rec.observe_with(lanes, model, t, &u, &a, &contact, false)?;
         }
     }
     Ok(steps)

@@ -15,6 +15,7 @@ use crate::case::VehicleModel;
 use crate::comfort::{self, ComfortLevels, Meter};
 use crate::error::SolveError;
 use crate::model::{dot, wheel_motion, Kinematics, Model};
+use crate::simd::{self, Baseline, Lanes};
 
 /// Peaks of one car.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -121,7 +122,7 @@ pub fn contact_forces_from_state(
     for (k, wh) in model.train.wheels.iter().enumerate() {
         let on = kin.on.get(slot) == Some(&k);
         let sl = on.then_some(slot);
-        let (zw, zwd, mut zwdd) = wheel_motion(kin, sl, k, v, q, qd);
+        let (zw, zwd, mut zwdd) = wheel_motion(Baseline::default(), kin, sl, k, v, q, qd);
         if on {
             zwdd += dot(kin.phi(slot), qdd);
             slot += 1;
@@ -141,15 +142,14 @@ pub fn contact_forces_from_state(
 
 /// Σ a_j b_j over the even and over the odd indices j, four lanes at a time.
 #[inline(always)]
-fn lane_sums(a: &[f64], b: &[f64]) -> (f64, f64) {
+fn lane_sums<L: Lanes>(l: L, a: &[f64], b: &[f64]) -> (f64, f64) {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0f64; 4];
+    let mut acc = l.zero();
     for (x, y) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
-        for o in 0..4 {
-            acc[o] += x[o] * y[o];
-        }
+        acc = l.mul_add(acc, l.load(x), l.load(y));
     }
+    let acc = l.to_array(acc);
     let (mut even, mut odd) = (acc[0] + acc[2], acc[1] + acc[3]);
     for j in n / 4 * 4..n {
         if j % 2 == 0 {
@@ -292,10 +292,24 @@ impl Recorder {
     }
 
     /// Observe the state at simulation time `t_sim`; `nominal` rows go to the history.
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
     pub fn observe(
         &mut self,
+        model: &Model,
+        t_sim: f64,
+        u: &[f64],
+        a: &[f64],
+        contact: &[f64],
+        nominal: bool,
+    ) -> Result<(), SolveError> {
+        self.observe_with(Baseline::default(), model, t_sim, u, a, contact, nominal)
+    }
+
+    /// [`Recorder::observe`] on `lanes`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn observe_with<L: Lanes>(
+        &mut self,
+        lanes: L,
         model: &Model,
         t_sim: f64,
         u: &[f64],
@@ -307,8 +321,8 @@ impl Recorder {
         let (q, qdd) = (&u[..n], &a[..n]);
         let s = &mut self.summary;
         let t_rep = t_sim - model.t_shift_s;
-        let w_mid = dot(&self.mid_phi, q);
-        let a_mid = dot(&self.mid_phi, qdd);
+        let w_mid = simd::dot(lanes, &self.mid_phi, q);
+        let a_mid = simd::dot(lanes, &self.mid_phi, qdd);
         if w_mid > s.max_midspan_deflection_m {
             s.max_midspan_deflection_m = w_mid;
             s.time_of_max_deflection_s = t_rep;
@@ -328,7 +342,7 @@ impl Recorder {
                 }
             }
             let band = [odd + even, odd - even];
-            let (lane0, lane1) = lane_sums(&phi[m..], &qdd[m..]);
+            let (lane0, lane1) = lane_sums(lanes, &phi[m..], &qdd[m..]);
             let (o, e) = if m.is_multiple_of(2) {
                 (lane0, lane1)
             } else {

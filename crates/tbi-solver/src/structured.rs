@@ -15,12 +15,14 @@
 
 use nalgebra::{Matrix6, Vector6};
 
-use crate::model::{dot, wheel_motion, Kinematics, Model};
+use crate::model::{wheel_motion, Kinematics, Model};
 use crate::newmark::{Kernel, Singular};
+use crate::simd::{dot, Baseline, Lanes};
 use crate::vehicle::UNIT_DOFS;
 
-/// Structured step kernel (see module docs).
-pub struct Structured {
+/// Structured step kernel (see module docs), its short kernels on `L`.
+pub struct Structured<L: Lanes = Baseline> {
+    lanes: L,
     n: usize,
     coeffs: Option<(f64, f64)>,
     d: Vec<f64>,
@@ -48,8 +50,14 @@ pub struct Structured {
     yx: Vec<Vector6<f64>>,
 }
 
-impl Structured {
-    pub fn new(model: &Model) -> Structured {
+impl Structured<Baseline> {
+    pub fn new(model: &Model) -> Structured<Baseline> {
+        Structured::with_lanes(model, Baseline::default())
+    }
+}
+
+impl<L: Lanes> Structured<L> {
+    pub fn with_lanes(model: &Model, lanes: L) -> Structured<L> {
         let n = model.modes();
         let nw = model.train.wheels.len();
         let nu = model.train.units.len();
@@ -61,6 +69,7 @@ impl Structured {
             .max()
             .unwrap_or(0);
         Structured {
+            lanes,
             n,
             coeffs: None,
             d: vec![0.0; n],
@@ -154,7 +163,7 @@ fn solve_small(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
     }
 }
 
-impl Kernel for Structured {
+impl<L: Lanes> Kernel for Structured<L> {
     fn set_coefficients(&mut self, model: &Model, cc: f64, ck: f64) -> Result<(), Singular> {
         if self.coeffs == Some((cc, ck)) {
             return Ok(());
@@ -231,7 +240,7 @@ impl Kernel for Structured {
                 self.n_known[k] = wh.static_load_n + k1 * ex + c1 * exd;
                 continue;
             }
-            let (zw, zwd, zwdd) = wheel_motion(kin, slot, k, v, q, qd);
+            let (zw, zwd, zwdd) = wheel_motion(self.lanes, kin, slot, k, v, q, qd);
             let f = k1 * zw + c1 * zwd;
             for (d, c) in e.dof.iter().zip(e.coef) {
                 b[o + d] += c * f;
@@ -343,10 +352,11 @@ impl Kernel for Structured {
             }
             for i in 0..w_on {
                 let gi = &self.g[i * n..(i + 1) * n];
-                self.s[i] = dot(gi, &self.y[..n]);
+                self.s[i] = dot(self.lanes, gi, &self.y[..n]);
                 for l in 0..w_on {
                     let delta = if i == l { 1.0 } else { 0.0 };
-                    self.cap[i * w_on + l] = delta + dot(gi, &self.phid[l * n..(l + 1) * n]);
+                    self.cap[i * w_on + l] =
+                        delta + dot(self.lanes, gi, &self.phid[l * n..(l + 1) * n]);
                 }
             }
             if !solve_small(&mut self.cap[..w_on * w_on], w_on, &mut self.s[..w_on]) {
@@ -366,7 +376,7 @@ impl Kernel for Structured {
             a[o..o + UNIT_DOFS].copy_from_slice(self.yx[ui].as_slice());
         }
         for (i, &k) in kin.on.iter().enumerate() {
-            let c = dot(&self.chi[i * n..(i + 1) * n], &a[..n]);
+            let c = dot(self.lanes, &self.chi[i * n..(i + 1) * n], &a[..n]);
             if c != 0.0 {
                 let o = model.unit_offset(wheels[k].unit);
                 let ae = &self.ainv_e[k];
@@ -399,7 +409,7 @@ impl Kernel for Structured {
             let ex = wh.attach.dot(&a[o..o + UNIT_DOFS]);
             let mut nk = self.n_known[k] + kappa * ex;
             if kin.on.get(slot) == Some(&k) {
-                nk -= dot(&self.psi[slot * n..(slot + 1) * n], &a[..n]);
+                nk -= dot(self.lanes, &self.psi[slot * n..(slot + 1) * n], &a[..n]);
                 slot += 1;
             }
             out[k] = nk;

@@ -1,0 +1,272 @@
+//! Four-lane vectors of f64 for the step loop's short kernels (n ≈ 20 modes, W ≈ 4 wheels).
+//!
+//! The compiler's vectoriser handles one dot product well but groups the lanes of a pass
+//! with several accumulators across the accumulators instead of along the data, and chose
+//! two-lane vectors even in the AVX2 build. The kernels are therefore written against
+//! [`Lanes`], a vector of four doubles with exactly the operations they need, implemented
+//! three times: AVX (one 256-bit register, chosen at run time), SSE2 (two 128-bit registers,
+//! the x86-64 baseline) and plain arrays (other targets). All three do the same IEEE
+//! operations lane by lane (no fused multiply-add, horizontal sums in one fixed order), so
+//! the results are bit-identical whichever runs; `tests/physics.rs` checks that.
+//!
+//! A [`Lanes`] value is a token: [`Avx`] can only be obtained from [`Avx::detect`], on a CPU
+//! that has AVX, which is what makes its safe methods sound.
+
+/// A vector of four f64 lanes and its operations (see module docs).
+pub trait Lanes: Copy {
+    type V: Copy;
+    /// Load `s[0..4]`.
+    fn load(self, s: &[f64]) -> Self::V;
+    /// Store into `s[0..4]`.
+    fn store(self, v: Self::V, s: &mut [f64]);
+    fn splat(self, x: f64) -> Self::V;
+    fn add(self, a: Self::V, b: Self::V) -> Self::V;
+    fn sub(self, a: Self::V, b: Self::V) -> Self::V;
+    fn mul(self, a: Self::V, b: Self::V) -> Self::V;
+    fn to_array(self, v: Self::V) -> [f64; 4];
+    fn from_array(self, a: [f64; 4]) -> Self::V;
+
+    #[inline(always)]
+    fn zero(self) -> Self::V {
+        self.splat(0.0)
+    }
+    /// a + b·c (two roundings).
+    #[inline(always)]
+    fn mul_add(self, a: Self::V, b: Self::V, c: Self::V) -> Self::V {
+        self.add(a, self.mul(b, c))
+    }
+    /// (v₀ + v₂) + (v₁ + v₃): the order every kernel reduces its lanes in.
+    #[inline(always)]
+    fn sum(self, v: Self::V) -> f64 {
+        let a = self.to_array(v);
+        (a[0] + a[2]) + (a[1] + a[3])
+    }
+}
+
+/// Plain arrays: any target.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Portable;
+
+impl Lanes for Portable {
+    type V = [f64; 4];
+    #[inline(always)]
+    fn load(self, s: &[f64]) -> [f64; 4] {
+        [s[0], s[1], s[2], s[3]]
+    }
+    #[inline(always)]
+    fn store(self, v: [f64; 4], s: &mut [f64]) {
+        s[..4].copy_from_slice(&v);
+    }
+    #[inline(always)]
+    fn splat(self, x: f64) -> [f64; 4] {
+        [x; 4]
+    }
+    #[inline(always)]
+    fn add(self, a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+        [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
+    }
+    #[inline(always)]
+    fn sub(self, a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+        [a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]]
+    }
+    #[inline(always)]
+    fn mul(self, a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+        [a[0] * b[0], a[1] * b[1], a[2] * b[2], a[3] * b[3]]
+    }
+    #[inline(always)]
+    fn to_array(self, v: [f64; 4]) -> [f64; 4] {
+        v
+    }
+    #[inline(always)]
+    fn from_array(self, a: [f64; 4]) -> [f64; 4] {
+        a
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub use x86::{Avx, Sse2};
+
+/// The lanes of the baseline build on this target.
+#[cfg(target_arch = "x86_64")]
+pub type Baseline = Sse2;
+/// The lanes of the baseline build on this target.
+#[cfg(not(target_arch = "x86_64"))]
+pub type Baseline = Portable;
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::Lanes;
+    use std::arch::x86_64::*;
+
+    /// Two SSE2 registers (SSE2 is part of x86-64).
+    #[derive(Debug, Clone, Copy, Default)]
+    pub struct Sse2;
+
+    impl Lanes for Sse2 {
+        type V = (__m128d, __m128d);
+        #[inline(always)]
+        fn load(self, s: &[f64]) -> Self::V {
+            let s = &s[..4];
+            // SAFETY: SSE2 is baseline on x86-64; `s` has four elements (unaligned loads).
+            unsafe { (_mm_loadu_pd(s.as_ptr()), _mm_loadu_pd(s.as_ptr().add(2))) }
+        }
+        #[inline(always)]
+        fn store(self, v: Self::V, s: &mut [f64]) {
+            let s = &mut s[..4];
+            // SAFETY: as in `load`.
+            unsafe {
+                _mm_storeu_pd(s.as_mut_ptr(), v.0);
+                _mm_storeu_pd(s.as_mut_ptr().add(2), v.1);
+            }
+        }
+        #[inline(always)]
+        fn splat(self, x: f64) -> Self::V {
+            // SAFETY: SSE2 is baseline on x86-64.
+            unsafe { (_mm_set1_pd(x), _mm_set1_pd(x)) }
+        }
+        #[inline(always)]
+        fn add(self, a: Self::V, b: Self::V) -> Self::V {
+            // SAFETY: SSE2 is baseline on x86-64.
+            unsafe { (_mm_add_pd(a.0, b.0), _mm_add_pd(a.1, b.1)) }
+        }
+        #[inline(always)]
+        fn sub(self, a: Self::V, b: Self::V) -> Self::V {
+            // SAFETY: SSE2 is baseline on x86-64.
+            unsafe { (_mm_sub_pd(a.0, b.0), _mm_sub_pd(a.1, b.1)) }
+        }
+        #[inline(always)]
+        fn mul(self, a: Self::V, b: Self::V) -> Self::V {
+            // SAFETY: SSE2 is baseline on x86-64.
+            unsafe { (_mm_mul_pd(a.0, b.0), _mm_mul_pd(a.1, b.1)) }
+        }
+        #[inline(always)]
+        fn to_array(self, v: Self::V) -> [f64; 4] {
+            let mut a = [0.0; 4];
+            self.store(v, &mut a);
+            a
+        }
+        #[inline(always)]
+        fn from_array(self, a: [f64; 4]) -> Self::V {
+            self.load(&a)
+        }
+    }
+
+    /// One AVX register. Only [`Avx::detect`] makes one, so holding it proves the CPU has AVX.
+    #[derive(Debug, Clone, Copy)]
+    pub struct Avx(());
+
+    impl Avx {
+        /// The token, if this CPU has AVX2 (the step loop is compiled for AVX2).
+        pub fn detect() -> Option<Avx> {
+            std::arch::is_x86_feature_detected!("avx2").then_some(Avx(()))
+        }
+    }
+
+    impl Lanes for Avx {
+        type V = __m256d;
+        #[inline(always)]
+        fn load(self, s: &[f64]) -> __m256d {
+            let s = &s[..4];
+            // SAFETY: the token proves AVX; `s` has four elements (unaligned load).
+            unsafe { _mm256_loadu_pd(s.as_ptr()) }
+        }
+        #[inline(always)]
+        fn store(self, v: __m256d, s: &mut [f64]) {
+            let s = &mut s[..4];
+            // SAFETY: as in `load`.
+            unsafe { _mm256_storeu_pd(s.as_mut_ptr(), v) }
+        }
+        #[inline(always)]
+        fn splat(self, x: f64) -> __m256d {
+            // SAFETY: the token proves AVX.
+            unsafe { _mm256_set1_pd(x) }
+        }
+        #[inline(always)]
+        fn add(self, a: __m256d, b: __m256d) -> __m256d {
+            // SAFETY: the token proves AVX.
+            unsafe { _mm256_add_pd(a, b) }
+        }
+        #[inline(always)]
+        fn sub(self, a: __m256d, b: __m256d) -> __m256d {
+            // SAFETY: the token proves AVX.
+            unsafe { _mm256_sub_pd(a, b) }
+        }
+        #[inline(always)]
+        fn mul(self, a: __m256d, b: __m256d) -> __m256d {
+            // SAFETY: the token proves AVX.
+            unsafe { _mm256_mul_pd(a, b) }
+        }
+        #[inline(always)]
+        fn to_array(self, v: __m256d) -> [f64; 4] {
+            let mut a = [0.0; 4];
+            self.store(v, &mut a);
+            a
+        }
+        #[inline(always)]
+        fn from_array(self, a: [f64; 4]) -> __m256d {
+            self.load(&a)
+        }
+    }
+}
+
+/// Σ a_j b_j: four lanes over the blocks of four, reduced as [`Lanes::sum`], then the tail
+/// in order.
+#[inline(always)]
+pub fn dot<L: Lanes>(l: L, a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = l.zero();
+    for (x, y) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+        acc = l.mul_add(acc, l.load(x), l.load(y));
+    }
+    let mut s = l.sum(acc);
+    for j in n / 4 * 4..n {
+        s += a[j] * b[j];
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kernels<L: Lanes>(l: L) -> Vec<f64> {
+        let a: Vec<f64> = (0..23).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
+        let b: Vec<f64> = (0..23).map(|i| (i as f64 * 1.91).cos() / 7.0).collect();
+        let mut out = Vec::new();
+        for n in 0..a.len() {
+            out.push(dot(l, &a[..n], &b[..n]));
+        }
+        let (x, y) = (l.load(&a), l.load(&b[3..]));
+        for v in [
+            l.add(x, y),
+            l.sub(x, y),
+            l.mul(x, y),
+            l.mul_add(x, y, x),
+            l.splat(0.1),
+        ] {
+            out.extend(l.to_array(v));
+            out.push(l.sum(v));
+        }
+        let mut s = [0.0; 5];
+        l.store(l.from_array([1.0, 2.0, 3.0, 4.0]), &mut s[1..]);
+        out.extend(s);
+        out
+    }
+
+    #[test]
+    fn every_implementation_gives_the_same_bits() {
+        let p = kernels(Portable);
+        let direct: f64 = (0..5)
+            .map(|i| (i as f64 * 0.37).sin() * 1e3 * ((i as f64 * 1.91).cos() / 7.0))
+            .sum();
+        assert!((p[5] - direct).abs() <= 1e-12 * direct.abs().max(1.0));
+        #[cfg(target_arch = "x86_64")]
+        {
+            assert_eq!(p, kernels(Sse2));
+            if let Some(avx) = Avx::detect() {
+                assert_eq!(p, kernels(avx));
+            }
+        }
+    }
+}
