@@ -204,8 +204,8 @@ impl Kinematics {
             let (s2, c2) = (2.0 * s * c, (c - s) * (c + s));
             let (s3, c3) = (s2 * c + c2 * s, c2 * c - s2 * s);
             let (s4, c4) = (2.0 * s2 * c2, (c2 - s2) * (c2 + s2));
-            let mut sv = lanes.from_array([s, s2, s3, s4]);
-            let mut cv = lanes.from_array([c, c2, c3, c4]);
+            let mut sv = lanes.vector([s, s2, s3, s4]);
+            let mut cv = lanes.vector([c, c2, c3, c4]);
             let (s4, c4) = (lanes.splat(s4), lanes.splat(c4));
             let rows = i * np..(i + 1) * np;
             let (phi, dphi) = (&mut self.phi[rows.clone()], &mut self.dphi[rows]);

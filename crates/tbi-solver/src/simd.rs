@@ -24,7 +24,8 @@ pub trait Lanes: Copy {
     fn sub(self, a: Self::V, b: Self::V) -> Self::V;
     fn mul(self, a: Self::V, b: Self::V) -> Self::V;
     fn to_array(self, v: Self::V) -> [f64; 4];
-    fn from_array(self, a: [f64; 4]) -> Self::V;
+    /// The vector of four values.
+    fn vector(self, a: [f64; 4]) -> Self::V;
 
     #[inline(always)]
     fn zero(self) -> Self::V {
@@ -78,7 +79,7 @@ impl Lanes for Portable {
         v
     }
     #[inline(always)]
-    fn from_array(self, a: [f64; 4]) -> [f64; 4] {
+    fn vector(self, a: [f64; 4]) -> [f64; 4] {
         a
     }
 }
@@ -146,7 +147,7 @@ mod x86 {
             a
         }
         #[inline(always)]
-        fn from_array(self, a: [f64; 4]) -> Self::V {
+        fn vector(self, a: [f64; 4]) -> Self::V {
             self.load(&a)
         }
     }
@@ -203,7 +204,7 @@ mod x86 {
             a
         }
         #[inline(always)]
-        fn from_array(self, a: [f64; 4]) -> __m256d {
+        fn vector(self, a: [f64; 4]) -> __m256d {
             self.load(&a)
         }
     }
@@ -249,7 +250,7 @@ mod tests {
             out.push(l.sum(v));
         }
         let mut s = [0.0; 5];
-        l.store(l.from_array([1.0, 2.0, 3.0, 4.0]), &mut s[1..]);
+        l.store(l.vector([1.0, 2.0, 3.0, 4.0]), &mut s[1..]);
         out.extend(s);
         out
     }
