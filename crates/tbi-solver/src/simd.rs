@@ -227,6 +227,33 @@ pub fn dot<L: Lanes>(l: L, a: &[f64], b: &[f64]) -> f64 {
     s
 }
 
+/// y ← y + a·x, element by element (blocks of four, then the tail).
+#[inline(always)]
+pub fn axpy<L: Lanes>(l: L, y: &mut [f64], a: f64, x: &[f64]) {
+    let n = y.len().min(x.len());
+    let (y, x) = (&mut y[..n], &x[..n]);
+    let av = l.splat(a);
+    for (yb, xb) in y.chunks_exact_mut(4).zip(x.chunks_exact(4)) {
+        l.store(l.mul_add(l.load(yb), l.load(xb), av), yb);
+    }
+    for j in n / 4 * 4..n {
+        y[j] += x[j] * a;
+    }
+}
+
+/// out ← x ∘ d, element by element.
+#[inline(always)]
+pub fn scale_into<L: Lanes>(l: L, out: &mut [f64], x: &[f64], d: &[f64]) {
+    let n = out.len().min(x.len()).min(d.len());
+    let (out, x, d) = (&mut out[..n], &x[..n], &d[..n]);
+    for ((ob, xb), db) in out.chunks_exact_mut(4).zip(x.chunks_exact(4)).zip(d.chunks_exact(4)) {
+        l.store(l.mul(l.load(xb), l.load(db)), ob);
+    }
+    for j in n / 4 * 4..n {
+        out[j] = x[j] * d[j];
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -252,6 +279,13 @@ mod tests {
         let mut s = [0.0; 5];
         l.store(l.vector([1.0, 2.0, 3.0, 4.0]), &mut s[1..]);
         out.extend(s);
+        for n in [0, 3, 4, 9, 23] {
+            let mut y = b.clone();
+            axpy(l, &mut y[..n], -3.7, &a);
+            out.extend(&y);
+            scale_into(l, &mut y[..n], &a, &b[1..]);
+            out.extend(&y);
+        }
         out
     }
 

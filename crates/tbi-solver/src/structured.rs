@@ -17,7 +17,7 @@ use nalgebra::{Matrix6, Vector6};
 
 use crate::model::{wheel_motion, Kinematics, Model};
 use crate::newmark::{Kernel, Singular};
-use crate::simd::{dot, Baseline, Lanes};
+use crate::simd::{axpy, dot, scale_into, Baseline, Lanes};
 use crate::vehicle::UNIT_DOFS;
 
 /// Structured step kernel (see module docs), its short kernels on `L`.
@@ -248,9 +248,7 @@ impl<L: Lanes> Kernel for Structured<L> {
             let nk = wh.static_load_n - wh.mass_kg * zwdd + k1 * (ex - zw) + c1 * (exd - zwd);
             self.n_known[k] = nk;
             if let Some(i) = slot {
-                for (bj, p) in b[..n].iter_mut().zip(kin.phi(i)) {
-                    *bj += p * nk;
-                }
+                axpy(self.lanes, &mut b[..n], nk, kin.phi(i));
             }
         }
     }
@@ -285,9 +283,7 @@ impl<L: Lanes> Kernel for Structured<L> {
             self.kappa[i] = kappa;
             let f = kappa * wh.attach.dot(self.yx[wh.unit].as_slice());
             if f != 0.0 {
-                for (yj, p) in self.y.iter_mut().zip(kin.phi(i)) {
-                    *yj += p * f;
-                }
+                axpy(self.lanes, &mut self.y, f, kin.phi(i));
             }
         }
         // 3. rows ψ_k and χ_k, then g_k = ψ_k + κ_k Σ_l H_kl χ_l
@@ -303,16 +299,30 @@ impl<L: Lanes> Kernel for Structured<L> {
             let g = &mut self.g[i * n..(i + 1) * n];
             let chi = &mut self.chi[i * n..(i + 1) * n];
             let psi = &mut self.psi[i * n..(i + 1) * n];
-            for ((((gj, pj), cj), (f, df)), curv) in g
-                .iter_mut()
-                .zip(psi.iter_mut())
-                .zip(chi.iter_mut())
-                .zip(phi.iter().zip(dphi))
-                .zip(&kin.curv)
-            {
-                *gj = al * f + be * df + ga * (curv * f);
-                *pj = *gj;
-                *cj = -kap * f - ch * df;
+            let l = self.lanes;
+            let (alv, bev, gav) = (l.splat(al), l.splat(be), l.splat(ga));
+            let (nkv, chv) = (l.splat(-kap), l.splat(ch));
+            let blocks = g
+                .chunks_exact_mut(4)
+                .zip(psi.chunks_exact_mut(4))
+                .zip(chi.chunks_exact_mut(4))
+                .zip(phi.chunks_exact(4).zip(dphi.chunks_exact(4)))
+                .zip(kin.curv.chunks_exact(4));
+            for ((((gb, pb), cb), (fb, dfb)), cvb) in blocks {
+                let (f, df) = (l.load(fb), l.load(dfb));
+                let gv = l.add(
+                    l.add(l.mul(alv, f), l.mul(bev, df)),
+                    l.mul(gav, l.mul(l.load(cvb), f)),
+                );
+                l.store(gv, gb);
+                l.store(gv, pb);
+                l.store(l.sub(l.mul(nkv, f), l.mul(chv, df)), cb);
+            }
+            for j in n / 4 * 4..n {
+                let (f, df) = (phi[j], dphi[j]);
+                g[j] = al * f + be * df + ga * (kin.curv[j] * f);
+                psi[j] = g[j];
+                chi[j] = -kap * f - ch * df;
             }
         }
         // the wheels of one unit on the span are consecutive slots
@@ -334,21 +344,25 @@ impl<L: Lanes> Kernel for Structured<L> {
                 }
                 let f = self.kappa[i] * self.h[k * self.hw + (kl - start)];
                 let chi = &self.chi[l * n..(l + 1) * n];
-                for (gj, cj) in self.g[i * n..(i + 1) * n].iter_mut().zip(chi) {
-                    *gj += f * cj;
-                }
+                axpy(self.lanes, &mut self.g[i * n..(i + 1) * n], f, chi);
             }
         }
         // 4. Sherman–Morrison–Woodbury: S⁻¹b̂ = D⁻¹b̂ − D⁻¹Φᵀ(I + G D⁻¹ Φᵀ)⁻¹ G D⁻¹ b̂
-        for (yj, dj) in self.y.iter_mut().zip(&self.inv_d) {
-            *yj *= dj;
+        for (yb, db) in self.y.chunks_exact_mut(4).zip(self.inv_d.chunks_exact(4)) {
+            let l = self.lanes;
+            l.store(l.mul(l.load(yb), l.load(db)), yb);
+        }
+        for j in n / 4 * 4..n {
+            self.y[j] *= self.inv_d[j];
         }
         if w_on > 0 {
             for l in 0..w_on {
-                let row = &mut self.phid[l * n..(l + 1) * n];
-                for ((p, f), dj) in row.iter_mut().zip(kin.phi(l)).zip(&self.inv_d) {
-                    *p = f * dj;
-                }
+                scale_into(
+                    self.lanes,
+                    &mut self.phid[l * n..(l + 1) * n],
+                    kin.phi(l),
+                    &self.inv_d,
+                );
             }
             for i in 0..w_on {
                 let gi = &self.g[i * n..(i + 1) * n];
@@ -364,9 +378,7 @@ impl<L: Lanes> Kernel for Structured<L> {
             }
             for l in 0..w_on {
                 let sl = self.s[l];
-                for (yj, p) in self.y.iter_mut().zip(&self.phid[l * n..(l + 1) * n]) {
-                    *yj -= sl * p;
-                }
+                axpy(self.lanes, &mut self.y, -sl, &self.phid[l * n..(l + 1) * n]);
             }
         }
         a[..n].copy_from_slice(&self.y[..n]);
