@@ -149,8 +149,7 @@ fn lane_sums<L: Lanes>(l: L, a: &[f64], b: &[f64]) -> (f64, f64) {
     for (x, y) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
         acc = l.mul_add(acc, l.load(x), l.load(y));
     }
-    let acc = l.to_array(acc);
-    let (mut even, mut odd) = (acc[0] + acc[2], acc[1] + acc[3]);
+    let (mut even, mut odd) = l.pair_sums(acc);
     for j in n / 4 * 4..n {
         if j % 2 == 0 {
             even += a[j] * b[j];

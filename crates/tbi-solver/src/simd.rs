@@ -36,11 +36,17 @@ pub trait Lanes: Copy {
     fn mul_add(self, a: Self::V, b: Self::V, c: Self::V) -> Self::V {
         self.add(a, self.mul(b, c))
     }
+    /// (v₀ + v₂, v₁ + v₃).
+    #[inline(always)]
+    fn pair_sums(self, v: Self::V) -> (f64, f64) {
+        let a = self.to_array(v);
+        (a[0] + a[2], a[1] + a[3])
+    }
     /// (v₀ + v₂) + (v₁ + v₃): the order every kernel reduces its lanes in.
     #[inline(always)]
     fn sum(self, v: Self::V) -> f64 {
-        let a = self.to_array(v);
-        (a[0] + a[2]) + (a[1] + a[3])
+        let (e, o) = self.pair_sums(v);
+        e + o
     }
 }
 
@@ -150,6 +156,14 @@ mod x86 {
         fn vector(self, a: [f64; 4]) -> Self::V {
             self.load(&a)
         }
+        #[inline(always)]
+        fn pair_sums(self, v: Self::V) -> (f64, f64) {
+            // SAFETY: SSE2 is baseline on x86-64.
+            unsafe {
+                let p = _mm_add_pd(v.0, v.1);
+                (_mm_cvtsd_f64(p), _mm_cvtsd_f64(_mm_unpackhi_pd(p, p)))
+            }
+        }
     }
 
     /// One AVX register. Only [`Avx::detect`] makes one, so holding it proves the CPU has AVX.
@@ -207,6 +221,14 @@ mod x86 {
         fn vector(self, a: [f64; 4]) -> __m256d {
             self.load(&a)
         }
+        #[inline(always)]
+        fn pair_sums(self, v: __m256d) -> (f64, f64) {
+            // SAFETY: the token proves AVX.
+            unsafe {
+                let p = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
+                (_mm_cvtsd_f64(p), _mm_cvtsd_f64(_mm_unpackhi_pd(p, p)))
+            }
+        }
     }
 }
 
@@ -246,7 +268,11 @@ pub fn axpy<L: Lanes>(l: L, y: &mut [f64], a: f64, x: &[f64]) {
 pub fn scale_into<L: Lanes>(l: L, out: &mut [f64], x: &[f64], d: &[f64]) {
     let n = out.len().min(x.len()).min(d.len());
     let (out, x, d) = (&mut out[..n], &x[..n], &d[..n]);
-    for ((ob, xb), db) in out.chunks_exact_mut(4).zip(x.chunks_exact(4)).zip(d.chunks_exact(4)) {
+    for ((ob, xb), db) in out
+        .chunks_exact_mut(4)
+        .zip(x.chunks_exact(4))
+        .zip(d.chunks_exact(4))
+    {
         l.store(l.mul(l.load(xb), l.load(db)), ob);
     }
     for j in n / 4 * 4..n {
@@ -275,6 +301,8 @@ mod tests {
         ] {
             out.extend(l.to_array(v));
             out.push(l.sum(v));
+            let (e, o) = l.pair_sums(v);
+            out.extend([e, o]);
         }
         let mut s = [0.0; 5];
         l.store(l.vector([1.0, 2.0, 3.0, 4.0]), &mut s[1..]);

@@ -185,7 +185,9 @@ pub struct RandomProfile {
     /// Fade-in length [m].
     pub fade_len_m: f64,
     x_lo: f64,
-    h: f64,
+    /// 1/h and 1/h² of the grid spacing h (multiplications in the per-wheel evaluation, not divisions).
+    inv_h: f64,
+    inv_h2: f64,
     /// Quintic coefficients per interval (6 each), in the local t ∈ [0, 1].
     coef: Vec<[f64; 6]>,
 }
@@ -207,7 +209,8 @@ impl RandomProfile {
             fade_start_m,
             fade_len_m,
             x_lo,
-            h,
+            inv_h: 1.0 / h,
+            inv_h2: 1.0 / (h * h),
             coef: Vec::new(),
         };
         // Node values of the windowed sum, harmonics advanced by phasor rotation.
@@ -275,7 +278,7 @@ impl RandomProfile {
         if x <= self.fade_start_m {
             return (0.0, 0.0, 0.0);
         }
-        let u = (x - self.x_lo) / self.h;
+        let u = (x - self.x_lo) * self.inv_h;
         let i = u.floor() as usize;
         if i >= self.coef.len() {
             return self.eval_direct(x);
@@ -285,7 +288,7 @@ impl RandomProfile {
         let p = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
         let p1 = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
         let p2 = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]));
-        (p, p1 / self.h, p2 / (self.h * self.h))
+        (p, p1 * self.inv_h, p2 * self.inv_h2)
     }
 }
 
