@@ -210,9 +210,11 @@ impl Kinematics {
             let rows = i * np..(i + 1) * np;
             let (phi, dphi) = (&mut self.phi[rows.clone()], &mut self.dphi[rows]);
             for ((p, d), kw) in phi
-                .chunks_exact_mut(BLOCK)
-                .zip(dphi.chunks_exact_mut(BLOCK))
-                .zip(self.wavenumber.chunks_exact(BLOCK))
+                .as_chunks_mut::<BLOCK>()
+                .0
+                .iter_mut()
+                .zip(dphi.as_chunks_mut::<BLOCK>().0.iter_mut())
+                .zip(self.wavenumber.as_chunks::<BLOCK>().0.iter())
             {
                 lanes.store(sv, p);
                 lanes.store(lanes.mul(lanes.load(kw), cv), d);
@@ -256,10 +258,17 @@ fn wheel_sums<L: Lanes>(
     let (dphi, c, q, qd) = (&dphi[..n], &c[..n], &q[..n], &qd[..n]);
     let mut acc = [l.zero(); 5];
     let chunks = phi
-        .chunks_exact(4)
-        .zip(dphi.chunks_exact(4))
-        .zip(c.chunks_exact(4))
-        .zip(q.chunks_exact(4).zip(qd.chunks_exact(4)));
+        .as_chunks::<4>()
+        .0
+        .iter()
+        .zip(dphi.as_chunks::<4>().0.iter())
+        .zip(c.as_chunks::<4>().0.iter())
+        .zip(
+            q.as_chunks::<4>()
+                .0
+                .iter()
+                .zip(qd.as_chunks::<4>().0.iter()),
+        );
     for (((p, dp), cj), (x, xd)) in chunks {
         let (p, dp, x, xd) = (l.load(p), l.load(dp), l.load(x), l.load(xd));
         acc[0] = l.mul_add(acc[0], p, x);

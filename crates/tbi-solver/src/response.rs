@@ -146,7 +146,7 @@ fn lane_sums<L: Lanes>(l: L, a: &[f64], b: &[f64]) -> (f64, f64) {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let mut acc = l.zero();
-    for (x, y) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+    for (x, y) in a.as_chunks::<4>().0.iter().zip(b.as_chunks::<4>().0.iter()) {
         acc = l.mul_add(acc, l.load(x), l.load(y));
     }
     let (mut even, mut odd) = l.pair_sums(acc);

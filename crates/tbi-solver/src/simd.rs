@@ -15,10 +15,8 @@
 /// A vector of four f64 lanes and its operations (see module docs).
 pub trait Lanes: Copy {
     type V: Copy;
-    /// Load `s[0..4]`.
-    fn load(self, s: &[f64]) -> Self::V;
-    /// Store into `s[0..4]`.
-    fn store(self, v: Self::V, s: &mut [f64]);
+    fn load(self, s: &[f64; 4]) -> Self::V;
+    fn store(self, v: Self::V, s: &mut [f64; 4]);
     fn splat(self, x: f64) -> Self::V;
     fn add(self, a: Self::V, b: Self::V) -> Self::V;
     fn sub(self, a: Self::V, b: Self::V) -> Self::V;
@@ -57,12 +55,12 @@ pub struct Portable;
 impl Lanes for Portable {
     type V = [f64; 4];
     #[inline(always)]
-    fn load(self, s: &[f64]) -> [f64; 4] {
-        [s[0], s[1], s[2], s[3]]
+    fn load(self, s: &[f64; 4]) -> [f64; 4] {
+        *s
     }
     #[inline(always)]
-    fn store(self, v: [f64; 4], s: &mut [f64]) {
-        s[..4].copy_from_slice(&v);
+    fn store(self, v: [f64; 4], s: &mut [f64; 4]) {
+        *s = v;
     }
     #[inline(always)]
     fn splat(self, x: f64) -> [f64; 4] {
@@ -112,14 +110,12 @@ mod x86 {
     impl Lanes for Sse2 {
         type V = (__m128d, __m128d);
         #[inline(always)]
-        fn load(self, s: &[f64]) -> Self::V {
-            let s = &s[..4];
+        fn load(self, s: &[f64; 4]) -> Self::V {
             // SAFETY: SSE2 is baseline on x86-64; `s` has four elements (unaligned loads).
             unsafe { (_mm_loadu_pd(s.as_ptr()), _mm_loadu_pd(s.as_ptr().add(2))) }
         }
         #[inline(always)]
-        fn store(self, v: Self::V, s: &mut [f64]) {
-            let s = &mut s[..4];
+        fn store(self, v: Self::V, s: &mut [f64; 4]) {
             // SAFETY: as in `load`.
             unsafe {
                 _mm_storeu_pd(s.as_mut_ptr(), v.0);
@@ -180,14 +176,12 @@ mod x86 {
     impl Lanes for Avx {
         type V = __m256d;
         #[inline(always)]
-        fn load(self, s: &[f64]) -> __m256d {
-            let s = &s[..4];
+        fn load(self, s: &[f64; 4]) -> __m256d {
             // SAFETY: the token proves AVX; `s` has four elements (unaligned load).
             unsafe { _mm256_loadu_pd(s.as_ptr()) }
         }
         #[inline(always)]
-        fn store(self, v: __m256d, s: &mut [f64]) {
-            let s = &mut s[..4];
+        fn store(self, v: __m256d, s: &mut [f64; 4]) {
             // SAFETY: as in `load`.
             unsafe { _mm256_storeu_pd(s.as_mut_ptr(), v) }
         }
@@ -239,7 +233,7 @@ pub fn dot<L: Lanes>(l: L, a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let mut acc = l.zero();
-    for (x, y) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+    for (x, y) in a.as_chunks::<4>().0.iter().zip(b.as_chunks::<4>().0.iter()) {
         acc = l.mul_add(acc, l.load(x), l.load(y));
     }
     let mut s = l.sum(acc);
@@ -249,13 +243,41 @@ pub fn dot<L: Lanes>(l: L, a: &[f64], b: &[f64]) -> f64 {
     s
 }
 
+/// M dot products a·b_m in one pass over `a`, each exactly as [`dot`] computes it.
+#[inline(always)]
+pub fn dots<L: Lanes, const M: usize>(l: L, a: &[f64], b: [&[f64]; M]) -> [f64; M] {
+    let n = b.iter().fold(a.len(), |n, x| n.min(x.len()));
+    let (a, nb) = (&a[..n], n / 4);
+    let ab = &a.as_chunks::<4>().0[..nb];
+    let bb = b.map(|x| &x[..n].as_chunks::<4>().0[..nb]);
+    let mut acc = [l.zero(); M];
+    for k in 0..nb {
+        let xv = l.load(&ab[k]);
+        for m in 0..M {
+            acc[m] = l.mul_add(acc[m], xv, l.load(&bb[m][k]));
+        }
+    }
+    let mut out = acc.map(|v| l.sum(v));
+    for j in nb * 4..n {
+        for m in 0..M {
+            out[m] += a[j] * b[m][j];
+        }
+    }
+    out
+}
+
 /// y ← y + a·x, element by element (blocks of four, then the tail).
 #[inline(always)]
 pub fn axpy<L: Lanes>(l: L, y: &mut [f64], a: f64, x: &[f64]) {
     let n = y.len().min(x.len());
     let (y, x) = (&mut y[..n], &x[..n]);
     let av = l.splat(a);
-    for (yb, xb) in y.chunks_exact_mut(4).zip(x.chunks_exact(4)) {
+    for (yb, xb) in y
+        .as_chunks_mut::<4>()
+        .0
+        .iter_mut()
+        .zip(x.as_chunks::<4>().0.iter())
+    {
         l.store(l.mul_add(l.load(yb), l.load(xb), av), yb);
     }
     for j in n / 4 * 4..n {
@@ -269,9 +291,11 @@ pub fn scale_into<L: Lanes>(l: L, out: &mut [f64], x: &[f64], d: &[f64]) {
     let n = out.len().min(x.len()).min(d.len());
     let (out, x, d) = (&mut out[..n], &x[..n], &d[..n]);
     for ((ob, xb), db) in out
-        .chunks_exact_mut(4)
-        .zip(x.chunks_exact(4))
-        .zip(d.chunks_exact(4))
+        .as_chunks_mut::<4>()
+        .0
+        .iter_mut()
+        .zip(x.as_chunks::<4>().0.iter())
+        .zip(d.as_chunks::<4>().0.iter())
     {
         l.store(l.mul(l.load(xb), l.load(db)), ob);
     }
@@ -291,7 +315,10 @@ mod tests {
         for n in 0..a.len() {
             out.push(dot(l, &a[..n], &b[..n]));
         }
-        let (x, y) = (l.load(&a), l.load(&b[3..]));
+        let (x, y) = (
+            l.load(a[..4].try_into().unwrap()),
+            l.load(b[3..7].try_into().unwrap()),
+        );
         for v in [
             l.add(x, y),
             l.sub(x, y),
@@ -305,9 +332,18 @@ mod tests {
             out.extend([e, o]);
         }
         let mut s = [0.0; 5];
-        l.store(l.vector([1.0, 2.0, 3.0, 4.0]), &mut s[1..]);
+        l.store(
+            l.vector([1.0, 2.0, 3.0, 4.0]),
+            (&mut s[1..]).try_into().unwrap(),
+        );
         out.extend(s);
         for n in [0, 3, 4, 9, 23] {
+            let [d0, d1, d2] = dots(l, &a[..n], [&b[..n], &a[..n], &b[..n]]);
+            assert_eq!(
+                [d0, d1, d2],
+                [dot(l, &a[..n], &b[..n]), dot(l, &a[..n], &a[..n]), d0]
+            );
+            out.extend([d0, d1]);
             let mut y = b.clone();
             axpy(l, &mut y[..n], -3.7, &a);
             out.extend(&y);

@@ -17,7 +17,7 @@ use nalgebra::{Matrix6, Vector6};
 
 use crate::model::{wheel_motion, Kinematics, Model};
 use crate::newmark::{Kernel, Singular};
-use crate::simd::{axpy, dot, scale_into, Baseline, Lanes};
+use crate::simd::{axpy, dot, dots, scale_into, Baseline, Lanes};
 use crate::vehicle::UNIT_DOFS;
 
 /// Structured step kernel (see module docs), its short kernels on `L`.
@@ -303,11 +303,18 @@ impl<L: Lanes> Kernel for Structured<L> {
             let (alv, bev, gav) = (l.splat(al), l.splat(be), l.splat(ga));
             let (nkv, chv) = (l.splat(-kap), l.splat(ch));
             let blocks = g
-                .chunks_exact_mut(4)
-                .zip(psi.chunks_exact_mut(4))
-                .zip(chi.chunks_exact_mut(4))
-                .zip(phi.chunks_exact(4).zip(dphi.chunks_exact(4)))
-                .zip(kin.curv.chunks_exact(4));
+                .as_chunks_mut::<4>()
+                .0
+                .iter_mut()
+                .zip(psi.as_chunks_mut::<4>().0.iter_mut())
+                .zip(chi.as_chunks_mut::<4>().0.iter_mut())
+                .zip(
+                    phi.as_chunks::<4>()
+                        .0
+                        .iter()
+                        .zip(dphi.as_chunks::<4>().0.iter()),
+                )
+                .zip(kin.curv.as_chunks::<4>().0.iter());
             for ((((gb, pb), cb), (fb, dfb)), cvb) in blocks {
                 let (f, df) = (l.load(fb), l.load(dfb));
                 let gv = l.add(
@@ -348,7 +355,13 @@ impl<L: Lanes> Kernel for Structured<L> {
             }
         }
         // 4. Sherman–Morrison–Woodbury: S⁻¹b̂ = D⁻¹b̂ − D⁻¹Φᵀ(I + G D⁻¹ Φᵀ)⁻¹ G D⁻¹ b̂
-        for (yb, db) in self.y.chunks_exact_mut(4).zip(self.inv_d.chunks_exact(4)) {
+        for (yb, db) in self
+            .y
+            .as_chunks_mut::<4>()
+            .0
+            .iter_mut()
+            .zip(self.inv_d.as_chunks::<4>().0.iter())
+        {
             let l = self.lanes;
             l.store(l.mul(l.load(yb), l.load(db)), yb);
         }
@@ -364,14 +377,39 @@ impl<L: Lanes> Kernel for Structured<L> {
                     &self.inv_d,
                 );
             }
+            // g_i against four rows of φ∘D⁻¹ per pass
+            let lanes = self.lanes;
+            let pd = |l: usize| &self.phid[l * n..(l + 1) * n];
             for i in 0..w_on {
                 let gi = &self.g[i * n..(i + 1) * n];
-                self.s[i] = dot(self.lanes, gi, &self.y[..n]);
-                for l in 0..w_on {
-                    let delta = if i == l { 1.0 } else { 0.0 };
-                    self.cap[i * w_on + l] =
-                        delta + dot(self.lanes, gi, &self.phid[l * n..(l + 1) * n]);
+                let row = &mut self.cap[i * w_on..(i + 1) * w_on];
+                let mut l = 0;
+                while l + 4 <= w_on {
+                    let d = dots(lanes, gi, [pd(l), pd(l + 1), pd(l + 2), pd(l + 3)]);
+                    row[l..l + 4].copy_from_slice(&d);
+                    l += 4;
                 }
+                let sy = match w_on - l {
+                    0 => dots(lanes, gi, [&self.y[..n]])[0],
+                    1 => {
+                        let [c0, sy] = dots(lanes, gi, [pd(l), &self.y[..n]]);
+                        row[l] = c0;
+                        sy
+                    }
+                    2 => {
+                        let [c0, c1, sy] = dots(lanes, gi, [pd(l), pd(l + 1), &self.y[..n]]);
+                        row[l..].copy_from_slice(&[c0, c1]);
+                        sy
+                    }
+                    _ => {
+                        let [c0, c1, c2, sy] =
+                            dots(lanes, gi, [pd(l), pd(l + 1), pd(l + 2), &self.y[..n]]);
+                        row[l..].copy_from_slice(&[c0, c1, c2]);
+                        sy
+                    }
+                };
+                self.s[i] = sy;
+                row[i] += 1.0;
             }
             if !solve_small(&mut self.cap[..w_on * w_on], w_on, &mut self.s[..w_on]) {
                 return Err(Singular);
