@@ -57,6 +57,32 @@ impl Structured<Baseline> {
 }
 
 impl<L: Lanes> Structured<L> {
+    /// Factorise the constant blocks at new coefficients (a new step size).
+    #[inline(never)]
+    fn factorise(&mut self, model: &Model, cc: f64, ck: f64) -> Result<(), Singular> {
+        let br = &model.bridge;
+        for j in 0..self.n {
+            let w = br.omega[j];
+            self.d[j] = br.modal_mass_kg * (1.0 + cc * 2.0 * br.xi[j] * w + ck * w * w);
+            self.inv_d[j] = 1.0 / self.d[j];
+        }
+        for (u, unit) in model.train.units.iter().enumerate() {
+            let a = unit.mass + cc * unit.damping + ck * unit.stiffness;
+            self.ainv[u] = a.try_inverse().ok_or(Singular)?;
+            for k in unit.wheels.clone() {
+                self.ainv_e[k] = self.ainv[u] * model.train.wheels[k].pattern;
+            }
+            for k in unit.wheels.clone() {
+                let ek = model.train.wheels[k].pattern;
+                for l in unit.wheels.clone() {
+                    self.h[k * self.hw + (l - unit.wheels.start)] = ek.dot(&self.ainv_e[l]);
+                }
+            }
+        }
+        self.coeffs = Some((cc, ck));
+        Ok(())
+    }
+
     pub fn with_lanes(model: &Model, lanes: L) -> Structured<L> {
         let n = model.modes();
         let nw = model.train.wheels.len();
@@ -164,31 +190,12 @@ fn solve_small(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
 }
 
 impl<L: Lanes> Kernel for Structured<L> {
+    #[inline(always)]
     fn set_coefficients(&mut self, model: &Model, cc: f64, ck: f64) -> Result<(), Singular> {
         if self.coeffs == Some((cc, ck)) {
             return Ok(());
         }
-        let br = &model.bridge;
-        for j in 0..self.n {
-            let w = br.omega[j];
-            self.d[j] = br.modal_mass_kg * (1.0 + cc * 2.0 * br.xi[j] * w + ck * w * w);
-            self.inv_d[j] = 1.0 / self.d[j];
-        }
-        for (u, unit) in model.train.units.iter().enumerate() {
-            let a = unit.mass + cc * unit.damping + ck * unit.stiffness;
-            self.ainv[u] = a.try_inverse().ok_or(Singular)?;
-            for k in unit.wheels.clone() {
-                self.ainv_e[k] = self.ainv[u] * model.train.wheels[k].pattern;
-            }
-            for k in unit.wheels.clone() {
-                let ek = model.train.wheels[k].pattern;
-                for l in unit.wheels.clone() {
-                    self.h[k * self.hw + (l - unit.wheels.start)] = ek.dot(&self.ainv_e[l]);
-                }
-            }
-        }
-        self.coeffs = Some((cc, ck));
-        Ok(())
+        self.factorise(model, cc, ck)
     }
 
     #[inline(always)]
