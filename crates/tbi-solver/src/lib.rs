@@ -13,6 +13,8 @@
 //! * [`model::Model`] — the resolved model; [`bridge::Bridge`], [`vehicle::Train`], [`track::Track`];
 //! * [`newmark::integrate`] — the time integration, over a [`newmark::Kernel`]:
 //!   [`structured::Structured`] (production) or [`monolithic::Monolithic`] (dense reference);
+//! * [`simd`] — the four-lane vector kernels of the step loop (AVX at run time, SSE2 baseline,
+//!   bit-identical);
 //! * [`response::Summary`], [`response::History`] — the results;
 //! * [`reference`] — closed forms and benchmarks with known answers.
 //!
