@@ -15,6 +15,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::case::{AmplitudeConvention, RandomSpec, SpectrumKind, TrackSpec};
+use crate::simd::{Baseline, Lanes};
 
 /// Frýba's six-class FRA roughness coefficients A [m³/cycle] for classes 1…6 (MODEL.md §3).
 pub const FRA_FRYBA_A: [f64; 6] = [15.53e-8, 8.85e-8, 4.92e-8, 2.75e-8, 1.57e-8, 0.98e-8];
@@ -213,29 +214,10 @@ impl RandomProfile {
             inv_h2: 1.0 / (h * h),
             coef: Vec::new(),
         };
-        // Node values of the windowed sum, harmonics advanced by phasor rotation.
+        // Node values of the sum, harmonics advanced by phasor rotation (four at a time).
         let nodes = cells + 1;
         let mut f = vec![[0.0f64; 3]; nodes];
-        let hs = &p.harmonics;
-        for k in 0..hs.amplitude.len() {
-            let (a, w) = (hs.amplitude[k], hs.wavenumber[k]);
-            let (mut s, mut c) = (w * x_lo + hs.phase[k]).sin_cos();
-            let (ds, dc) = (w * h).sin_cos();
-            for (i, node) in f.iter_mut().enumerate() {
-                if i % 256 == 0 && i > 0 {
-                    // re-anchor the rotation to keep round-off at machine level
-                    let (s2, c2) = (w * (x_lo + i as f64 * h) + hs.phase[k]).sin_cos();
-                    s = s2;
-                    c = c2;
-                }
-                node[0] += a * c;
-                node[1] -= a * w * s;
-                node[2] -= a * w * w * c;
-                let sn = s * dc + c * ds;
-                c = c * dc - s * ds;
-                s = sn;
-            }
-        }
+        tabulate_fastest(&p.harmonics, x_lo, h, &mut f);
         for (i, node) in f.iter_mut().enumerate() {
             let x = x_lo + i as f64 * h;
             let (wv, w1, w2) = window(x, fade_start_m, fade_len_m);
@@ -289,6 +271,82 @@ impl RandomProfile {
         let p1 = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
         let p2 = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]));
         (p, p1 * self.inv_h, p2 * self.inv_h2)
+    }
+}
+
+/// The sum (r, r′, r″) of the harmonics at the nodes x_lo + i h into `f`, on the widest lanes
+/// the CPU has (the same bits on every width).
+fn tabulate_fastest(hs: &Harmonics, x_lo: f64, h: f64, f: &mut [[f64; 3]]) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(avx) = crate::simd::Avx::detect() {
+        // SAFETY: the token proves the CPU has AVX2.
+        return unsafe { tabulate_avx2(avx, hs, x_lo, h, f) };
+    }
+    tabulate(Baseline::default(), hs, x_lo, h, f);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn tabulate_avx2(
+    l: crate::simd::Avx,
+    hs: &Harmonics,
+    x_lo: f64,
+    h: f64,
+    f: &mut [[f64; 3]],
+) {
+    tabulate(l, hs, x_lo, h, f);
+}
+
+/// [`tabulate_fastest`] on `l`: node by node, the harmonics four at a time, each harmonic's
+/// (sin, cos) advanced by the rotation by w h and re-anchored every 256 nodes to keep the
+/// round-off at machine level. Padding harmonics have zero amplitude.
+#[inline(always)]
+pub fn tabulate<L: Lanes>(l: L, hs: &Harmonics, x_lo: f64, h: f64, f: &mut [[f64; 3]]) {
+    let nh = hs.amplitude.len();
+    let np = nh.div_ceil(4) * 4;
+    let pad = |v: &dyn Fn(usize) -> f64| -> Vec<f64> {
+        (0..np).map(|k| if k < nh { v(k) } else { 0.0 }).collect()
+    };
+    let (a, w, ph) = (&hs.amplitude, &hs.wavenumber, &hs.phase);
+    let amp = pad(&|k| a[k]);
+    let aw = pad(&|k| a[k] * w[k]);
+    let aw2 = pad(&|k| a[k] * w[k] * w[k]);
+    let (mut ds, mut dc) = (vec![0.0; np], vec![1.0; np]);
+    for k in 0..nh {
+        (ds[k], dc[k]) = (w[k] * h).sin_cos();
+    }
+    let (mut s, mut c) = (vec![0.0; np], vec![0.0; np]);
+    let blocks = |v: &[f64]| -> Vec<[f64; 4]> { v.as_chunks::<4>().0.to_vec() };
+    let (amp, aw, aw2, ds, dc) = (
+        blocks(&amp),
+        blocks(&aw),
+        blocks(&aw2),
+        blocks(&ds),
+        blocks(&dc),
+    );
+    let nb = np / 4;
+    for (i, node) in f.iter_mut().enumerate() {
+        if i % 256 == 0 {
+            let x = x_lo + i as f64 * h;
+            for k in 0..nh {
+                (s[k], c[k]) = (w[k] * x + ph[k]).sin_cos();
+            }
+        }
+        let (sb, cb) = (
+            &mut s.as_chunks_mut::<4>().0[..nb],
+            &mut c.as_chunks_mut::<4>().0[..nb],
+        );
+        let mut acc = [l.zero(); 3];
+        for b in 0..nb {
+            let (sv, cv) = (l.load(&sb[b]), l.load(&cb[b]));
+            acc[0] = l.mul_add(acc[0], l.load(&amp[b]), cv);
+            acc[1] = l.sub(acc[1], l.mul(l.load(&aw[b]), sv));
+            acc[2] = l.sub(acc[2], l.mul(l.load(&aw2[b]), cv));
+            let (dsv, dcv) = (l.load(&ds[b]), l.load(&dc[b]));
+            l.store(l.add(l.mul(sv, dcv), l.mul(cv, dsv)), &mut sb[b]);
+            l.store(l.sub(l.mul(cv, dcv), l.mul(sv, dsv)), &mut cb[b]);
+        }
+        *node = acc.map(|v| l.sum(v));
     }
 }
 
@@ -368,5 +426,57 @@ impl Track {
             .iter()
             .flat_map(|d| [d.start_m, d.start_m + d.length_m])
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simd::Portable;
+
+    /// The tabulated node sums on every lane width: the same bits, and the direct sum of the
+    /// harmonics to round-off (181 harmonics: a partial last block of four).
+    #[test]
+    fn node_sums_equal_on_every_width_and_match_the_direct_sum() {
+        let spec = RandomSpec {
+            class: Some(4),
+            harmonics: 181,
+            seed: 3,
+            ..Default::default()
+        };
+        let hs = Harmonics::from_spec(&spec);
+        let (x_lo, h, nodes) = (-40.0, 0.1, 1300);
+        let mut f = vec![[0.0; 3]; nodes];
+        tabulate(Portable, &hs, x_lo, h, &mut f);
+        // the largest each sum can be: Σ a, Σ a w, Σ a w²
+        let bound = |p: i32| -> f64 {
+            (0..181)
+                .map(|k| hs.amplitude[k] * hs.wavenumber[k].powi(p))
+                .sum()
+        };
+        let bounds = [bound(0), bound(1), bound(2)];
+        let mut worst: f64 = 0.0;
+        for (i, node) in f.iter().enumerate().step_by(7) {
+            let (r, r1, r2) = hs.eval(x_lo + i as f64 * h);
+            for (d, b) in [node[0] - r, node[1] - r1, node[2] - r2].iter().zip(bounds) {
+                worst = worst.max(d.abs() / b);
+            }
+        }
+        println!("tabulated node sums vs direct sum: max error {worst:.2e} of Σ a w^p");
+        assert!(worst < 1e-13, "tabulated node sums vs direct: {worst:e}");
+        #[cfg(target_arch = "x86_64")]
+        {
+            let mut g = vec![[0.0; 3]; nodes];
+            tabulate(crate::simd::Sse2, &hs, x_lo, h, &mut g);
+            assert_eq!(f, g);
+            if let Some(avx) = crate::simd::Avx::detect() {
+                let mut g = vec![[0.0; 3]; nodes];
+                tabulate(avx, &hs, x_lo, h, &mut g);
+                assert_eq!(f, g);
+                let mut g = vec![[0.0; 3]; nodes];
+                tabulate_fastest(&hs, x_lo, h, &mut g);
+                assert_eq!(f, g);
+            }
+        }
     }
 }
