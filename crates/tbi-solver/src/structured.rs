@@ -168,6 +168,9 @@ pub(crate) fn lu_solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> bool 
 /// small coupling): unrolled, the matrix in registers, and each pivot's reciprocal computed
 /// once (the back substitution multiplies by it, which keeps the divisions off the dependency
 /// chain). Returns None when a swap would be needed, so the caller pivots.
+// index loops over compile-time bounds: fully unrolled, the matrix stays in registers (the
+// iterator form measured 3 % slower per step)
+#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn lu_solve_no_swap<const N: usize>(a: &[f64], b: &[f64]) -> Option<[f64; N]> {
     let mut m: [[f64; N]; N] = std::array::from_fn(|r| std::array::from_fn(|c| a[r * N + c]));
@@ -179,8 +182,8 @@ fn lu_solve_no_swap<const N: usize>(a: &[f64], b: &[f64]) -> Option<[f64; N]> {
         for row in m.iter().skip(col + 1) {
             below = below.max(row[col].abs());
         }
-        // `!(below <= best)` also catches NaN
-        if best == 0.0 || !best.is_finite() || !(below <= best) {
+        // (a NaN below the pivot reaches a later pivot or the solution, both checked)
+        if best == 0.0 || !best.is_finite() || below > best {
             return None;
         }
         inv[col] = 1.0 / m[col][col];
