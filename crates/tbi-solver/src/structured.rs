@@ -20,19 +20,36 @@ use crate::newmark::{Kernel, Singular};
 use crate::simd::{axpy, dot, dots, scale_into, Baseline, Lanes};
 use crate::vehicle::UNIT_DOFS;
 
-/// Structured step kernel (see module docs), its short kernels on `L`.
-pub struct Structured<L: Lanes = Baseline> {
-    lanes: L,
-    n: usize,
+/// The blocks of the effective matrix that depend only on (c_C, c_K), factorised.
+#[derive(Clone)]
+struct Factors {
     coeffs: Option<(f64, f64)>,
-    d: Vec<f64>,
     inv_d: Vec<f64>,
-    /// φ_l / D for on-span slot l (W × n).
-    phid: Vec<f64>,
     ainv: Vec<Matrix6<f64>>,
     ainv_e: Vec<Vector6<f64>>,
     /// H_kl, row k (global wheel), column l − first wheel of unit(k).
     h: Vec<f64>,
+}
+
+/// Which of the three factor sets: the equilibrium one (c_C = c_K = 0, after every event),
+/// the nominal step's, and one for the sub-steps of an event.
+const EQUILIBRIUM: usize = 0;
+const NOMINAL: usize = 1;
+const SCRATCH: usize = 2;
+
+/// Structured step kernel (see module docs), its short kernels on `L`.
+pub struct Structured<L: Lanes = Baseline> {
+    lanes: L,
+    n: usize,
+    /// Factor sets (see [`EQUILIBRIUM`]) and the one in use: a step of the nominal size, an
+    /// equilibrium solve and a split step around an event each find theirs without
+    /// refactorising the first two.
+    fac: [Factors; 3],
+    cur: usize,
+    /// Consecutive steps the current set has served.
+    steady: usize,
+    /// φ_l / D for on-span slot l (W × n).
+    phid: Vec<f64>,
     hw: usize,
     slot_of: Vec<Option<usize>>,
     /// Units at rest off the span on a zero rail at the current configuration.
@@ -57,29 +74,55 @@ impl Structured<Baseline> {
 }
 
 impl<L: Lanes> Structured<L> {
-    /// Factorise the constant blocks at new coefficients (a new step size).
+    /// Factorise the constant blocks at (c_C, c_K) into factor set `slot`.
     #[inline(never)]
-    fn factorise(&mut self, model: &Model, cc: f64, ck: f64) -> Result<(), Singular> {
+    fn factorise(&mut self, model: &Model, slot: usize, cc: f64, ck: f64) -> Result<(), Singular> {
         let br = &model.bridge;
+        let f = &mut self.fac[slot];
+        f.coeffs = None;
         for j in 0..self.n {
             let w = br.omega[j];
-            self.d[j] = br.modal_mass_kg * (1.0 + cc * 2.0 * br.xi[j] * w + ck * w * w);
-            self.inv_d[j] = 1.0 / self.d[j];
+            let d = br.modal_mass_kg * (1.0 + cc * 2.0 * br.xi[j] * w + ck * w * w);
+            f.inv_d[j] = 1.0 / d;
         }
         for (u, unit) in model.train.units.iter().enumerate() {
             let a = unit.mass + cc * unit.damping + ck * unit.stiffness;
-            self.ainv[u] = a.try_inverse().ok_or(Singular)?;
+            f.ainv[u] = a.try_inverse().ok_or(Singular)?;
             for k in unit.wheels.clone() {
-                self.ainv_e[k] = self.ainv[u] * model.train.wheels[k].pattern;
+                f.ainv_e[k] = f.ainv[u] * model.train.wheels[k].pattern;
             }
             for k in unit.wheels.clone() {
                 let ek = model.train.wheels[k].pattern;
                 for l in unit.wheels.clone() {
-                    self.h[k * self.hw + (l - unit.wheels.start)] = ek.dot(&self.ainv_e[l]);
+                    f.h[k * self.hw + (l - unit.wheels.start)] = ek.dot(&f.ainv_e[l]);
                 }
             }
         }
-        self.coeffs = Some((cc, ck));
+        f.coeffs = Some((cc, ck));
+        Ok(())
+    }
+
+    /// The factor set for (c_C, c_K): the equilibrium set for (0, 0); else the nominal set if
+    /// it matches, else the scratch set, refactorised if needed. A scratch set that served
+    /// several consecutive steps is a step size in steady use: it becomes the nominal set.
+    #[inline(never)]
+    fn select(&mut self, model: &Model, cc: f64, ck: f64) -> Result<(), Singular> {
+        let key = Some((cc, ck));
+        if self.cur == SCRATCH && self.steady > 1 {
+            self.fac.swap(NOMINAL, SCRATCH);
+        }
+        let slot = if cc == 0.0 && ck == 0.0 {
+            EQUILIBRIUM
+        } else if self.fac[NOMINAL].coeffs == key || self.fac[NOMINAL].coeffs.is_none() {
+            NOMINAL
+        } else {
+            SCRATCH
+        };
+        if self.fac[slot].coeffs != key {
+            self.factorise(model, slot, cc, ck)?;
+        }
+        self.cur = slot;
+        self.steady = 0;
         Ok(())
     }
 
@@ -94,16 +137,20 @@ impl<L: Lanes> Structured<L> {
             .map(|u| u.wheels.len())
             .max()
             .unwrap_or(0);
-        Structured {
-            lanes,
-            n,
+        let factors = Factors {
             coeffs: None,
-            d: vec![0.0; n],
             inv_d: vec![0.0; n],
-            phid: vec![0.0; nw * n],
             ainv: vec![Matrix6::zeros(); nu],
             ainv_e: vec![Vector6::zeros(); nw],
             h: vec![0.0; nw * hw],
+        };
+        Structured {
+            lanes,
+            n,
+            fac: [factors.clone(), factors.clone(), factors],
+            cur: EQUILIBRIUM,
+            steady: 0,
+            phid: vec![0.0; nw * n],
             hw,
             slot_of: vec![None; nw],
             idle: vec![false; nu],
@@ -254,10 +301,11 @@ fn solve_small(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
 impl<L: Lanes> Kernel for Structured<L> {
     #[inline(always)]
     fn set_coefficients(&mut self, model: &Model, cc: f64, ck: f64) -> Result<(), Singular> {
-        if self.coeffs == Some((cc, ck)) {
+        if self.fac[self.cur].coeffs == Some((cc, ck)) {
+            self.steady += 1;
             return Ok(());
         }
-        self.factorise(model, cc, ck)
+        self.select(model, cc, ck)
     }
 
     #[inline(always)]
@@ -331,7 +379,8 @@ impl<L: Lanes> Kernel for Structured<L> {
         a: &mut [f64],
     ) -> Result<(), Singular> {
         let n = self.n;
-        let (cc, ck) = self.coeffs.expect("coefficients set before solve");
+        let fac = &self.fac[self.cur];
+        let (cc, ck) = fac.coeffs.expect("coefficients set before solve");
         let v = model.speed_m_s;
         let wheels = &model.train.wheels;
         let w_on = kin.on.len();
@@ -341,7 +390,7 @@ impl<L: Lanes> Kernel for Structured<L> {
             self.yx[ui] = if self.idle[ui] {
                 Vector6::zeros()
             } else {
-                self.ainv[ui] * Vector6::from_column_slice(&b[o..o + UNIT_DOFS])
+                fac.ainv[ui] * Vector6::from_column_slice(&b[o..o + UNIT_DOFS])
             };
         }
         // 2. b̂_q = b_q − A_qx y  (= b_q + Σ φ_k κ_k e_kᵀ y_u)
@@ -418,7 +467,7 @@ impl<L: Lanes> Kernel for Structured<L> {
                 if wheels[kl].unit != ui {
                     break;
                 }
-                let f = self.kappa[i] * self.h[k * self.hw + (kl - start)];
+                let f = self.kappa[i] * fac.h[k * self.hw + (kl - start)];
                 let chi = &self.chi[l * n..(l + 1) * n];
                 axpy(self.lanes, &mut self.g[i * n..(i + 1) * n], f, chi);
             }
@@ -429,13 +478,13 @@ impl<L: Lanes> Kernel for Structured<L> {
             .as_chunks_mut::<4>()
             .0
             .iter_mut()
-            .zip(self.inv_d.as_chunks::<4>().0.iter())
+            .zip(fac.inv_d.as_chunks::<4>().0.iter())
         {
             let l = self.lanes;
             l.store(l.mul(l.load(yb), l.load(db)), yb);
         }
         for j in n / 4 * 4..n {
-            self.y[j] *= self.inv_d[j];
+            self.y[j] *= fac.inv_d[j];
         }
         if w_on > 0 {
             for l in 0..w_on {
@@ -443,7 +492,7 @@ impl<L: Lanes> Kernel for Structured<L> {
                     self.lanes,
                     &mut self.phid[l * n..(l + 1) * n],
                     kin.phi(l),
-                    &self.inv_d,
+                    &fac.inv_d,
                 );
             }
             // g_i against four rows of φ∘D⁻¹ per pass
@@ -498,7 +547,7 @@ impl<L: Lanes> Kernel for Structured<L> {
             let c = dot(self.lanes, &self.chi[i * n..(i + 1) * n], &a[..n]);
             if c != 0.0 {
                 let o = model.unit_offset(wheels[k].unit);
-                let ae = &self.ainv_e[k];
+                let ae = &fac.ainv_e[k];
                 for d in 0..UNIT_DOFS {
                     a[o + d] -= ae[d] * c;
                 }
@@ -520,7 +569,8 @@ impl<L: Lanes> Kernel for Structured<L> {
         out: &mut [f64],
     ) {
         let n = self.n;
-        let (cc, ck) = self.coeffs.expect("coefficients set before solve");
+        let fac = &self.fac[self.cur];
+        let (cc, ck) = fac.coeffs.expect("coefficients set before solve");
         let mut slot = 0;
         for (k, wh) in model.train.wheels.iter().enumerate() {
             let o = model.unit_offset(wh.unit);
