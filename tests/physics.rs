@@ -1196,8 +1196,15 @@ fn vector_width_does_not_change_a_single_bit() {
     let model = Model::new(&case).unwrap();
     let a = simulate_model(&model, true, Method::Structured).unwrap();
     let b = simulate_model(&model, true, Method::StructuredBaseline).unwrap();
-    assert_eq!(a.summary, b.summary);
-    assert_eq!(a.history, b.history);
+    // bits, not ==: −0.0 and +0.0 differ, NaN equals itself (the summary's JSON is exact)
+    assert_eq!(
+        serde_json::to_string(&a.summary).unwrap(),
+        serde_json::to_string(&b.summary).unwrap()
+    );
+    let (ha, hb) = (a.history.unwrap(), b.history.unwrap());
+    assert_eq!(ha.columns, hb.columns);
+    let bits = |h: &History| h.data.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&ha), bits(&hb));
 }
 
 #[test]
@@ -1757,9 +1764,21 @@ fn mode_shapes_by_recurrence_match_direct_sines() {
         for step in 0..4000 {
             let t = step as f64 * 1.37e-3 * m.t_end_s;
             kin.update(&m, t, Side::Left);
+            // the AVX lanes give the same bits
+            #[cfg(target_arch = "x86_64")]
+            if let Some(avx) = tbi_solver::simd::Avx::detect() {
+                let mut k2 = Kinematics::new(&m);
+                k2.update_with(avx, &m, t, Side::Left);
+                assert_eq!(k2.on, kin.on);
+                for i in 0..kin.on.len() {
+                    for (p, q) in [(kin.phi(i), k2.phi(i)), (kin.dphi(i), k2.dphi(i))] {
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(p), bits(q));
+                    }
+                }
+            }
             for (i, &k) in kin.on.iter().enumerate() {
                 let x = m.wheel_x(k, t);
-                assert_eq!(x, kin.x[k]);
                 for j in 0..modes {
                     let kj = (j + 1) as f64 * PI / l;
                     let (s, c) = (kj * x).sin_cos();

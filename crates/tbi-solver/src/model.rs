@@ -119,8 +119,8 @@ pub struct Kinematics {
     /// φ(x_k) for on-span wheel slot i at `phi[i*stride..i*stride + n]` (the padding past n
     /// and the rows past the wheels on the span are scratch).
     pub phi: Vec<f64>,
-    /// φ′(x_k), same layout.
-    pub dphi: Vec<f64>,
+    /// φ′(x_k), same layout; read through [`Kinematics::dphi`].
+    dphi: Vec<f64>,
     /// −(jπ/L)², j = 1…n: φ″_j = curv_j φ_j for the sine modes (not stored per wheel).
     pub curv: Vec<f64>,
     /// jπ/L, j = 1…n, zero-padded to `stride`.

@@ -111,7 +111,8 @@ mod x86 {
         type V = (__m128d, __m128d);
         #[inline(always)]
         fn load(self, s: &[f64; 4]) -> Self::V {
-            // SAFETY: SSE2 is baseline on x86-64; `s` has four elements (unaligned loads).
+            // SAFETY: SSE2 is part of x86-64 (its ABI passes f64 in SSE registers); `s` has
+            // four elements (unaligned loads).
             unsafe { (_mm_loadu_pd(s.as_ptr()), _mm_loadu_pd(s.as_ptr().add(2))) }
         }
         #[inline(always)]
@@ -169,7 +170,7 @@ mod x86 {
     impl Avx {
         /// The token, if this CPU has AVX2 (the step loop is compiled for AVX2).
         pub fn detect() -> Option<Avx> {
-            std::arch::is_x86_feature_detected!("avx2").then_some(Avx(()))
+            std::arch::is_x86_feature_detected!("avx2").then(|| Avx(()))
         }
     }
 
@@ -243,7 +244,8 @@ pub fn dot<L: Lanes>(l: L, a: &[f64], b: &[f64]) -> f64 {
     s
 }
 
-/// M dot products a·b_m in one pass over `a`, each exactly as [`dot`] computes it.
+/// M dot products a·b_m in one pass over `a`, each exactly as [`dot`] computes it (all cut to
+/// the shortest length; the callers pass rows of one length).
 #[inline(always)]
 pub fn dots<L: Lanes, const M: usize>(l: L, a: &[f64], b: [&[f64]; M]) -> [f64; M] {
     let n = b.iter().fold(a.len(), |n, x| n.min(x.len()));
@@ -360,12 +362,15 @@ mod tests {
             .map(|i| (i as f64 * 0.37).sin() * 1e3 * ((i as f64 * 1.91).cos() / 7.0))
             .sum();
         assert!((p[5] - direct).abs() <= 1e-12 * direct.abs().max(1.0));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         #[cfg(target_arch = "x86_64")]
         {
-            assert_eq!(p, kernels(Sse2));
-            if let Some(avx) = Avx::detect() {
-                assert_eq!(p, kernels(avx));
+            assert_eq!(bits(&p), bits(&kernels(Sse2)));
+            match Avx::detect() {
+                Some(avx) => assert_eq!(bits(&p), bits(&kernels(avx))),
+                None => eprintln!("no AVX2 on this CPU: the AVX lanes are not compared"),
             }
         }
+        let _ = bits;
     }
 }

@@ -620,6 +620,11 @@ mod tests {
                     a.iter_mut().for_each(|x| *x *= 1e7); // scale does not matter
                 }
                 let b: Vec<f64> = (0..m).map(|_| rnd()).collect();
+                // which path: no swap for I + small, a swap for the reversed rows
+                if m == 4 {
+                    let fast = lu_solve_no_swap::<4>(&a, &b);
+                    assert_eq!(fast.is_some(), case != 1, "case {case}: no-swap path taken");
+                }
                 let dense = nalgebra::DMatrix::from_row_slice(m, m, &a);
                 let want = dense
                     .clone()
@@ -630,6 +635,16 @@ mod tests {
                 assert!(solve_small(&mut a2, m, &mut x), "m = {m}, case {case}");
                 let err = (0..m).map(|i| (x[i] - want[i]).abs()).fold(0.0, f64::max) / want.amax();
                 assert!(err < 1e-13, "m = {m}, case {case}: {err:e}");
+            }
+            // a NaN below the first pivot: no fast path, and the solve reports failure
+            if m >= 2 {
+                let mut a: Vec<f64> = (0..m * m).map(|_| 0.1 * rnd()).collect();
+                for i in 0..m {
+                    a[i * m + i] += 1.0;
+                }
+                a[m] = f64::NAN;
+                let mut b = vec![1.0; m];
+                assert!(!solve_small(&mut a, m, &mut b), "m = {m}: NaN not reported");
             }
             // exactly singular (a zero row): reported, not a solution of huge numbers
             {

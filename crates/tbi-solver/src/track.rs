@@ -464,19 +464,24 @@ mod tests {
         }
         println!("tabulated node sums vs direct sum: max error {worst:.2e} of Σ a w^p");
         assert!(worst < 1e-13, "tabulated node sums vs direct: {worst:e}");
+        let bits = |v: &[[f64; 3]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
         #[cfg(target_arch = "x86_64")]
         {
             let mut g = vec![[0.0; 3]; nodes];
             tabulate(crate::simd::Sse2, &hs, x_lo, h, &mut g);
-            assert_eq!(f, g);
-            if let Some(avx) = crate::simd::Avx::detect() {
-                let mut g = vec![[0.0; 3]; nodes];
-                tabulate(avx, &hs, x_lo, h, &mut g);
-                assert_eq!(f, g);
-                let mut g = vec![[0.0; 3]; nodes];
-                tabulate_fastest(&hs, x_lo, h, &mut g);
-                assert_eq!(f, g);
+            assert_eq!(bits(&f), bits(&g));
+            match crate::simd::Avx::detect() {
+                Some(avx) => {
+                    let mut g = vec![[0.0; 3]; nodes];
+                    tabulate(avx, &hs, x_lo, h, &mut g);
+                    assert_eq!(bits(&f), bits(&g));
+                    let mut g = vec![[0.0; 3]; nodes];
+                    tabulate_fastest(&hs, x_lo, h, &mut g);
+                    assert_eq!(bits(&f), bits(&g));
+                }
+                None => eprintln!("no AVX2 on this CPU: the AVX lanes are not compared"),
             }
         }
+        let _ = bits;
     }
 }
