@@ -12,6 +12,11 @@
 //! Eliminating the vehicles leaves the Schur complement S = D + Φᵀ G (rows g_k = ψ_k +
 //! κ_k Σ_{l ∈ unit(k)} H_kl χ_l, H_kl = e_kᵀ A_v⁻¹ e_l), solved by Sherman–Morrison–Woodbury
 //! with a W×W capacitance matrix: O(n W² + W³ + 36 U) per step, no allocation.
+//!
+//! The (c_C, c_K)-dependent factors are kept for three step sizes at once: the equilibrium
+//! solve after an event (0, 0), the nominal step, and an event's sub-step, so an event costs
+//! the factorisation of its two sub-steps only. The short kernels run on [`Lanes`] (four
+//! doubles; AVX or SSE2), bit-identical across widths.
 
 use nalgebra::{Matrix6, Vector6};
 
