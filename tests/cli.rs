@@ -39,6 +39,34 @@ fn small_study() -> Value {
     })
 }
 
+/// A 60-job study (3 speeds × 2 classes × 10 samples, 2 cars, 10 modes), ~30 ms per job: long
+/// enough to be interrupted mid-way. Written to `dir/s.json`.
+fn sixty_job_study(dir: &Path, name: &str, seed: u64) -> PathBuf {
+    let s = json!({
+        "name": name, "seed": seed, "samples": 10,
+        "base": {"vehicle": {"cars": 2}, "bridge": {"modes": 10}},
+        "grid": [
+            {"path": "speed_m_s", "values": [30, 50, 70]},
+            {"path": "track.random.class", "values": [4, 6]}
+        ]
+    });
+    write(dir, "s.json", &s)
+}
+
+/// `tbi run STUDY --out OUT -q`, which must succeed.
+fn run_ok(study: &Path, out: &Path) {
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .success();
+}
+
 /// Start `tbi ARGS`, SIGKILL it once `records` has `lines` lines; returns the lines written.
 fn run_and_sigkill(args: &[&str], records: &Path, lines: usize) -> usize {
     let bin = assert_cmd::cargo::cargo_bin("tbi");
@@ -306,27 +334,9 @@ fn statistics_match_an_independent_computation() {
 #[test]
 fn sigkill_then_resume_gives_the_uninterrupted_results() {
     let tmp = tempfile::tempdir().unwrap();
-    // ~60 jobs of ~30 ms each: long enough to be killed mid-way
-    let s = json!({
-        "name": "kill", "seed": 3, "samples": 10,
-        "base": {"vehicle": {"cars": 2}, "bridge": {"modes": 10}},
-        "grid": [
-            {"path": "speed_m_s", "values": [30, 50, 70]},
-            {"path": "track.random.class", "values": [4, 6]}
-        ]
-    });
-    let study = write(tmp.path(), "s.json", &s);
+    let study = sixty_job_study(tmp.path(), "kill", 3);
     let full = tmp.path().join("full");
-    tbi()
-        .args([
-            "run",
-            study.to_str().unwrap(),
-            "--out",
-            full.to_str().unwrap(),
-            "-q",
-        ])
-        .assert()
-        .success();
+    run_ok(&study, &full);
     let want = records(&full);
     assert_eq!(want.len(), 60);
 
@@ -686,23 +696,9 @@ fn slurm_scripts_bake_in_the_shard_count_and_user_lines() {
 #[test]
 fn a_shard_killed_by_sigkill_and_rerun_merges_to_the_local_results() {
     let tmp = tempfile::tempdir().unwrap();
-    let s = json!({
-        "name": "kill shard", "seed": 9, "samples": 10,
-        "base": {"vehicle": {"cars": 2}, "bridge": {"modes": 10}},
-        "grid": [{"path": "speed_m_s", "values": [30, 50, 70]}, {"path": "track.random.class", "values": [4, 6]}]
-    });
-    let study = write(tmp.path(), "s.json", &s);
+    let study = sixty_job_study(tmp.path(), "kill shard", 9);
     let local = tmp.path().join("local");
-    tbi()
-        .args([
-            "run",
-            study.to_str().unwrap(),
-            "--out",
-            local.to_str().unwrap(),
-            "-q",
-        ])
-        .assert()
-        .success();
+    run_ok(&study, &local);
     let d = tmp.path().join("sh");
     let ds = d.to_str().unwrap().to_string();
     tbi()
@@ -763,23 +759,9 @@ fn a_shard_killed_by_sigkill_and_rerun_merges_to_the_local_results() {
 #[test]
 fn ctrl_c_stops_cleanly_keeping_finished_jobs() {
     let tmp = tempfile::tempdir().unwrap();
-    let s = json!({
-        "name": "interrupt", "seed": 4, "samples": 10,
-        "base": {"vehicle": {"cars": 2}, "bridge": {"modes": 10}},
-        "grid": [{"path": "speed_m_s", "values": [30, 50, 70]}, {"path": "track.random.class", "values": [4, 6]}]
-    });
-    let study = write(tmp.path(), "s.json", &s);
+    let study = sixty_job_study(tmp.path(), "interrupt", 4);
     let full = tmp.path().join("full");
-    tbi()
-        .args([
-            "run",
-            study.to_str().unwrap(),
-            "--out",
-            full.to_str().unwrap(),
-            "-q",
-        ])
-        .assert()
-        .success();
+    run_ok(&study, &full);
     let d = tmp.path().join("int");
     let jobs = d.join("jobs.jsonl");
     let bin = assert_cmd::cargo::cargo_bin("tbi");
