@@ -580,9 +580,9 @@ fn sprung_mass_case(modes: usize, dt: f64) -> Case {
         speed_m_s: Some(SM_V),
         bridge: BridgeSpec {
             span_m: Some(SM_L),
-            youngs_modulus_pa: Some(2.87e9),
-            second_moment_m4: Some(2.90),
-            mass_per_length_kg_m: Some(SM_M),
+            youngs_modulus_pa: Some(2.87e9.into()),
+            second_moment_m4: Some(2.90.into()),
+            mass_per_length_kg_m: Some(SM_M.into()),
             damping_ratio: Some(Damping::Uniform(0.0)),
             modes: Some(modes),
             ..Default::default()
@@ -1296,7 +1296,7 @@ fn deck_points_by_mirror_pairs_equal_the_direct_sum() {
             }
             rec.observe(&model, step as f64 * 1e-3, &u, &a, &contact, true)
                 .unwrap();
-            for &x in &br.deck_points_m {
+            for &x in &br.spans[0].deck_points_m {
                 let mut phi = vec![0.0; n];
                 br.shapes(x, &mut phi);
                 let all: f64 = phi.iter().zip(&a[..n]).map(|(p, q)| p * q).sum();
@@ -1330,8 +1330,8 @@ fn bridge_given_by_first_frequency() {
     assert!(rel(model.bridge.first_frequency_hz(), 3.24) < 1e-12);
     // EI = m (2 f₁ L²/π)²; with f₁ = 3.24 Hz this is the default E·I (docs/parameters.md) to 4 digits
     let ei_f = MASS_PER_M * (2.0 * 3.24 * SPAN * SPAN / PI).powi(2);
-    assert!(rel(model.bridge.ei_n_m2, ei_f) < 1e-12);
-    assert!(rel(model.bridge.ei_n_m2, ei()) < 1e-4);
+    assert!(rel(model.bridge.spans[0].ei_n_m2, ei_f) < 1e-12);
+    assert!(rel(model.bridge.spans[0].ei_n_m2, ei()) < 1e-4);
     for (j, w) in model.bridge.omega.iter().enumerate() {
         let jj = (j + 1) as f64;
         assert!(rel(*w, jj * jj * 2.0 * PI * 3.24) < 1e-12);
@@ -1830,7 +1830,7 @@ fn mode_shapes_by_recurrence_match_direct_sines() {
         case.bridge.modes = Some(modes);
         case.speed_m_s = Some(20.0);
         let m = model_of(&case);
-        let l = m.bridge.span_m;
+        let l = m.bridge.length_m;
         let mut kin = Kinematics::new(&m);
         let mut worst: f64 = 0.0;
         let mut seen = 0;

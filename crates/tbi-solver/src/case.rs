@@ -32,33 +32,72 @@ pub enum Damping {
     PerMode(Vec<f64>),
 }
 
-/// Simply supported Euler–Bernoulli bridge.
+/// One value for every span, or one per span.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PerSpan {
+    One(f64),
+    Each(Vec<f64>),
+}
+
+impl From<f64> for PerSpan {
+    fn from(x: f64) -> PerSpan {
+        PerSpan::One(x)
+    }
+}
+
+/// How the spans of a bridge join at the inner supports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Continuity {
+    /// A series of independent simply supported spans end to end (the rail is continuous;
+    /// each span has its own modes).
+    #[default]
+    SimplySupported,
+    /// One beam continuous over pinned supports at both ends and between the spans.
+    Continuous,
+}
+
+/// Euler–Bernoulli bridge: one simply supported span, a series of simply supported spans, or
+/// a beam continuous over its supports.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BridgeSpec {
-    /// Span L \[m\].
+    /// Span L \[m\] of a one-span bridge (shorthand for `spans_m: [L]`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub span_m: Option<f64>,
-    /// Young's modulus E \[Pa\]. Exclusive with `first_frequency_hz`.
+    /// Spans L₁, L₂, … \[m\] from the left end. Exclusive with `span_m`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub youngs_modulus_pa: Option<f64>,
-    /// Second moment of area I \[m⁴\]. Exclusive with `first_frequency_hz`.
+    pub spans_m: Option<Vec<f64>>,
+    /// How the spans join: `"simply_supported"` (default) or `"continuous"`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub second_moment_m4: Option<f64>,
-    /// Mass per length m \[kg/m\].
+    pub continuity: Option<Continuity>,
+    /// Young's modulus E \[Pa\], one or one per span. Exclusive with `first_frequency_hz`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub mass_per_length_kg_m: Option<f64>,
-    /// First bending frequency f₁ \[Hz\]; when given, EI follows from it.
+    pub youngs_modulus_pa: Option<PerSpan>,
+    /// Second moment of area I \[m⁴\], one or one per span. Exclusive with
+    /// `first_frequency_hz`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub second_moment_m4: Option<PerSpan>,
+    /// Mass per length m \[kg/m\], one or one per span.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass_per_length_kg_m: Option<PerSpan>,
+    /// First bending frequency f₁ \[Hz\] of a one-span bridge; when given, EI follows from it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub first_frequency_hz: Option<f64>,
-    /// Modal damping ratio ξ \[-\], one value or one per mode.
+    /// Damping ratio ξ \[-\]: one value; or, on one span, one per mode; or, on several
+    /// spans, one per span.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub damping_ratio: Option<Damping>,
-    /// Number of modes n.
+    /// Number of modes: of the span, of each span of a series, of the whole continuous beam.
+    /// Exclusive with `max_frequency_hz`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub modes: Option<usize>,
-    /// Number of equally spaced interior points (i·L/(p+1)) where the deck acceleration is
-    /// tracked for its maximum over the span.
+    /// Keep every mode up to this frequency \[Hz\] instead of a count.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_frequency_hz: Option<f64>,
+    /// Number of equally spaced interior points (i·L/(p+1)) of each span where the deck
+    /// acceleration is tracked for its maximum over the span.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub deck_points: Option<usize>,
     /// Upper frequency \[Hz\] of the modes kept in the EN 1990 A2.4.4.2.1 deck acceleration.

@@ -9,14 +9,15 @@
 //! span clamped at both ends below ω; s: the negative eigenvalues of K(ω)), so bisection on the
 //! count finds every frequency, clustered ones included, none missed.
 //!
-//! Not yet used by the time integration (`fe_beam.rs` is its cross-check).
+//! The bridge of a continuous deck takes its modes from here ([`exact_modes`]); `fe_beam.rs` is
+//! the cross-check.
 
 use nalgebra::{DMatrix, Matrix4, SymmetricEigen, Vector4};
 
-use crate::fe_beam::Span;
+use crate::span::Span;
 
 /// λ = (ω² m / EI)^¼ of a span \[1/m\].
-fn lambda(span: &Span, omega: f64) -> f64 {
+pub(crate) fn lambda(span: &Span, omega: f64) -> f64 {
     (omega * omega * span.mass_per_length_kg_m / span.flexural_rigidity_n_m2)
         .sqrt()
         .sqrt()
@@ -58,6 +59,12 @@ pub fn span_dynamic_stiffness(span: &Span, omega: f64) -> [[f64; 2]; 2] {
 /// The inverse of the boundary operator of a span at ω: basis coefficients (sin λx, cos λx,
 /// e^{−λx}, e^{−λ(L−x)}: bounded for large λL) from the end values (w(0), w′(0), w(L), w′(L)).
 fn boundary_inverse(span: &Span, omega: f64) -> Matrix4<f64> {
+    try_boundary_inverse(span, omega).expect("the boundary operator is regular")
+}
+
+/// [`boundary_inverse`], None where the operator is singular (ω a clamped–clamped frequency of
+/// the span).
+fn try_boundary_inverse(span: &Span, omega: f64) -> Option<Matrix4<f64>> {
     let lam = lambda(span, omega);
     let b = lam * span.length_m;
     let (s, c, e) = (b.sin(), b.cos(), (-b).exp());
@@ -80,7 +87,7 @@ fn boundary_inverse(span: &Span, omega: f64) -> Matrix4<f64> {
         lam,
     )
     .try_inverse()
-    .expect("the boundary operator is regular")
+    .filter(|m| m.iter().all(|x| x.is_finite()))
 }
 
 /// Natural frequencies below ω of a span clamped at both ends: the roots of cos β cosh β = 1
@@ -140,7 +147,7 @@ impl ContinuousBeam {
     /// The mode shape at a natural frequency ω: the basis coefficients of each span (see
     /// [`ContinuousBeam::deflection`]), from the support rotations that K(ω) maps to zero (the
     /// eigenvector of its smallest |eigenvalue|), scaled to a largest |rotation| of 1.
-    pub fn mode_shape(&self, omega: f64) -> Vec<Vector4<f64>> {
+    pub fn mode_shape(&self, omega: f64) -> Option<Vec<Vector4<f64>>> {
         let eig = SymmetricEigen::new(self.dynamic_stiffness(omega));
         let i = (0..eig.eigenvalues.len())
             .min_by(|&a, &b| {
@@ -155,7 +162,10 @@ impl ContinuousBeam {
             .iter()
             .enumerate()
             .map(|(s, span)| {
-                boundary_inverse(span, omega) * Vector4::new(0.0, theta[s], 0.0, theta[s + 1])
+                Some(
+                    try_boundary_inverse(span, omega)?
+                        * Vector4::new(0.0, theta[s], 0.0, theta[s + 1]),
+                )
             })
             .collect()
     }
@@ -206,10 +216,45 @@ impl ContinuousBeam {
     }
 }
 
+/// The first n exact modes of a continuous beam: (ω_j, coefficients per span), or why they
+/// cannot be had.
+pub fn exact_modes(spans: &[Span], n: usize) -> Result<(Vec<f64>, Vec<Vec<Vector4<f64>>>), String> {
+    let beam = ContinuousBeam {
+        spans: spans.to_vec(),
+    };
+    let omega = beam.frequencies(n);
+    let mut coefs = Vec::with_capacity(n);
+    for (j, &w) in omega.iter().enumerate() {
+        let c = beam
+            .mode_shape(w)
+            .filter(|c| c.iter().all(|v| v.iter().all(|x| x.is_finite())))
+            .ok_or_else(|| {
+                format!(
+                    "mode {} ({:.4} Hz) is clamped in a whole span: the analytic modes do not reach it; change a span slightly",
+                    j + 1,
+                    w / (2.0 * std::f64::consts::PI)
+                )
+            })?;
+        coefs.push(c);
+    }
+    // two modes at one frequency (symmetric layouts can have them) would get one shape twice
+    for j in 1..n {
+        if omega[j] - omega[j - 1] <= 1e-9 * omega[j] {
+            return Err(format!(
+                "modes {j} and {} share a frequency ({:.6} Hz): repeated modes of a continuous beam are not supported",
+                j + 1,
+                omega[j] / (2.0 * std::f64::consts::PI)
+            ));
+        }
+    }
+    Ok((omega, coefs))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fe_beam::{BeamFe, Continuity};
+    use crate::fe_beam::BeamFe;
+    use crate::span::Continuity;
     use std::f64::consts::PI;
 
     fn span(l: f64, ei: f64, m: f64) -> Span {
@@ -308,7 +353,7 @@ mod tests {
         let (_, phi) = fe.modes();
         let mut worst: f64 = 0.0;
         for j in 0..6 {
-            let coef = beam.mode_shape(exact[j]);
+            let coef = beam.mode_shape(exact[j]).expect("a regular mode");
             // the FE deflection at every node (a support node has none: zero)
             let nodes: Vec<(f64, f64)> = fe
                 .x_m

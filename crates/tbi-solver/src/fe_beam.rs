@@ -5,29 +5,12 @@
 //! whether the rotation at an inner support is one DOF shared by both spans (continuous) or
 //! one per span (a hinge: simply supported spans end to end).
 //!
-//! Not yet used by the time integration: the bridge is still one simply supported span with
-//! analytic modes (`bridge.rs`).
+//! Not used by the time integration (the analytic modes of `bridge.rs` and `continuous.rs`
+//! are): the independent check of those modes and of the static deflections.
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
-/// One prismatic span.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Span {
-    pub length_m: f64,
-    /// EI \[N·m²\].
-    pub flexural_rigidity_n_m2: f64,
-    /// m \[kg/m\].
-    pub mass_per_length_kg_m: f64,
-}
-
-/// How the spans join at the inner supports.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Continuity {
-    /// Independent spans end to end (a hinge over every inner support).
-    SimplySupported,
-    /// One beam continuous over the inner supports.
-    Continuous,
-}
+pub use crate::span::{Continuity, Span};
 
 /// The assembled model: the free DOFs' stiffness and mass, and where each node's (w, θ) is.
 #[derive(Debug, Clone)]

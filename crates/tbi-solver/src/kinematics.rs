@@ -2,7 +2,7 @@
 //!
 //! Wheel kinematics (paper Eqs. 1–3), wheel k at x_k(t) = x_front(t) − o_k:
 //! z_wk = w(x_k) + r(x_k), ż_wk = ẇ + v(w′ + r′), z̈_wk = ẅ + 2v ẇ′ + v²(w″ + r″),
-//! with w = φᵀq only while 0 ≤ x_k ≤ L.
+//! with w = φᵀq only while the wheel is on the bridge (0 ≤ x_k ≤ its length).
 
 use crate::model::Model;
 use crate::simd::{self, Baseline, Lanes};
@@ -25,8 +25,10 @@ pub struct Kinematics {
     pub phi: Vec<f64>,
     /// φ′(x_k), same layout; read through [`Kinematics::dphi`].
     dphi: Vec<f64>,
-    /// −(jπ/L)², j = 1…n: φ″_j = curv_j φ_j for the sine modes (not stored per wheel).
-    pub curv: Vec<f64>,
+    /// φ″(x_k), same layout; read through [`Kinematics::ddphi`].
+    ddphi: Vec<f64>,
+    /// One simply supported span: −(jπ/L)², j = 1…n (zero-padded to `stride`), φ″_j = curv_j φ_j.
+    curv: Vec<f64>,
     /// jπ/L, j = 1…n, zero-padded to `stride`.
     wavenumber: Vec<f64>,
     /// (sin, cos) of π o_k / L for every wheel (o_k its offset behind the first axle).
@@ -42,7 +44,7 @@ impl Kinematics {
     pub fn new(model: &Model) -> Kinematics {
         let n = model.modes();
         let w = model.train.wheels.len();
-        let k1 = std::f64::consts::PI / model.bridge.span_m;
+        let k1 = std::f64::consts::PI / model.bridge.length_m;
         let stride = n.div_ceil(BLOCK) * BLOCK;
         let wavenumber: Vec<f64> = (1..=stride)
             .map(|j| if j <= n { k1 * j as f64 } else { 0.0 })
@@ -55,7 +57,8 @@ impl Kinematics {
             on: Vec::with_capacity(w),
             phi: vec![0.0; w * stride],
             dphi: vec![0.0; w * stride],
-            curv: wavenumber[..n].iter().map(|k| -k * k).collect(),
+            ddphi: vec![0.0; w * stride],
+            curv: wavenumber.iter().map(|k| -k * k).collect(),
             wavenumber,
             offset_rot: model
                 .train
@@ -69,12 +72,13 @@ impl Kinematics {
 
     /// Evaluate at simulation time `t_sim`, on `side` of any event at that instant.
     ///
-    /// θ_k = π x_k/L = θ_front − π o_k/L: one sin/cos pair per instant, the wheels' by angle
+    /// One simply supported span: θ_k = π x_k/L = θ_front − π o_k/L: one sin/cos pair per instant, the wheels' by angle
     /// subtraction. The mode shapes of a wheel then follow four modes at a time: (sin jθ,
     /// cos jθ) for j = 1…4 by the double-angle formulas, and each next block of four by the
     /// rotation sin((j+4)θ) = sin jθ cos 4θ + cos jθ sin 4θ, cos((j+4)θ) = cos jθ cos 4θ −
     /// sin jθ sin 4θ (one vector operation per block, contiguous stores, a dependency chain
-    /// of n/4 rotations).
+    /// of n/4 rotations), φ″ = curv∘φ. Other bridges: each wheel's span, then its shapes
+    /// ([`crate::bridge::Bridge::shapes3_in_span`]).
     pub fn update(&mut self, model: &Model, t_sim: f64, side: Side) {
         self.update_with(Baseline::default(), model, t_sim, side);
     }
@@ -98,7 +102,10 @@ impl Kinematics {
         t_sim: f64,
         side: Side,
     ) {
-        let l = model.bridge.span_m;
+        if !model.bridge.is_single_span() {
+            return self.update_spans(model, t_sim, side);
+        }
+        let l = model.bridge.length_m;
         let k1 = std::f64::consts::PI / l;
         let x_front = model.x_front0_m + model.speed_m_s * t_sim;
         let (sf, cf) = libm::sincos(k1 * x_front);
@@ -128,19 +135,69 @@ impl Kinematics {
             let mut cv = lanes.vector([c, c2, c3, c4]);
             let (s4, c4) = (lanes.splat(s4), lanes.splat(c4));
             let rows = i * np..(i + 1) * np;
-            let (phi, dphi) = (&mut self.phi[rows.clone()], &mut self.dphi[rows]);
-            for ((p, d), kw) in phi
+            let (phi, dphi, ddphi) = (
+                &mut self.phi[rows.clone()],
+                &mut self.dphi[rows.clone()],
+                &mut self.ddphi[rows],
+            );
+            for (((p, d), dd), (kw, cu)) in phi
                 .as_chunks_mut::<BLOCK>()
                 .0
                 .iter_mut()
                 .zip(dphi.as_chunks_mut::<BLOCK>().0.iter_mut())
-                .zip(self.wavenumber.as_chunks::<BLOCK>().0.iter())
+                .zip(ddphi.as_chunks_mut::<BLOCK>().0.iter_mut())
+                .zip(
+                    self.wavenumber
+                        .as_chunks::<BLOCK>()
+                        .0
+                        .iter()
+                        .zip(self.curv.as_chunks::<BLOCK>().0.iter()),
+                )
             {
                 lanes.store(sv, p);
                 lanes.store(lanes.mul(lanes.load(kw), cv), d);
+                lanes.store(lanes.mul(lanes.load(cu), sv), dd);
                 let sn = lanes.add(lanes.mul(sv, c4), lanes.mul(cv, s4));
                 cv = lanes.sub(lanes.mul(cv, c4), lanes.mul(sv, s4));
                 sv = sn;
+            }
+        }
+    }
+
+    /// [`Kinematics::update`] for a bridge of several spans.
+    #[inline(never)]
+    fn update_spans(&mut self, model: &Model, t_sim: f64, side: Side) {
+        let br = &model.bridge;
+        let l = br.length_m;
+        self.on.clear();
+        let flat = model.track.random.is_none() && model.track.defects.is_empty();
+        let np = self.stride;
+        for k in 0..self.x.len() {
+            let x = model.wheel_x(k, t_sim);
+            self.x[k] = x;
+            if !flat {
+                let (r, r1, r2) = model.track.eval(x, side);
+                self.rail[k] = [r, r1, r2];
+            }
+            if inside(x, 0.0, l, side) {
+                let i = self.on.len();
+                self.on.push(k);
+                // at an inner support, the span on `side` of it
+                let mut s = br.span_at(x);
+                if side == Side::Right
+                    && s + 1 < br.spans.len()
+                    && (x - br.spans[s].end_m()).abs() <= crate::track::EDGE_TOL_M
+                {
+                    s += 1;
+                }
+                let rows = i * np..(i + 1) * np;
+                br.shapes3_in_span(
+                    s,
+                    x,
+                    &mut self.phi[rows.clone()],
+                    &mut self.dphi[rows.clone()],
+                    &mut self.ddphi[rows],
+                );
             }
         }
     }
@@ -155,6 +212,11 @@ impl Kinematics {
     pub fn dphi(&self, i: usize) -> &[f64] {
         &self.dphi[i * self.stride..i * self.stride + self.n]
     }
+    /// φ″ of on-span slot i.
+    #[inline]
+    pub fn ddphi(&self, i: usize) -> &[f64] {
+        &self.ddphi[i * self.stride..i * self.stride + self.n]
+    }
 }
 
 /// Dot product with four independent accumulators on the baseline lanes ([`simd::dot`]).
@@ -164,7 +226,7 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// The five sums of a wheel on the span in one pass over the modes, four lanes each (as
-/// [`dot`]): (φ·q, φ·q̇, φ′·q, φ′·q̇, (c∘φ)·q) with φ″ = c∘φ.
+/// [`dot`]): (φ·q, φ·q̇, φ′·q, φ′·q̇, φ″·q).
 #[inline(always)]
 fn wheel_sums<L: Lanes>(
     l: L,
@@ -176,6 +238,7 @@ fn wheel_sums<L: Lanes>(
 ) -> [f64; 5] {
     let n = phi.len();
     let (dphi, c, q, qd) = (&dphi[..n], &c[..n], &q[..n], &qd[..n]);
+    // c = φ″
     let mut acc = [l.zero(); 5];
     let chunks = phi
         .as_chunks::<4>()
@@ -195,7 +258,7 @@ fn wheel_sums<L: Lanes>(
         acc[1] = l.mul_add(acc[1], p, xd);
         acc[2] = l.mul_add(acc[2], dp, x);
         acc[3] = l.mul_add(acc[3], dp, xd);
-        acc[4] = l.mul_add(acc[4], l.mul(l.load(cj), p), x);
+        acc[4] = l.mul_add(acc[4], l.load(cj), x);
     }
     let mut out = acc.map(|a| l.sum(a));
     for j in n / 4 * 4..n {
@@ -203,7 +266,7 @@ fn wheel_sums<L: Lanes>(
         out[1] += phi[j] * qd[j];
         out[2] += dphi[j] * q[j];
         out[3] += dphi[j] * qd[j];
-        out[4] += (c[j] * phi[j]) * q[j];
+        out[4] += c[j] * q[j];
     }
     out
 }
@@ -223,7 +286,7 @@ pub(crate) fn wheel_motion<L: Lanes>(
     let [r, r1, r2] = kin.rail[k];
     match slot {
         Some(i) => {
-            let [w, wd, w1, w1d, w2] = wheel_sums(l, kin.phi(i), kin.dphi(i), &kin.curv, q, qd);
+            let [w, wd, w1, w1d, w2] = wheel_sums(l, kin.phi(i), kin.dphi(i), kin.ddphi(i), q, qd);
             (
                 w + r,
                 wd + v * w1 + v * r1,

@@ -66,6 +66,8 @@ pub mod monolithic;
 #[doc(hidden)]
 pub mod newmark;
 #[doc(hidden)]
+pub mod span;
+#[doc(hidden)]
 pub mod statics;
 #[doc(hidden)]
 pub mod structured;
@@ -154,13 +156,18 @@ pub fn uses_avx2() -> bool {
 /// Simulate a built model.
 #[doc(hidden)]
 pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Outcome, SolveError> {
-    let (static_max, _) = statics::static_max_midspan(model);
+    let static_max = statics::static_max_midspans(model);
     let mut rec = response::Recorder::new(model, history);
     if model.speed_m_s == 0.0 {
         // static passage: the dynamic response equals the static one
-        let (summary, hist) = rec.finish(model, static_max, 0);
+        let (summary, hist) = rec.finish(model, &static_max, 0);
         let mut summary = summary;
-        summary.max_midspan_deflection_m = static_max;
+        for (sp, st) in summary.spans.iter_mut().zip(&static_max) {
+            sp.max_midspan_deflection_m = *st;
+            sp.daf = 1.0;
+        }
+        summary.max_midspan_deflection_m =
+            static_max.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         summary.daf = 1.0;
         summary.min_contact_force_n = model
             .train
@@ -191,7 +198,7 @@ pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Ou
             newmark::integrate(model, &mut k, &mut rec)?
         }
     };
-    let (summary, history) = rec.finish(model, static_max, steps);
+    let (summary, history) = rec.finish(model, &static_max, steps);
     Ok(Outcome { summary, history })
 }
 

@@ -68,6 +68,15 @@ const EN1990_DECK: &str = "EN 1990:2002/A1:2005, A2.4.4.2.1(4)";
 const SPERLING: &str = "Sperling ride index scale (e.g. Garg & Dukkipati 1984)";
 const ISO2631: &str = "ISO 2631-1:1997, Annex C";
 
+/// "mid-span", or "mid-span of span i" on a bridge of several spans (i = 0: not known).
+fn midspan_of(s: &Summary, span: usize) -> String {
+    if s.spans.len() > 1 && span > 0 {
+        format!("mid-span of span {span}")
+    } else {
+        "mid-span".to_string()
+    }
+}
+
 /// Every metric of a passage, in report order.
 pub const METRICS: &[Metric] = &[
     Metric {
@@ -83,7 +92,7 @@ pub const METRICS: &[Metric] = &[
         critical_speed_lines: true,
         worst_is_min: false,
         time: Some(|s| s.time_of_max_deflection_s),
-        place: Some(|_| "mid-span".to_string()),
+        place: Some(|s| midspan_of(s, s.span_of_max_daf)),
         limits: &[],
     },
     Metric {
@@ -99,7 +108,7 @@ pub const METRICS: &[Metric] = &[
         critical_speed_lines: true,
         worst_is_min: false,
         time: Some(|s| s.time_of_max_deflection_s),
-        place: Some(|_| "mid-span".to_string()),
+        place: Some(|s| midspan_of(s, s.span_of_max_midspan_deflection)),
         limits: &[],
     },
     Metric {
@@ -115,7 +124,7 @@ pub const METRICS: &[Metric] = &[
         critical_speed_lines: false,
         worst_is_min: false,
         time: Some(|s| s.time_of_max_midspan_accel_s),
-        place: Some(|_| "mid-span".to_string()),
+        place: Some(|s| midspan_of(s, 0)),
         limits: &[],
     },
     Metric {
@@ -147,7 +156,16 @@ pub const METRICS: &[Metric] = &[
         critical_speed_lines: false,
         worst_is_min: false,
         time: Some(|s| s.time_of_max_deck_accel_en1990_s),
-        place: Some(|s| format!("x = {:.3} m", s.position_of_max_deck_accel_en1990_m)),
+        place: Some(|s| {
+            if s.spans.len() > 1 {
+                format!(
+                    "x = {:.3} m (span {})",
+                    s.position_of_max_deck_accel_en1990_m, s.span_of_max_deck_accel_en1990
+                )
+            } else {
+                format!("x = {:.3} m", s.position_of_max_deck_accel_en1990_m)
+            }
+        }),
         limits: &[
             Limit {
                 value: DECK_BALLASTED_M_S2,
@@ -160,6 +178,22 @@ pub const METRICS: &[Metric] = &[
                 source: EN1990_DECK,
             },
         ],
+    },
+    Metric {
+        name: "max_end_rotation_rad",
+        title: "Max rotation at a support (any span's end)",
+        short: "end rotation",
+        unit: "rad",
+        display_unit: "mrad",
+        display_scale: 1e3,
+        get: |s| s.max_end_rotation_rad,
+        plotted: false,
+        tabulated: false,
+        critical_speed_lines: false,
+        worst_is_min: false,
+        time: None,
+        place: None,
+        limits: &[],
     },
     Metric {
         name: "max_car_body_accel_m_s2",

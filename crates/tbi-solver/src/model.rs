@@ -4,7 +4,8 @@
 //! Time: the simulation starts (t_sim = 0) with the front axle at x = −lead_in, the train at
 //! rest relative to static equilibrium on a rigid smooth rail, moving at constant speed v.
 //! Reported times are t = t_sim − lead_in/v, so t = 0 when the first axle reaches the bridge.
-//! The run ends when the last axle leaves the span (x = L), plus the optional tail.
+//! The run ends when the last axle leaves the bridge (the right end of its last span), plus the
+//! optional tail.
 
 use crate::bridge::Bridge;
 use crate::params::{Params, SolverParams};
@@ -27,7 +28,7 @@ pub struct Model {
     pub t_end_s: f64,
     /// Shift between simulation and reported time: t = t_sim − t_shift \[s\].
     pub t_shift_s: f64,
-    /// Times t_sim where a wheel enters/leaves the span or crosses a defect edge, sorted.
+    /// Times t_sim where a wheel crosses a support or a defect edge, sorted.
     pub events_s: Vec<f64>,
     nominal_steps: usize,
 }
@@ -39,7 +40,6 @@ impl Model {
         let train = Train::new(&p.vehicle);
         let v = p.speed_m_s;
         let lead = p.track.lead_in_m;
-        let l = bridge.span_m;
         let x0 = -lead;
         let t_end = p.passage_duration_s();
         let t_shift = if v > 0.0 { lead / v } else { 0.0 };
@@ -47,7 +47,10 @@ impl Model {
         let track = Track::new(&p.track, x0, x_hi);
         let mut events = Vec::new();
         if v > 0.0 && p.solver.split_events {
-            let mut positions = vec![0.0, l];
+            // every support: a wheel's φ′ (a series) or φ‴ (continuous) jumps there
+            let mut positions: Vec<f64> = std::iter::once(0.0)
+                .chain(bridge.spans.iter().map(|s| s.end_m()))
+                .collect();
             positions.extend(track.edges());
             for w in &train.wheels {
                 for p in &positions {

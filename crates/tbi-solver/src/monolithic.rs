@@ -29,9 +29,9 @@ pub fn assemble(model: &Model, kin: &Kinematics) -> Assembled {
     let mut f = DVector::zeros(nd);
     for j in 0..n {
         let w = br.omega[j];
-        m[(j, j)] = br.modal_mass_kg;
-        c[(j, j)] = br.modal_mass_kg * 2.0 * br.xi[j] * w;
-        k[(j, j)] = br.modal_mass_kg * w * w;
+        m[(j, j)] = br.modal_mass_kg[j];
+        c[(j, j)] = br.modal_mass_kg[j] * 2.0 * br.xi[j] * w;
+        k[(j, j)] = br.modal_mass_kg[j] * w * w;
     }
     for (u, unit) in model.train.units.iter().enumerate() {
         let o = model.unit_offset(u);
@@ -60,8 +60,7 @@ pub fn assemble(model: &Model, kin: &Kinematics) -> Assembled {
         let Some(slot) = kin.on.iter().position(|&x| x == kw) else {
             continue;
         };
-        let (phi, dphi) = (kin.phi(slot), kin.dphi(slot));
-        let ddphi: Vec<f64> = phi.iter().zip(&kin.curv).map(|(p, c)| c * p).collect();
+        let (phi, dphi, ddphi) = (kin.phi(slot), kin.dphi(slot), kin.ddphi(slot));
         for i in 0..n {
             for j in 0..n {
                 m[(i, j)] += mw * phi[i] * phi[j];

@@ -10,8 +10,8 @@
 
 use crate::case::{
     AmplitudeConvention, ArticulatedUnitSpec, AxlesUnitSpec, BridgeSpec, Car10Fields, Case,
-    Damping, DefectSpec, RandomSpec, SolverSpec, SpectrumKind, TrackSpec, UnitSpec, VehicleModel,
-    VehicleSpec,
+    Damping, DefectSpec, PerSpan, RandomSpec, SolverSpec, SpectrumKind, TrackSpec, UnitSpec,
+    VehicleModel, VehicleSpec,
 };
 use crate::error::ParamError;
 
@@ -150,30 +150,71 @@ pub struct Params {
     pub solver: SolverParams,
 }
 
-/// A simply supported Euler–Bernoulli span by modal superposition.
+pub use crate::span::{Continuity, Span};
+
+/// Damping of the bridge's modes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BridgeDamping {
+    /// One ratio per span, each in [0, 1): a series gives each span's modes its ratio; a
+    /// continuous beam gives mode j the ratios weighted by the mode's strain energy in each
+    /// span, ξ_j = Σ_s ξ_s U_sj / Σ_s U_sj, U_sj = ∫_s EI φ_j″² dx.
+    PerSpan(Vec<f64>),
+    /// One ratio per mode (one span only).
+    PerMode(Vec<f64>),
+}
+
+/// The bridge: one simply supported span, a series of simply supported spans end to end, or a
+/// beam continuous over pinned supports, by modal superposition.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BridgeParams {
-    /// Span L \[m\], > 0. Paper: 30 m.
-    pub span_m: f64,
-    /// Flexural rigidity EI \[N·m²\], > 0: E·I, or m (2 f₁ L²/π)² when f₁ is given.
-    /// Default 29.43 GPa × 4.2155 m⁴ (assumed).
-    pub flexural_rigidity_n_m2: f64,
-    /// Mass per length m \[kg/m\], > 0. Default 36 000 kg/m (assumed).
-    pub mass_per_length_kg_m: f64,
-    /// Modal damping ratio ξ_j of each mode \[-\], each in [0, 1). Default 0.025 (assumed).
-    pub damping_ratios: Vec<f64>,
-    /// Number of interior deck points i·L/(p+1) tracked for the deck acceleration, 1…999.
-    /// Default 15.
+    /// The spans from the left end, 1…100. Paper: one span of 30 m, EI = 29.43 GPa × 4.2155
+    /// m⁴ and 36 000 kg/m (assumed; see `docs/parameters.md`).
+    pub spans: Vec<Span>,
+    /// How the spans join (no meaning for one span).
+    pub continuity: Continuity,
+    /// Number of modes: one entry per span of a series (one span: one entry), one entry for
+    /// the whole continuous beam; each 1…1000, 1000 in all at most. Default 20 (the paper's).
+    pub mode_counts: Vec<usize>,
+    /// Modal damping. Default 0.025 on every span (assumed).
+    pub damping: BridgeDamping,
+    /// Number of interior deck points i·L/(p+1) of each span tracked for the deck
+    /// acceleration, 1…999. Default 15.
     pub deck_points: usize,
     /// Upper frequency of the modes in the EN 1990 A2.4.4.2.1 deck acceleration \[Hz\], > 0.
-    /// Default max(30 Hz, 1.5 f₁, f₃).
-    pub deck_accel_cutoff_hz: f64,
+    /// None: max(30 Hz, 1.5 f₁, f₃), per span of a series, of the whole continuous beam.
+    pub deck_accel_cutoff_hz: Option<f64>,
 }
 
 impl BridgeParams {
-    /// Number of modes n (1…1000; default 20, the paper's).
+    /// Number of modes n in all.
     pub fn modes(&self) -> usize {
-        self.damping_ratios.len()
+        self.mode_counts.iter().sum()
+    }
+
+    /// Length of the bridge, the sum of the spans \[m\].
+    pub fn length_m(&self) -> f64 {
+        self.spans.iter().map(|s| s.length_m).sum()
+    }
+
+    /// Left end of every span from the bridge's left end \[m\].
+    pub fn span_starts_m(&self) -> Vec<f64> {
+        let mut x = 0.0;
+        self.spans
+            .iter()
+            .map(|s| {
+                let a = x;
+                x += s.length_m;
+                a
+            })
+            .collect()
+    }
+
+    /// The one span of a one-span bridge.
+    pub fn single_span(&self) -> Option<&Span> {
+        match self.spans.as_slice() {
+            [s] => Some(s),
+            _ => None,
+        }
     }
 }
 
@@ -507,7 +548,7 @@ fn resolve(case: &Case) -> Result<Params, ParamError> {
     let speed = non_negative("speed_m_s", case.speed_m_s.unwrap_or(defaults::SPEED_M_S))?;
     let bridge = resolve_bridge(&case.bridge)?;
     let vehicle = resolve_vehicle(&case.vehicle)?;
-    let track = resolve_track(&case.track, bridge.span_m)?;
+    let track = resolve_track(&case.track, bridge.length_m())?;
     let solver = resolve_solver(&case.solver)?;
     Ok(Params {
         speed_m_s: speed,
@@ -518,18 +559,72 @@ fn resolve(case: &Case) -> Result<Params, ParamError> {
     })
 }
 
-fn resolve_bridge(b: &BridgeSpec) -> Result<BridgeParams, ParamError> {
-    let span = positive("bridge.span_m", b.span_m.unwrap_or(defaults::SPAN_M))?;
-    let m = positive(
-        "bridge.mass_per_length_kg_m",
-        b.mass_per_length_kg_m
-            .unwrap_or(defaults::MASS_PER_LENGTH_KG_M),
-    )?;
-    let modes = b.modes.unwrap_or(defaults::MODES);
-    if modes == 0 || modes > 1000 {
-        return Err(ParamError::range("bridge.modes", modes, "in 1..=1000"));
+/// One value per span from one value or a list (checked with `check` as `field[i]`).
+fn per_span(
+    field: &str,
+    given: Option<&PerSpan>,
+    default: f64,
+    spans: usize,
+    check: fn(&str, f64) -> Result<f64, ParamError>,
+) -> Result<Vec<f64>, ParamError> {
+    match given {
+        None => Ok(vec![default; spans]),
+        Some(PerSpan::One(x)) => Ok(vec![check(field, *x)?; spans]),
+        Some(PerSpan::Each(v)) => {
+            if v.len() != spans {
+                return Err(ParamError::invalid(
+                    field,
+                    format!(
+                        "has {} values for {spans} span(s); give one value or one per span",
+                        v.len()
+                    ),
+                ));
+            }
+            v.iter()
+                .enumerate()
+                .map(|(i, x)| check(&format!("{field}[{i}]"), *x))
+                .collect()
+        }
     }
-    let ei = match b.first_frequency_hz {
+}
+
+/// Most modes a bridge may have in all.
+const MAX_MODES: usize = 1000;
+
+fn resolve_bridge(b: &BridgeSpec) -> Result<BridgeParams, ParamError> {
+    let lengths = match (b.span_m, &b.spans_m) {
+        (Some(_), Some(_)) => {
+            return Err(ParamError::invalid(
+                "bridge.spans_m",
+                "give either span_m (one span) or spans_m, not both",
+            ))
+        }
+        (Some(l), None) => vec![positive("bridge.span_m", l)?],
+        (None, None) => vec![defaults::SPAN_M],
+        (None, Some(v)) => {
+            if v.is_empty() || v.len() > 100 {
+                return Err(ParamError::range(
+                    "bridge.spans_m",
+                    format!("{} spans", v.len()),
+                    "1 to 100 spans",
+                ));
+            }
+            v.iter()
+                .enumerate()
+                .map(|(i, l)| positive(&format!("bridge.spans_m[{i}]"), *l))
+                .collect::<Result<_, _>>()?
+        }
+    };
+    let ns = lengths.len();
+    let continuity = b.continuity.unwrap_or_default();
+    let m = per_span(
+        "bridge.mass_per_length_kg_m",
+        b.mass_per_length_kg_m.as_ref(),
+        defaults::MASS_PER_LENGTH_KG_M,
+        ns,
+        positive,
+    )?;
+    let ei: Vec<f64> = match b.first_frequency_hz {
         Some(f) => {
             positive("bridge.first_frequency_hz", f)?;
             if b.youngs_modulus_pa.is_some() || b.second_moment_m4.is_some() {
@@ -538,38 +633,135 @@ fn resolve_bridge(b: &BridgeSpec) -> Result<BridgeParams, ParamError> {
                     "give either first_frequency_hz or youngs_modulus_pa/second_moment_m4, not both",
                 ));
             }
-            let root = 2.0 * f * span * span / std::f64::consts::PI;
-            m * root * root
+            if ns > 1 {
+                return Err(ParamError::invalid(
+                    "bridge.first_frequency_hz",
+                    format!("applies to one span, the bridge has {ns}: give youngs_modulus_pa and second_moment_m4"),
+                ));
+            }
+            let root = 2.0 * f * lengths[0] * lengths[0] / std::f64::consts::PI;
+            vec![m[0] * root * root]
         }
         None => {
-            let e = positive(
+            let e = per_span(
                 "bridge.youngs_modulus_pa",
-                b.youngs_modulus_pa.unwrap_or(defaults::YOUNGS_MODULUS_PA),
+                b.youngs_modulus_pa.as_ref(),
+                defaults::YOUNGS_MODULUS_PA,
+                ns,
+                positive,
             )?;
-            let i = positive(
+            let i = per_span(
                 "bridge.second_moment_m4",
-                b.second_moment_m4.unwrap_or(defaults::SECOND_MOMENT_M4),
+                b.second_moment_m4.as_ref(),
+                defaults::SECOND_MOMENT_M4,
+                ns,
+                positive,
             )?;
-            e * i
+            e.iter().zip(&i).map(|(e, i)| e * i).collect()
         }
     };
-    let damping_ratios = match &b.damping_ratio {
-        None => vec![defaults::DAMPING_RATIO; modes],
-        Some(Damping::Uniform(x)) => vec![damping_ok("bridge.damping_ratio", *x)?; modes],
-        Some(Damping::PerMode(v)) => {
-            if v.len() != modes {
+    let spans: Vec<Span> = (0..ns)
+        .map(|s| Span {
+            length_m: lengths[s],
+            flexural_rigidity_n_m2: ei[s],
+            mass_per_length_kg_m: m[s],
+        })
+        .collect();
+    let continuous = ns > 1 && continuity == Continuity::Continuous;
+    let mode_counts = match (b.modes, b.max_frequency_hz) {
+        (Some(_), Some(_)) => {
+            return Err(ParamError::invalid(
+                "bridge.max_frequency_hz",
+                "give either modes (a count) or max_frequency_hz, not both",
+            ))
+        }
+        (count, None) => {
+            let n = count.unwrap_or(defaults::MODES);
+            if n == 0 || n > MAX_MODES {
+                return Err(ParamError::range("bridge.modes", n, "in 1..=1000"));
+            }
+            if continuous {
+                vec![n]
+            } else {
+                vec![n; ns]
+            }
+        }
+        (None, Some(f)) => {
+            let f = positive("bridge.max_frequency_hz", f)?;
+            let counts = if continuous {
+                vec![crate::continuous::ContinuousBeam {
+                    spans: spans.clone(),
+                }
+                .count_below(2.0 * std::f64::consts::PI * f * (1.0 + 1e-12))]
+            } else {
+                spans
+                    .iter()
+                    .map(|s| crate::span::sine_modes_below(s, f))
+                    .collect()
+            };
+            if let Some(s) = counts.iter().position(|&n| n == 0) {
+                let f1 = crate::span::sine_frequency_hz(&spans[s], 1);
+                return Err(ParamError::invalid(
+                    "bridge.max_frequency_hz",
+                    format!(
+                        "{f} Hz keeps no mode{}; the first is at {f1:.3} Hz or above",
+                        if continuous {
+                            String::new()
+                        } else {
+                            format!(" of span {}", s + 1)
+                        }
+                    ),
+                ));
+            }
+            counts
+        }
+    };
+    if mode_counts.iter().sum::<usize>() > MAX_MODES {
+        return Err(ParamError::range(
+            "bridge.modes",
+            mode_counts.iter().sum::<usize>(),
+            "at most 1000 modes in all",
+        ));
+    }
+    let n_modes: usize = mode_counts.iter().sum();
+    let damping = match &b.damping_ratio {
+        None => BridgeDamping::PerSpan(vec![defaults::DAMPING_RATIO; ns]),
+        Some(Damping::Uniform(x)) => {
+            BridgeDamping::PerSpan(vec![damping_ok("bridge.damping_ratio", *x)?; ns])
+        }
+        Some(Damping::PerMode(v)) if ns == 1 => {
+            if v.len() != n_modes {
                 return Err(ParamError::invalid(
                     "bridge.damping_ratio",
                     format!(
-                        "per-mode list has {} values but modes = {modes}; give one value or one per mode",
+                        "per-mode list has {} values but modes = {n_modes}; give one value or one per mode",
                         v.len()
                     ),
                 ));
             }
-            v.iter()
-                .enumerate()
-                .map(|(j, x)| damping_ok(&format!("bridge.damping_ratio[{j}]"), *x))
-                .collect::<Result<_, _>>()?
+            BridgeDamping::PerMode(
+                v.iter()
+                    .enumerate()
+                    .map(|(j, x)| damping_ok(&format!("bridge.damping_ratio[{j}]"), *x))
+                    .collect::<Result<_, _>>()?,
+            )
+        }
+        Some(Damping::PerMode(v)) => {
+            if v.len() != ns {
+                return Err(ParamError::invalid(
+                    "bridge.damping_ratio",
+                    format!(
+                        "has {} values for {ns} spans; give one value or one per span",
+                        v.len()
+                    ),
+                ));
+            }
+            BridgeDamping::PerSpan(
+                v.iter()
+                    .enumerate()
+                    .map(|(s, x)| damping_ok(&format!("bridge.damping_ratio[{s}]"), *x))
+                    .collect::<Result<_, _>>()?,
+            )
         }
     };
     let deck_points = b.deck_points.unwrap_or(defaults::DECK_POINTS);
@@ -580,25 +772,29 @@ fn resolve_bridge(b: &BridgeSpec) -> Result<BridgeParams, ParamError> {
             "in 1..=999",
         ));
     }
-    let cutoff = match b.deck_accel_cutoff_hz {
-        Some(f) => positive("bridge.deck_accel_cutoff_hz", f)?,
-        None => {
-            // f_j = (jπ/L)² √(EI/m) / 2π
-            let c = (ei / m).sqrt();
-            let f = |j: usize| {
-                (j as f64 * std::f64::consts::PI / span).powi(2) * c / (2.0 * std::f64::consts::PI)
-            };
-            defaults::DECK_ACCEL_MIN_CUTOFF_HZ.max(1.5 * f(1)).max(f(3))
-        }
+    let deck_accel_cutoff_hz = match b.deck_accel_cutoff_hz {
+        Some(f) => Some(positive("bridge.deck_accel_cutoff_hz", f)?),
+        None => None,
     };
-    Ok(BridgeParams {
-        span_m: span,
-        flexural_rigidity_n_m2: ei,
-        mass_per_length_kg_m: m,
-        damping_ratios,
+    let params = BridgeParams {
+        spans,
+        continuity: if ns > 1 {
+            continuity
+        } else {
+            Continuity::SimplySupported
+        },
+        mode_counts,
+        damping,
         deck_points,
-        deck_accel_cutoff_hz: cutoff,
-    })
+        deck_accel_cutoff_hz,
+    };
+    if continuous {
+        // the analytic modes must exist (a layout whose mode is clamped in a whole span has
+        // none by this method)
+        crate::continuous::exact_modes(&params.spans, params.modes())
+            .map_err(|m| ParamError::invalid("bridge.spans_m", m))?;
+    }
+    Ok(params)
 }
 
 /// The car10 fields of a vehicle spec, as (name, given).
@@ -1281,7 +1477,7 @@ impl Params {
             return 0.0;
         }
         let len = self.vehicle.length_m();
-        (self.track.lead_in_m + self.bridge.span_m + len) / self.speed_m_s + self.solver.tail_s
+        (self.track.lead_in_m + self.bridge.length_m() + len) / self.speed_m_s + self.solver.tail_s
     }
 
     /// Nominal number of time steps (without event sub-steps).

@@ -1,10 +1,12 @@
 //! Responses of one passage: peaks (the summary) and, on request, time histories.
 //!
-//! * Mid-span deflection w(L/2) = Σ φ_j(L/2) q_j (positive down) and acceleration.
-//! * Deck acceleration: max |ẅ| over `deck_points` interior points, with all modes and with
-//!   the modes up to the EN 1990 A2.4.4.2.1 cutoff (max(30 Hz, 1.5 f₁, f₃) by default).
-//! * DAF = max_t w(L/2, t) / max over train positions of the static w(L/2) under the same
-//!   axle loads, with the same modes (paper Eq. 25; → 1 as v → 0).
+//! * Per span: mid-span deflection w(a + L/2) = Σ φ_j q_j (positive down) and acceleration;
+//!   deck acceleration, max |ẅ| over `deck_points` interior points of the span, with all
+//!   modes and with the modes up to the EN 1990 A2.4.4.2.1 cutoff (max(30 Hz, 1.5 f₁, f₃) by
+//!   default); the rotations at its two supports θ = Σ φ_j′ q_j.
+//! * DAF of a span = max_t of its mid-span deflection / max over train positions of the
+//!   static one under the same axle loads, with the same modes (paper Eq. 25; → 1 as v → 0).
+//!   The top-level DAF, deflection and deck accelerations are the maxima over the spans.
 //! * Per car: body bounce z₀ and pitch θ₀, their accelerations and peaks. The peaks are taken
 //!   over the car's time on the bridge (from its first axle entering the span to its last axle
 //!   leaving it), the window of the comfort r.m.s. values too; the peak acceleration over the
@@ -43,6 +45,38 @@ pub struct CarPeaks {
     pub sperling_wz: f64,
     /// ISO 2631-1 W_k-weighted r.m.s. of z̈₀ while the car is on the span \[m/s²\].
     pub iso2631_wk_rms_m_s2: f64,
+}
+
+/// Peaks of one span (`spans` in the summary).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SpanPeaks {
+    /// Left support, from the bridge's left end \[m\].
+    pub start_m: f64,
+    pub length_m: f64,
+    /// max_t of the mid-span deflection \[m\], positive down, and its reported time \[s\].
+    pub max_midspan_deflection_m: f64,
+    pub time_of_max_deflection_s: f64,
+    /// Largest static mid-span deflection under the same axle loads, same modes \[m\].
+    pub static_midspan_deflection_m: f64,
+    /// max / static mid-span deflection.
+    pub daf: f64,
+    /// max |ẅ| at mid-span, all modes \[m/s²\], and its reported time \[s\].
+    pub max_midspan_accel_m_s2: f64,
+    pub time_of_max_midspan_accel_s: f64,
+    /// max over the span's deck points of |ẅ|, all modes \[m/s²\].
+    pub max_deck_accel_m_s2: f64,
+    /// max over the span's deck points of |ẅ|, modes up to `deck_accel_cutoff_hz` \[m/s²\].
+    pub max_deck_accel_en1990_m_s2: f64,
+    pub deck_accel_cutoff_hz: f64,
+    /// Reported time \[s\] and position \[m, from the bridge's left end\] of that maximum.
+    pub time_of_max_deck_accel_en1990_s: f64,
+    pub position_of_max_deck_accel_en1990_m: f64,
+    /// max |rotation| at the left and at the right support of the span \[rad\].
+    pub max_left_end_rotation_rad: f64,
+    pub max_right_end_rotation_rad: f64,
+    /// The larger of the two \[rad\].
+    pub max_end_rotation_rad: f64,
 }
 
 /// The summary of one passage (`summary.json`). Fields added later read as their defaults
@@ -118,6 +152,17 @@ pub struct Summary {
     pub axle_positions_m: Vec<f64>,
     /// Static load of each axle, front to rear \[N\].
     pub static_axle_loads_n: Vec<f64>,
+    /// Natural frequency of every mode, in mode order \[Hz\] (a series: span by span).
+    pub modes_hz: Vec<f64>,
+    /// Per span, from the left end.
+    pub spans: Vec<SpanPeaks>,
+    /// The span (1 = the first) of the top-level `daf`, `max_midspan_deflection_m` and
+    /// `max_deck_accel_en1990_m_s2`.
+    pub span_of_max_daf: usize,
+    pub span_of_max_midspan_deflection: usize,
+    pub span_of_max_deck_accel_en1990: usize,
+    /// max |rotation| at any support of any span \[rad\] (EN 1990 A2.4.4.3.2).
+    pub max_end_rotation_rad: f64,
 }
 
 /// Time histories at the nominal steps (`history.csv`).
@@ -191,6 +236,18 @@ fn lane_sums<L: Lanes>(l: L, a: &[f64], b: &[f64]) -> (f64, f64) {
     (even, odd)
 }
 
+/// What the recorder reads of one span of a bridge of several: rows over the span's modes.
+struct SpanObs {
+    modes: std::ops::Range<usize>,
+    mid: Vec<f64>,
+    /// Per deck point: φ over the span's modes, and the same zeroed outside the EN 1990 band.
+    deck_all: Vec<f64>,
+    deck_band: Vec<f64>,
+    deck_x: Vec<f64>,
+    /// φ′ at the left and right supports.
+    ends: [Vec<f64>; 2],
+}
+
 /// Observer of the integration: tracks peaks and records histories without allocating (an
 /// engine internal, public for the verification tests).
 #[doc(hidden)]
@@ -205,6 +262,12 @@ pub struct Recorder {
     /// Position of each deck row and of its mirror point \[m\].
     deck_x: Vec<[f64; 2]>,
     deck_modes: usize,
+    /// One span: φ′_j at its two supports (the end rotations).
+    end_dphi: [Vec<f64>; 2],
+    /// Several spans: the observation rows of each.
+    spans: Vec<SpanObs>,
+    /// (deflection, acceleration) at each span's middle at the last observed instant.
+    span_now: Vec<f64>,
     has_cars: bool,
     history: Option<History>,
     fail_on_contact_loss: bool,
@@ -222,12 +285,17 @@ impl Recorder {
         let n = model.modes();
         let br = &model.bridge;
         let mut mid_phi = vec![0.0; n];
-        br.shapes(0.5 * br.span_m, &mut mid_phi);
+        br.shapes(br.spans[0].midspan_m(), &mut mid_phi);
         // deck points grouped in mirror pairs about mid-span (a point without a mirror
         // among the others stands alone)
         let (mut deck_phi, mut deck_mirror, mut deck_x) = (Vec::new(), Vec::new(), Vec::new());
-        let pts = &br.deck_points_m;
-        let tol = 1e-9 * br.span_m;
+        let pts: &[f64] = if br.is_single_span() {
+            &br.spans[0].deck_points_m
+        } else {
+            &[]
+        };
+        let span_l = br.length_m;
+        let tol = 1e-9 * span_l;
         let mut used = vec![false; pts.len()];
         for (p, &x) in pts.iter().enumerate() {
             if used[p] {
@@ -235,7 +303,7 @@ impl Recorder {
             }
             used[p] = true;
             let mirror = (0..pts.len())
-                .find(|&o| !used[o] && (pts[o] - (br.span_m - x)).abs() <= tol && x < pts[o]);
+                .find(|&o| !used[o] && (pts[o] - (span_l - x)).abs() <= tol && x < pts[o]);
             if let Some(o) = mirror {
                 used[o] = true;
             }
@@ -243,14 +311,64 @@ impl Recorder {
             br.shapes(x, &mut row);
             deck_phi.extend(row);
             deck_mirror.push(mirror.is_some());
-            deck_x.push([x, br.span_m - x]);
+            deck_x.push([x, span_l - x]);
         }
+        let rows3 = |s: usize, x: f64| {
+            let (mut p, mut d, mut dd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            br.shapes3_in_span(s, x, &mut p, &mut d, &mut dd);
+            (p, d)
+        };
+        let end_dphi = if br.is_single_span() {
+            [rows3(0, 0.0).1, rows3(0, br.length_m).1]
+        } else {
+            [vec![], vec![]]
+        };
+        let spans = if br.is_single_span() {
+            vec![]
+        } else {
+            br.spans
+                .iter()
+                .enumerate()
+                .map(|(s, sp)| {
+                    let r = sp.modes.clone();
+                    let (mut deck_all, mut deck_band) = (Vec::new(), Vec::new());
+                    for &x in &sp.deck_points_m {
+                        let p = rows3(s, x).0;
+                        deck_all.extend_from_slice(&p[r.clone()]);
+                        deck_band.extend(r.clone().map(|j| {
+                            if br.in_deck_band[j] {
+                                p[j]
+                            } else {
+                                0.0
+                            }
+                        }));
+                    }
+                    SpanObs {
+                        mid: rows3(s, sp.midspan_m()).0[r.clone()].to_vec(),
+                        deck_all,
+                        deck_band,
+                        deck_x: sp.deck_points_m.clone(),
+                        ends: [
+                            rows3(s, sp.start_m).1[r.clone()].to_vec(),
+                            rows3(s, sp.end_m()).1[r.clone()].to_vec(),
+                        ],
+                        modes: r,
+                    }
+                })
+                .collect()
+        };
         let has_cars = model.train.has_bodies();
         let history = record_history.then(|| {
             let mut cols: Vec<String> = ["t_s", "midspan_deflection_m", "midspan_accel_m_s2"]
                 .iter()
                 .map(|s| s.to_string())
                 .collect();
+            if !br.is_single_span() {
+                for i in 1..=br.spans.len() {
+                    cols.push(format!("span{i}_midspan_deflection_m"));
+                    cols.push(format!("span{i}_midspan_accel_m_s2"));
+                }
+            }
             if has_cars {
                 for c in 1..=model.train.bodies.len() {
                     for s in ["z_m", "accel_m_s2", "pitch_rad", "pitch_accel_rad_s2"] {
@@ -278,6 +396,18 @@ impl Recorder {
             cars: vec![CarPeaks::default(); nc],
             axle_positions_m: model.train.wheels.iter().map(|w| w.offset_m).collect(),
             static_axle_loads_n: model.train.wheels.iter().map(|w| w.static_load_n).collect(),
+            modes_hz: br.frequencies_hz(),
+            spans: br
+                .spans
+                .iter()
+                .map(|sp| SpanPeaks {
+                    start_m: sp.start_m,
+                    length_m: sp.length_m,
+                    max_midspan_deflection_m: f64::NEG_INFINITY,
+                    deck_accel_cutoff_hz: sp.deck_cutoff_hz,
+                    ..SpanPeaks::default()
+                })
+                .collect(),
             ..Summary::default()
         };
         let dt = model.solver.dt_s;
@@ -292,7 +422,7 @@ impl Recorder {
             .map(|c| {
                 let (first, last) = model.train.bodies[c].axles_m;
                 let t_in = (first - model.x_front0_m) / v;
-                let t_out = (br.span_m + last - model.x_front0_m) / v;
+                let t_out = (br.length_m + last - model.x_front0_m) / v;
                 (
                     Meter::new(&sperling, dt),
                     Meter::new(&wk, dt),
@@ -320,6 +450,9 @@ impl Recorder {
             deck_mirror,
             deck_x,
             deck_modes: br.deck_modes,
+            end_dphi,
+            span_now: vec![0.0; 2 * spans.len()],
+            spans,
             has_cars,
             history,
             fail_on_contact_loss: model.solver.fail_on_contact_loss,
@@ -411,6 +544,50 @@ impl Recorder {
             s.position_of_max_deck_accel_en1990_m = band_at;
         }
         s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(all_max);
+        if self.spans.is_empty() {
+            let sp = &mut s.spans[0];
+            let (r0, r1) = (
+                simd::dot(lanes, &self.end_dphi[0], q).abs(),
+                simd::dot(lanes, &self.end_dphi[1], q).abs(),
+            );
+            sp.max_left_end_rotation_rad = sp.max_left_end_rotation_rad.max(r0);
+            sp.max_right_end_rotation_rad = sp.max_right_end_rotation_rad.max(r1);
+        } else {
+            for (i, (ob, sp)) in self.spans.iter().zip(s.spans.iter_mut()).enumerate() {
+                let r = ob.modes.clone();
+                let (q, qdd) = (&q[r.clone()], &qdd[r]);
+                let m = q.len();
+                let w = simd::dot(lanes, &ob.mid, q);
+                let acc = simd::dot(lanes, &ob.mid, qdd);
+                self.span_now[2 * i] = w;
+                self.span_now[2 * i + 1] = acc;
+                if w > sp.max_midspan_deflection_m {
+                    sp.max_midspan_deflection_m = w;
+                    sp.time_of_max_deflection_s = t_rep;
+                }
+                if acc.abs() > sp.max_midspan_accel_m_s2 {
+                    sp.max_midspan_accel_m_s2 = acc.abs();
+                    sp.time_of_max_midspan_accel_s = t_rep;
+                }
+                for (p, &x) in ob.deck_x.iter().enumerate() {
+                    let rows = p * m..(p + 1) * m;
+                    let all = simd::dot(lanes, &ob.deck_all[rows.clone()], qdd).abs();
+                    let band = simd::dot(lanes, &ob.deck_band[rows], qdd).abs();
+                    sp.max_deck_accel_m_s2 = sp.max_deck_accel_m_s2.max(all);
+                    if band > sp.max_deck_accel_en1990_m_s2 {
+                        sp.max_deck_accel_en1990_m_s2 = band;
+                        sp.time_of_max_deck_accel_en1990_s = t_rep;
+                        sp.position_of_max_deck_accel_en1990_m = x;
+                    }
+                }
+                let (r0, r1) = (
+                    simd::dot(lanes, &ob.ends[0], q).abs(),
+                    simd::dot(lanes, &ob.ends[1], q).abs(),
+                );
+                sp.max_left_end_rotation_rad = sp.max_left_end_rotation_rad.max(r0);
+                sp.max_right_end_rotation_rad = sp.max_right_end_rotation_rad.max(r1);
+            }
+        }
         if self.has_cars {
             for (c, peaks) in s.cars.iter_mut().enumerate() {
                 let (o, op) = self.body_dofs[c];
@@ -478,6 +655,7 @@ impl Recorder {
             }
             if let Some(h) = &mut self.history {
                 h.data.extend_from_slice(&[t_rep, w_mid, a_mid]);
+                h.data.extend_from_slice(&self.span_now);
                 for &(o, op) in &self.body_dofs {
                     let (p, pa) = op.map_or((0.0, 0.0), |p| (u[p], a[p]));
                     h.data.extend_from_slice(&[u[o], a[o], p, pa]);
@@ -491,19 +669,90 @@ impl Recorder {
     }
 
     /// Finish: DAF and bookkeeping.
+    ///
+    /// `static_max`: the static mid-span deflection of each span.
     pub fn finish(
         mut self,
         model: &Model,
-        static_max: f64,
+        static_max: &[f64],
         steps: usize,
     ) -> (Summary, Option<History>) {
         let s = &mut self.summary;
-        s.static_midspan_deflection_m = static_max;
-        s.daf = if static_max != 0.0 {
-            s.max_midspan_deflection_m / static_max
+        let ratio = |d: f64, st: f64| if st != 0.0 { d / st } else { f64::NAN };
+        if self.spans.is_empty() {
+            s.static_midspan_deflection_m = static_max[0];
+            s.daf = ratio(s.max_midspan_deflection_m, static_max[0]);
+            let sp = &mut s.spans[0];
+            sp.static_midspan_deflection_m = static_max[0];
+            sp.daf = s.daf;
+            sp.max_midspan_deflection_m = s.max_midspan_deflection_m;
+            sp.time_of_max_deflection_s = s.time_of_max_deflection_s;
+            sp.max_midspan_accel_m_s2 = s.max_midspan_accel_m_s2;
+            sp.time_of_max_midspan_accel_s = s.time_of_max_midspan_accel_s;
+            sp.max_deck_accel_m_s2 = s.max_deck_accel_m_s2;
+            sp.max_deck_accel_en1990_m_s2 = s.max_deck_accel_en1990_m_s2;
+            sp.time_of_max_deck_accel_en1990_s = s.time_of_max_deck_accel_en1990_s;
+            sp.position_of_max_deck_accel_en1990_m = s.position_of_max_deck_accel_en1990_m;
         } else {
-            f64::NAN
-        };
+            // the top level: the maxima over the spans, and which span
+            for (sp, &st) in s.spans.iter_mut().zip(static_max) {
+                sp.static_midspan_deflection_m = st;
+                sp.daf = ratio(sp.max_midspan_deflection_m, st);
+            }
+            let spans = &s.spans;
+            let top = |f: &dyn Fn(&SpanPeaks) -> f64| {
+                let (mut best, mut at) = (f64::NEG_INFINITY, 0);
+                for (i, sp) in spans.iter().enumerate() {
+                    if f(sp) > best {
+                        (best, at) = (f(sp), i);
+                    }
+                }
+                at
+            };
+            let i_daf = top(&|sp| {
+                if sp.daf.is_nan() {
+                    f64::NEG_INFINITY
+                } else {
+                    sp.daf
+                }
+            });
+            let i_w = top(&|sp| sp.max_midspan_deflection_m);
+            let i_deck = top(&|sp| sp.max_deck_accel_en1990_m_s2);
+            let i_acc = top(&|sp| sp.max_midspan_accel_m_s2);
+            s.span_of_max_daf = i_daf + 1;
+            s.span_of_max_midspan_deflection = i_w + 1;
+            s.span_of_max_deck_accel_en1990 = i_deck + 1;
+            s.daf = s.spans[i_daf].daf;
+            s.max_midspan_deflection_m = s.spans[i_w].max_midspan_deflection_m;
+            s.time_of_max_deflection_s = s.spans[i_w].time_of_max_deflection_s;
+            s.static_midspan_deflection_m = s
+                .spans
+                .iter()
+                .map(|sp| sp.static_midspan_deflection_m)
+                .fold(f64::NEG_INFINITY, f64::max);
+            s.max_midspan_accel_m_s2 = s.spans[i_acc].max_midspan_accel_m_s2;
+            s.time_of_max_midspan_accel_s = s.spans[i_acc].time_of_max_midspan_accel_s;
+            s.max_deck_accel_m_s2 = s
+                .spans
+                .iter()
+                .map(|sp| sp.max_deck_accel_m_s2)
+                .fold(0.0, f64::max);
+            s.max_deck_accel_en1990_m_s2 = s.spans[i_deck].max_deck_accel_en1990_m_s2;
+            s.time_of_max_deck_accel_en1990_s = s.spans[i_deck].time_of_max_deck_accel_en1990_s;
+            s.position_of_max_deck_accel_en1990_m =
+                s.spans[i_deck].position_of_max_deck_accel_en1990_m;
+        }
+        if self.spans.is_empty() {
+            s.span_of_max_daf = 1;
+            s.span_of_max_midspan_deflection = 1;
+            s.span_of_max_deck_accel_en1990 = 1;
+        }
+        for sp in &mut s.spans {
+            sp.max_end_rotation_rad = sp
+                .max_left_end_rotation_rad
+                .max(sp.max_right_end_rotation_rad);
+            s.max_end_rotation_rad = s.max_end_rotation_rad.max(sp.max_end_rotation_rad);
+        }
         s.steps = steps;
         s.duration_s = model.t_end_s;
         for (c, m) in self.meters.iter().enumerate() {

@@ -1,38 +1,60 @@
-//! Static reference of the DAF: the largest mid-span deflection under the train's static axle
-//! loads over all train positions, with the same modes as the dynamics (paper Eq. 25).
+//! Static reference of the DAF: the largest mid-span deflection of each span under the train's
+//! static axle loads over all train positions, with the same modes as the dynamics (paper
+//! Eq. 25): the modal influence line
 //!
-//! w_s(L/2; X) = Σ_k R_k Σ_j φ_j(L/2) φ_j(X − o_k) / (M_m ω_j²). The sum is piecewise smooth in
+//! w_s(a; X) = Σ_k R_k Σ_j φ_j(a) φ_j(X − o_k) / (M_j ω_j²), a the span's middle. The sum is piecewise smooth in
 //! the front-axle position X with convex kinks only (where axles enter or leave), so a scan
 //! at ≤ 0.25 m followed by golden-section refinement finds the maximum.
 
 use crate::kinematics::dot;
 use crate::model::Model;
 
-/// Static mid-span deflection \[m\] with the front axle at `x_front_m`, using `buf` (n) as scratch.
+/// Static deflection \[m\] at the point of `coef` (φ_j(a)/(M_j ω_j²)) with the front axle at
+/// `x_front_m`, using `buf` (3n) as scratch.
 pub fn static_midspan(model: &Model, x_front_m: f64, coef: &[f64], buf: &mut [f64]) -> f64 {
-    let l = model.bridge.span_m;
+    let br = &model.bridge;
+    let l = br.length_m;
+    let n = br.modes();
     let mut w = 0.0;
     for wh in &model.train.wheels {
         let x = x_front_m - wh.offset_m;
         if x > 0.0 && x < l {
-            model.bridge.shapes(x, buf);
-            w += wh.static_load_n * dot(coef, buf);
+            if br.is_single_span() {
+                br.shapes(x, &mut buf[..n]);
+            } else {
+                let (p, rest) = buf.split_at_mut(n);
+                let (d, dd) = rest.split_at_mut(n);
+                br.shapes3(x, p, d, dd);
+            }
+            w += wh.static_load_n * dot(coef, &buf[..n]);
         }
     }
     w
 }
 
-/// (max static mid-span deflection \[m\], front-axle position where it occurs \[m\]).
+/// Per span: the largest static mid-span deflection \[m\].
+pub fn static_max_midspans(model: &Model) -> Vec<f64> {
+    (0..model.bridge.spans.len())
+        .map(|s| static_max_midspan_of(model, s).0)
+        .collect()
+}
+
+/// (max static mid-span deflection of the first span \[m\], front-axle position \[m\]).
 pub fn static_max_midspan(model: &Model) -> (f64, f64) {
+    static_max_midspan_of(model, 0)
+}
+
+/// (max static mid-span deflection of span `s` \[m\], front-axle position where it occurs \[m\]).
+pub fn static_max_midspan_of(model: &Model, s: usize) -> (f64, f64) {
     let br = &model.bridge;
     let n = br.modes();
     let mut coef = vec![0.0; n];
-    br.shapes(0.5 * br.span_m, &mut coef);
+    br.shapes(br.spans[s].midspan_m(), &mut coef);
     for (j, c) in coef.iter_mut().enumerate() {
-        *c /= br.modal_mass_kg * br.omega[j] * br.omega[j];
+        *c /= br.modal_mass_kg[j] * br.omega[j] * br.omega[j];
     }
-    let mut buf = vec![0.0; n];
-    let total = br.span_m + model.train.length_m();
+    let mut buf = vec![0.0; 3 * n];
+    let total = br.length_m + model.train.length_m();
     let cells = ((total / 0.25).ceil() as usize).max(8);
     let h = total / cells as f64;
     let mut best = (f64::NEG_INFINITY, 0.0);

@@ -129,7 +129,7 @@ impl<L: Lanes> StructuredOn<L> {
         f.coeffs = None;
         for j in 0..self.n {
             let w = br.omega[j];
-            let d = br.modal_mass_kg * (1.0 + cc * 2.0 * br.xi[j] * w + ck * w * w);
+            let d = br.modal_mass_kg[j] * (1.0 + cc * 2.0 * br.xi[j] * w + ck * w * w);
             f.inv_d[j] = 1.0 / d;
         }
         let wheels = &model.train.wheels;
@@ -265,7 +265,7 @@ impl<L: Lanes> Kernel for StructuredOn<L> {
         let (q, qd) = (&u[..n], &ud[..n]);
         for j in 0..n {
             let w = br.omega[j];
-            b[j] = -br.modal_mass_kg * (2.0 * br.xi[j] * w * qd[j] + w * w * q[j]);
+            b[j] = -br.modal_mass_kg[j] * (2.0 * br.xi[j] * w * qd[j] + w * w * q[j]);
         }
         self.slot_of.iter_mut().for_each(|s| *s = None);
         for (i, &k) in kin.on.iter().enumerate() {
@@ -428,7 +428,7 @@ impl<L: Lanes> StructuredOn<L> {
             let ga = ck * v * v * mw;
             let kap = self.kappa[i];
             let ch = ck * v * c1;
-            let (phi, dphi) = (kin.phi(i), kin.dphi(i));
+            let (phi, dphi, ddphi) = (kin.phi(i), kin.dphi(i), kin.ddphi(i));
             let g = &mut self.g[i * n..(i + 1) * n];
             let chi = &mut self.chi[i * n..(i + 1) * n];
             let psi = &mut self.psi[i * n..(i + 1) * n];
@@ -447,12 +447,12 @@ impl<L: Lanes> StructuredOn<L> {
                         .iter()
                         .zip(dphi.as_chunks::<4>().0.iter()),
                 )
-                .zip(kin.curv.as_chunks::<4>().0.iter());
-            for ((((gb, pb), cb), (fb, dfb)), cvb) in blocks {
+                .zip(ddphi.as_chunks::<4>().0.iter());
+            for ((((gb, pb), cb), (fb, dfb)), ddb) in blocks {
                 let (f, df) = (l.load(fb), l.load(dfb));
                 let gv = l.add(
                     l.add(l.mul(alv, f), l.mul(bev, df)),
-                    l.mul(gav, l.mul(l.load(cvb), f)),
+                    l.mul(gav, l.load(ddb)),
                 );
                 l.store(gv, gb);
                 l.store(gv, pb);
@@ -460,7 +460,7 @@ impl<L: Lanes> StructuredOn<L> {
             }
             for j in n / 4 * 4..n {
                 let (f, df) = (phi[j], dphi[j]);
-                g[j] = al * f + be * df + ga * (kin.curv[j] * f);
+                g[j] = al * f + be * df + ga * ddphi[j];
                 psi[j] = g[j];
                 chi[j] = -kap * f - ch * df;
             }

@@ -81,16 +81,20 @@ fn moving_force_check(label: &str, forces: &[(f64, f64)], speed: f64) -> Check {
     let t = h.column("t_s").unwrap();
     let w = h.column("midspan_deflection_m").unwrap();
     let b = &params.bridge;
+    let span = b.single_span().expect("one span");
+    let crate::params::BridgeDamping::PerSpan(xi) = &b.damping else {
+        unreachable!("one damping ratio")
+    };
     let beam = Beam {
-        span_m: b.span_m,
-        ei_n_m2: b.flexural_rigidity_n_m2,
-        mass_per_length_kg_m: b.mass_per_length_kg_m,
-        damping_ratio: b.damping_ratios[0],
+        span_m: span.length_m,
+        ei_n_m2: span.flexural_rigidity_n_m2,
+        mass_per_length_kg_m: span.mass_per_length_kg_m,
+        damping_ratio: xi[0],
         modes: b.modes(),
     };
     let wref = t
         .iter()
-        .map(|&ti| moving_forces_deflection(&beam, forces, speed, 0.5 * b.span_m, ti))
+        .map(|&ti| moving_forces_deflection(&beam, forces, speed, 0.5 * span.length_m, ti))
         .fold(f64::NEG_INFINITY, f64::max);
     let wmax = w.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     Check::rel(
@@ -122,9 +126,9 @@ pub fn run_all() -> Vec<Check> {
         speed_m_s: Some(sm::SPEED_M_S),
         bridge: BridgeSpec {
             span_m: Some(sm::SPAN_M),
-            youngs_modulus_pa: Some(sm::YOUNGS_MODULUS_PA),
-            second_moment_m4: Some(sm::SECOND_MOMENT_M4),
-            mass_per_length_kg_m: Some(sm::MASS_PER_LENGTH_KG_M),
+            youngs_modulus_pa: Some(sm::YOUNGS_MODULUS_PA.into()),
+            second_moment_m4: Some(sm::SECOND_MOMENT_M4.into()),
+            mass_per_length_kg_m: Some(sm::MASS_PER_LENGTH_KG_M.into()),
             damping_ratio: Some(Damping::Uniform(0.0)),
             modes: Some(20),
             ..Default::default()
@@ -178,7 +182,8 @@ pub fn run_all() -> Vec<Check> {
     let sol = monolithic::static_solution(&model, x_front).expect("static solve");
     let n = model.modes();
     let mut phi = vec![0.0; n];
-    model.bridge.shapes(0.5 * model.bridge.span_m, &mut phi);
+    let span = &model.bridge.spans[0];
+    model.bridge.shapes(span.midspan_m(), &mut phi);
     let w_coupled: f64 = (0..n).map(|j| phi[j] * sol[j]).sum();
     let w_exact: f64 = model
         .train
@@ -187,9 +192,9 @@ pub fn run_all() -> Vec<Check> {
         .map(|w| {
             w.static_load_n
                 * exact_influence(
-                    model.bridge.span_m,
-                    model.bridge.ei_n_m2,
-                    0.5 * model.bridge.span_m,
+                    span.length_m,
+                    span.ei_n_m2,
+                    span.midspan_m(),
                     x_front - w.offset_m,
                 )
         })

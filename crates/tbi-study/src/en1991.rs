@@ -234,12 +234,21 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
             .map_err(|e| bad(file, format!("{what}: {e}")))
     };
     let p0 = resolve(&with_train(&base, "HSLM-A1"), "with HSLM-A1")?;
-    let span = p0.bridge.span_m;
+    let Some(&span0) = p0.bridge.single_span() else {
+        return Err(bad(
+            file,
+            format!(
+                "bridge.spans_m: tbi en1991 checks one simply supported span today; the case has {} spans (run a study over the HSLM trains instead)",
+                p0.bridge.spans.len()
+            ),
+        ));
+    };
+    let span = span0.length_m;
     let bridge = tbi_solver::bridge::Bridge::new(&p0.bridge);
     // the modes must reach the deck-acceleration cut-off max(30 Hz, 1.5 f₁, f₃)
     let n = bridge.modes();
     let f_top = bridge.omega[n - 1] / (2.0 * std::f64::consts::PI);
-    let cutoff = p0.bridge.deck_accel_cutoff_hz;
+    let cutoff = bridge.deck_cutoff_hz;
     if f_top < cutoff * (1.0 - 1e-12) {
         let f1 = bridge.first_frequency_hz();
         let need = (cutoff / f1).sqrt().ceil() as usize;
@@ -289,7 +298,7 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
             if b.remove("first_frequency_hz").is_some() {
                 b.insert(
                     "youngs_modulus_pa".into(),
-                    json!(p0.bridge.flexural_rigidity_n_m2),
+                    json!(span0.flexural_rigidity_n_m2),
                 );
                 b.insert("second_moment_m4".into(), json!(1.0));
             }
@@ -297,7 +306,7 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
         masses.push(("lower-bound mass".into(), lo));
         masses.push(("upper-bound mass".into(), hi));
     }
-    let ei = p0.bridge.flexural_rigidity_n_m2;
+    let ei = span0.flexural_rigidity_n_m2;
     let f_of = |m: f64| std::f64::consts::PI / (2.0 * span * span) * (ei / m).sqrt();
     let f0s: Vec<(String, f64)> = if masses.is_empty() {
         vec![("nominal mass".into(), bridge.first_frequency_hz())]

@@ -520,14 +520,20 @@ impl Study {
     }
 }
 
-/// Estimated relative cost of one job: its nominal steps times the per-step work, which grows
-/// with the modes and the vehicle units (measured with tbi-bench).
+/// Estimated relative cost of one job: its nominal steps (the passage over the whole bridge)
+/// times the per-step work, which grows with the vehicle units and with the modes times the
+/// wheels on the bridge at a time (measured with tbi-bench: a 20-mode span under 5 cars ≈ 60
+/// units of work).
 pub fn job_cost(params: &Params, steps: usize) -> f64 {
     let units = match &params.vehicle {
         tbi_solver::params::VehicleParams::Train(t) => t.units.len(),
         _ => 1,
     };
-    let per_step = 20.0 + params.bridge.modes() as f64 + 8.0 * units as f64;
+    let (axles, _) = params.vehicle.static_axles();
+    let length = params.vehicle.length_m().max(1.0);
+    let on_bridge = axles.len() as f64 * (params.bridge.length_m() / length).min(1.0);
+    let per_step =
+        20.0 + params.bridge.modes() as f64 * (1.0 + on_bridge) / 8.0 + 8.0 * units as f64;
     1.0 + steps as f64 * per_step
 }
 

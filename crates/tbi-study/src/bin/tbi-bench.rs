@@ -2,7 +2,7 @@
 //!
 //! Prints, for the paper's case (5 cars, 20 modes, Δt = 2.5e-4 s): µs per time step and
 //! passages per second at 20 and 80 m/s; the cost per step against the number of modes and
-//! of cars; and the throughput of a 200-job study on 1 and 2 threads with the speedup.
+//! of cars, for trains and for bridges of several spans; and the throughput of a 200-job study on 1 and 2 threads with the speedup.
 //! Each figure is the best of several repetitions (least disturbed by other load).
 //! `--quick`: fewer repetitions, no Fig. 6 grid; `--solver`: the paper-case lines only.
 
@@ -114,6 +114,27 @@ fn main() {
     ] {
         let c: Case =
             serde_json::from_value(json!({"speed_m_s": 80.0, "vehicle": vehicle})).unwrap();
+        let (us, pps) = per_step(&c, reps);
+        println!("  {label:<66} {us:7.3} us/step {pps:8.2} passages/s");
+    }
+    println!("bridges (paper train: 5 cars, 80 m/s, smooth; 30 m spans, about 20 modes per span):");
+    for (label, bridge) in [
+        ("single span (20 modes)", json!({})),
+        (
+            "two-span continuous deck (40 modes)",
+            json!({"spans_m": [30.0, 30.0], "continuity": "continuous", "modes": 40}),
+        ),
+        (
+            "5-span series of simply supported spans (20 modes each)",
+            json!({"spans_m": [30.0, 30.0, 30.0, 30.0, 30.0]}),
+        ),
+        (
+            "5-span continuous deck (100 modes)",
+            json!({"spans_m": [30.0, 30.0, 30.0, 30.0, 30.0], "continuity": "continuous",
+                   "modes": 100}),
+        ),
+    ] {
+        let c: Case = serde_json::from_value(json!({"speed_m_s": 80.0, "bridge": bridge})).unwrap();
         let (us, pps) = per_step(&c, reps);
         println!("  {label:<66} {us:7.3} us/step {pps:8.2} passages/s");
     }

@@ -308,6 +308,85 @@ fn metric_figures(
     Ok(out)
 }
 
+/// Most curves of the DAF-per-span figure.
+const MAX_SPAN_CURVES: usize = 24;
+
+/// Bridges of several spans: the DAF of every span against the x axis (mean over the samples),
+/// one curve per series and span, read from the records.
+fn span_daf_figure(
+    study: &Study,
+    lay: &Layout,
+    records: &[&Path],
+    xlabel: &str,
+    vlines: &[(f64, String)],
+) -> anyhow::Result<Option<(String, String, String)>> {
+    if lay.x_axis.is_none() {
+        return Ok(None);
+    }
+    let key_point: BTreeMap<&str, usize> = study
+        .jobs
+        .iter()
+        .map(|j| (j.key.as_str(), j.point))
+        .collect();
+    // point → span → (sum, count) of the DAF
+    let mut acc: BTreeMap<usize, Vec<(f64, usize)>> = BTreeMap::new();
+    for f in records {
+        records::for_each(f, |r| {
+            if let (Some(&p), Status::Ok, Some(sm)) =
+                (key_point.get(r.key.as_str()), r.status, r.summary.as_ref())
+            {
+                if sm.spans.len() > 1 {
+                    let v = acc.entry(p).or_default();
+                    v.resize(v.len().max(sm.spans.len()), (0.0, 0));
+                    for (i, sp) in sm.spans.iter().enumerate() {
+                        if sp.daf.is_finite() {
+                            v[i].0 += sp.daf;
+                            v[i].1 += 1;
+                        }
+                    }
+                }
+            }
+        })?;
+    }
+    if acc.is_empty() {
+        return Ok(None);
+    }
+    let mut series = Vec::new();
+    for (name, pts) in &lay.series {
+        let spans = pts
+            .iter()
+            .filter_map(|p| acc.get(p).map(Vec::len))
+            .max()
+            .unwrap_or(0);
+        for i in 0..spans {
+            let (x, y): (Vec<f64>, Vec<f64>) = pts
+                .iter()
+                .filter_map(|p| {
+                    let (sum, n) = *acc.get(p)?.get(i)?;
+                    (n > 0).then(|| (x_of(study, lay, *p), sum / n as f64))
+                })
+                .unzip();
+            if !x.is_empty() {
+                series.push(Series {
+                    name: if name == "all" {
+                        format!("span {}", i + 1)
+                    } else {
+                        format!("{name} · span {}", i + 1)
+                    },
+                    x,
+                    y,
+                    lo: None,
+                    hi: None,
+                });
+            }
+        }
+    }
+    series.truncate(MAX_SPAN_CURVES);
+    let title = "DAF of each span";
+    let svg = plot_svg(title, xlabel, "DAF [-]", &series, &[], vlines)?;
+    Ok(Some((title.to_string(), "daf_per_span".to_string(), svg)))
+}
+
 /// Effect of the defect position B or depth ζ when they are axes but not the x axis: per
 /// series, the peak over the x axis of the mean, against B or ζ.
 fn effect_figures(
@@ -416,6 +495,7 @@ pub fn build_report(
     doc.text("Plots show the mean over the Monte Carlo samples with the p05–p95 band; comfort limits dashed.");
 
     let mut figures = metric_figures(study, summary, &lay, &xlabel, &vlines)?;
+    figures.extend(span_daf_figure(study, &lay, records, &xlabel, &vlines)?);
     figures.extend(effect_figures(study, summary, &lay, &xname)?);
     figures.extend(history_figures(study, dir)?);
     for (title, stem, svg) in figures {
