@@ -971,3 +971,67 @@ fn the_envelope_names_the_job_and_the_time_of_each_worst_value() {
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("## Envelope of the study"));
 }
+
+/// Spans and continuity as study axes: every job runs on its own bridge (the spans and their
+/// starts in its summary), the report draws the DAF of every span, and a job equals
+/// `tbi simulate` of its case.
+#[test]
+fn spans_and_continuity_are_study_axes() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = json!({
+        "name": "spans", "seed": 1,
+        "base": {"bridge": {"modes": 4}, "vehicle": {"cars": 1}, "solver": {"dt_s": 1e-3}},
+        "grid": [
+            {"path": "bridge.spans_m", "values": [[30.0], [20.0, 25.0], [15.0, 15.0, 15.0]]},
+            {"path": "bridge.continuity", "values": ["simply_supported", "continuous"]},
+            {"path": "speed_m_s", "values": [50.0, 70.0]}
+        ]
+    });
+    let out = dir.path().join("out");
+    run_study(dir.path(), "s.json", &s, &out).success();
+    let recs = records(&out);
+    assert_eq!(recs.len(), 12);
+    for r in recs.values() {
+        let spans = r["params"]["bridge.spans_m"].as_array().unwrap();
+        let got = r["summary"]["spans"].as_array().unwrap();
+        assert_eq!(got.len(), spans.len());
+        let mut start = 0.0;
+        for (g, l) in got.iter().zip(spans) {
+            assert_eq!(g["start_m"].as_f64().unwrap(), start);
+            assert_eq!(g["length_m"], *l);
+            assert!(g["daf"].as_f64().unwrap() > 0.9);
+            start += l.as_f64().unwrap();
+        }
+        // modes: 4 per span of a series, 4 for a continuous beam (one span: 4)
+        let n = r["summary"]["modes_hz"].as_array().unwrap().len();
+        let continuous = r["params"]["bridge.continuity"] == "continuous" && spans.len() > 1;
+        assert_eq!(n, if continuous { 4 } else { 4 * spans.len() });
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("DAF of each span") && out.join("plots/daf_per_span.svg").exists());
+    // one job against tbi simulate of the same case
+    let r = recs
+        .values()
+        .find(|r| r["params"]["bridge.spans_m"].as_array().unwrap().len() == 3)
+        .unwrap();
+    let case = json!({
+        "speed_m_s": r["params"]["speed_m_s"],
+        "bridge": {"modes": 4, "spans_m": r["params"]["bridge.spans_m"],
+                   "continuity": r["params"]["bridge.continuity"]},
+        "vehicle": {"cars": 1}, "solver": {"dt_s": 1e-3}
+    });
+    let c = write(dir.path(), "case.json", &case);
+    let sim = dir.path().join("sim");
+    tbi()
+        .args([
+            "simulate",
+            c.to_str().unwrap(),
+            "--out",
+            sim.to_str().unwrap(),
+        ])
+        .assert()
+        .success();
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(sim.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary, r["summary"]);
+}

@@ -523,3 +523,66 @@ fn trains_check_reports_the_annex_e_limits() {
         "{text}"
     );
 }
+
+#[test]
+fn bad_bridges_of_several_spans_are_rejected() {
+    for (name, json, parts) in [
+        (
+            "span_and_spans.json",
+            r#"{ "bridge": { "span_m": 30.0, "spans_m": [30.0, 30.0] } }"#,
+            &["bridge.spans_m", "not both"][..],
+        ),
+        (
+            "negative_second_span.json",
+            r#"{ "bridge": { "spans_m": [30.0, -5.0] } }"#,
+            &["bridge.spans_m[1]", "> 0", "-5"][..],
+        ),
+        (
+            "no_spans.json",
+            r#"{ "bridge": { "spans_m": [] } }"#,
+            &["bridge.spans_m", "1 to 100 spans"][..],
+        ),
+        (
+            "per_span_mismatch.json",
+            r#"{ "bridge": { "spans_m": [30.0, 30.0], "mass_per_length_kg_m": [1e4, 2e4, 3e4] } }"#,
+            &["bridge.mass_per_length_kg_m", "3 values for 2 span(s)"][..],
+        ),
+        (
+            "bad_per_span_value.json",
+            r#"{ "bridge": { "spans_m": [30.0, 30.0], "youngs_modulus_pa": [3e10, 0.0] } }"#,
+            &["bridge.youngs_modulus_pa[1]", "> 0"][..],
+        ),
+        (
+            "damping_per_span_mismatch.json",
+            r#"{ "bridge": { "spans_m": [30.0, 30.0], "damping_ratio": [0.02, 0.03, 0.04] } }"#,
+            &["bridge.damping_ratio", "3 values for 2 spans"][..],
+        ),
+        (
+            "frequency_of_two_spans.json",
+            r#"{ "bridge": { "spans_m": [30.0, 30.0], "first_frequency_hz": 3.0 } }"#,
+            &["bridge.first_frequency_hz", "one span"][..],
+        ),
+        (
+            "unknown_continuity.json",
+            r#"{ "bridge": { "spans_m": [30.0, 30.0], "continuity": "hinged" } }"#,
+            &["continuity", "simply_supported", "continuous"][..],
+        ),
+        (
+            "modes_and_max_frequency.json",
+            r#"{ "bridge": { "modes": 10, "max_frequency_hz": 40.0 } }"#,
+            &["bridge.max_frequency_hz", "not both"][..],
+        ),
+        (
+            "max_frequency_keeps_nothing.json",
+            r#"{ "bridge": { "spans_m": [30.0, 30.0], "continuity": "continuous", "max_frequency_hz": 1.0 } }"#,
+            &["bridge.max_frequency_hz", "keeps no mode"][..],
+        ),
+        (
+            "too_many_modes.json",
+            r#"{ "bridge": { "spans_m": [30.0, 30.0, 30.0], "modes": 400 } }"#,
+            &["bridge.modes", "1200", "at most 1000"][..],
+        ),
+    ] {
+        bad_input(name, json, parts);
+    }
+}

@@ -22,6 +22,11 @@ CASES = {
     "paper": {},
     "rough": {"speed_m_s": 60.0, "track": {"random": {"class": 5, "seed": 3}}},
     "defect": {"speed_m_s": 80.0, "track": {"defects": {"first_m": 10.0}}},
+    "continuous": {
+        "speed_m_s": 70.0,
+        "vehicle": {"cars": 2},
+        "bridge": {"spans_m": [20.0, 25.0], "continuity": "continuous", "modes": 8},
+    },
 }
 
 

@@ -126,11 +126,11 @@ fn basis_eval(c: &Vector4<f64>, lam: f64, l: f64, x: f64) -> [f64; 3] {
 
 /// Gauss–Legendre nodes and weights on [0, 1], 5 points.
 const GAUSS5: [(f64, f64); 5] = [
-    (0.046_910_077_030_668_0, 0.118_463_442_528_094_5),
+    (0.046_910_077_030_668, 0.118_463_442_528_094_5),
     (0.230_765_344_947_158_5, 0.239_314_335_249_683_2),
     (0.5, 0.284_444_444_444_444_4),
     (0.769_234_655_052_841_5, 0.239_314_335_249_683_2),
-    (0.953_089_922_969_332_0, 0.118_463_442_528_094_5),
+    (0.953_089_922_969_332, 0.118_463_442_528_094_5),
 ];
 
 /// Quintic Hermite basis on t ∈ [0, 1] and its first two t-derivatives: the weights of
@@ -533,9 +533,8 @@ mod tests {
         let mut worst = 0.0f64;
         for i in 0..=20 {
             let t = i as f64 / 20.0;
-            let b = quintic_hermite(t);
-            for d in 0..3 {
-                let v: f64 = (0..6).map(|q| b[d][q] * ends[q]).sum::<f64>() / h.powi(d as i32);
+            for (d, b) in quintic_hermite(t).iter().enumerate() {
+                let v: f64 = (0..6).map(|q| b[q] * ends[q]).sum::<f64>() / h.powi(d as i32);
                 worst = worst.max((v - p(a + t * h, d)).abs());
             }
         }

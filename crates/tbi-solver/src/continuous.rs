@@ -216,9 +216,12 @@ impl ContinuousBeam {
     }
 }
 
+/// The basis coefficients of one mode shape in every span (see [`ContinuousBeam::deflection`]).
+pub type ModeCoefficients = Vec<Vector4<f64>>;
+
 /// The first n exact modes of a continuous beam: (ω_j, coefficients per span), or why they
 /// cannot be had.
-pub fn exact_modes(spans: &[Span], n: usize) -> Result<(Vec<f64>, Vec<Vec<Vector4<f64>>>), String> {
+pub fn exact_modes(spans: &[Span], n: usize) -> Result<(Vec<f64>, Vec<ModeCoefficients>), String> {
     let beam = ContinuousBeam {
         spans: spans.to_vec(),
     };

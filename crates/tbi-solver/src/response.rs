@@ -262,8 +262,8 @@ pub struct Recorder {
     /// Position of each deck row and of its mirror point \[m\].
     deck_x: Vec<[f64; 2]>,
     deck_modes: usize,
-    /// One span: φ′_j at its two supports (the end rotations).
-    end_dphi: [Vec<f64>; 2],
+    /// One span: φ′_j(0) = jπ/L (the end rotations; φ′_j(L) = (−1)^(j+1) φ′_j(0)).
+    end_dphi: Vec<f64>,
     /// Several spans: the observation rows of each.
     spans: Vec<SpanObs>,
     /// (deflection, acceleration) at each span's middle at the last observed instant.
@@ -319,9 +319,9 @@ impl Recorder {
             (p, d)
         };
         let end_dphi = if br.is_single_span() {
-            [rows3(0, 0.0).1, rows3(0, br.length_m).1]
+            rows3(0, 0.0).1
         } else {
-            [vec![], vec![]]
+            vec![]
         };
         let spans = if br.is_single_span() {
             vec![]
@@ -546,10 +546,9 @@ impl Recorder {
         s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(all_max);
         if self.spans.is_empty() {
             let sp = &mut s.spans[0];
-            let (r0, r1) = (
-                simd::dot(lanes, &self.end_dphi[0], q).abs(),
-                simd::dot(lanes, &self.end_dphi[1], q).abs(),
-            );
+            // φ′_j(0) = jπ/L, φ′_j(L) = (−1)^j jπ/L: one pass, odd and even modes apart
+            let (odd, even) = lane_sums(lanes, &self.end_dphi, q);
+            let (r0, r1) = ((odd + even).abs(), (even - odd).abs());
             sp.max_left_end_rotation_rad = sp.max_left_end_rotation_rad.max(r0);
             sp.max_right_end_rotation_rad = sp.max_right_end_rotation_rad.max(r1);
         } else {

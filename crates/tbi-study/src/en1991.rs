@@ -1089,5 +1089,9 @@ mod tests {
             e.contains("bridge.modes") && e.contains("at least 3"),
             "{e}"
         );
+        // one simply supported span only (today)
+        let c = json!({"bridge": {"spans_m": [20.0, 20.0], "continuity": "continuous"}});
+        let e = err(&c, &opts(300.0));
+        assert!(e.contains("bridge.spans_m") && e.contains("2 spans"), "{e}");
     }
 }
