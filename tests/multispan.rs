@@ -31,6 +31,14 @@ fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
 }
 
+/// max |a − b| over `peak`.
+fn worst_over_peak(a: &[f64], b: &[f64], peak: f64) -> f64 {
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |e, (x, y)| e.max((x - y).abs()))
+        / peak
+}
+
 /// q(t) and q̇(t) of q̈ + 2ξωq̇ + ω²q = F sin Ωt from rest (closed form).
 fn sdof_sine(w: f64, xi: f64, f: f64, big: f64, t: f64) -> (f64, f64) {
     let d = (w * w - big * big).powi(2) + (2.0 * xi * w * big).powi(2);
@@ -98,42 +106,30 @@ fn series_of_spans_under_moving_forces_is_each_span_closed_form_shifted() {
     let mut start = 0.0;
     for s in 0..3 {
         let (l, ei) = (lens[s], e[s] * i[s]);
-        let w_ref = |tt: f64| -> f64 {
+        // Σ over both forces and the modes of weight(j) q_j(t), each force from when it
+        // reaches the span
+        let modal = |tt: f64, weight: &dyn Fn(usize) -> f64| -> f64 {
             axles
                 .iter()
                 .map(|o| {
                     let t_in = (start + o) / v;
                     (1..=modes)
-                        .map(|j| {
-                            (j as f64 * PI / 2.0).sin()
-                                * span_mode(j, l, ei, m[s], xi[s], p, v, tt - t_in)
-                        })
+                        .map(|j| weight(j) * span_mode(j, l, ei, m[s], xi[s], p, v, tt - t_in))
                         .sum::<f64>()
                 })
                 .sum()
         };
-        let rot_ref = |tt: f64, x: f64| -> f64 {
-            axles
-                .iter()
-                .map(|o| {
-                    let t_in = (start + o) / v;
-                    (1..=modes)
-                        .map(|j| {
-                            let k = j as f64 * PI / l;
-                            k * (k * x).cos() * span_mode(j, l, ei, m[s], xi[s], p, v, tt - t_in)
-                        })
-                        .sum::<f64>()
-                })
-                .sum()
+        let w_ref = |tt: f64| modal(tt, &|j| (j as f64 * PI / 2.0).sin());
+        let rot_ref = |tt: f64, x: f64| {
+            modal(tt, &|j| {
+                let k = j as f64 * PI / l;
+                k * (k * x).cos()
+            })
         };
         let w = col(&h, &format!("span{}_midspan_deflection_m", s + 1));
         let reference: Vec<f64> = t.iter().map(|&tt| w_ref(tt)).collect();
         let peak = max_abs(&reference);
-        let err = w
-            .iter()
-            .zip(&reference)
-            .fold(0.0f64, |e, (a, b)| e.max((a - b).abs()))
-            / peak;
+        let err = worst_over_peak(&w, &reference, peak);
         eprintln!("series span {}: history {err:.2e}", s + 1);
         // measured 3.5e-7, 9.2e-8, 5.9e-8 (Δt = 2.5e-5 s); the issue asks ≤ 1e-6
         assert!(
@@ -398,11 +394,7 @@ fn moving_force_on_two_continuous_spans_matches_an_independent_fe_modal_solution
             .collect();
         let reference = fe_modal_moving_force(&spans, n, xi, p, v, at, &t);
         let peak = max_abs(&reference);
-        let err = w
-            .iter()
-            .zip(&reference)
-            .fold(0.0f64, |e, (a, b)| e.max((a - b).abs()))
-            / peak;
+        let err = worst_over_peak(&w, &reference, peak);
         eprintln!("FE modal moving force span {s}: {err:.2e}");
         // measured 7.7e-7 (span 1), 7.6e-7 (span 2)
         assert!(err < 5e-6, "span {s}: {err:.2e} of the peak");
@@ -427,11 +419,7 @@ fn history_difference(a: &History, b: &History, names: &[&str]) -> f64 {
         .iter()
         .map(|c| {
             let (x, y) = (col(a, c), col(b, c));
-            let peak = max_abs(&y).max(1e-300);
-            x.iter()
-                .zip(&y)
-                .fold(0.0f64, |e, (p, q)| e.max((p - q).abs()))
-                / peak
+            worst_over_peak(&x, &y, max_abs(&y).max(1e-300))
         })
         .fold(0.0, f64::max)
 }

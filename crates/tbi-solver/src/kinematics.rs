@@ -109,17 +109,9 @@ impl Kinematics {
         let k1 = std::f64::consts::PI / l;
         let x_front = model.x_front0_m + model.speed_m_s * t_sim;
         let (sf, cf) = libm::sincos(k1 * x_front);
-        self.on.clear();
-        // a smooth rail stays zero under every wheel (`rail` is zero from `new`)
-        let flat = model.track.random.is_none() && model.track.defects.is_empty();
+        self.place_wheels(model, t_sim, side);
         for k in 0..self.x.len() {
-            let x = model.wheel_x(k, t_sim);
-            self.x[k] = x;
-            if !flat {
-                let (r, r1, r2) = model.track.eval(x, side);
-                self.rail[k] = [r, r1, r2];
-            }
-            if inside(x, 0.0, l, side) {
+            if inside(self.x[k], 0.0, l, side) {
                 let i = self.on.len();
                 self.on.push(k);
                 let (so, co) = self.offset_rot[k];
@@ -164,14 +156,12 @@ impl Kinematics {
         }
     }
 
-    /// [`Kinematics::update`] for a bridge of several spans.
-    #[inline(never)]
-    fn update_spans(&mut self, model: &Model, t_sim: f64, side: Side) {
-        let br = &model.bridge;
-        let l = br.length_m;
+    /// Every wheel's position and the rail under it; no wheel on the bridge yet.
+    #[inline(always)]
+    fn place_wheels(&mut self, model: &Model, t_sim: f64, side: Side) {
         self.on.clear();
+        // a smooth rail stays zero under every wheel (`rail` is zero from `new`)
         let flat = model.track.random.is_none() && model.track.defects.is_empty();
-        let np = self.stride;
         for k in 0..self.x.len() {
             let x = model.wheel_x(k, t_sim);
             self.x[k] = x;
@@ -179,6 +169,18 @@ impl Kinematics {
                 let (r, r1, r2) = model.track.eval(x, side);
                 self.rail[k] = [r, r1, r2];
             }
+        }
+    }
+
+    /// [`Kinematics::update`] for a bridge of several spans.
+    #[inline(never)]
+    fn update_spans(&mut self, model: &Model, t_sim: f64, side: Side) {
+        let br = &model.bridge;
+        let l = br.length_m;
+        self.place_wheels(model, t_sim, side);
+        let np = self.stride;
+        for k in 0..self.x.len() {
+            let x = self.x[k];
             if inside(x, 0.0, l, side) {
                 let i = self.on.len();
                 self.on.push(k);

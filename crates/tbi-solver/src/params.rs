@@ -588,6 +588,23 @@ fn per_span(
     }
 }
 
+/// A list of damping ratios that must have `len` values, one per `per` (mode or span).
+fn damping_list(v: &[f64], len: usize, per: &str) -> Result<Vec<f64>, ParamError> {
+    if v.len() != len {
+        return Err(ParamError::invalid(
+            "bridge.damping_ratio",
+            format!(
+                "has {} values for {len} {per}s; give one value or one per {per}",
+                v.len()
+            ),
+        ));
+    }
+    v.iter()
+        .enumerate()
+        .map(|(i, x)| damping_ok(&format!("bridge.damping_ratio[{i}]"), *x))
+        .collect()
+}
+
 /// Most modes a bridge may have in all.
 const MAX_MODES: usize = 1000;
 
@@ -729,40 +746,11 @@ fn resolve_bridge(b: &BridgeSpec) -> Result<BridgeParams, ParamError> {
         Some(Damping::Uniform(x)) => {
             BridgeDamping::PerSpan(vec![damping_ok("bridge.damping_ratio", *x)?; ns])
         }
+        // a list: one per mode on one span, one per span on several
         Some(Damping::PerMode(v)) if ns == 1 => {
-            if v.len() != n_modes {
-                return Err(ParamError::invalid(
-                    "bridge.damping_ratio",
-                    format!(
-                        "per-mode list has {} values but modes = {n_modes}; give one value or one per mode",
-                        v.len()
-                    ),
-                ));
-            }
-            BridgeDamping::PerMode(
-                v.iter()
-                    .enumerate()
-                    .map(|(j, x)| damping_ok(&format!("bridge.damping_ratio[{j}]"), *x))
-                    .collect::<Result<_, _>>()?,
-            )
+            BridgeDamping::PerMode(damping_list(v, n_modes, "mode")?)
         }
-        Some(Damping::PerMode(v)) => {
-            if v.len() != ns {
-                return Err(ParamError::invalid(
-                    "bridge.damping_ratio",
-                    format!(
-                        "has {} values for {ns} spans; give one value or one per span",
-                        v.len()
-                    ),
-                ));
-            }
-            BridgeDamping::PerSpan(
-                v.iter()
-                    .enumerate()
-                    .map(|(s, x)| damping_ok(&format!("bridge.damping_ratio[{s}]"), *x))
-                    .collect::<Result<_, _>>()?,
-            )
-        }
+        Some(Damping::PerMode(v)) => BridgeDamping::PerSpan(damping_list(v, ns, "span")?),
     };
     let deck_points = b.deck_points.unwrap_or(defaults::DECK_POINTS);
     if deck_points == 0 || deck_points > 999 {

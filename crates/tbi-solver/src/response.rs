@@ -216,6 +216,15 @@ pub fn contact_forces_from_state(
     }
 }
 
+/// A peak and its time: raised to (v, t) when v exceeds it (the first instant is kept).
+#[inline(always)]
+fn raise(peak: &mut f64, time: &mut f64, v: f64, t: f64) {
+    if v > *peak {
+        *peak = v;
+        *time = t;
+    }
+}
+
 /// Σ a_j b_j over the even and over the odd indices j, four lanes at a time.
 #[inline(always)]
 fn lane_sums<L: Lanes>(l: L, a: &[f64], b: &[f64]) -> (f64, f64) {
@@ -493,14 +502,18 @@ impl Recorder {
         let t_rep = t_sim - model.t_shift_s;
         let w_mid = simd::dot(lanes, &self.mid_phi, q);
         let a_mid = simd::dot(lanes, &self.mid_phi, qdd);
-        if w_mid > s.max_midspan_deflection_m {
-            s.max_midspan_deflection_m = w_mid;
-            s.time_of_max_deflection_s = t_rep;
-        }
-        if a_mid.abs() > s.max_midspan_accel_m_s2 {
-            s.max_midspan_accel_m_s2 = a_mid.abs();
-            s.time_of_max_midspan_accel_s = t_rep;
-        }
+        raise(
+            &mut s.max_midspan_deflection_m,
+            &mut s.time_of_max_deflection_s,
+            w_mid,
+            t_rep,
+        );
+        raise(
+            &mut s.max_midspan_accel_m_s2,
+            &mut s.time_of_max_midspan_accel_s,
+            a_mid.abs(),
+            t_rep,
+        );
         // deck accelerations: one pass per mirror pair, odd and even modes apart, the EN 1990
         // band being the modes up to `deck_modes`
         let m = self.deck_modes.min(n);
@@ -560,14 +573,18 @@ impl Recorder {
                 let acc = simd::dot(lanes, &ob.mid, qdd);
                 self.span_now[2 * i] = w;
                 self.span_now[2 * i + 1] = acc;
-                if w > sp.max_midspan_deflection_m {
-                    sp.max_midspan_deflection_m = w;
-                    sp.time_of_max_deflection_s = t_rep;
-                }
-                if acc.abs() > sp.max_midspan_accel_m_s2 {
-                    sp.max_midspan_accel_m_s2 = acc.abs();
-                    sp.time_of_max_midspan_accel_s = t_rep;
-                }
+                raise(
+                    &mut sp.max_midspan_deflection_m,
+                    &mut sp.time_of_max_deflection_s,
+                    w,
+                    t_rep,
+                );
+                raise(
+                    &mut sp.max_midspan_accel_m_s2,
+                    &mut sp.time_of_max_midspan_accel_s,
+                    acc.abs(),
+                    t_rep,
+                );
                 for (p, &x) in ob.deck_x.iter().enumerate() {
                     let rows = p * m..(p + 1) * m;
                     let all = simd::dot(lanes, &ob.deck_all[rows.clone()], qdd).abs();
