@@ -486,3 +486,63 @@ fn continuous_beam_with_the_train_converges_in_time_step_and_modes() {
     // measured 5.0e-3 and 2.0e-4 of the deflection
     assert!(c2 < 0.3 * c1 && c2 < 5e-4 * w[2], "modes: {c1:e} {c2:e}");
 }
+
+#[test]
+fn at_rest_every_span_has_daf_one_and_the_largest_static_deflection_names_its_span() {
+    // unequal spans: the long middle one sags most under the train at rest
+    let p = params(json!({
+        "speed_m_s": 0.0,
+        "bridge": {"spans_m": [20.0, 40.0, 25.0], "continuity": "continuous", "modes": 12},
+        "vehicle": {"cars": 2}
+    }));
+    let s = run(&p, Method::Structured).summary;
+    assert_eq!(s.spans.len(), 3);
+    for sp in &s.spans {
+        assert_eq!(sp.daf, 1.0);
+        assert_eq!(sp.max_midspan_deflection_m, sp.static_midspan_deflection_m);
+    }
+    assert_eq!(s.daf, 1.0);
+    assert_eq!(s.span_of_max_midspan_deflection, 2);
+    assert_eq!(
+        s.max_midspan_deflection_m,
+        s.spans[1].static_midspan_deflection_m
+    );
+    assert_eq!(
+        s.static_midspan_deflection_m,
+        s.spans[1].static_midspan_deflection_m
+    );
+}
+
+#[test]
+fn a_wheel_on_an_inner_support_takes_the_span_on_the_side_of_the_event() {
+    use tbi_solver::kinematics::Kinematics;
+    use tbi_solver::track::Side;
+    // one force over two 30 m spans of a series, 3 modes each, a few ulps either side of x = 30
+    let p = params(json!({
+        "speed_m_s": 20.0,
+        "bridge": {"spans_m": [30.0, 30.0], "modes": 3},
+        "vehicle": {"model": "moving_force", "force_n": 1e5, "axles_m": [0.0]},
+        "track": {"lead_in_m": 0.0}
+    }));
+    let model = Model::new(&p);
+    let mut kin = Kinematics::new(&model);
+    let k = PI / 30.0;
+    for x in [30.0 - 4e-14, 30.0, 30.0 + 4e-14] {
+        for (side, left) in [(Side::Left, true), (Side::Right, false)] {
+            kin.update(&model, x / 20.0, side);
+            assert_eq!(kin.on, vec![0]);
+            let d = kin.dphi(0);
+            // span 1 at its right end: φ′_j = (−1)^j jπ/L; span 2 at its left end: jπ/L
+            let (want, zero) = if left {
+                ([-k, 2.0 * k, -3.0 * k], &d[3..])
+            } else {
+                ([k, 2.0 * k, 3.0 * k], &d[..3])
+            };
+            let got = if left { &d[..3] } else { &d[3..] };
+            for (g, w) in got.iter().zip(want) {
+                assert!((g - w).abs() < 1e-12 * k, "x = {x}, {side:?}: {d:?}");
+            }
+            assert!(zero.iter().all(|z| *z == 0.0), "x = {x}, {side:?}: {d:?}");
+        }
+    }
+}

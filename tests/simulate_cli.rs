@@ -578,6 +578,11 @@ fn bad_bridges_of_several_spans_are_rejected() {
             &["bridge.max_frequency_hz", "keeps no mode"][..],
         ),
         (
+            "table_too_large.json",
+            r#"{ "bridge": { "spans_m": [30.0, 30.0, 30.0], "continuity": "continuous", "modes": 1000 } }"#,
+            &["bridge.modes", "MiB", "fewer modes"][..],
+        ),
+        (
             "too_many_modes.json",
             r#"{ "bridge": { "spans_m": [30.0, 30.0, 30.0], "modes": 400 } }"#,
             &["bridge.modes", "1200", "at most 1000"][..],

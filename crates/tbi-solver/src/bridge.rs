@@ -13,7 +13,7 @@
 //! * **Continuous beam**: the exact modes of prismatic spans joined by continuity of deflection
 //!   (zero at every support), slope and moment ([`crate::continuous`]: the dynamic stiffness on
 //!   the support rotations, the Wittrick–Williams count so that no mode is missed), each shape
-//!   scaled to a largest |φ| of 1 (positive). The time integration reads φ, φ′ and φ″ from a
+//!   scaled to a largest |φ| of 1 at its knots (positive). The time integration reads φ, φ′ and φ″ from a
 //!   table: the exact values at knots of spacing h with λ_max h ≤ [`KNOT_STEP`] (λ the span's
 //!   largest wavenumber), interpolated by quintic Hermite polynomials, which keep φ, φ′ and φ″
 //!   continuous (the wheel force has no jumps at knots). Interpolation error (measured in the
@@ -24,12 +24,11 @@ use std::ops::Range;
 
 use nalgebra::Vector4;
 
-use crate::continuous::{exact_modes, lambda, ContinuousBeam};
+use crate::continuous::{exact_modes, lambda, table_cells, ContinuousBeam};
 use crate::params::{BridgeDamping, BridgeParams};
 use crate::span::{sine_frequency_hz, sine_omega, Continuity};
 
-/// Largest λh of the knot spacing of tabulated mode shapes (see the module docs).
-pub const KNOT_STEP: f64 = 0.2;
+pub use crate::continuous::KNOT_STEP;
 
 /// One span of the bridge.
 #[derive(Debug, Clone)]
@@ -99,7 +98,8 @@ pub struct Bridge {
     pub in_deck_band: Vec<bool>,
     /// One span: the number of modes in the band (a prefix of the modes).
     pub deck_modes: usize,
-    /// The cutoff of the EN 1990 deck acceleration (the largest over the spans) \[Hz\].
+    /// The cutoff of the EN 1990 deck acceleration (the largest over the spans; each span has its
+    /// own) \[Hz\].
     pub deck_cutoff_hz: f64,
     /// For the sine modes: the wavenumber jπ/L_s of each mode \[1/m\].
     pub wavenumber: Vec<f64>,
@@ -249,8 +249,7 @@ impl Bridge {
             let mut layout = Vec::with_capacity(p.spans.len());
             let mut knots = 0;
             for span in &p.spans {
-                let cells =
-                    ((lambda(span, w_max) * span.length_m / KNOT_STEP).ceil() as usize).max(8);
+                let cells = table_cells(span, w_max);
                 layout.push((knots, cells, span.length_m / cells as f64));
                 knots += cells + 1;
             }
@@ -375,6 +374,10 @@ impl Bridge {
     /// φ_j(x) for all modes (zero off the bridge). One span: by the angle-addition recurrence
     /// (one sin/cos pair per call).
     pub fn shapes(&self, x: f64, phi: &mut [f64]) {
+        if !(0.0..=self.length_m).contains(&x) {
+            phi.fill(0.0);
+            return;
+        }
         if self.is_single_span() && self.has_sine_modes() {
             let theta = std::f64::consts::PI * x / self.length_m;
             let (s1, c1) = libm::sincos(theta);

@@ -216,6 +216,16 @@ impl ContinuousBeam {
     }
 }
 
+/// Largest λh of the knot spacing of tabulated mode shapes (`bridge.rs`): λ of the highest
+/// mode in the span.
+pub const KNOT_STEP: f64 = 0.2;
+
+/// Cells of the shape table of a span whose highest mode is at ω: λ_max h ≤ [`KNOT_STEP`], at
+/// least 8.
+pub fn table_cells(span: &Span, omega_max: f64) -> usize {
+    ((lambda(span, omega_max) * span.length_m / KNOT_STEP).ceil() as usize).max(8)
+}
+
 /// The basis coefficients of one mode shape in every span (see [`ContinuousBeam::deflection`]).
 pub type ModeCoefficients = Vec<Vector4<f64>>;
 

@@ -160,14 +160,13 @@ pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Ou
     let mut rec = response::Recorder::new(model, history);
     if model.speed_m_s == 0.0 {
         // static passage: the dynamic response equals the static one
+        // (the peaks set before `finish`, which then takes the maxima over the spans)
+        for (sp, st) in rec.summary.spans.iter_mut().zip(&static_max) {
+            sp.max_midspan_deflection_m = *st;
+        }
+        rec.summary.max_midspan_deflection_m = static_max[0];
         let (summary, hist) = rec.finish(model, &static_max, 0);
         let mut summary = summary;
-        for (sp, st) in summary.spans.iter_mut().zip(&static_max) {
-            sp.max_midspan_deflection_m = *st;
-            sp.daf = 1.0;
-        }
-        summary.max_midspan_deflection_m =
-            static_max.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         summary.daf = 1.0;
         summary.min_contact_force_n = model
             .train

@@ -91,7 +91,11 @@ pub const METRICS: &[Metric] = &[
         tabulated: true,
         critical_speed_lines: true,
         worst_is_min: false,
-        time: Some(|s| s.time_of_max_deflection_s),
+        // the time of the largest deflection of the span with the largest DAF
+        time: Some(|s| match s.spans.get(s.span_of_max_daf.wrapping_sub(1)) {
+            Some(sp) if s.spans.len() > 1 => sp.time_of_max_deflection_s,
+            _ => s.time_of_max_deflection_s,
+        }),
         place: Some(|s| midspan_of(s, s.span_of_max_daf)),
         limits: &[],
     },

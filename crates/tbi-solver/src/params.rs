@@ -605,6 +605,24 @@ fn damping_list(v: &[f64], len: usize, per: &str) -> Result<Vec<f64>, ParamError
         .collect()
 }
 
+/// Most doubles the mode tables and the deck rows of a bridge may take (256 MiB).
+const MAX_BRIDGE_DOUBLES: usize = 1 << 25;
+
+/// The mode shape table and the deck observation rows must fit in [`MAX_BRIDGE_DOUBLES`].
+fn check_size(doubles: usize) -> Result<(), ParamError> {
+    if doubles > MAX_BRIDGE_DOUBLES {
+        return Err(ParamError::invalid(
+            "bridge.modes",
+            format!(
+                "the mode shapes and deck points would take {} MiB (at most {} MiB): give fewer modes or deck points",
+                (doubles * 8) >> 20,
+                (MAX_BRIDGE_DOUBLES * 8) >> 20
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Most modes a bridge may have in all.
 const MAX_MODES: usize = 1000;
 
@@ -717,11 +735,19 @@ fn resolve_bridge(b: &BridgeSpec) -> Result<BridgeParams, ParamError> {
                     .collect()
             };
             if let Some(s) = counts.iter().position(|&n| n == 0) {
-                let f1 = crate::span::sine_frequency_hz(&spans[s], 1);
+                let f1 = if continuous {
+                    crate::continuous::ContinuousBeam {
+                        spans: spans.clone(),
+                    }
+                    .frequencies(1)[0]
+                        / (2.0 * std::f64::consts::PI)
+                } else {
+                    crate::span::sine_frequency_hz(&spans[s], 1)
+                };
                 return Err(ParamError::invalid(
                     "bridge.max_frequency_hz",
                     format!(
-                        "{f} Hz keeps no mode{}; the first is at {f1:.3} Hz or above",
+                        "{f} Hz keeps no mode{}; the first is at {f1:.3} Hz",
                         if continuous {
                             String::new()
                         } else {
@@ -735,7 +761,11 @@ fn resolve_bridge(b: &BridgeSpec) -> Result<BridgeParams, ParamError> {
     };
     if mode_counts.iter().sum::<usize>() > MAX_MODES {
         return Err(ParamError::range(
-            "bridge.modes",
+            if b.max_frequency_hz.is_some() {
+                "bridge.max_frequency_hz"
+            } else {
+                "bridge.modes"
+            },
             mode_counts.iter().sum::<usize>(),
             "at most 1000 modes in all",
         ));
@@ -779,8 +809,18 @@ fn resolve_bridge(b: &BridgeSpec) -> Result<BridgeParams, ParamError> {
     if continuous {
         // the analytic modes must exist (a layout whose mode is clamped in a whole span has
         // none by this method)
-        crate::continuous::exact_modes(&params.spans, params.modes())
+        let (omega, _) = crate::continuous::exact_modes(&params.spans, params.modes())
             .map_err(|m| ParamError::invalid("bridge.spans_m", m))?;
+        let table: usize = params
+            .spans
+            .iter()
+            .map(|s| crate::continuous::table_cells(s, omega[omega.len() - 1]) + 1)
+            .sum::<usize>()
+            * 3
+            * params.modes();
+        check_size(table + 2 * params.spans.len() * deck_points * params.modes())?;
+    } else {
+        check_size(2 * deck_points * params.modes())?;
     }
     Ok(params)
 }
@@ -1396,7 +1436,7 @@ fn resolve_defects(d: &DefectSpec, span_m: f64) -> Result<Vec<DefectParams>, Par
         return Err(ParamError::range(
             "track.defects.first_m",
             first,
-            &format!("in [0, span_m = {span_m}]"),
+            &format!("in [0, the bridge length {span_m} m]"),
         ));
     }
     let spacing = non_negative(

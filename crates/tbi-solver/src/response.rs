@@ -271,7 +271,7 @@ pub struct Recorder {
     /// Position of each deck row and of its mirror point \[m\].
     deck_x: Vec<[f64; 2]>,
     deck_modes: usize,
-    /// One span: φ′_j(0) = jπ/L (the end rotations; φ′_j(L) = (−1)^(j+1) φ′_j(0)).
+    /// One span: φ′_j(0) = jπ/L (the end rotations; φ′_j(L) = (−1)^j φ′_j(0), j = 1, 2, …).
     end_dphi: Vec<f64>,
     /// Several spans: the observation rows of each.
     spans: Vec<SpanObs>,
@@ -757,6 +757,7 @@ impl Recorder {
             s.time_of_max_deck_accel_en1990_s = s.spans[i_deck].time_of_max_deck_accel_en1990_s;
             s.position_of_max_deck_accel_en1990_m =
                 s.spans[i_deck].position_of_max_deck_accel_en1990_m;
+            s.deck_accel_cutoff_hz = s.spans[i_deck].deck_accel_cutoff_hz;
         }
         if self.spans.is_empty() {
             s.span_of_max_daf = 1;

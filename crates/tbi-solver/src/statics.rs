@@ -2,9 +2,11 @@
 //! static axle loads over all train positions, with the same modes as the dynamics (paper
 //! Eq. 25): the modal influence line
 //!
-//! w_s(a; X) = Σ_k R_k Σ_j φ_j(a) φ_j(X − o_k) / (M_j ω_j²), a the span's middle. The sum is piecewise smooth in
-//! the front-axle position X with convex kinks only (where axles enter or leave), so a scan
-//! at ≤ 0.25 m followed by golden-section refinement finds the maximum.
+//! w_s(a; X) = Σ_k R_k Σ_j φ_j(a) φ_j(X − o_k) / (M_j ω_j²), a the span's middle. The sum is
+//! piecewise smooth in the front-axle position X, with kinks only where an axle crosses a
+//! support (convex on a simply supported span; an axle entering a neighbouring span of a
+//! continuous beam lifts the span, a concave kink), so a scan at ≤ 0.25 m brackets the
+//! maximum and golden-section refinement finds it.
 
 use crate::kinematics::dot;
 use crate::model::Model;
