@@ -1,6 +1,7 @@
 //! # tbi-solver — train–bridge dynamic interaction, pure numerics
 //!
-//! A simply supported Euler–Bernoulli bridge by modal superposition, crossed at constant speed
+//! An Euler–Bernoulli bridge by modal superposition (one simply supported span, a series of
+//! simply supported spans, or a beam continuous over its supports), crossed at constant speed
 //! by moving forces, moving masses, a sprung mass or a train of 10-DOF cars whose wheelsets stay
 //! on the rail; rail irregularities (random by spectral representation, deterministic defects);
 //! the coupled system integrated by Newmark-β. No threads, no files, no CLI.
