@@ -35,6 +35,9 @@ pub struct Kinematics {
     offset_rot: Vec<(f64, f64)>,
     /// (sin θ, cos θ) of each on-span wheel, θ = πx/L.
     rot: Vec<(f64, f64)>,
+    /// The modes that can be non-zero under on-span slot i: all of them, except on a series of
+    /// simply supported spans, where only the wheel's span's (its rows are zero elsewhere).
+    window: Vec<(usize, usize)>,
 }
 
 /// Modes whose shapes are evaluated together (one vector of four doubles).
@@ -67,6 +70,7 @@ impl Kinematics {
                 .map(|wh| libm::sincos(k1 * wh.offset_m))
                 .collect(),
             rot: vec![(0.0, 0.0); w],
+            window: vec![(0, n); w],
         }
     }
 
@@ -196,6 +200,11 @@ impl Kinematics {
                 } else if side == Side::Left && s > 0 && (x - br.spans[s].start_m).abs() <= tol {
                     s -= 1;
                 }
+                self.window[i] = if br.has_sine_modes() {
+                    (br.spans[s].modes.start, br.spans[s].modes.end)
+                } else {
+                    (0, self.n)
+                };
                 let rows = i * np..(i + 1) * np;
                 br.shapes3_in_span(
                     s,
@@ -217,6 +226,11 @@ impl Kinematics {
     #[inline]
     pub fn dphi(&self, i: usize) -> &[f64] {
         &self.dphi[i * self.stride..i * self.stride + self.n]
+    }
+    /// The modes that can be non-zero under on-span slot i (see `window`).
+    #[inline]
+    pub fn window(&self, i: usize) -> std::ops::Range<usize> {
+        self.window[i].0..self.window[i].1
     }
     /// φ″ of on-span slot i.
     #[inline]
@@ -292,7 +306,15 @@ pub(crate) fn wheel_motion<L: Lanes>(
     let [r, r1, r2] = kin.rail[k];
     match slot {
         Some(i) => {
-            let [w, wd, w1, w1d, w2] = wheel_sums(l, kin.phi(i), kin.dphi(i), kin.ddphi(i), q, qd);
+            let win = kin.window(i);
+            let [w, wd, w1, w1d, w2] = wheel_sums(
+                l,
+                &kin.phi(i)[win.clone()],
+                &kin.dphi(i)[win.clone()],
+                &kin.ddphi(i)[win.clone()],
+                &q[win.clone()],
+                &qd[win],
+            );
             (
                 w + r,
                 wd + v * w1 + v * r1,

@@ -318,7 +318,8 @@ impl<L: Lanes> Kernel for StructuredOn<L> {
             let nk = wh.static_load_n - wh.mass_kg * zwdd + k1 * (ex - zw) + c1 * (exd - zwd);
             self.n_known[k] = nk;
             if let Some(i) = slot {
-                axpy(self.lanes, &mut b[..n], nk, kin.phi(i));
+                let r = kin.window(i);
+                axpy(self.lanes, &mut b[r.clone()], nk, &kin.phi(i)[r]);
             }
         }
     }
@@ -364,7 +365,9 @@ impl<L: Lanes> Kernel for StructuredOn<L> {
             let ex = wh.attach.dot(&a[o..]);
             let mut nk = self.n_known[k] + kappa * ex;
             if kin.on.get(slot) == Some(&k) {
-                nk -= dot(self.lanes, &self.psi[slot * n..(slot + 1) * n], &a[..n]);
+                let r = kin.window(slot);
+                let psi = &self.psi[slot * n..(slot + 1) * n];
+                nk -= dot(self.lanes, &psi[r.clone()], &a[r]);
                 slot += 1;
             }
             out[k] = nk;
@@ -405,7 +408,8 @@ impl<L: Lanes> StructuredOn<L> {
             self.kappa[i] = kappa;
             let f = kappa * wh.attach.dot(&self.yx[model.train.units[wh.unit].offset..]);
             if f != 0.0 {
-                axpy(self.lanes, &mut self.y, f, kin.phi(i));
+                let r = kin.window(i);
+                axpy(self.lanes, &mut self.y[r.clone()], f, &kin.phi(i)[r]);
             }
         }
     }
@@ -526,7 +530,21 @@ impl<L: Lanes> StructuredOn<L> {
                 let row = &mut self.cap[i * w_on..(i + 1) * w_on];
                 let mut l = 0;
                 while l + 4 <= w_on {
-                    let d = dots(lanes, gi, [pd(l), pd(l + 1), pd(l + 2), pd(l + 3)]);
+                    // φ_l∘D⁻¹ is zero outside slot l's window: the dots run over the four
+                    // windows' span (all modes but on a series of simply supported spans)
+                    let lo = (l..l + 4).map(|m| kin.window(m).start).min().unwrap_or(0);
+                    let hi = (l..l + 4).map(|m| kin.window(m).end).max().unwrap_or(n);
+                    let w = lo..hi;
+                    let d = dots(
+                        lanes,
+                        &gi[w.clone()],
+                        [
+                            &pd(l)[w.clone()],
+                            &pd(l + 1)[w.clone()],
+                            &pd(l + 2)[w.clone()],
+                            &pd(l + 3)[w],
+                        ],
+                    );
                     row[l..l + 4].copy_from_slice(&d);
                     l += 4;
                 }
@@ -557,7 +575,9 @@ impl<L: Lanes> StructuredOn<L> {
             }
             for l in 0..w_on {
                 let sl = self.s[l];
-                axpy(self.lanes, &mut self.y, -sl, &self.phid[l * n..(l + 1) * n]);
+                let r = kin.window(l);
+                let pd = &self.phid[l * n..(l + 1) * n];
+                axpy(self.lanes, &mut self.y[r.clone()], -sl, &pd[r]);
             }
         }
         Ok(())
@@ -573,7 +593,9 @@ impl<L: Lanes> StructuredOn<L> {
         a[..n].copy_from_slice(&self.y[..n]);
         a[n..].copy_from_slice(&self.yx);
         for (i, &k) in kin.on.iter().enumerate() {
-            let c = dot(self.lanes, &self.chi[i * n..(i + 1) * n], &a[..n]);
+            let r = kin.window(i);
+            let chi = &self.chi[i * n..(i + 1) * n];
+            let c = dot(self.lanes, &chi[r.clone()], &a[r]);
             if c != 0.0 {
                 let unit = &model.train.units[wheels[k].unit];
                 let o = n + unit.offset;
