@@ -741,18 +741,11 @@ impl Recorder {
             s.daf = s.spans[i_daf].daf;
             s.max_midspan_deflection_m = s.spans[i_w].max_midspan_deflection_m;
             s.time_of_max_deflection_s = s.spans[i_w].time_of_max_deflection_s;
-            s.static_midspan_deflection_m = s
-                .spans
-                .iter()
-                .map(|sp| sp.static_midspan_deflection_m)
-                .fold(f64::NEG_INFINITY, f64::max);
+            s.static_midspan_deflection_m =
+                s.spans[top(&|sp| sp.static_midspan_deflection_m)].static_midspan_deflection_m;
             s.max_midspan_accel_m_s2 = s.spans[i_acc].max_midspan_accel_m_s2;
             s.time_of_max_midspan_accel_s = s.spans[i_acc].time_of_max_midspan_accel_s;
-            s.max_deck_accel_m_s2 = s
-                .spans
-                .iter()
-                .map(|sp| sp.max_deck_accel_m_s2)
-                .fold(0.0, f64::max);
+            s.max_deck_accel_m_s2 = s.spans[top(&|sp| sp.max_deck_accel_m_s2)].max_deck_accel_m_s2;
             s.max_deck_accel_en1990_m_s2 = s.spans[i_deck].max_deck_accel_en1990_m_s2;
             s.time_of_max_deck_accel_en1990_s = s.spans[i_deck].time_of_max_deck_accel_en1990_s;
             s.position_of_max_deck_accel_en1990_m =
