@@ -89,7 +89,13 @@ fn run(
     tbi_study::runner::use_external_interrupt();
     tbi_study::runner::clear_interrupt();
     let worker = std::thread::spawn(move || {
-        tbi_study::commands::run_loaded(&study, &out, threads, !progress)
+        tbi_study::commands::run_loaded(
+            &study,
+            &out,
+            threads,
+            !progress,
+            tbi_study::runner::DEFAULT_BATCH,
+        )
     });
     let mut interrupted = None;
     while !worker.is_finished() {

@@ -41,6 +41,7 @@
 //! * Y.B. Yang, J.D. Yau, Y.S. Wu, *Vehicle–Bridge Interaction Dynamics*, World Scientific, 2004.
 //! * N.M. Newmark, A method of computation for structural dynamics, J. Eng. Mech. 85 (1959).
 
+pub mod batch;
 pub mod case;
 pub mod comfort;
 pub mod en1991;
@@ -80,6 +81,7 @@ pub mod vehicle;
 mod simd;
 mod small_lu;
 
+pub use batch::simulate_batch;
 pub use case::Case;
 pub use error::{Error, ParamError, SolveError};
 #[doc(hidden)]

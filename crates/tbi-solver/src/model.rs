@@ -43,8 +43,7 @@ impl Model {
         let x0 = -lead;
         let t_end = p.passage_duration_s();
         let t_shift = if v > 0.0 { lead / v } else { 0.0 };
-        let x_hi = x0 + v * t_end + 1.0;
-        let track = Track::new(&p.track, x0, x_hi);
+        let track = Track::new(&p.track, x0, track_end_m(x0, v, t_end));
         let mut events = Vec::new();
         if v > 0.0 && p.solver.split_events {
             // every support: a wheel's φ′ (a series) or φ‴ (continuous) jumps there
@@ -75,6 +74,16 @@ impl Model {
             events_s: events,
             nominal_steps: p.nominal_steps(),
         }
+    }
+
+    /// The rail profile of track parameters `p` over this passage (the model's own track is
+    /// that of its parameters; the batched integration builds each job's from its own).
+    pub fn track_of(&self, p: &crate::params::TrackParams) -> Track {
+        Track::new(
+            p,
+            self.x_front0_m,
+            track_end_m(self.x_front0_m, self.speed_m_s, self.t_end_s),
+        )
     }
 
     /// Number of modes n.
@@ -108,6 +117,11 @@ impl Model {
     pub fn critical_speeds_m_s(&self) -> Vec<f64> {
         critical_speeds(&self.bridge, &self.train)
     }
+}
+
+/// The largest position a wheel reaches in a passage from x0 at v for t_end, with a margin.
+fn track_end_m(x0: f64, v: f64, t_end: f64) -> f64 {
+    x0 + v * t_end + 1.0
 }
 
 /// v_cr,k = d f₁/k, k = 1…4 \[m/s\], of a bridge and a train with a load period d (empty

@@ -286,6 +286,8 @@ pub struct Recorder {
     meters: Vec<(Meter, Meter, Meter, f64, f64)>,
     /// State indices of each car body's bounce and pitch.
     body_dofs: Vec<(usize, Option<usize>)>,
+    /// Scratch for the projections of one instant ([`Recorder::project`]).
+    proj: Vec<f64>,
     pub summary: Summary,
 }
 
@@ -450,7 +452,8 @@ impl Recorder {
                 (o + b.bounce, b.pitch.map(|p| o + p))
             })
             .collect();
-        Recorder {
+        let mut rec = Recorder {
+            proj: Vec::new(),
             meters,
             body_dofs,
             n,
@@ -467,7 +470,9 @@ impl Recorder {
             fail_on_contact_loss: model.solver.fail_on_contact_loss,
             contact_n: vec![0.0; model.train.wheels.len()],
             summary,
-        }
+        };
+        rec.proj = vec![0.0; rec.projections()];
+        rec
     }
 
     /// Observe the state at simulation time `t_sim`; `nominal` rows go to the history.
@@ -497,11 +502,181 @@ impl Recorder {
         nominal: bool,
     ) -> Result<(), SolveError> {
         let n = self.n;
-        let (q, qdd) = (&u[..n], &a[..n]);
+        let mut proj = std::mem::take(&mut self.proj);
+        self.project(lanes, &u[..n], &a[..n], &mut proj);
+        let out = self.observe_projected(
+            model,
+            t_sim,
+            |i| u[i],
+            |i| a[i],
+            contact,
+            nominal,
+            |m| proj[m],
+        );
+        self.proj = proj;
+        out
+    }
+
+    /// Length of the projection vector of [`Recorder::project`].
+    pub(crate) fn projections(&self) -> usize {
+        if self.spans.is_empty() {
+            2 + 4 * self.deck_mirror.len() + 2
+        } else {
+            2 + self
+                .spans
+                .iter()
+                .map(|ob| 4 + 2 * ob.deck_x.len())
+                .sum::<usize>()
+        }
+    }
+
+    /// The modal projections of (q, q̈) the peaks need: mid-span deflection and acceleration;
+    /// one span: per deck row (band at x, band at L − x, all modes at x, at L − x) then the two
+    /// end rotations (signed); several spans: per span (deflection, acceleration, per deck
+    /// point (all modes, band), left and right end rotation, signed).
+    #[inline(always)]
+    fn project<L: Lanes>(&self, lanes: L, q: &[f64], qdd: &[f64], out: &mut [f64]) {
+        let n = self.n;
+        out[0] = simd::dot(lanes, &self.mid_phi, q);
+        out[1] = simd::dot(lanes, &self.mid_phi, qdd);
+        let mut at = 2;
+        if self.spans.is_empty() {
+            // deck accelerations: one pass per mirror pair, odd and even modes apart, the
+            // EN 1990 band being the modes up to `deck_modes`
+            let m = self.deck_modes.min(n);
+            for phi in self.deck_phi.chunks_exact(n) {
+                let (mut odd, mut even) = (0.0, 0.0); // modes j = 1, 3, … and 2, 4, …
+                for j in 0..m {
+                    if j % 2 == 0 {
+                        odd += phi[j] * qdd[j];
+                    } else {
+                        even += phi[j] * qdd[j];
+                    }
+                }
+                out[at] = odd + even;
+                out[at + 1] = odd - even;
+                let (lane0, lane1) = lane_sums(lanes, &phi[m..], &qdd[m..]);
+                let (o, e) = if m.is_multiple_of(2) {
+                    (lane0, lane1)
+                } else {
+                    (lane1, lane0)
+                };
+                let (odd, even) = (odd + o, even + e);
+                out[at + 2] = odd + even;
+                out[at + 3] = odd - even;
+                at += 4;
+            }
+            // φ′_j(0) = jπ/L, φ′_j(L) = (−1)^j jπ/L: one pass, odd and even modes apart
+            let (odd, even) = lane_sums(lanes, &self.end_dphi, q);
+            out[at] = odd + even;
+            out[at + 1] = even - odd;
+        } else {
+            for ob in &self.spans {
+                let r = ob.modes.clone();
+                let (q, qdd) = (&q[r.clone()], &qdd[r]);
+                let m = q.len();
+                out[at] = simd::dot(lanes, &ob.mid, q);
+                out[at + 1] = simd::dot(lanes, &ob.mid, qdd);
+                at += 2;
+                for p in 0..ob.deck_x.len() {
+                    let rows = p * m..(p + 1) * m;
+                    out[at] = simd::dot(lanes, &ob.deck_all[rows.clone()], qdd);
+                    out[at + 1] = simd::dot(lanes, &ob.deck_band[rows], qdd);
+                    at += 2;
+                }
+                out[at] = simd::dot(lanes, &ob.ends[0], q);
+                out[at + 1] = simd::dot(lanes, &ob.ends[1], q);
+                at += 2;
+            }
+        }
+    }
+
+    /// [`Recorder::project`] of four jobs at once, lane l of every vector for job l: each lane
+    /// the same operations in the same order (the batched integration).
+    #[inline(always)]
+    pub(crate) fn project_lanes<L: Lanes>(
+        &self,
+        l: L,
+        q: &[[f64; 4]],
+        qdd: &[[f64; 4]],
+        out: &mut [[f64; 4]],
+    ) {
+        use crate::batch::{lane_sums as lsums, ldot};
+        let n = self.n;
+        l.store(ldot(l, &self.mid_phi, q), &mut out[0]);
+        l.store(ldot(l, &self.mid_phi, qdd), &mut out[1]);
+        let mut at = 2;
+        if self.spans.is_empty() {
+            let m = self.deck_modes.min(n);
+            for phi in self.deck_phi.chunks_exact(n) {
+                let (mut odd, mut even) = (l.zero(), l.zero());
+                for j in 0..m {
+                    let t = l.mul(l.splat(phi[j]), l.load(&qdd[j]));
+                    if j % 2 == 0 {
+                        odd = l.add(odd, t);
+                    } else {
+                        even = l.add(even, t);
+                    }
+                }
+                l.store(l.add(odd, even), &mut out[at]);
+                l.store(l.sub(odd, even), &mut out[at + 1]);
+                let (lane0, lane1) = lsums(l, &phi[m..], &qdd[m..]);
+                let (o, e) = if m.is_multiple_of(2) {
+                    (lane0, lane1)
+                } else {
+                    (lane1, lane0)
+                };
+                let (odd, even) = (l.add(odd, o), l.add(even, e));
+                l.store(l.add(odd, even), &mut out[at + 2]);
+                l.store(l.sub(odd, even), &mut out[at + 3]);
+                at += 4;
+            }
+            let (odd, even) = lsums(l, &self.end_dphi, q);
+            l.store(l.add(odd, even), &mut out[at]);
+            l.store(l.sub(even, odd), &mut out[at + 1]);
+        } else {
+            for ob in &self.spans {
+                let r = ob.modes.clone();
+                let (q, qdd) = (&q[r.clone()], &qdd[r]);
+                let m = q.len();
+                l.store(ldot(l, &ob.mid, q), &mut out[at]);
+                l.store(ldot(l, &ob.mid, qdd), &mut out[at + 1]);
+                at += 2;
+                for p in 0..ob.deck_x.len() {
+                    let rows = p * m..(p + 1) * m;
+                    l.store(ldot(l, &ob.deck_all[rows.clone()], qdd), &mut out[at]);
+                    l.store(ldot(l, &ob.deck_band[rows], qdd), &mut out[at + 1]);
+                    at += 2;
+                }
+                l.store(ldot(l, &ob.ends[0], q), &mut out[at]);
+                l.store(ldot(l, &ob.ends[1], q), &mut out[at + 1]);
+                at += 2;
+            }
+        }
+    }
+
+    /// Update the peaks, meters and history from the state at `t_sim`: `u(i)`, `a(i)` the
+    /// state's entries, `proj(m)` the projections of [`Recorder::project`].
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn observe_projected<U, A, P>(
+        &mut self,
+        model: &Model,
+        t_sim: f64,
+        u: U,
+        a: A,
+        contact: &[f64],
+        nominal: bool,
+        proj: P,
+    ) -> Result<(), SolveError>
+    where
+        U: Fn(usize) -> f64,
+        A: Fn(usize) -> f64,
+        P: Fn(usize) -> f64,
+    {
         let s = &mut self.summary;
         let t_rep = t_sim - model.t_shift_s;
-        let w_mid = simd::dot(lanes, &self.mid_phi, q);
-        let a_mid = simd::dot(lanes, &self.mid_phi, qdd);
+        let (w_mid, a_mid) = (proj(0), proj(1));
         raise(
             &mut s.max_midspan_deflection_m,
             &mut s.time_of_max_deflection_s,
@@ -514,41 +689,23 @@ impl Recorder {
             a_mid.abs(),
             t_rep,
         );
-        // deck accelerations: one pass per mirror pair, odd and even modes apart, the EN 1990
-        // band being the modes up to `deck_modes`
-        let m = self.deck_modes.min(n);
+        let mut at = 2;
+        // the deck rows of one span (none on several: their peaks are per span)
         let (mut band_max, mut all_max) = (0.0f64, 0.0f64);
         let mut band_at = 0.0;
-        for ((phi, &paired), xs) in self
-            .deck_phi
-            .chunks_exact(n)
-            .zip(&self.deck_mirror)
-            .zip(&self.deck_x)
-        {
-            let (mut odd, mut even) = (0.0, 0.0); // modes j = 1, 3, … and 2, 4, …
-            for j in 0..m {
-                if j % 2 == 0 {
-                    odd += phi[j] * qdd[j];
-                } else {
-                    even += phi[j] * qdd[j];
+        if self.spans.is_empty() {
+            for (&paired, xs) in self.deck_mirror.iter().zip(&self.deck_x) {
+                let band = [proj(at), proj(at + 1)];
+                let all = [proj(at + 2), proj(at + 3)];
+                at += 4;
+                let k = if paired { 2 } else { 1 };
+                for ((b, x), p) in band.iter().zip(&all).zip(xs).take(k) {
+                    if b.abs() > band_max {
+                        band_max = b.abs();
+                        band_at = *p;
+                    }
+                    all_max = all_max.max(x.abs());
                 }
-            }
-            let band = [odd + even, odd - even];
-            let (lane0, lane1) = lane_sums(lanes, &phi[m..], &qdd[m..]);
-            let (o, e) = if m.is_multiple_of(2) {
-                (lane0, lane1)
-            } else {
-                (lane1, lane0)
-            };
-            let (odd, even) = (odd + o, even + e);
-            let all = [odd + even, odd - even];
-            let k = if paired { 2 } else { 1 };
-            for ((b, x), at) in band.iter().zip(&all).zip(xs).take(k) {
-                if b.abs() > band_max {
-                    band_max = b.abs();
-                    band_at = *at;
-                }
-                all_max = all_max.max(x.abs());
             }
         }
         if band_max > s.max_deck_accel_en1990_m_s2 {
@@ -559,18 +716,13 @@ impl Recorder {
         s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(all_max);
         if self.spans.is_empty() {
             let sp = &mut s.spans[0];
-            // φ′_j(0) = jπ/L, φ′_j(L) = (−1)^j jπ/L: one pass, odd and even modes apart
-            let (odd, even) = lane_sums(lanes, &self.end_dphi, q);
-            let (r0, r1) = ((odd + even).abs(), (even - odd).abs());
+            let (r0, r1) = (proj(at).abs(), proj(at + 1).abs());
             sp.max_left_end_rotation_rad = sp.max_left_end_rotation_rad.max(r0);
             sp.max_right_end_rotation_rad = sp.max_right_end_rotation_rad.max(r1);
         } else {
             for (i, (ob, sp)) in self.spans.iter().zip(s.spans.iter_mut()).enumerate() {
-                let r = ob.modes.clone();
-                let (q, qdd) = (&q[r.clone()], &qdd[r]);
-                let m = q.len();
-                let w = simd::dot(lanes, &ob.mid, q);
-                let acc = simd::dot(lanes, &ob.mid, qdd);
+                let (w, acc) = (proj(at), proj(at + 1));
+                at += 2;
                 self.span_now[2 * i] = w;
                 self.span_now[2 * i + 1] = acc;
                 raise(
@@ -585,10 +737,9 @@ impl Recorder {
                     acc.abs(),
                     t_rep,
                 );
-                for (p, &x) in ob.deck_x.iter().enumerate() {
-                    let rows = p * m..(p + 1) * m;
-                    let all = simd::dot(lanes, &ob.deck_all[rows.clone()], qdd).abs();
-                    let band = simd::dot(lanes, &ob.deck_band[rows], qdd).abs();
+                for &x in &ob.deck_x {
+                    let (all, band) = (proj(at).abs(), proj(at + 1).abs());
+                    at += 2;
                     sp.max_deck_accel_m_s2 = sp.max_deck_accel_m_s2.max(all);
                     if band > sp.max_deck_accel_en1990_m_s2 {
                         sp.max_deck_accel_en1990_m_s2 = band;
@@ -596,10 +747,8 @@ impl Recorder {
                         sp.position_of_max_deck_accel_en1990_m = x;
                     }
                 }
-                let (r0, r1) = (
-                    simd::dot(lanes, &ob.ends[0], q).abs(),
-                    simd::dot(lanes, &ob.ends[1], q).abs(),
-                );
+                let (r0, r1) = (proj(at).abs(), proj(at + 1).abs());
+                at += 2;
                 sp.max_left_end_rotation_rad = sp.max_left_end_rotation_rad.max(r0);
                 sp.max_right_end_rotation_rad = sp.max_right_end_rotation_rad.max(r1);
             }
@@ -607,7 +756,7 @@ impl Recorder {
         if self.has_cars {
             for (c, peaks) in s.cars.iter_mut().enumerate() {
                 let (o, op) = self.body_dofs[c];
-                let (acc, pitch_acc) = (a[o].abs(), op.map_or(0.0, |p| a[p].abs()));
+                let (acc, pitch_acc) = (a(o).abs(), op.map_or(0.0, |p| a(p).abs()));
                 peaks.max_body_accel_whole_run_m_s2 = peaks.max_body_accel_whole_run_m_s2.max(acc);
                 peaks.max_body_pitch_accel_whole_run_rad_s2 =
                     peaks.max_body_pitch_accel_whole_run_rad_s2.max(pitch_acc);
@@ -619,9 +768,9 @@ impl Recorder {
                 if t_sim < t_in - 1e-12 || t_sim > t_out + 1e-12 {
                     continue;
                 }
-                peaks.max_body_displacement_m = peaks.max_body_displacement_m.max(u[o].abs());
+                peaks.max_body_displacement_m = peaks.max_body_displacement_m.max(u(o).abs());
                 peaks.max_body_pitch_rad =
-                    peaks.max_body_pitch_rad.max(op.map_or(0.0, |p| u[p].abs()));
+                    peaks.max_body_pitch_rad.max(op.map_or(0.0, |p| u(p).abs()));
                 peaks.max_body_accel_m_s2 = peaks.max_body_accel_m_s2.max(acc);
                 peaks.max_body_pitch_accel_rad_s2 =
                     peaks.max_body_pitch_accel_rad_s2.max(pitch_acc);
@@ -663,7 +812,7 @@ impl Recorder {
                 if t_sim > m.4 + 1e-12 {
                     continue; // the car's window is over: its meters are final
                 }
-                let acc = a[self.body_dofs[c].0];
+                let acc = a(self.body_dofs[c].0);
                 let inside = t_sim >= m.3 - 1e-12;
                 m.0.push(acc, inside);
                 m.1.push(acc, inside);
@@ -673,8 +822,8 @@ impl Recorder {
                 h.data.extend_from_slice(&[t_rep, w_mid, a_mid]);
                 h.data.extend_from_slice(&self.span_now);
                 for &(o, op) in &self.body_dofs {
-                    let (p, pa) = op.map_or((0.0, 0.0), |p| (u[p], a[p]));
-                    h.data.extend_from_slice(&[u[o], a[o], p, pa]);
+                    let (p, pa) = op.map_or((0.0, 0.0), |p| (u(p), a(p)));
+                    h.data.extend_from_slice(&[u(o), a(o), p, pa]);
                 }
                 for w in model.train.units[0].wheels.clone() {
                     h.data.push(self.contact_n[w]);

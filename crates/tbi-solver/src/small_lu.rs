@@ -1,7 +1,8 @@
 //! Small dense solves: the W×W capacitance matrix of the structured step (W = wheels on the
 //! span, usually ≤ 8), by LU with partial pivoting, and the inverse of a unit's d×d vehicle
-//! block (Gauss–Jordan). Unrolled in registers for a compile-time
-//! size when no row swap is needed, nalgebra's fixed-size LU otherwise, a loop beyond 8.
+//! block (Gauss–Jordan). Unrolled in registers for a compile-time size when no row swap is
+//! needed, otherwise a factorisation kept apart from its solves (the batched integration
+//! factorises once and solves every job's right-hand side).
 
 /// The row (≥ `col`) of the largest |a[r, col]| of a row-major m×m matrix: the partial pivot;
 /// None when that column is zero or not finite below the diagonal (singular).
@@ -19,28 +20,52 @@ fn pivot_row(a: &[f64], m: usize, col: usize) -> Option<usize> {
     (best != 0.0 && best.is_finite()).then_some(p)
 }
 
-/// Solve the dense m×m system `a x = b` in place (b becomes x) by LU with partial pivoting.
-/// Returns false if the matrix is singular. Used for the small W×W capacitance matrix.
-pub(crate) fn lu_solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
+/// LU factorisation with partial pivoting of the row-major m×m matrix `a`, in place: U on and
+/// above the diagonal, the multipliers l_rc = a_rc/u_cc below it (each stored where it was made:
+/// a row swap exchanges columns ≥ the pivot's only), the reciprocal of every pivot in `inv` and
+/// the row swapped into place at each column in `piv`. Returns false if singular (a zero or
+/// non-finite pivot column).
+///
+/// With [`lu_solve_factored`] it does, step for step, the arithmetic of [`lu_solve_no_swap`]
+/// when no swap is needed (the same bits), which lets the batched integration factorise the
+/// shared capacitance matrix once and solve every job's right-hand side apart.
+pub(crate) fn lu_factor(a: &mut [f64], m: usize, inv: &mut [f64], piv: &mut [usize]) -> bool {
     for col in 0..m {
         let Some(p) = pivot_row(a, m, col) else {
             return false;
         };
+        piv[col] = p;
         if p != col {
-            for c in 0..m {
+            for c in col..m {
                 a.swap(col * m + c, p * m + c);
             }
-            b.swap(col, p);
         }
-        let inv = 1.0 / a[col * m + col];
+        inv[col] = 1.0 / a[col * m + col];
         for r in col + 1..m {
-            let f = a[r * m + col] * inv;
-            if f != 0.0 {
-                for c in col + 1..m {
-                    a[r * m + c] -= f * a[col * m + c];
-                }
-                b[r] -= f * b[col];
+            let f = a[r * m + col] * inv[col];
+            a[r * m + col] = f;
+            for c in col + 1..m {
+                a[r * m + c] -= f * a[col * m + c];
             }
+        }
+    }
+    true
+}
+
+/// Solve with the factors of [`lu_factor`]: b becomes x. False if x is not finite.
+pub(crate) fn lu_solve_factored(
+    a: &[f64],
+    m: usize,
+    inv: &[f64],
+    piv: &[usize],
+    b: &mut [f64],
+) -> bool {
+    for col in 0..m {
+        if piv[col] != col {
+            b.swap(col, piv[col]);
+        }
+        for r in col + 1..m {
+            b[r] -= a[r * m + col] * b[col];
         }
     }
     for r in (0..m).rev() {
@@ -48,9 +73,23 @@ pub(crate) fn lu_solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> bool 
         for c in r + 1..m {
             acc -= a[r * m + c] * b[c];
         }
-        b[r] = acc / a[r * m + r];
+        b[r] = acc * inv[r];
     }
-    true
+    b[..m].iter().all(|x| x.is_finite())
+}
+
+/// Most wheels on a bridge the pivoting solve handles without allocating (beyond, it
+/// allocates its pivot buffers; the capacitance matrix is W×W, W the wheels on the bridge).
+const PIVOT_STACK: usize = 256;
+
+/// [`lu_factor`] then [`lu_solve_factored`] on one right-hand side.
+fn lu_solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
+    let (mut inv, mut piv) = ([0.0; PIVOT_STACK], [0usize; PIVOT_STACK]);
+    if m > PIVOT_STACK {
+        let (mut inv, mut piv) = (vec![0.0; m], vec![0; m]);
+        return lu_factor(a, m, &mut inv, &mut piv) && lu_solve_factored(a, m, &inv, &piv, b);
+    }
+    lu_factor(a, m, &mut inv, &mut piv) && lu_solve_factored(a, m, &inv, &piv, b)
 }
 
 /// LU with partial pivoting for a compile-time size when no row swap is needed (every pivot at
@@ -96,8 +135,9 @@ fn lu_solve_no_swap<const N: usize>(a: &[f64], b: &[f64]) -> Option<[f64; N]> {
 }
 
 /// Solve the m×m row-major system `a x = b` in place (b becomes x) by LU with partial
-/// pivoting: for m ≤ 8 unrolled when no row swap is needed, nalgebra's fixed-size LU
-/// otherwise; the loop version above beyond.
+/// pivoting: for m ≤ 8 unrolled when no row swap is needed, otherwise [`lu_factor`] and
+/// [`lu_solve_factored`] (the same bits as the unrolled path when no swap is needed). False
+/// if singular or x not finite.
 pub(crate) fn solve_small(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
     macro_rules! no_swap {
         ($n:literal) => {{
@@ -118,27 +158,7 @@ pub(crate) fn solve_small(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
         8 => no_swap!(8),
         _ => {}
     }
-    macro_rules! fixed {
-        ($n:literal) => {{
-            let lu = nalgebra::SMatrix::<f64, $n, $n>::from_row_slice(a).lu();
-            let mut x = nalgebra::SVector::<f64, $n>::from_column_slice(b);
-            let ok = lu.solve_mut(&mut x) && x.iter().all(|v| v.is_finite());
-            b.copy_from_slice(x.as_slice());
-            ok
-        }};
-    }
-    match m {
-        0 => true,
-        1 => fixed!(1),
-        2 => fixed!(2),
-        3 => fixed!(3),
-        4 => fixed!(4),
-        5 => fixed!(5),
-        6 => fixed!(6),
-        7 => fixed!(7),
-        8 => fixed!(8),
-        _ => lu_solve_in_place(a, m, b),
-    }
+    lu_solve_in_place(a, m, b)
 }
 
 /// Invert the dense m×m matrix `a` (destroyed) into `inv` by Gauss–Jordan elimination with
@@ -220,6 +240,16 @@ mod tests {
                 if m == 4 {
                     let fast = lu_solve_no_swap::<4>(&a, &b);
                     assert_eq!(fast.is_some(), case != 1, "case {case}: no-swap path taken");
+                }
+                // without swaps, the factorisation kept apart gives the unrolled path's bits
+                if case != 1 {
+                    let (mut lu, mut x) = (a.clone(), b.clone());
+                    let (mut inv, mut piv) = (vec![0.0; m], vec![0; m]);
+                    assert!(lu_factor(&mut lu, m, &mut inv, &mut piv));
+                    assert!(lu_solve_factored(&lu, m, &inv, &piv, &mut x));
+                    let (mut a2, mut y) = (a.clone(), b.clone());
+                    assert!(solve_small(&mut a2, m, &mut y));
+                    assert_eq!(x, y, "m = {m}, case {case}");
                 }
                 let dense = nalgebra::DMatrix::from_row_slice(m, m, &a);
                 let want = dense

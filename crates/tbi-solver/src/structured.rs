@@ -23,19 +23,19 @@ use crate::kinematics::{wheel_motion, Kinematics};
 use crate::model::Model;
 use crate::newmark::{Kernel, Singular};
 use crate::simd::{axpy, dot, dots, scale_into, Baseline, Lanes};
-use crate::small_lu::{invert_in_place, solve_small};
+use crate::small_lu::{invert_in_place, lu_factor, solve_small};
 
 /// The blocks of the effective matrix that depend only on (c_C, c_K), factorised.
 #[derive(Clone)]
-struct Factors {
-    coeffs: Option<(f64, f64)>,
-    inv_d: Vec<f64>,
+pub(crate) struct Factors {
+    pub(crate) coeffs: Option<(f64, f64)>,
+    pub(crate) inv_d: Vec<f64>,
     /// A_v,u⁻¹ of every unit (d_u × d_u, column-major) from `mat_at[u]`.
-    ainv: Vec<f64>,
+    pub(crate) ainv: Vec<f64>,
     /// A_v,u⁻¹ e_k of every wheel (d_u entries of its unit) from `vec_at[k]`.
-    ainv_e: Vec<f64>,
+    pub(crate) ainv_e: Vec<f64>,
     /// H_kl, row k (global wheel), column l − first wheel of unit(k).
-    h: Vec<f64>,
+    pub(crate) h: Vec<f64>,
 }
 
 /// Which of the three factor sets: the equilibrium one (c_C = c_K = 0, after every event),
@@ -46,39 +46,42 @@ const SCRATCH: usize = 2;
 
 /// Structured step kernel (see module docs), its short kernels on `L`.
 pub(crate) struct StructuredOn<L: Lanes> {
-    lanes: L,
-    n: usize,
+    pub(crate) lanes: L,
+    pub(crate) n: usize,
     /// Factor sets (see [`EQUILIBRIUM`]) and the one in use: a step of the nominal size, an
     /// equilibrium solve and a split step around an event each find theirs without
     /// refactorising the first two.
-    fac: [Factors; 3],
-    cur: usize,
+    pub(crate) fac: [Factors; 3],
+    pub(crate) cur: usize,
     /// Consecutive steps the current set has served.
-    steady: usize,
+    pub(crate) steady: usize,
     /// φ_l / D for on-span slot l (W × n).
-    phid: Vec<f64>,
-    hw: usize,
-    slot_of: Vec<Option<usize>>,
+    pub(crate) phid: Vec<f64>,
+    pub(crate) hw: usize,
+    pub(crate) slot_of: Vec<Option<usize>>,
     /// Units at rest off the span on a zero rail at the current configuration.
-    idle: Vec<bool>,
-    g: Vec<f64>,
-    chi: Vec<f64>,
-    kappa: Vec<f64>,
+    pub(crate) idle: Vec<bool>,
+    pub(crate) g: Vec<f64>,
+    pub(crate) chi: Vec<f64>,
+    pub(crate) kappa: Vec<f64>,
     /// ψ rows of the on-span slots (W × n), for the contact forces.
-    psi: Vec<f64>,
+    pub(crate) psi: Vec<f64>,
     /// Contact force of each wheel from the predictors (the part known before the solve).
-    n_known: Vec<f64>,
-    cap: Vec<f64>,
-    s: Vec<f64>,
-    y: Vec<f64>,
+    pub(crate) n_known: Vec<f64>,
+    pub(crate) cap: Vec<f64>,
+    pub(crate) s: Vec<f64>,
+    pub(crate) y: Vec<f64>,
     /// y_u = A_v,u⁻¹ b_x,u of every unit, at the units' vehicle-DOF offsets.
-    yx: Vec<f64>,
+    pub(crate) yx: Vec<f64>,
     /// Where unit u's inverse starts in `Factors::ainv`.
-    mat_at: Vec<usize>,
+    pub(crate) mat_at: Vec<usize>,
     /// Where wheel k's A_v⁻¹ e_k starts in `Factors::ainv_e`.
-    vec_at: Vec<usize>,
+    pub(crate) vec_at: Vec<usize>,
     /// Scratch for A_v,u.
-    work: Vec<f64>,
+    pub(crate) work: Vec<f64>,
+    /// The LU factors of `cap` for the batched integration (pivot reciprocals and swaps).
+    pub(crate) lu_inv: Vec<f64>,
+    pub(crate) lu_piv: Vec<usize>,
 }
 
 /// The structured kernel on the baseline lanes: the same arithmetic as the production step
@@ -243,6 +246,8 @@ impl<L: Lanes> StructuredOn<L> {
             mat_at,
             vec_at,
             work: vec![0.0; dmax * dmax],
+            lu_inv: vec![0.0; nw],
+            lu_piv: vec![0; nw],
         }
     }
 }
@@ -418,7 +423,7 @@ impl<L: Lanes> StructuredOn<L> {
     /// Schur-complement rows
     /// g_k = ψ_k + κ_k Σ_l H_kl χ_l over the wheels l of the same unit.
     #[inline(always)]
-    fn coupling_rows(&mut self, model: &Model, kin: &Kinematics, cc: f64, ck: f64) {
+    pub(crate) fn coupling_rows(&mut self, model: &Model, kin: &Kinematics, cc: f64, ck: f64) {
         let n = self.n;
         let fac = &self.fac[self.cur];
         let v = model.speed_m_s;
@@ -579,6 +584,64 @@ impl<L: Lanes> StructuredOn<L> {
                 let pd = &self.phid[l * n..(l + 1) * n];
                 axpy(self.lanes, &mut self.y[r.clone()], -sl, &pd[r]);
             }
+        }
+        Ok(())
+    }
+
+    /// The batched integration's share of stage 4: φ∘D⁻¹ of the wheels on the span, the
+    /// capacitance matrix I + G D⁻¹ Φᵀ (each entry the same dot product as in [`Self::woodbury`])
+    /// and its LU factors (`cap`, `lu_inv`, `lu_piv`), once for every job of a batch.
+    #[inline(always)]
+    pub(crate) fn capacitance(&mut self, kin: &Kinematics) -> Result<(), Singular> {
+        let n = self.n;
+        let fac = &self.fac[self.cur];
+        let w_on = kin.on.len();
+        for l in 0..w_on {
+            scale_into(
+                self.lanes,
+                &mut self.phid[l * n..(l + 1) * n],
+                kin.phi(l),
+                &fac.inv_d,
+            );
+        }
+        let lanes = self.lanes;
+        let pd = |l: usize| &self.phid[l * n..(l + 1) * n];
+        for i in 0..w_on {
+            let gi = &self.g[i * n..(i + 1) * n];
+            let row = &mut self.cap[i * w_on..(i + 1) * w_on];
+            let mut l = 0;
+            while l + 4 <= w_on {
+                let lo = (l..l + 4).map(|m| kin.window(m).start).min().unwrap_or(0);
+                let hi = (l..l + 4).map(|m| kin.window(m).end).max().unwrap_or(n);
+                let w = lo..hi;
+                let d = dots(
+                    lanes,
+                    &gi[w.clone()],
+                    [
+                        &pd(l)[w.clone()],
+                        &pd(l + 1)[w.clone()],
+                        &pd(l + 2)[w.clone()],
+                        &pd(l + 3)[w],
+                    ],
+                );
+                row[l..l + 4].copy_from_slice(&d);
+                l += 4;
+            }
+            match w_on - l {
+                0 => {}
+                1 => row[l] = dots(lanes, gi, [pd(l)])[0],
+                2 => row[l..].copy_from_slice(&dots(lanes, gi, [pd(l), pd(l + 1)])),
+                _ => row[l..].copy_from_slice(&dots(lanes, gi, [pd(l), pd(l + 1), pd(l + 2)])),
+            }
+            row[i] += 1.0;
+        }
+        if !lu_factor(
+            &mut self.cap[..w_on * w_on],
+            w_on,
+            &mut self.lu_inv,
+            &mut self.lu_piv,
+        ) {
+            return Err(Singular);
         }
         Ok(())
     }

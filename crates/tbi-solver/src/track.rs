@@ -230,6 +230,91 @@ impl RandomProfile {
     }
 }
 
+impl RandomProfile {
+    /// Whether `other` is tabulated on the same grid and fades in from the same place (its
+    /// table cells then cover the same x; only their coefficients differ).
+    pub(crate) fn same_grid(&self, other: &RandomProfile) -> bool {
+        self.fade_start_m == other.fade_start_m
+            && self.x_lo == other.x_lo
+            && self.inv_h == other.inv_h
+            && self.inv_h2 == other.inv_h2
+            && self.coef.len() == other.coef.len()
+    }
+}
+
+/// The cells of four profiles on one grid ([`RandomProfile::same_grid`]) interleaved: cell i,
+/// coefficient m, lane l at `[i][m][l]` (one contiguous read per cell for the four lanes).
+pub(crate) fn interleave_cells(p: [&RandomProfile; 4]) -> Vec<[[f64; 4]; 6]> {
+    (0..p[0].coef.len())
+        .map(|i| std::array::from_fn(|m| std::array::from_fn(|l| p[l].coef[i][m])))
+        .collect()
+}
+
+/// [`RandomProfile::eval`] of four profiles on the grid of `p0` at the same x, their cells
+/// interleaved in `cells` ([`interleave_cells`]): each lane the same operations as `eval`.
+/// None past the table (the caller evaluates lane by lane).
+#[inline(always)]
+pub(crate) fn eval_lanes<L: Lanes>(
+    l: L,
+    p0: &RandomProfile,
+    cells: &[[[f64; 4]; 6]],
+    x: f64,
+) -> Option<[L::V; 3]> {
+    if x <= p0.fade_start_m {
+        return Some([l.zero(); 3]);
+    }
+    let u = (x - p0.x_lo) * p0.inv_h;
+    let i = u.floor() as usize;
+    let cell = cells.get(i)?;
+    let t = u - i as f64;
+    // (no closures here: they would not inherit the caller's target features)
+    let mut c = [l.zero(); 6];
+    for (c, v) in c.iter_mut().zip(cell) {
+        *c = l.load(v);
+    }
+    let tv = l.splat(t);
+    // p = c0 + t(c1 + t(c2 + t(c3 + t(c4 + t c5))))
+    let mut pv = l.add(c[4], l.mul(tv, c[5]));
+    pv = l.add(c[3], l.mul(tv, pv));
+    pv = l.add(c[2], l.mul(tv, pv));
+    pv = l.add(c[1], l.mul(tv, pv));
+    pv = l.add(c[0], l.mul(tv, pv));
+    // p1 = c1 + t(2c2 + t(3c3 + t(4c4 + (5t) c5)))
+    let mut p1 = l.add(l.mul(l.splat(4.0), c[4]), l.mul(l.splat(t * 5.0), c[5]));
+    p1 = l.add(l.mul(l.splat(3.0), c[3]), l.mul(tv, p1));
+    p1 = l.add(l.mul(l.splat(2.0), c[2]), l.mul(tv, p1));
+    p1 = l.add(c[1], l.mul(tv, p1));
+    // p2 = 2c2 + t(6c3 + t(12c4 + (20t) c5))
+    let mut p2 = l.add(l.mul(l.splat(12.0), c[4]), l.mul(l.splat(t * 20.0), c[5]));
+    p2 = l.add(l.mul(l.splat(6.0), c[3]), l.mul(tv, p2));
+    p2 = l.add(l.mul(l.splat(2.0), c[2]), l.mul(tv, p2));
+    Some([
+        pv,
+        l.mul(p1, l.splat(p0.inv_h)),
+        l.mul(p2, l.splat(p0.inv_h2)),
+    ])
+}
+
+impl Track {
+    /// Add the defects' (r, r′, r″) at x to four lanes (each lane as [`Track::eval`] adds them).
+    #[inline(always)]
+    pub(crate) fn add_defects_lanes<L: Lanes>(
+        &self,
+        l: L,
+        x: f64,
+        side: Side,
+        out: &mut [L::V; 3],
+    ) {
+        for d in &self.defects {
+            if let Some(t) = d.terms(x, side) {
+                for (o, t) in out.iter_mut().zip(t) {
+                    *o = l.add(*o, l.splat(t));
+                }
+            }
+        }
+    }
+}
+
 /// The sum (r, r′, r″) of the harmonics at the nodes x_lo + i h into `f`, on the widest lanes
 /// the CPU has (the same bits on every width).
 fn tabulate_fastest(hs: &Harmonics, x_lo: f64, h: f64, f: &mut [[f64; 3]]) {
@@ -307,15 +392,23 @@ pub(crate) fn tabulate<L: Lanes>(l: L, hs: &Harmonics, x_lo: f64, h: f64, f: &mu
 }
 
 impl DefectParams {
+    /// The dip's (r, r′, r″) at x when x is on it (`side` deciding an edge).
     #[inline]
-    fn add(&self, x: f64, side: Side, out: &mut (f64, f64, f64)) {
-        if inside(x, self.start_m, self.start_m + self.length_m, side) {
+    fn terms(&self, x: f64, side: Side) -> Option<[f64; 3]> {
+        inside(x, self.start_m, self.start_m + self.length_m, side).then(|| {
             let k = 2.0 * std::f64::consts::PI / self.length_m;
             let (s, c) = libm::sincos(k * (x - self.start_m));
             let h = 0.5 * self.depth_m;
-            out.0 += h * (1.0 - c);
-            out.1 += h * k * s;
-            out.2 += h * k * k * c;
+            [h * (1.0 - c), h * k * s, h * k * k * c]
+        })
+    }
+
+    #[inline]
+    fn add(&self, x: f64, side: Side, out: &mut (f64, f64, f64)) {
+        if let Some([r, r1, r2]) = self.terms(x, side) {
+            out.0 += r;
+            out.1 += r1;
+            out.2 += r2;
         }
     }
 }

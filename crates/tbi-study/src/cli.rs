@@ -64,6 +64,11 @@ pub enum Command {
         /// Run only shard I of N (0-based, e.g. "$SLURM_ARRAY_TASK_ID/8") into DIR/shards/I.jsonl.
         #[arg(long, value_name = "I/N")]
         shard: Option<crate::study::ShardSpec>,
+        /// Integrate up to K jobs that differ only in their random roughness together (1: every
+        /// job alone). Results are the same bits whatever K.
+        #[arg(long, value_name = "K", default_value_t = crate::runner::DEFAULT_BATCH as u64,
+              value_parser = clap::value_parser!(u64).range(1..=1024))]
+        batch: u64,
     },
     /// Check that every shard of DIR is complete, then write jobs.jsonl, summaries and report.
     Merge {
@@ -277,14 +282,16 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             threads,
             quiet,
             shard: None,
-        } => commands::run_study(&study, &out, threads, quiet),
+            batch,
+        } => commands::run_study(&study, &out, threads, quiet, batch as usize),
         Command::Run {
             study,
             out,
             threads,
             quiet,
             shard: Some(shard),
-        } => commands::run_shard(&study, &out, threads, quiet, shard),
+            batch,
+        } => commands::run_shard(&study, &out, threads, quiet, shard, batch as usize),
         Command::Merge { dir } => commands::merge(&dir),
         Command::Slurm {
             study,

@@ -69,6 +69,7 @@ pub fn run_shard(
     shard: ShardSpec,
     threads: usize,
     quiet: bool,
+    batch: usize,
 ) -> anyhow::Result<crate::runner::RunReport> {
     dir.prepare(study)?;
     prepare_shards(study, dir, shard.count)?;
@@ -79,6 +80,7 @@ pub fn run_shard(
         records: dir.shard(shard.index),
         timings: dir.shard_timings(shard.index),
         subset: Some(shards[shard.index].clone()),
+        batch,
     };
     crate::runner::run(study, dir, &opts)
 }

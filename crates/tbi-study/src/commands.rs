@@ -466,9 +466,10 @@ pub fn run_study(
     out: &Path,
     threads: Option<usize>,
     quiet: bool,
+    batch: usize,
 ) -> anyhow::Result<u8> {
     let study = Study::load(file)?;
-    run_loaded(&study, out, threads, quiet)
+    run_loaded(&study, out, threads, quiet, batch)
 }
 
 /// Run a loaded study into `out` (summaries and report at the end); the exit code.
@@ -477,6 +478,7 @@ pub fn run_loaded(
     out: &Path,
     threads: Option<usize>,
     quiet: bool,
+    batch: usize,
 ) -> anyhow::Result<u8> {
     let dir = ResultsDir::new(out);
     dir.prepare(study)?;
@@ -486,6 +488,7 @@ pub fn run_loaded(
         records: dir.jobs(),
         timings: dir.timings(),
         subset: None,
+        batch,
     };
     let t0 = std::time::Instant::now();
     let rep = crate::runner::run(study, &dir, &opts)?;
@@ -638,7 +641,7 @@ pub fn paper(
         if !quiet {
             eprintln!("== {} -> {}", study.spec.name, dir.display());
         }
-        let code = run_loaded(&study, &dir, threads, quiet)?;
+        let code = run_loaded(&study, &dir, threads, quiet, crate::runner::DEFAULT_BATCH)?;
         worst = worst.max(code);
     }
     Ok(worst)
@@ -650,6 +653,7 @@ pub fn run_shard(
     threads: Option<usize>,
     quiet: bool,
     shard: crate::study::ShardSpec,
+    batch: usize,
 ) -> anyhow::Result<u8> {
     let study = Study::load(file)?;
     let t0 = std::time::Instant::now();
@@ -660,6 +664,7 @@ pub fn run_shard(
         shard,
         threads.unwrap_or_else(default_threads),
         quiet,
+        batch,
     )?;
     eprintln!(
         "{} shard {}/{}: {} jobs ({} run now, {} already done), {} failed, {:.1} s -> {}",

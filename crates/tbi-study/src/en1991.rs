@@ -540,7 +540,8 @@ pub fn run(
         );
         return Ok(0);
     }
-    let code = crate::commands::run_loaded(&study, out, threads, quiet)?;
+    let code =
+        crate::commands::run_loaded(&study, out, threads, quiet, crate::runner::DEFAULT_BATCH)?;
     if code == 130 {
         return Ok(code);
     }

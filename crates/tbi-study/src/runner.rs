@@ -6,6 +6,10 @@
 //! * On resume, a truncated last line (a kill mid-write) is dropped, finished keys are skipped.
 //! * Time histories of the jobs the study keeps are written before their record.
 //! * Ctrl-C: no new job starts; the ones running finish and are kept.
+//! * Jobs that differ only in their random roughness run as batches (at most
+//!   [`RunOptions::batch`] jobs integrated in lock-step, [`tbi_solver::batch`]); a batch is the
+//!   scheduling unit and its records are written when it ends. A job's record does not depend
+//!   on its batch: the same bits alone, in any batch, on any number of threads.
 
 use std::collections::HashSet;
 use std::io::IsTerminal;
@@ -33,7 +37,12 @@ pub struct RunOptions {
     pub timings: PathBuf,
     /// Indices (into `study.jobs`) of the jobs this run owns; None = all.
     pub subset: Option<Vec<usize>>,
+    /// Most jobs integrated together as one batch (1: every job alone, the unbatched solver).
+    pub batch: usize,
 }
+
+/// Default batch size of `tbi run`: 32 jobs (eight groups of four lanes).
+pub const DEFAULT_BATCH: usize = 32;
 
 /// What a run did.
 #[derive(Debug, Clone, Default)]
@@ -130,6 +139,67 @@ pub fn execute(study: &Study, job: &Job) -> (JobRecord, Option<tbi_solver::Histo
     )
 }
 
+/// Run a batch of jobs ([`Study::batches`]: one family) together: each job's record, history
+/// and a share of the wall time. A single job runs alone; a job whose parameters do not
+/// resolve fails on its own; if the batch cannot run as one (a panic), every job is run alone,
+/// so that one bad job never takes its companions with it.
+pub fn execute_batch(
+    study: &Study,
+    jobs: &[&Job],
+) -> Vec<(JobRecord, Option<tbi_solver::History>, f64)> {
+    if jobs.len() <= 1 {
+        return jobs.iter().map(|j| execute(study, j)).collect();
+    }
+    let t0 = Instant::now();
+    let params: Vec<Result<tbi_solver::Params, String>> = jobs
+        .iter()
+        .map(|j| study.job_params(j).map_err(|e| e.0))
+        .collect();
+    let ok: Vec<usize> = (0..jobs.len()).filter(|&i| params[i].is_ok()).collect();
+    let batch: Vec<tbi_solver::Params> = ok
+        .iter()
+        .map(|&i| params[i].clone().expect("resolved"))
+        .collect();
+    let history: Vec<bool> = ok.iter().map(|&i| jobs[i].keep_history).collect();
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        tbi_solver::simulate_batch(&batch, &history)
+    }));
+    let Ok(Ok(outcomes)) = result else {
+        return jobs.iter().map(|j| execute(study, j)).collect();
+    };
+    let share = t0.elapsed().as_secs_f64() / jobs.len() as f64;
+    let mut outcomes = outcomes.into_iter();
+    jobs.iter()
+        .zip(&params)
+        .map(|(job, p)| {
+            let outcome = match p {
+                Err(e) => Err(e.clone()),
+                Ok(_) => outcomes
+                    .next()
+                    .expect("one outcome per resolved job")
+                    .map_err(|e| e.to_string()),
+            };
+            let (status, error, summary, history) = match outcome {
+                Ok(o) => (Status::Ok, None, Some(o.summary), o.history),
+                Err(e) => (Status::Failed, Some(e), None, None),
+            };
+            (
+                JobRecord {
+                    key: job.key.clone(),
+                    params: study.point_params(job.point),
+                    sample: job.sample,
+                    seed: job.seed,
+                    status,
+                    error,
+                    summary,
+                },
+                history,
+                share,
+            )
+        })
+        .collect()
+}
+
 /// Run the jobs of `study` that are not yet in `opts.records`.
 pub fn run(study: &Study, dir: &ResultsDir, opts: &RunOptions) -> anyhow::Result<RunReport> {
     install_interrupt_handler();
@@ -158,19 +228,20 @@ pub fn run(study: &Study, dir: &ResultsDir, opts: &RunOptions) -> anyhow::Result
             failed_before += 1;
         }
     })?;
-    let mut pending: Vec<usize> = owned
+    let pending: Vec<usize> = owned
         .iter()
         .copied()
         .filter(|&i| !done.contains(&study.jobs[i].key))
         .collect();
-    // Longest jobs first, so the slow end of a speed grid does not run alone at the end
-    // (the order of the records changes, their content does not).
-    pending.sort_by(|&a, &b| {
-        let (ca, cb) = (
-            study.point_cost[study.jobs[a].point],
-            study.point_cost[study.jobs[b].point],
-        );
-        cb.total_cmp(&ca).then(a.cmp(&b))
+    // Batches of one family, longest first, so the slow end of a speed grid does not run
+    // alone at the end (the order of the records changes, their content does not).
+    let workers = opts.threads.max(1);
+    let mut batches = study.batches(&pending, opts.batch, workers);
+    batches.sort_by(|a, b| {
+        study
+            .batch_cost(b)
+            .total_cmp(&study.batch_cost(a))
+            .then(a[0].cmp(&b[0]))
     });
     let mut report = RunReport {
         owned: owned.len(),
@@ -207,20 +278,23 @@ pub fn run(study: &Study, dir: &ResultsDir, opts: &RunOptions) -> anyhow::Result
         .num_threads(opts.threads.max(1))
         .build()?;
     // Dynamic scheduling from one queue in longest-first order (greedy LPT): each worker takes
-    // the next pending job when it is free, so the slow jobs start first and the tail is short.
+    // the next pending batch when it is free, so the slow batches start first and the tail is
+    // short.
     let next = AtomicUsize::new(0);
-    let workers = opts.threads.max(1).min(pending.len());
+    let workers = workers.min(batches.len());
     let work = || loop {
         let slot = next.fetch_add(1, Ordering::SeqCst);
-        let Some(&i) = pending.get(slot) else {
+        let Some(batch) = batches.get(slot) else {
             return;
         };
+        if INTERRUPTED.load(Ordering::SeqCst) || io_error.lock().unwrap().is_some() {
+            return;
+        }
+        let jobs: Vec<&Job> = batch.iter().map(|&i| &study.jobs[i]).collect();
+        for ((rec, hist, elapsed_s), (&i, job)) in execute_batch(study, &jobs)
+            .into_iter()
+            .zip(batch.iter().zip(&jobs))
         {
-            if INTERRUPTED.load(Ordering::SeqCst) || io_error.lock().unwrap().is_some() {
-                return;
-            }
-            let job = &study.jobs[i];
-            let (rec, hist, elapsed_s) = execute(study, job);
             let res = (|| -> anyhow::Result<()> {
                 if let Some(h) = hist {
                     let mut buf = Vec::new();

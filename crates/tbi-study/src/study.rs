@@ -201,6 +201,10 @@ pub struct Study {
     pub point_steps: Vec<usize>,
     /// Estimated relative cost of one job at each grid point (steps × per-step work).
     pub point_cost: Vec<f64>,
+    /// Batch family of each grid point: points whose resolved parameters differ only in the
+    /// random roughness share one (their jobs can be integrated as one batch,
+    /// [`tbi_solver::batch`]); numbered in order of first appearance.
+    pub point_family: Vec<usize>,
     pub jobs: Vec<Job>,
     /// sha256 of the canonical JSON of the spec.
     pub hash: String,
@@ -399,8 +403,10 @@ impl Study {
             point_random: Vec::with_capacity(total),
             point_steps: Vec::with_capacity(total),
             point_cost: Vec::with_capacity(total),
+            point_family: Vec::with_capacity(total),
             jobs: Vec::new(),
         };
+        let mut families: std::collections::HashMap<String, usize> = Default::default();
         for p in 0..total {
             let params = study.point_params_resolved(p).map_err(|e| {
                 InputError::at(file, format!("grid point {}: {}", study.point_text(p), e.0))
@@ -411,6 +417,12 @@ impl Study {
             let steps = params.nominal_steps();
             study.point_steps.push(steps);
             study.point_cost.push(job_cost(&params, steps));
+            // the shared part's full debug text: equal exactly when the parameters are
+            let key = format!("{:?}", tbi_solver::batch::shared_part(&params));
+            let next = families.len();
+            study
+                .point_family
+                .push(*families.entry(key).or_insert(next));
         }
         for p in 0..total {
             let params = study.point_params(p);
@@ -732,30 +744,76 @@ fn check_labels(file: &Path, at: &str, l: &[String], n: usize) -> Result<Vec<Str
 }
 
 impl Study {
-    /// Deterministic balanced split of the jobs into `n` shards by estimated cost (longest
-    /// processing time first: jobs by decreasing cost, ties by key, each to the least loaded
-    /// shard, ties to the lowest index). Returns the job indices of each shard, in job order.
+    /// Deterministic balanced split of the jobs into `n` shards by estimated cost, batch by
+    /// batch: the jobs in batches of at most [`crate::runner::DEFAULT_BATCH`] of one family
+    /// ([`Study::batches`], at least `n` of them when there are enough jobs), then longest
+    /// processing time first (batches by decreasing cost, ties by their first key, each to the
+    /// least loaded shard, ties to the lowest index). Returns the job indices of each shard, in
+    /// job order.
     pub fn shards(&self, n: usize) -> Vec<Vec<usize>> {
-        let mut order: Vec<usize> = (0..self.jobs.len()).collect();
-        order.sort_by(|&a, &b| {
-            let (ca, cb) = (
-                self.point_cost[self.jobs[a].point],
-                self.point_cost[self.jobs[b].point],
-            );
-            cb.total_cmp(&ca)
-                .then_with(|| self.jobs[a].key.cmp(&self.jobs[b].key))
+        let all: Vec<usize> = (0..self.jobs.len()).collect();
+        let mut batches = self.batches(&all, crate::runner::DEFAULT_BATCH, n);
+        let cost = |b: &Vec<usize>| self.batch_cost(b);
+        batches.sort_by(|a, b| {
+            cost(b)
+                .total_cmp(&cost(a))
+                .then_with(|| self.jobs[a[0]].key.cmp(&self.jobs[b[0]].key))
         });
         let mut load = vec![0.0f64; n];
         let mut out = vec![Vec::new(); n];
-        for j in order {
+        for b in batches {
             let s = (0..n)
                 .min_by(|&x, &y| load[x].total_cmp(&load[y]).then(x.cmp(&y)))
                 .expect("n > 0");
-            load[s] += self.point_cost[self.jobs[j].point];
-            out[s].push(j);
+            load[s] += cost(&b);
+            out[s].extend(b);
         }
         for v in &mut out {
             v.sort_unstable();
+        }
+        out
+    }
+
+    /// Estimated cost of a set of jobs (the sum of their points' costs).
+    pub fn batch_cost(&self, jobs: &[usize]) -> f64 {
+        jobs.iter()
+            .map(|&j| self.point_cost[self.jobs[j].point])
+            .sum()
+    }
+
+    /// The jobs `jobs` (indices into `self.jobs`) in batches: the jobs of one family
+    /// ([`Study::point_family`]) in job order, cut into runs of at most `max` (`max` ≤ 1: every
+    /// job alone); while there are fewer batches than `workers` the largest is halved, so that
+    /// every worker has one. Deterministic; the batch a job lands in never changes its result.
+    pub fn batches(&self, jobs: &[usize], max: usize, workers: usize) -> Vec<Vec<usize>> {
+        let max = max.max(1);
+        let mut families: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+        let mut sorted = jobs.to_vec();
+        sorted.sort_unstable();
+        for j in sorted {
+            families
+                .entry(self.point_family[self.jobs[j].point])
+                .or_default()
+                .push(j);
+        }
+        let mut out: Vec<Vec<usize>> = Vec::new();
+        for (_, f) in families {
+            out.extend(f.chunks(max).map(|c| c.to_vec()));
+        }
+        while out.len() < workers {
+            // the largest batch (first of equals), halved
+            let Some((i, _)) = out
+                .iter()
+                .enumerate()
+                .filter(|(_, b)| b.len() > 1)
+                .max_by(|a, b| a.1.len().cmp(&b.1.len()).then(b.0.cmp(&a.0)))
+            else {
+                break;
+            };
+            let b = out.remove(i);
+            let (lo, hi) = b.split_at(b.len().div_ceil(2));
+            out.insert(i, hi.to_vec());
+            out.insert(i, lo.to_vec());
         }
         out
     }

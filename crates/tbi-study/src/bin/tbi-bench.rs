@@ -64,6 +64,7 @@ fn main() {
             "  v = {v:>4} m/s   smooth {us:6.3} us/step {pps:8.2} passages/s   rough+defect {us_r:6.3} us/step {pps_r:8.2} passages/s"
         );
     }
+    batch_sizes(reps);
     if solver_only {
         return;
     }
@@ -148,55 +149,101 @@ fn main() {
     .unwrap();
     study_throughput(
         "study of 200 jobs (20 speeds 45-140 m/s x class 4 x 10 samples)",
-        bench200,
+        Study::from_spec(Path::new("bench"), bench200).unwrap(),
     );
     if !quick {
-        let fig6: StudySpec = serde_json::from_value(json!({
-            "name": "fig6", "seed": 1, "samples": 10,
-            "grid": [{"path": "speed_m_s", "range": {"from": 0, "to": 90, "step": 5}},
-                     {"path": "track.random", "values": [null, {"class": 4}, {"class": 5}, {"class": 6}]}]
+        // the paper's full Fig. 6, 9, 10 study as committed (22 speeds x smooth + 3 classes x 20)
+        let fig6 = Study::load(Path::new("studies/paper/fig06_09_10.json")).unwrap();
+        study_throughput("full Fig. 6 study (studies/paper/fig06_09_10.json)", fig6);
+    }
+}
+
+/// The batched integration: µs per job-step of the paper case on class 4 roughness at 80 m/s
+/// for batches of 1 … 32 jobs (different seeds), against the unbatched solver.
+fn batch_sizes(reps: usize) {
+    let job = |seed: u64| -> tbi_solver::Params {
+        let c: Case = serde_json::from_value(json!({
+            "speed_m_s": 80.0, "track": {"random": {"class": 4, "seed": seed}}
         }))
         .unwrap();
-        study_throughput(
-            "full Fig. 6 grid (19 speeds 0-90 m/s x smooth + classes 4-6 x 10 samples)",
-            fig6,
+        c.resolve().unwrap()
+    };
+    let jobs: Vec<tbi_solver::Params> = (0..32).map(job).collect();
+    let (t1, steps) = best_of(reps, || {
+        tbi_solver::simulate_with(&jobs[0], &Default::default())
+            .unwrap()
+            .summary
+            .steps
+    });
+    let single = t1 * 1e6 / steps as f64;
+    println!();
+    println!("batched integration (paper case, class 4, 80 m/s, one thread):");
+    println!("  unbatched       {single:7.3} us/job-step");
+    for k in [1usize, 2, 4, 8, 16, 32] {
+        let (t, steps) = best_of(reps, || {
+            let out = tbi_solver::simulate_batch(&jobs[..k], &[]).unwrap();
+            out[0].as_ref().unwrap().summary.steps
+        });
+        let us = t * 1e6 / (steps * k) as f64;
+        println!(
+            "  batch of {k:>2}     {us:7.3} us/job-step   {:5.2}x the unbatched job",
+            single / us
         );
     }
 }
 
-fn study_throughput(label: &str, spec: StudySpec) {
-    let study = Study::from_spec(Path::new("bench"), spec).unwrap();
+fn study_throughput(label: &str, study: Study) {
     let steps = study.total_steps();
     println!("{label}: {} jobs, {steps} steps", study.jobs.len());
-    let mut t1 = 0.0;
-    for threads in [1usize, 2] {
-        let dir = std::env::temp_dir().join(format!("tbi-bench-{}-{threads}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        let dir = tbi_study::results::ResultsDir::new(dir);
-        dir.prepare(&study).unwrap();
-        let opts = tbi_study::runner::RunOptions {
-            threads,
-            quiet: true,
-            records: dir.jobs(),
-            timings: dir.timings(),
-            subset: None,
-        };
-        let t0 = Instant::now();
-        tbi_study::runner::run(&study, &dir, &opts).unwrap();
-        let t = t0.elapsed().as_secs_f64();
-        let _ = std::fs::remove_dir_all(dir.root());
-        if threads == 1 {
-            t1 = t;
-        }
-        println!(
-            "  {threads} thread(s): {t:7.2} s  {:7.1} jobs/s  {:.3} us/step{}",
-            study.jobs.len() as f64 / t,
-            t * 1e6 / steps as f64 * threads as f64,
-            if threads > 1 {
-                format!("  speedup {:.2}", t1 / t)
-            } else {
-                String::new()
+    // unbatched and batched, 1 and 2 threads, interleaved (unbatched 1 and 2, batched 1 and 2)
+    let mut base = [0.0; 2];
+    let mut one = 0.0;
+    for (b, batch) in [1, tbi_study::runner::DEFAULT_BATCH]
+        .into_iter()
+        .enumerate()
+    {
+        for (ti, threads) in [1usize, 2].into_iter().enumerate() {
+            let dir = std::env::temp_dir().join(format!(
+                "tbi-bench-{}-{threads}-{batch}",
+                std::process::id()
+            ));
+            let _ = std::fs::remove_dir_all(&dir);
+            let dir = tbi_study::results::ResultsDir::new(dir);
+            dir.prepare(&study).unwrap();
+            let opts = tbi_study::runner::RunOptions {
+                threads,
+                quiet: true,
+                records: dir.jobs(),
+                timings: dir.timings(),
+                subset: None,
+                batch,
+            };
+            let t0 = Instant::now();
+            tbi_study::runner::run(&study, &dir, &opts).unwrap();
+            let t = t0.elapsed().as_secs_f64();
+            let _ = std::fs::remove_dir_all(dir.root());
+            if b == 0 {
+                base[ti] = t;
             }
-        );
+            if ti == 0 {
+                one = t;
+            }
+            let mode = if batch == 1 {
+                "unbatched".to_string()
+            } else {
+                format!("batch {batch}")
+            };
+            println!(
+                "  {mode:<10} {threads} thread(s): {t:7.2} s  {:7.1} jobs/s  {:.3} us/job-step  {:.2}x the unbatched on {threads} thread(s){}",
+                study.jobs.len() as f64 / t,
+                t * 1e6 / steps as f64 * threads as f64,
+                base[ti] / t,
+                if threads > 1 {
+                    format!(", {:.2}x its one thread", one / t)
+                } else {
+                    String::new()
+                }
+            );
+        }
     }
 }

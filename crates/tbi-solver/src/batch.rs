@@ -1,0 +1,1014 @@
+//! Batched integration: several passages that differ only in their random rail irregularity,
+//! integrated in lock-step (`docs/performance.md`, "Batched integration").
+//!
+//! With the wheels always on the rail, the coupled matrices of a step depend on the wheel
+//! positions, the speed, the bridge, the train and the step size — not on the rail, which
+//! enters the right-hand side only. Jobs whose resolved parameters are equal but for the
+//! roughness ([`shared_part`]) have the same model, the same event times and so the same steps:
+//! the mode shapes at the wheels, the vehicle factorisations, the coupling rows, the capacitance
+//! matrix and its LU are computed once per step for all of them ([`StructuredOn`]'s shared
+//! stages), and only the right-hand sides, the solves with those factors, the Newmark updates,
+//! the contact forces and the recorders are per job.
+//!
+//! The per-job work runs four jobs to a vector ([`Lanes`]: AVX2 or SSE2), lane l of every
+//! vector belonging to job l of the group. Each lane does exactly the IEEE operations of the
+//! unbatched step, in the same order: a dot product over the modes keeps the unbatched four
+//! accumulators (modes by index mod 4, summed (0 + 2) + (1 + 3), then the tail), a matrix-vector
+//! product the same chain. A job's result therefore does not depend on its batch, its companions
+//! or the vector width, and equals the unbatched solver's bit for bit (`tests/batch.rs`). Where
+//! the unbatched step skips work on a condition that differs between the lanes (a unit at rest,
+//! a zero update), the lanes that skip it keep their values exactly (a per-lane fallback).
+//!
+//! A job that fails (a non-finite state, a singular solve of its own right-hand side, contact
+//! loss when asked to fail on it) leaves the batch with its error; the others go on. A shared
+//! factorisation that fails fails every job, as it would alone.
+
+use crate::error::SolveError;
+use crate::kinematics::Kinematics;
+use crate::model::Model;
+use crate::newmark::Kernel;
+use crate::params::{Params, Roughness};
+use crate::response::Recorder;
+use crate::simd::Lanes;
+use crate::structured::StructuredOn;
+use crate::track::{eval_lanes, Side, Track};
+use crate::Outcome;
+
+/// Jobs per vector.
+pub const LANES: usize = 4;
+
+/// Four lanes of one quantity, lane l for job l of a group.
+type Lv = [f64; LANES];
+
+/// The part of resolved parameters that the jobs of a batch share: all but the random
+/// roughness (its class or spectrum, seed, harmonics, band, amplitude convention and fade-in
+/// enter the rail profile only, i.e. the right-hand side).
+pub fn shared_part(p: &Params) -> Params {
+    let mut q = p.clone();
+    q.track.roughness = Roughness::Smooth;
+    q
+}
+
+/// Why parameters cannot be integrated as one batch.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BatchError {
+    /// Job `index` differs from job 0 in more than the roughness.
+    #[error("job {index} of the batch differs from job 0 in more than the random roughness")]
+    NotShared { index: usize },
+}
+
+/// One job of a batch: its rail, its recorder, its fate.
+struct Lane {
+    track: Track,
+    flat: bool,
+    rec: Option<Recorder>,
+    error: Option<SolveError>,
+}
+
+/// The per-job state of a group of [`LANES`] jobs, one [`Lv`] per quantity.
+struct Group {
+    /// Indices into the lanes of the batch (None: padding).
+    jobs: [Option<usize>; LANES],
+    /// Lanes still integrating.
+    alive: [bool; LANES],
+    u: Vec<Lv>,
+    ud: Vec<Lv>,
+    a: Vec<Lv>,
+    ut: Vec<Lv>,
+    vt: Vec<Lv>,
+    b: Vec<Lv>,
+    y: Vec<Lv>,
+    yx: Vec<Lv>,
+    s: Vec<Lv>,
+    n_known: Vec<Lv>,
+    contact: Vec<Lv>,
+    /// (r, r′, r″) under every wheel.
+    rail: Vec<[Lv; 3]>,
+    /// Units at rest in every lane (their rows are zero this step).
+    idle: Vec<bool>,
+    /// The recorders' modal projections of the current instant.
+    proj: Vec<Lv>,
+    /// When every job of the group has a random profile on one grid: the job whose profile
+    /// each vector lane reads (padding lanes read the first job's), for the rail in vectors,
+    /// and their table cells interleaved lane by lane.
+    grid: Option<[usize; LANES]>,
+    cells: Vec<[Lv; 6]>,
+}
+
+impl Group {
+    fn new(model: &Model, jobs: [Option<usize>; LANES]) -> Group {
+        let (nd, n, nw) = (model.dofs(), model.modes(), model.train.wheels.len());
+        let z = [0.0; LANES];
+        Group {
+            jobs,
+            alive: jobs.map(|j| j.is_some()),
+            u: vec![z; nd],
+            ud: vec![z; nd],
+            a: vec![z; nd],
+            ut: vec![z; nd],
+            vt: vec![z; nd],
+            b: vec![z; nd],
+            y: vec![z; n],
+            yx: vec![z; model.train.dofs()],
+            s: vec![z; nw],
+            n_known: vec![z; nw],
+            contact: vec![z; nw],
+            rail: vec![[z; 3]; nw],
+            idle: vec![false; model.train.units.len()],
+            grid: None,
+            cells: Vec::new(),
+            proj: Vec::new(),
+        }
+    }
+}
+
+/// Integrate passages that differ only in their roughness as one batch (see module docs):
+/// one outcome per job, in order, each equal bit for bit to
+/// [`crate::simulate_with`] on its parameters. `history[i]` asks for job i's time histories.
+pub fn simulate_batch(
+    params: &[Params],
+    history: &[bool],
+) -> Result<Vec<Result<Outcome, SolveError>>, BatchError> {
+    let Some(first) = params.first() else {
+        return Ok(Vec::new());
+    };
+    let shared = shared_part(first);
+    if let Some(index) = params.iter().position(|p| shared_part(p) != shared) {
+        return Err(BatchError::NotShared { index });
+    }
+    let keep = |i: usize| history.get(i).copied().unwrap_or(false);
+    let model = Model::new(&shared);
+    if model.speed_m_s == 0.0 {
+        // at rest the rail does not enter: each job is the static passage
+        return Ok((0..params.len())
+            .map(|i| crate::simulate_model(&model, keep(i), crate::Method::Structured))
+            .collect());
+    }
+    let mut lanes: Vec<Lane> = params
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let track = model.track_of(&p.track);
+            Lane {
+                flat: track.random.is_none() && track.defects.is_empty(),
+                track,
+                rec: Some(Recorder::new(&model, keep(i))),
+                error: None,
+            }
+        })
+        .collect();
+    let static_max = crate::statics::static_max_midspans(&model);
+    let steps = integrate_fastest(&model, &mut lanes);
+    Ok(lanes
+        .into_iter()
+        .map(|lane| match lane.error {
+            Some(e) => Err(e),
+            None => {
+                let rec = lane.rec.expect("a recorder while no error");
+                let (summary, history) = rec.finish(&model, &static_max, steps);
+                Ok(Outcome { summary, history })
+            }
+        })
+        .collect())
+}
+
+/// The batched step loop on the widest lanes the CPU has (as `crate::integrate_fastest`).
+fn integrate_fastest(model: &Model, lanes: &mut [Lane]) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(avx) = crate::simd::Avx::detect() {
+        // SAFETY: the token proves the CPU has AVX2.
+        return unsafe { integrate_avx2(model, lanes, avx) };
+    }
+    integrate(model, lanes, crate::simd::Baseline::default())
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn integrate_avx2(model: &Model, lanes: &mut [Lane], avx: crate::simd::Avx) -> usize {
+    integrate(model, lanes, avx)
+}
+
+/// The shared state of a batch: the structured kernel's job-independent stages and the
+/// kinematics.
+struct Shared<L: Lanes> {
+    k: StructuredOn<L>,
+    kin: Kinematics,
+}
+
+/// Scratch for one lane's recorder: its contact forces as a plain slice.
+struct Scratch {
+    contact: Vec<f64>,
+}
+
+/// The time loop of `crate::newmark::integrate_with`, every job of `lanes` in lock-step.
+/// Returns the number of steps; each lane's recorder holds its peaks or its error.
+#[inline(always)]
+fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
+    let spec = &model.solver;
+    let (beta, gamma, dt) = (spec.newmark_beta, spec.newmark_gamma, spec.dt_s);
+    let t_end = model.t_end_s;
+    let nd = model.dofs();
+    let mut sh = Shared {
+        k: StructuredOn::with_lanes(model, l),
+        kin: Kinematics::new(model),
+    };
+    let mut groups: Vec<Group> = (0..lanes.len().div_ceil(LANES))
+        .map(|g| {
+            Group::new(
+                model,
+                std::array::from_fn(|i| Some(g * LANES + i).filter(|&j| j < lanes.len())),
+            )
+        })
+        .collect();
+    for g in groups.iter_mut() {
+        let first = g.jobs[0].expect("a group has a first job");
+        let profile = |j: usize| lanes[j].track.random.as_ref();
+        let shared = g
+            .jobs
+            .iter()
+            .flatten()
+            .all(|&j| match (profile(j), profile(first)) {
+                (Some(p), Some(q)) => p.same_grid(q),
+                _ => false,
+            });
+        g.grid = shared.then(|| g.jobs.map(|j| j.unwrap_or(first)));
+        if let Some(jobs) = g.grid {
+            g.cells = crate::track::interleave_cells(jobs.map(|j| profile(j).expect("a profile")));
+        }
+    }
+    let np = lanes[0].rec.as_ref().map_or(0, |r| r.projections());
+    for g in groups.iter_mut() {
+        g.proj = vec![[0.0; LANES]; np];
+    }
+    let mut scratch = Scratch {
+        contact: vec![0.0; model.train.wheels.len()],
+    };
+
+    let fail_all = |lanes: &mut [Lane], groups: &mut [Group], e: SolveError| {
+        for g in groups.iter_mut() {
+            for i in 0..LANES {
+                if g.alive[i] {
+                    kill(g, lanes, i, e.clone());
+                }
+            }
+        }
+    };
+    let alive = |groups: &[Group]| groups.iter().any(|g| g.alive.iter().any(|&a| a));
+
+    if let Err(e) = equilibrate(l, model, &mut sh, &mut groups, lanes, 0.0, 0) {
+        fail_all(lanes, &mut groups, e);
+        return 0;
+    }
+    observe_all(l, model, &mut groups, lanes, &mut scratch, 0.0, true);
+
+    let snap = 1e-6 * dt;
+    let mut t = 0.0;
+    let mut k_nom: usize = 0;
+    let mut at_nominal = true;
+    let mut ev = 0;
+    let mut steps = 0;
+    while t < t_end - snap && alive(&groups) {
+        while ev < model.events_s.len() && model.events_s[ev] <= t + snap {
+            ev += 1;
+        }
+        let t_nom = (((k_nom + 1) as f64) * dt).min(t_end);
+        let (t_next, is_event, is_nominal) = match model.events_s.get(ev) {
+            Some(&te) if te < t_nom - snap => (te, true, false),
+            Some(&te) if te <= t_nom + snap => (t_nom, true, true),
+            _ => (t_nom, false, true),
+        };
+        let h = if at_nominal && is_nominal && t_nom < t_end {
+            dt
+        } else {
+            t_next - t
+        };
+        let singular = SolveError::Singular {
+            time_s: t_next - model.t_shift_s,
+            step: steps,
+        };
+        if sh
+            .k
+            .set_coefficients(model, gamma * h, beta * h * h)
+            .is_err()
+        {
+            fail_all(lanes, &mut groups, singular);
+            return steps;
+        }
+        let c1 = h * h * (0.5 - beta);
+        let c2 = h * (1.0 - gamma);
+        let (c1v, c2v, hv) = (l.splat(c1), l.splat(c2), l.splat(h));
+        for g in groups.iter_mut() {
+            for i in 0..nd {
+                let (u, ud, a) = (l.load(&g.u[i]), l.load(&g.ud[i]), l.load(&g.a[i]));
+                l.store(l.add(l.add(u, l.mul(hv, ud)), l.mul(c1v, a)), &mut g.ut[i]);
+                l.store(l.add(ud, l.mul(c2v, a)), &mut g.vt[i]);
+            }
+        }
+        update_kinematics(l, model, &mut sh, &mut groups, lanes, t_next, Side::Left);
+        if let Err(e) = solve_all(l, model, &mut sh, &mut groups, lanes, true, singular) {
+            fail_all(lanes, &mut groups, e);
+            return steps;
+        }
+        let (bh2, gh) = (l.splat(beta * h * h), l.splat(gamma * h));
+        steps += 1;
+        for g in groups.iter_mut() {
+            let mut finite = [true; LANES];
+            for i in 0..nd {
+                let a = l.load(&g.a[i]);
+                l.store(l.add(l.load(&g.ut[i]), l.mul(bh2, a)), &mut g.u[i]);
+                l.store(l.add(l.load(&g.vt[i]), l.mul(gh, a)), &mut g.ud[i]);
+                for (f, x) in finite.iter_mut().zip(g.a[i]) {
+                    *f &= x.is_finite();
+                }
+            }
+            for (i, ok) in finite.into_iter().enumerate() {
+                if g.alive[i] && !ok {
+                    let e = SolveError::NonFinite {
+                        time_s: t_next - model.t_shift_s,
+                        step: steps,
+                    };
+                    kill(g, lanes, i, e);
+                }
+            }
+        }
+        observe_all(
+            l,
+            model,
+            &mut groups,
+            lanes,
+            &mut scratch,
+            t_next,
+            is_nominal,
+        );
+        t = t_next;
+        if is_nominal {
+            k_nom += 1;
+        }
+        at_nominal = is_nominal;
+        if is_event {
+            if let Err(e) = equilibrate(l, model, &mut sh, &mut groups, lanes, t, steps) {
+                fail_all(lanes, &mut groups, e);
+                return steps;
+            }
+            observe_all(l, model, &mut groups, lanes, &mut scratch, t, false);
+        }
+    }
+    steps
+}
+
+/// Take lane `i` of group `g` out of the batch with error `e`: its recorder is dropped and its
+/// values are ignored from then on (its state is zeroed, so it rarely stays non-finite).
+fn kill(g: &mut Group, lanes: &mut [Lane], i: usize, e: SolveError) {
+    g.alive[i] = false;
+    if let Some(j) = g.jobs[i] {
+        lanes[j].error.get_or_insert(e);
+        lanes[j].rec = None;
+    }
+    for v in [&mut g.u, &mut g.ud, &mut g.a] {
+        v.iter_mut().for_each(|x| x[i] = 0.0);
+    }
+}
+
+/// Accelerations from equilibrium at t just after an event (`equilibrate` of the unbatched
+/// loop) for every job.
+#[inline(always)]
+fn equilibrate<L: Lanes>(
+    l: L,
+    model: &Model,
+    sh: &mut Shared<L>,
+    groups: &mut [Group],
+    lanes: &mut [Lane],
+    t: f64,
+    step: usize,
+) -> Result<(), SolveError> {
+    let singular = SolveError::Singular {
+        time_s: t - model.t_shift_s,
+        step,
+    };
+    update_kinematics(l, model, sh, groups, lanes, t, Side::Right);
+    sh.k.set_coefficients(model, 0.0, 0.0)
+        .map_err(|_| singular.clone())?;
+    solve_all(l, model, sh, groups, lanes, false, singular)
+}
+
+/// The shared kinematics at t (positions, which wheels are on the bridge, mode shapes) and
+/// each job's rail under every wheel.
+#[inline(always)]
+fn update_kinematics<L: Lanes>(
+    l: L,
+    model: &Model,
+    sh: &mut Shared<L>,
+    groups: &mut [Group],
+    lanes: &[Lane],
+    t: f64,
+    side: Side,
+) {
+    sh.kin.update_with(l, model, t, side);
+    for g in groups.iter_mut() {
+        if let Some(jobs) = g.grid {
+            // one grid: the cell and its local coordinate shared, the polynomials in vectors
+            let p = jobs.map(|j| lanes[j].track.random.as_ref().expect("a random profile"));
+            let track = &lanes[jobs[0]].track;
+            for (k, &x) in sh.kin.x.iter().enumerate() {
+                let mut v = match eval_lanes(l, p[0], &g.cells, x) {
+                    Some(v) => v,
+                    None => {
+                        let e = [p[0].eval(x), p[1].eval(x), p[2].eval(x), p[3].eval(x)];
+                        [
+                            l.vector([e[0].0, e[1].0, e[2].0, e[3].0]),
+                            l.vector([e[0].1, e[1].1, e[2].1, e[3].1]),
+                            l.vector([e[0].2, e[1].2, e[2].2, e[3].2]),
+                        ]
+                    }
+                };
+                track.add_defects_lanes(l, x, side, &mut v);
+                for (r, v) in g.rail[k].iter_mut().zip(v) {
+                    l.store(v, r);
+                }
+            }
+            continue;
+        }
+        for (i, job) in g.jobs.iter().enumerate() {
+            let Some(j) = job else { continue };
+            let lane = &lanes[*j];
+            if lane.flat {
+                continue;
+            }
+            for (k, &x) in sh.kin.x.iter().enumerate() {
+                let (r, r1, r2) = lane.track.eval(x, side);
+                let rail = &mut g.rail[k];
+                rail[0][i] = r;
+                rail[1][i] = r1;
+                rail[2][i] = r2;
+            }
+        }
+    }
+}
+
+/// Right-hand sides and solves of every job at the current configuration: from the
+/// predictors (`predicted`) or from the state (an equilibrium after an event), then the
+/// contact forces. The shared stages (coupling rows, capacitance matrix) run once.
+#[inline(always)]
+fn solve_all<L: Lanes>(
+    l: L,
+    model: &Model,
+    sh: &mut Shared<L>,
+    groups: &mut [Group],
+    lanes: &mut [Lane],
+    predicted: bool,
+    singular: SolveError,
+) -> Result<(), SolveError> {
+    let (cc, ck) = sh.k.fac[sh.k.cur]
+        .coeffs
+        .expect("coefficients set before solve");
+    // shared: which slot each wheel has, κ, the coupling rows and the capacitance factors
+    sh.k.slot_of.iter_mut().for_each(|s| *s = None);
+    for (i, &k) in sh.kin.on.iter().enumerate() {
+        sh.k.slot_of[k] = Some(i);
+        let wh = &model.train.wheels[k];
+        sh.k.kappa[i] = cc * wh.damping_n_s_m + ck * wh.stiffness_n_m;
+    }
+    sh.k.coupling_rows(model, &sh.kin, cc, ck);
+    sh.k.capacitance(&sh.kin).map_err(|_| singular.clone())?;
+    for g in groups.iter_mut() {
+        if !g.alive.iter().any(|&a| a) {
+            continue;
+        }
+        rhs(l, model, sh, g, predicted);
+        eliminate_vehicles(l, model, sh, g);
+        reduce_bridge_rhs(l, model, sh, g);
+        let failed = woodbury(l, sh, g);
+        for (i, bad) in failed.into_iter().enumerate() {
+            if bad && g.alive[i] {
+                kill(g, lanes, i, singular.clone());
+            }
+        }
+        back_substitute(l, model, sh, g);
+        contact_forces(l, model, sh, g, cc, ck);
+    }
+    Ok(())
+}
+
+/// Which living lanes of `v` are zero: all of them, none, or some (the lanes that are not
+/// living count as either).
+#[derive(Clone, Copy)]
+enum Zeros {
+    All,
+    None,
+    Some([bool; LANES]),
+}
+
+/// Is `v` zero in every living lane?
+#[inline(always)]
+fn zero_where_alive(v: &Lv, alive: &[bool; LANES]) -> bool {
+    (0..LANES).all(|i| v[i] == 0.0 || !alive[i])
+}
+
+#[inline(always)]
+fn zeros(v: &Lv, alive: &[bool; LANES]) -> Zeros {
+    let z = [v[0] == 0.0, v[1] == 0.0, v[2] == 0.0, v[3] == 0.0];
+    if (0..LANES).all(|i| z[i] || !alive[i]) {
+        Zeros::All
+    } else if (0..LANES).all(|i| !z[i] || !alive[i]) {
+        Zeros::None
+    } else {
+        Zeros::Some(z)
+    }
+}
+
+/// Σ_j a_j b_j for every lane, with [`crate::simd::dot`]'s association: four accumulators
+/// (index mod 4 from the start of the slices), summed (0 + 2) + (1 + 3), then the tail.
+#[inline(always)]
+pub(crate) fn ldot<L: Lanes>(l: L, a: &[f64], b: &[Lv]) -> L::V {
+    let n = a.len().min(b.len());
+    let nb = n / 4;
+    let mut acc = [l.zero(); 4];
+    for (ab, bb) in a[..nb * 4]
+        .as_chunks::<4>()
+        .0
+        .iter()
+        .zip(b[..nb * 4].as_chunks::<4>().0)
+    {
+        for r in 0..4 {
+            acc[r] = l.mul_add(acc[r], l.splat(ab[r]), l.load(&bb[r]));
+        }
+    }
+    let mut s = l.add(l.add(acc[0], acc[2]), l.add(acc[1], acc[3]));
+    for j in nb * 4..n {
+        s = l.add(s, l.mul(l.splat(a[j]), l.load(&b[j])));
+    }
+    s
+}
+
+/// Σ a_j b_j over the even and over the odd indices j for every lane, with the association of
+/// the recorder's `lane_sums`: four accumulators, (0 + 2, 1 + 3), then the tail by parity.
+#[inline(always)]
+pub(crate) fn lane_sums<L: Lanes>(l: L, a: &[f64], b: &[Lv]) -> (L::V, L::V) {
+    let n = a.len().min(b.len());
+    let nb = n / 4;
+    let mut acc = [l.zero(); 4];
+    for (ab, bb) in a[..nb * 4]
+        .as_chunks::<4>()
+        .0
+        .iter()
+        .zip(b[..nb * 4].as_chunks::<4>().0)
+    {
+        for r in 0..4 {
+            acc[r] = l.mul_add(acc[r], l.splat(ab[r]), l.load(&bb[r]));
+        }
+    }
+    let (mut even, mut odd) = (l.add(acc[0], acc[2]), l.add(acc[1], acc[3]));
+    for j in nb * 4..n {
+        let t = l.mul(l.splat(a[j]), l.load(&b[j]));
+        if j % 2 == 0 {
+            even = l.add(even, t);
+        } else {
+            odd = l.add(odd, t);
+        }
+    }
+    (even, odd)
+}
+
+/// The five wheel sums of [`crate::kinematics`] (φ·q, φ·q̇, φ′·q, φ′·q̇, φ″·q) for every lane,
+/// each with [`ldot`]'s association, in one pass.
+#[inline(always)]
+fn wheel_sums<L: Lanes>(
+    l: L,
+    phi: &[f64],
+    dphi: &[f64],
+    ddphi: &[f64],
+    q: &[Lv],
+    qd: &[Lv],
+) -> [L::V; 5] {
+    let n = phi.len();
+    let nb = n / 4;
+    let mut acc = [[l.zero(); 4]; 5];
+    for c in 0..nb {
+        for r in 0..4 {
+            let j = 4 * c + r;
+            let (x, xd) = (l.load(&q[j]), l.load(&qd[j]));
+            let (p, dp, ddp) = (l.splat(phi[j]), l.splat(dphi[j]), l.splat(ddphi[j]));
+            acc[0][r] = l.mul_add(acc[0][r], p, x);
+            acc[1][r] = l.mul_add(acc[1][r], p, xd);
+            acc[2][r] = l.mul_add(acc[2][r], dp, x);
+            acc[3][r] = l.mul_add(acc[3][r], dp, xd);
+            acc[4][r] = l.mul_add(acc[4][r], ddp, x);
+        }
+    }
+    let mut out = [l.zero(); 5];
+    for (o, a) in out.iter_mut().zip(&acc) {
+        *o = l.add(l.add(a[0], a[2]), l.add(a[1], a[3]));
+    }
+    for j in nb * 4..n {
+        let (x, xd) = (l.load(&q[j]), l.load(&qd[j]));
+        out[0] = l.add(out[0], l.mul(l.splat(phi[j]), x));
+        out[1] = l.add(out[1], l.mul(l.splat(phi[j]), xd));
+        out[2] = l.add(out[2], l.mul(l.splat(dphi[j]), x));
+        out[3] = l.add(out[3], l.mul(l.splat(dphi[j]), xd));
+        out[4] = l.add(out[4], l.mul(l.splat(ddphi[j]), x));
+    }
+    out
+}
+
+/// y_j ← y_j + x_j a (a per lane) over `y`, as [`crate::simd::axpy`] lane by lane; with
+/// `skip_zero` (`alive` given), living lanes whose a is zero are left untouched, as the
+/// unbatched step skips that update.
+#[inline(always)]
+fn laxpy<L: Lanes>(l: L, y: &mut [Lv], a: &Lv, x: &[f64], skip_zero: Option<&[bool; LANES]>) {
+    let z = skip_zero.map_or(Zeros::None, |alive| zeros(a, alive));
+    match z {
+        Zeros::All => {}
+        Zeros::None => {
+            let av = l.load(a);
+            for (yj, &xj) in y.iter_mut().zip(x) {
+                l.store(l.add(l.load(yj), l.mul(l.splat(xj), av)), yj);
+            }
+        }
+        Zeros::Some(z) => {
+            for (yj, &xj) in y.iter_mut().zip(x) {
+                for i in 0..LANES {
+                    if !z[i] {
+                        yj[i] += xj * a[i];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// e_kᵀ x of an attachment for every lane (`crate::vehicle::Attach::dot`).
+#[inline(always)]
+fn attach_dot<L: Lanes>(l: L, e: &crate::vehicle::Attach, x: &[Lv]) -> L::V {
+    l.add(
+        l.mul(l.splat(e.coef[0]), l.load(&x[e.dof[0]])),
+        l.mul(l.splat(e.coef[1]), l.load(&x[e.dof[1]])),
+    )
+}
+
+/// y = A x for a column-major 6×6 A (a car), every lane, in registers (the chain of
+/// `structured::mv`: from zero, column by column).
+#[inline(always)]
+fn mv6<L: Lanes>(l: L, a: &[f64], x: &[Lv]) -> [L::V; 6] {
+    let mut y = [l.zero(); 6];
+    for (col, xj) in a.as_chunks::<6>().0.iter().zip(x).take(6) {
+        let xv = l.load(xj);
+        for (yi, &aij) in y.iter_mut().zip(col) {
+            *yi = l.add(*yi, l.mul(l.splat(aij), xv));
+        }
+    }
+    y
+}
+
+/// y ← y + A x for a column-major d×d A (d = y.len()), every lane, column by column.
+#[inline(always)]
+fn mv_add<L: Lanes>(l: L, a: &[f64], x: &[Lv], y: &mut [Lv]) {
+    let d = y.len();
+    for (col, xj) in a.chunks_exact(d).zip(x) {
+        let xv = l.load(xj);
+        for (yi, &aij) in y.iter_mut().zip(col) {
+            l.store(l.add(l.load(yi), l.mul(l.splat(aij), xv)), yi);
+        }
+    }
+}
+
+/// The right-hand side of `StructuredOn::rhs` for every lane of `g`, from the predictors
+/// (`predicted`) or the state.
+#[inline(always)]
+fn rhs<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, predicted: bool) {
+    let n = model.modes();
+    let v = model.speed_m_s;
+    let br = &model.bridge;
+    let (u, ud) = if predicted {
+        (&g.ut, &g.vt)
+    } else {
+        (&g.u, &g.ud)
+    };
+    let (q, qd) = (&u[..n], &ud[..n]);
+    for j in 0..n {
+        let w = br.omega[j];
+        let (c1, c2, m) = (2.0 * br.xi[j] * w, w * w, -br.modal_mass_kg[j]);
+        let s = l.add(
+            l.mul(l.splat(c1), l.load(&qd[j])),
+            l.mul(l.splat(c2), l.load(&q[j])),
+        );
+        l.store(l.mul(l.splat(m), s), &mut g.b[j]);
+    }
+    let neg = l.splat(-1.0);
+    for (ui, unit) in model.train.units.iter().enumerate() {
+        let o = model.unit_offset(ui);
+        let d = unit.dofs;
+        // at rest off the bridge on a zero rail in every lane: zero rows (as the unbatched
+        // step; a lane at rest among moving ones gets the same zeros from the full rows)
+        let alive = &g.alive;
+        g.idle[ui] = u[o..o + d]
+            .iter()
+            .chain(&ud[o..o + d])
+            .all(|x| zero_where_alive(x, alive))
+            && unit.wheels.clone().all(|k| {
+                sh.k.slot_of[k].is_none() && g.rail[k].iter().all(|r| zero_where_alive(r, alive))
+            });
+        if g.idle[ui] {
+            g.b[o..o + d].iter_mut().for_each(|x| *x = [0.0; LANES]);
+            continue;
+        }
+        let (c, k) = (unit.damping.as_slice(), unit.stiffness.as_slice());
+        if d == 6 {
+            // `damping_stiffness_forces` of a car: −(C ẋ + K x), the two products apart
+            let (cx, kx) = (mv6(l, c, &ud[o..o + d]), mv6(l, k, &u[o..o + d]));
+            for r in 0..d {
+                l.store(l.mul(neg, l.add(cx[r], kx[r])), &mut g.b[o + r]);
+            }
+        } else {
+            // other units: one chain through C ẋ then K x from zero, negated
+            let b = &mut g.b[o..o + d];
+            b.iter_mut().for_each(|x| *x = [0.0; LANES]);
+            mv_add(l, c, &ud[o..o + d], b);
+            mv_add(l, k, &u[o..o + d], b);
+            for x in b.iter_mut() {
+                l.store(l.mul(neg, l.load(x)), x);
+            }
+        }
+    }
+    let (vv, v2) = (l.splat(v), l.splat(v * v));
+    let two_v = l.splat(2.0 * v);
+    for (k, wh) in model.train.wheels.iter().enumerate() {
+        let stat = l.splat(wh.static_load_n);
+        if g.idle[wh.unit] {
+            l.store(stat, &mut g.n_known[k]);
+            continue;
+        }
+        let slot = sh.k.slot_of[k];
+        let o = model.unit_offset(wh.unit);
+        let (k1, c1) = (l.splat(wh.stiffness_n_m), l.splat(wh.damping_n_s_m));
+        let e = &wh.attach;
+        let ex = attach_dot(l, e, &u[o..]);
+        let exd = attach_dot(l, e, &ud[o..]);
+        let rail = &g.rail[k];
+        let zero_rail = rail.iter().all(|r| zero_where_alive(r, &g.alive));
+        if slot.is_none() && zero_rail {
+            let nk = l.add(l.add(stat, l.mul(k1, ex)), l.mul(c1, exd));
+            l.store(nk, &mut g.n_known[k]);
+            continue;
+        }
+        let (r, r1, r2) = (l.load(&rail[0]), l.load(&rail[1]), l.load(&rail[2]));
+        let (zw, zwd, zwdd) = match slot {
+            Some(i) => {
+                let win = sh.kin.window(i);
+                let [w, wd, w1, w1d, w2] = wheel_sums(
+                    l,
+                    &sh.kin.phi(i)[win.clone()],
+                    &sh.kin.dphi(i)[win.clone()],
+                    &sh.kin.ddphi(i)[win.clone()],
+                    &q[win.clone()],
+                    &qd[win],
+                );
+                (
+                    l.add(w, r),
+                    l.add(l.add(wd, l.mul(vv, w1)), l.mul(vv, r1)),
+                    l.add(l.add(l.mul(two_v, w1d), l.mul(v2, w2)), l.mul(v2, r2)),
+                )
+            }
+            None => (r, l.mul(vv, r1), l.mul(v2, r2)),
+        };
+        let f = l.add(l.mul(k1, zw), l.mul(c1, zwd));
+        for (d, c) in e.dof.iter().zip(e.coef) {
+            let bi = &mut g.b[o + d];
+            l.store(l.add(l.load(bi), l.mul(l.splat(c), f)), bi);
+        }
+        let nk = l.add(
+            l.add(
+                l.sub(stat, l.mul(l.splat(wh.mass_kg), zwdd)),
+                l.mul(k1, l.sub(ex, zw)),
+            ),
+            l.mul(c1, l.sub(exd, zwd)),
+        );
+        l.store(nk, &mut g.n_known[k]);
+        if let Some(i) = slot {
+            let r = sh.kin.window(i);
+            let nk = g.n_known[k];
+            laxpy(l, &mut g.b[r.clone()], &nk, &sh.kin.phi(i)[r], None);
+        }
+    }
+}
+
+/// Stage 1 for every lane: y_u = A_v,u⁻¹ b_x,u.
+#[inline(always)]
+fn eliminate_vehicles<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group) {
+    let fac = &sh.k.fac[sh.k.cur];
+    let n = model.modes();
+    for (ui, unit) in model.train.units.iter().enumerate() {
+        let d = unit.dofs;
+        let out = &mut g.yx[unit.offset..unit.offset + d];
+        out.iter_mut().for_each(|y| *y = [0.0; LANES]);
+        if g.idle[ui] {
+            continue;
+        }
+        let inv = &fac.ainv[sh.k.mat_at[ui]..sh.k.mat_at[ui] + d * d];
+        let b = &g.b[n + unit.offset..n + unit.offset + d];
+        if d == 6 {
+            for (o, y) in out.iter_mut().zip(mv6(l, inv, b)) {
+                l.store(y, o);
+            }
+        } else {
+            mv_add(l, inv, b, out);
+        }
+    }
+}
+
+/// Stage 2 for every lane: b̂_q = b_q + Σ φ_k κ_k e_kᵀ y_u into `y`.
+#[inline(always)]
+fn reduce_bridge_rhs<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group) {
+    let n = model.modes();
+    let wheels = &model.train.wheels;
+    g.y.copy_from_slice(&g.b[..n]);
+    for (i, &k) in sh.kin.on.iter().enumerate() {
+        let wh = &wheels[k];
+        let kappa = l.splat(sh.k.kappa[i]);
+        let off = model.train.units[wh.unit].offset;
+        let mut f = [0.0; LANES];
+        l.store(
+            l.mul(kappa, attach_dot(l, &wh.attach, &g.yx[off..])),
+            &mut f,
+        );
+        let r = sh.kin.window(i);
+        laxpy(
+            l,
+            &mut g.y[r.clone()],
+            &f,
+            &sh.kin.phi(i)[r],
+            Some(&g.alive),
+        );
+    }
+}
+
+/// Stage 4 for every lane with the shared capacitance factors: y ← D⁻¹ŷ − D⁻¹Φᵀ s,
+/// (I + G D⁻¹Φᵀ) s = G D⁻¹ ŷ. Returns the lanes whose s is not finite.
+#[inline(always)]
+fn woodbury<L: Lanes>(l: L, sh: &Shared<L>, g: &mut Group) -> [bool; LANES] {
+    let k = &sh.k;
+    let n = k.n;
+    let fac = &k.fac[k.cur];
+    let w_on = sh.kin.on.len();
+    for (y, &d) in g.y.iter_mut().zip(&fac.inv_d) {
+        l.store(l.mul(l.load(y), l.splat(d)), y);
+    }
+    let mut bad = [false; LANES];
+    if w_on == 0 {
+        return bad;
+    }
+    for i in 0..w_on {
+        let s = ldot(l, &k.g[i * n..(i + 1) * n], &g.y);
+        l.store(s, &mut g.s[i]);
+    }
+    // forward and back substitution with the shared LU (`small_lu::lu_solve_factored`)
+    let (lu, m) = (&k.cap[..w_on * w_on], w_on);
+    let s = &mut g.s[..m];
+    for col in 0..m {
+        let p = k.lu_piv[col];
+        if p != col {
+            s.swap(col, p);
+        }
+        let sc = l.load(&s[col]);
+        for r in col + 1..m {
+            let v = l.sub(l.load(&s[r]), l.mul(l.splat(lu[r * m + col]), sc));
+            l.store(v, &mut s[r]);
+        }
+    }
+    for r in (0..m).rev() {
+        let mut acc = l.load(&s[r]);
+        for c in r + 1..m {
+            acc = l.sub(acc, l.mul(l.splat(lu[r * m + c]), l.load(&s[c])));
+        }
+        l.store(l.mul(acc, l.splat(k.lu_inv[r])), &mut s[r]);
+    }
+    for x in s.iter() {
+        for (b, v) in bad.iter_mut().zip(x) {
+            *b |= !v.is_finite();
+        }
+    }
+    let neg = l.splat(-1.0);
+    for (i, si) in s.iter().enumerate() {
+        let r = sh.kin.window(i);
+        let mut a = [0.0; LANES];
+        l.store(l.mul(neg, l.load(si)), &mut a);
+        laxpy(
+            l,
+            &mut g.y[r.clone()],
+            &a,
+            &k.phid[i * n + r.start..i * n + r.end],
+            None,
+        );
+    }
+    bad
+}
+
+/// Stage 5 for every lane: a_q = y, a_x = y_u − Σ_k A_v⁻¹ e_k (χ_k · a_q).
+#[inline(always)]
+fn back_substitute<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group) {
+    let k = &sh.k;
+    let n = k.n;
+    let fac = &k.fac[k.cur];
+    let wheels = &model.train.wheels;
+    g.a[..n].copy_from_slice(&g.y);
+    g.a[n..].copy_from_slice(&g.yx);
+    for (i, &kw) in sh.kin.on.iter().enumerate() {
+        let r = sh.kin.window(i);
+        let chi = &k.chi[i * n..(i + 1) * n];
+        let mut c = [0.0; LANES];
+        l.store(ldot(l, &chi[r.clone()], &g.a[r]), &mut c);
+        let unit = &model.train.units[wheels[kw].unit];
+        let o = n + unit.offset;
+        let ae = &fac.ainv_e[k.vec_at[kw]..k.vec_at[kw] + unit.dofs];
+        match zeros(&c, &g.alive) {
+            Zeros::All => {}
+            Zeros::None => {
+                let cv = l.load(&c);
+                for (x, &e) in g.a[o..o + unit.dofs].iter_mut().zip(ae) {
+                    l.store(l.sub(l.load(x), l.mul(l.splat(e), cv)), x);
+                }
+            }
+            Zeros::Some(z) => {
+                for (x, &e) in g.a[o..o + unit.dofs].iter_mut().zip(ae) {
+                    for lane in 0..LANES {
+                        if !z[lane] {
+                            x[lane] -= e * c[lane];
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Contact forces of every wheel and lane from the solved accelerations
+/// (`StructuredOn::contact_forces`).
+#[inline(always)]
+fn contact_forces<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, cc: f64, ck: f64) {
+    let n = sh.k.n;
+    let mut slot = 0;
+    for (k, wh) in model.train.wheels.iter().enumerate() {
+        let o = model.unit_offset(wh.unit);
+        let kappa = cc * wh.damping_n_s_m + ck * wh.stiffness_n_m;
+        let ex = attach_dot(l, &wh.attach, &g.a[o..]);
+        let mut nk = l.add(l.load(&g.n_known[k]), l.mul(l.splat(kappa), ex));
+        if sh.kin.on.get(slot) == Some(&k) {
+            let r = sh.kin.window(slot);
+            let psi = &sh.k.psi[slot * n..(slot + 1) * n];
+            nk = l.sub(nk, ldot(l, &psi[r.clone()], &g.a[r]));
+            slot += 1;
+        }
+        l.store(nk, &mut g.contact[k]);
+    }
+}
+
+/// Feed every living lane's state to its recorder: the modal projections four jobs at a time,
+/// then each lane's peaks.
+#[inline(always)]
+fn observe_all<L: Lanes>(
+    l: L,
+    model: &Model,
+    groups: &mut [Group],
+    lanes: &mut [Lane],
+    s: &mut Scratch,
+    t: f64,
+    nominal: bool,
+) {
+    let n = model.modes();
+    for g in groups.iter_mut() {
+        let Some(first) = (0..LANES).find(|&i| g.alive[i]) else {
+            continue;
+        };
+        let j0 = g.jobs[first].expect("a living lane has a job");
+        let rec = lanes[j0]
+            .rec
+            .as_ref()
+            .expect("a living lane has its recorder");
+        rec.project_lanes(l, &g.u[..n], &g.a[..n], &mut g.proj);
+        for i in 0..LANES {
+            if !g.alive[i] {
+                continue;
+            }
+            let Some(j) = g.jobs[i] else { continue };
+            for (x, v) in s.contact.iter_mut().zip(&g.contact) {
+                *x = v[i];
+            }
+            let rec = lanes[j]
+                .rec
+                .as_mut()
+                .expect("a living lane has its recorder");
+            let (u, a, proj) = (&g.u, &g.a, &g.proj);
+            let out = rec.observe_projected(
+                model,
+                t,
+                |k| u[k][i],
+                |k| a[k][i],
+                &s.contact,
+                nominal,
+                |m| proj[m][i],
+            );
+            if let Err(e) = out {
+                kill(g, lanes, i, e);
+            }
+        }
+    }
+}
