@@ -84,3 +84,39 @@ fn event_substeps_do_not_allocate() {
     let (b, _) = allocations(&many, false);
     assert_eq!(a, b, "event handling allocates: {a} vs {b}");
 }
+
+/// The batched integration allocates the same whatever its number of steps (setup per job and
+/// per group of four lanes, nothing per step): 5 jobs on rough tracks with a defect, with and
+/// without histories, at 80 and at 40 m/s.
+#[test]
+fn a_batch_allocates_the_same_whatever_its_number_of_steps() {
+    let batch = |v: f64| -> Vec<tbi_solver::Params> {
+        (0..5u64)
+            .map(|i| {
+                let c: tbi_solver::Case = serde_json::from_value(serde_json::json!({
+                    "speed_m_s": v,
+                    "track": {"random": {"class": 4 + i % 3, "seed": 10 + i},
+                              "defects": {"first_m": 10}}
+                }))
+                .unwrap();
+                c.resolve().unwrap()
+            })
+            .collect()
+    };
+    let count = |v: f64, history: &[bool]| -> (usize, usize) {
+        let jobs = batch(v);
+        let before = allocs_so_far();
+        let out = tbi_solver::simulate_batch(&jobs, history).unwrap();
+        let n = allocs_so_far() - before;
+        (n, out[0].as_ref().unwrap().summary.steps)
+    };
+    for history in [&[][..], &[true, false, true][..]] {
+        let (a80, s80) = count(80.0, history);
+        let (a40, s40) = count(40.0, history);
+        assert!(s40 > 2 * s80 - 100, "{s40} vs {s80} steps");
+        assert_eq!(
+            a40, a80,
+            "{a80} allocations for {s80} steps, {a40} for {s40}"
+        );
+    }
+}

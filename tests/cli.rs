@@ -1035,3 +1035,96 @@ fn spans_and_continuity_are_study_axes() {
         serde_json::from_str(&std::fs::read_to_string(sim.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary, r["summary"]);
 }
+
+/// Batching is a way of running, not part of the results: a study run unbatched, in batches of
+/// 2 and of 32, on 1 and 2 threads, gives the same records and byte-identical summaries.
+#[test]
+fn batch_size_and_threads_do_not_change_a_byte() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = write(tmp.path(), "s.json", &small_study());
+    let mut outs = Vec::new();
+    for (batch, threads) in [("1", "1"), ("2", "2"), ("32", "1"), ("32", "2")] {
+        let d = tmp.path().join(format!("b{batch}-t{threads}"));
+        tbi()
+            .args([
+                "run",
+                study.to_str().unwrap(),
+                "--out",
+                d.to_str().unwrap(),
+                "--batch",
+                batch,
+                "--threads",
+                threads,
+                "-q",
+            ])
+            .assert()
+            .success();
+        outs.push(d);
+    }
+    let want = records(&outs[0]);
+    assert_eq!(want.len(), 21);
+    for d in &outs[1..] {
+        assert_eq!(records(d), want, "{}", d.display());
+        for f in ["summary.csv", "summary.json", "jobs.jsonl"] {
+            assert!(
+                std::fs::read(d.join(f)).unwrap() == std::fs::read(outs[0].join(f)).unwrap(),
+                "{}: {f} differs from the unbatched run",
+                d.display()
+            );
+        }
+    }
+    // a batch size out of range is refused before anything runs
+    let bad = tmp.path().join("bad");
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            bad.to_str().unwrap(),
+            "--batch",
+            "0",
+        ])
+        .assert()
+        .code(2);
+    assert!(!bad.exists());
+}
+
+/// The batches of a study: the jobs of one family (all but the roughness equal) together, in
+/// job order, at most `max` each, halved until every worker has one; shards take whole batches.
+#[test]
+fn batches_hold_one_family_and_shards_take_whole_batches() {
+    let s = Study::from_spec(Path::new("s.json"), spec(small_study())).unwrap();
+    // per speed: the smooth point (no lead-in) alone, classes 4 and 5 one family
+    let families: std::collections::BTreeSet<usize> = s.point_family.iter().copied().collect();
+    assert_eq!(families.len(), 6);
+    let all: Vec<usize> = (0..s.jobs.len()).collect();
+    for (max, workers) in [(1, 1), (4, 1), (32, 1), (32, 8), (32, 40)] {
+        let b = s.batches(&all, max, workers);
+        let mut seen: Vec<usize> = b.concat();
+        seen.sort_unstable();
+        assert_eq!(seen, all, "max {max}, workers {workers}: every job once");
+        for batch in &b {
+            assert!(!batch.is_empty() && batch.len() <= max);
+            assert!(batch.windows(2).all(|w| w[0] < w[1]), "job order");
+            let f = s.point_family[s.jobs[batch[0]].point];
+            assert!(batch.iter().all(|&j| s.point_family[s.jobs[j].point] == f));
+        }
+        let expect = match (max, workers) {
+            (1, _) => 21,
+            (4, _) => 3 + 3 * 2, // three singles, three families of 6 in 4 + 2
+            (32, 1) => 6,
+            (32, 8) => 8, // 6, then two of the families of 6 halved (3 + 3)
+            _ => 21,      // halved down to single jobs
+        };
+        assert_eq!(b.len(), expect, "max {max}, workers {workers}");
+    }
+    // shards: every job in one shard, and no batch of a shard split over two
+    let shards = s.shards(2);
+    let mut seen: Vec<usize> = shards.concat();
+    seen.sort_unstable();
+    assert_eq!(seen, all);
+    for batch in s.batches(&all, tbi_study::runner::DEFAULT_BATCH, 2) {
+        let holder = shards.iter().position(|sh| sh.contains(&batch[0])).unwrap();
+        assert!(batch.iter().all(|j| shards[holder].contains(j)));
+    }
+}

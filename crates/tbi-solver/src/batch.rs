@@ -23,12 +23,13 @@
 //! loss when asked to fail on it) leaves the batch with its error; the others go on. A shared
 //! factorisation that fails fails every job, as it would alone.
 
+use crate::comfort::MeterLanes;
 use crate::error::SolveError;
 use crate::kinematics::Kinematics;
 use crate::model::Model;
 use crate::newmark::Kernel;
 use crate::params::{Params, Roughness};
-use crate::response::Recorder;
+use crate::response::{Recorder, Strided};
 use crate::simd::Lanes;
 use crate::structured::StructuredOn;
 use crate::track::{eval_lanes, Side, Track};
@@ -88,6 +89,8 @@ struct Group {
     idle: Vec<bool>,
     /// The recorders' modal projections of the current instant.
     proj: Vec<Lv>,
+    /// The comfort meters of every car (Sperling, W_k, unweighted), four jobs each.
+    meters: Vec<[MeterLanes; 3]>,
     /// When every job of the group has a random profile on one grid: the job whose profile
     /// each vector lane reads (padding lanes read the first job's), for the rail in vectors,
     /// and their table cells interleaved lane by lane.
@@ -118,6 +121,7 @@ impl Group {
             grid: None,
             cells: Vec::new(),
             proj: Vec::new(),
+            meters: Vec::new(),
         }
     }
 }
@@ -195,9 +199,10 @@ struct Shared<L: Lanes> {
     kin: Kinematics,
 }
 
-/// Scratch for one lane's recorder: its contact forces as a plain slice.
+/// Scratch for one lane's recorder: its contact forces and projections as plain slices.
 struct Scratch {
     contact: Vec<f64>,
+    proj: Vec<f64>,
 }
 
 /// The time loop of `crate::newmark::integrate_with`, every job of `lanes` in lock-step.
@@ -236,12 +241,26 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
             g.cells = crate::track::interleave_cells(jobs.map(|j| profile(j).expect("a profile")));
         }
     }
-    let np = lanes[0].rec.as_ref().map_or(0, |r| r.projections());
+    let rec0 = lanes[0].rec.as_ref().expect("recorders before the run");
+    let np = rec0.projections();
+    // each car's comfort window, bounce DOF and meters (the same for every job)
+    let cars: Vec<((f64, f64), usize)> = rec0.car_meters().map(|(w, d, _)| (w, d)).collect();
+    let meters: Vec<[MeterLanes; 3]> = rec0
+        .car_meters()
+        .map(|(_, _, m)| m.map(MeterLanes::new))
+        .collect();
     for g in groups.iter_mut() {
         g.proj = vec![[0.0; LANES]; np];
+        g.meters = meters.clone();
+    }
+    for lane in lanes.iter_mut() {
+        if let Some(r) = lane.rec.as_mut() {
+            r.external_meters = true;
+        }
     }
     let mut scratch = Scratch {
         contact: vec![0.0; model.train.wheels.len()],
+        proj: vec![0.0; np],
     };
 
     let fail_all = |lanes: &mut [Lane], groups: &mut [Group], e: SolveError| {
@@ -259,7 +278,7 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
         fail_all(lanes, &mut groups, e);
         return 0;
     }
-    observe_all(l, model, &mut groups, lanes, &mut scratch, 0.0, true);
+    observe_all(l, model, &mut groups, lanes, &mut scratch, 0.0, true, &cars);
 
     let snap = 1e-6 * dt;
     let mut t = 0.0;
@@ -311,17 +330,19 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
         }
         let (bh2, gh) = (l.splat(beta * h * h), l.splat(gamma * h));
         steps += 1;
+        let zero = l.zero();
         for g in groups.iter_mut() {
-            let mut finite = [true; LANES];
+            // Σ 0·a is zero where every a is finite, NaN where one is not
+            let mut probe = l.zero();
             for i in 0..nd {
                 let a = l.load(&g.a[i]);
                 l.store(l.add(l.load(&g.ut[i]), l.mul(bh2, a)), &mut g.u[i]);
                 l.store(l.add(l.load(&g.vt[i]), l.mul(gh, a)), &mut g.ud[i]);
-                for (f, x) in finite.iter_mut().zip(g.a[i]) {
-                    *f &= x.is_finite();
-                }
+                probe = l.add(probe, l.mul(zero, a));
             }
-            for (i, ok) in finite.into_iter().enumerate() {
+            let mut finite = [0.0; LANES];
+            l.store(probe, &mut finite);
+            for (i, ok) in finite.map(|p| p == 0.0).into_iter().enumerate() {
                 if g.alive[i] && !ok {
                     let e = SolveError::NonFinite {
                         time_s: t_next - model.t_shift_s,
@@ -339,6 +360,7 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
             &mut scratch,
             t_next,
             is_nominal,
+            &cars,
         );
         t = t_next;
         if is_nominal {
@@ -350,7 +372,24 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
                 fail_all(lanes, &mut groups, e);
                 return steps;
             }
-            observe_all(l, model, &mut groups, lanes, &mut scratch, t, false);
+            observe_all(l, model, &mut groups, lanes, &mut scratch, t, false, &cars);
+        }
+    }
+    // the meters' totals back to each job's recorder
+    for g in &groups {
+        for i in 0..LANES {
+            let (Some(j), true) = (g.jobs[i], g.alive[i]) else {
+                continue;
+            };
+            let rec = lanes[j]
+                .rec
+                .as_mut()
+                .expect("a living lane has its recorder");
+            for (c, m) in g.meters.iter().enumerate() {
+                for (k, m) in m.iter().enumerate() {
+                    rec.set_meter_totals(c, k, m.totals(i));
+                }
+            }
         }
     }
     steps
@@ -501,7 +540,11 @@ enum Zeros {
 /// Is `v` zero in every living lane?
 #[inline(always)]
 fn zero_where_alive(v: &Lv, alive: &[bool; LANES]) -> bool {
-    (0..LANES).all(|i| v[i] == 0.0 || !alive[i])
+    // branch-free: four compares and ands
+    ((v[0] == 0.0) | !alive[0])
+        & ((v[1] == 0.0) | !alive[1])
+        & ((v[2] == 0.0) | !alive[2])
+        & ((v[3] == 0.0) | !alive[3])
 }
 
 #[inline(always)]
@@ -581,22 +624,30 @@ fn wheel_sums<L: Lanes>(
     qd: &[Lv],
 ) -> [L::V; 5] {
     let n = phi.len();
+    let (dphi, ddphi, q, qd) = (&dphi[..n], &ddphi[..n], &q[..n], &qd[..n]);
     let nb = n / 4;
-    let mut acc = [[l.zero(); 4]; 5];
-    for c in 0..nb {
-        for r in 0..4 {
-            let j = 4 * c + r;
+    // residue by residue (j ≡ r mod 4): five accumulators live at a time, each still the sum
+    // over its residue in index order
+    let mut part = [[l.zero(); 4]; 5];
+    for r in 0..4 {
+        let mut acc = [l.zero(); 5];
+        let mut j = r;
+        while j < nb * 4 {
             let (x, xd) = (l.load(&q[j]), l.load(&qd[j]));
             let (p, dp, ddp) = (l.splat(phi[j]), l.splat(dphi[j]), l.splat(ddphi[j]));
-            acc[0][r] = l.mul_add(acc[0][r], p, x);
-            acc[1][r] = l.mul_add(acc[1][r], p, xd);
-            acc[2][r] = l.mul_add(acc[2][r], dp, x);
-            acc[3][r] = l.mul_add(acc[3][r], dp, xd);
-            acc[4][r] = l.mul_add(acc[4][r], ddp, x);
+            acc[0] = l.mul_add(acc[0], p, x);
+            acc[1] = l.mul_add(acc[1], p, xd);
+            acc[2] = l.mul_add(acc[2], dp, x);
+            acc[3] = l.mul_add(acc[3], dp, xd);
+            acc[4] = l.mul_add(acc[4], ddp, x);
+            j += 4;
+        }
+        for s in 0..5 {
+            part[s][r] = acc[s];
         }
     }
     let mut out = [l.zero(); 5];
-    for (o, a) in out.iter_mut().zip(&acc) {
+    for (o, a) in out.iter_mut().zip(&part) {
         *o = l.add(l.add(a[0], a[2]), l.add(a[1], a[3]));
     }
     for j in nb * 4..n {
@@ -700,13 +751,12 @@ fn rhs<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, predicted: 
         // at rest off the bridge on a zero rail in every lane: zero rows (as the unbatched
         // step; a lane at rest among moving ones gets the same zeros from the full rows)
         let alive = &g.alive;
-        g.idle[ui] = u[o..o + d]
+        g.idle[ui] = unit.wheels.clone().all(|k| {
+            sh.k.slot_of[k].is_none() && g.rail[k].iter().all(|r| zero_where_alive(r, alive))
+        }) && u[o..o + d]
             .iter()
             .chain(&ud[o..o + d])
-            .all(|x| zero_where_alive(x, alive))
-            && unit.wheels.clone().all(|k| {
-                sh.k.slot_of[k].is_none() && g.rail[k].iter().all(|r| zero_where_alive(r, alive))
-            });
+            .all(|x| zero_where_alive(x, alive));
         if g.idle[ui] {
             g.b[o..o + d].iter_mut().for_each(|x| *x = [0.0; LANES]);
             continue;
@@ -961,8 +1011,10 @@ fn contact_forces<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, 
     }
 }
 
-/// Feed every living lane's state to its recorder: the modal projections four jobs at a time,
+/// Feed every living lane's state to its recorder: the modal projections and, at the nominal
+/// steps, the comfort meters of the cars (`cars`: window and bounce DOF) four jobs at a time,
 /// then each lane's peaks.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn observe_all<L: Lanes>(
     l: L,
@@ -972,9 +1024,21 @@ fn observe_all<L: Lanes>(
     s: &mut Scratch,
     t: f64,
     nominal: bool,
+    cars: &[((f64, f64), usize)],
 ) {
     let n = model.modes();
     for g in groups.iter_mut() {
+        if nominal {
+            for (m, &((t_in, t_out), bounce)) in g.meters.iter_mut().zip(cars) {
+                if t > t_out + 1e-12 {
+                    continue; // the car's window is over: its meters are final
+                }
+                let inside = t >= t_in - 1e-12;
+                for m in m.iter_mut() {
+                    m.push(l, &g.a[bounce], inside);
+                }
+            }
+        }
         let Some(first) = (0..LANES).find(|&i| g.alive[i]) else {
             continue;
         };
@@ -992,19 +1056,21 @@ fn observe_all<L: Lanes>(
             for (x, v) in s.contact.iter_mut().zip(&g.contact) {
                 *x = v[i];
             }
+            for (x, v) in s.proj.iter_mut().zip(&g.proj) {
+                *x = v[i];
+            }
             let rec = lanes[j]
                 .rec
                 .as_mut()
                 .expect("a living lane has its recorder");
-            let (u, a, proj) = (&g.u, &g.a, &g.proj);
             let out = rec.observe_projected(
                 model,
                 t,
-                |k| u[k][i],
-                |k| a[k][i],
+                Strided::lane(&g.u, i),
+                Strided::lane(&g.a, i),
                 &s.contact,
                 nominal,
-                |m| proj[m][i],
+                &s.proj,
             );
             if let Err(e) = out {
                 kill(g, lanes, i, e);

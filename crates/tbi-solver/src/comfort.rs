@@ -259,12 +259,119 @@ impl Meter {
             self.count += 1;
         }
     }
+    /// Set the running totals (the batched integration's meters hand theirs back).
+    pub(crate) fn set_totals(&mut self, sum_sq: f64, count: usize, quiet: bool) {
+        self.sum_sq = sum_sq;
+        self.count = count;
+        self.quiet = quiet;
+    }
+
     pub fn rms(&self) -> f64 {
         if self.count == 0 {
             0.0
         } else {
             (self.sum_sq / self.count as f64).sqrt()
         }
+    }
+}
+
+/// A [`Meter`] of four jobs at once, lane l for job l: the same sections and, lane by lane, the
+/// same operations as [`Meter::push`] (the batched integration).
+#[derive(Debug, Clone)]
+pub(crate) struct MeterLanes {
+    /// (b, a) of each section.
+    coef: Vec<([f64; MAX_ORDER + 1], [f64; MAX_ORDER + 1])>,
+    /// The states of each section, lane by lane.
+    state: Vec<[[f64; 4]; MAX_ORDER]>,
+    /// Scratch: the states before a sample, for the lanes that must keep them.
+    saved: Vec<[[f64; 4]; MAX_ORDER]>,
+    sum_sq: [f64; 4],
+    count: [usize; 4],
+    quiet: [bool; 4],
+}
+
+impl MeterLanes {
+    /// Four fresh copies of `m`'s filter (its totals and states must be those of a new meter).
+    pub(crate) fn new(m: &Meter) -> MeterLanes {
+        MeterLanes {
+            coef: m.sections.iter().map(|d| (d.b, d.a)).collect(),
+            state: vec![[[0.0; 4]; MAX_ORDER]; m.sections.len()],
+            saved: vec![[[0.0; 4]; MAX_ORDER]; m.sections.len()],
+            sum_sq: [0.0; 4],
+            count: [0; 4],
+            quiet: [true; 4],
+        }
+    }
+
+    /// Feed one sample per lane (`Meter::push` lane by lane).
+    #[inline(always)]
+    pub(crate) fn push<L: crate::simd::Lanes>(&mut self, l: L, x: &[f64; 4], inside: bool) {
+        // lanes still quiet on a zero sample only count it, their states untouched
+        let hold = [
+            self.quiet[0] && x[0] == 0.0,
+            self.quiet[1] && x[1] == 0.0,
+            self.quiet[2] && x[2] == 0.0,
+            self.quiet[3] && x[3] == 0.0,
+        ];
+        if hold == [true; 4] {
+            if inside {
+                self.count.iter_mut().for_each(|c| *c += 1);
+            }
+            return;
+        }
+        let held = hold.contains(&true);
+        if held {
+            self.saved.copy_from_slice(&self.state);
+        }
+        let xv = l.load(x);
+        let mut y = xv;
+        for ((b, a), z) in self.coef.iter().zip(self.state.iter_mut()) {
+            let yo = l.add(l.mul(l.splat(b[0]), y), l.load(&z[0]));
+            for i in 0..MAX_ORDER - 1 {
+                let v = l.add(
+                    l.sub(l.mul(l.splat(b[i + 1]), y), l.mul(l.splat(a[i + 1]), yo)),
+                    l.load(&z[i + 1]),
+                );
+                l.store(v, &mut z[i]);
+            }
+            let v = l.sub(
+                l.mul(l.splat(b[MAX_ORDER]), y),
+                l.mul(l.splat(a[MAX_ORDER]), yo),
+            );
+            l.store(v, &mut z[MAX_ORDER - 1]);
+            y = yo;
+        }
+        let mut yy = [0.0; 4];
+        l.store(y, &mut yy);
+        for i in 0..4 {
+            if hold[i] {
+                if inside {
+                    self.count[i] += 1;
+                }
+                continue;
+            }
+            self.quiet[i] = false;
+            if inside {
+                self.sum_sq[i] += yy[i] * yy[i];
+                self.count[i] += 1;
+            }
+        }
+        if held {
+            for (z, s) in self.state.iter_mut().zip(&self.saved) {
+                for (zi, si) in z.iter_mut().zip(s) {
+                    for i in 0..4 {
+                        if hold[i] {
+                            zi[i] = si[i];
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Lane `i`'s totals (sum of squares, count, quiet).
+    pub(crate) fn totals(&self, i: usize) -> (f64, usize, bool) {
+        (self.sum_sq[i], self.count[i], self.quiet[i])
     }
 }
 

@@ -245,6 +245,37 @@ fn lane_sums<L: Lanes>(l: L, a: &[f64], b: &[f64]) -> (f64, f64) {
     (even, odd)
 }
 
+/// A state vector read entry by entry: entry i at `data[i * stride + offset]` (a plain slice,
+/// or one lane of four-lane vectors in the batched integration).
+#[derive(Clone, Copy)]
+pub(crate) struct Strided<'a> {
+    data: &'a [f64],
+    stride: usize,
+    offset: usize,
+}
+
+impl<'a> Strided<'a> {
+    pub(crate) fn plain(data: &'a [f64]) -> Strided<'a> {
+        Strided {
+            data,
+            stride: 1,
+            offset: 0,
+        }
+    }
+    /// Lane `lane` of four-lane vectors.
+    pub(crate) fn lane(data: &'a [[f64; 4]], lane: usize) -> Strided<'a> {
+        Strided {
+            data: data.as_flattened(),
+            stride: 4,
+            offset: lane,
+        }
+    }
+    #[inline(always)]
+    pub(crate) fn get(&self, i: usize) -> f64 {
+        self.data[i * self.stride + self.offset]
+    }
+}
+
 /// What the recorder reads of one span of a bridge of several: rows over the span's modes.
 struct SpanObs {
     modes: std::ops::Range<usize>,
@@ -288,6 +319,9 @@ pub struct Recorder {
     body_dofs: Vec<(usize, Option<usize>)>,
     /// Scratch for the projections of one instant ([`Recorder::project`]).
     proj: Vec<f64>,
+    /// The comfort meters are fed by the batched integration (four jobs at a time), which
+    /// hands their totals back before `finish`.
+    pub(crate) external_meters: bool,
     pub summary: Summary,
 }
 
@@ -454,6 +488,7 @@ impl Recorder {
             .collect();
         let mut rec = Recorder {
             proj: Vec::new(),
+            external_meters: false,
             meters,
             body_dofs,
             n,
@@ -507,14 +542,34 @@ impl Recorder {
         let out = self.observe_projected(
             model,
             t_sim,
-            |i| u[i],
-            |i| a[i],
+            Strided::plain(u),
+            Strided::plain(a),
             contact,
             nominal,
-            |m| proj[m],
+            &proj,
         );
         self.proj = proj;
         out
+    }
+
+    /// Per car: its comfort window [t_in, t_out] (simulation time), the state index of its
+    /// bounce, and its three meters (Sperling, W_k, unweighted).
+    pub(crate) fn car_meters(&self) -> impl Iterator<Item = ((f64, f64), usize, [&Meter; 3])> + '_ {
+        self.meters
+            .iter()
+            .zip(&self.body_dofs)
+            .map(|(m, d)| ((m.3, m.4), d.0, [&m.0, &m.1, &m.2]))
+    }
+
+    /// Hand back car `c`'s meter `k` totals (the batched integration).
+    pub(crate) fn set_meter_totals(
+        &mut self,
+        c: usize,
+        k: usize,
+        (sum_sq, count, quiet): (f64, usize, bool),
+    ) {
+        let m = &mut self.meters[c];
+        [&mut m.0, &mut m.1, &mut m.2][k].set_totals(sum_sq, count, quiet);
     }
 
     /// Length of the projection vector of [`Recorder::project`].
@@ -655,28 +710,23 @@ impl Recorder {
         }
     }
 
-    /// Update the peaks, meters and history from the state at `t_sim`: `u(i)`, `a(i)` the
-    /// state's entries, `proj(m)` the projections of [`Recorder::project`].
+    /// Update the peaks, meters and history from the state at `t_sim`: `u`, `a` the state,
+    /// `proj` the projections of [`Recorder::project`].
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub(crate) fn observe_projected<U, A, P>(
+    pub(crate) fn observe_projected(
         &mut self,
         model: &Model,
         t_sim: f64,
-        u: U,
-        a: A,
+        u: Strided,
+        a: Strided,
         contact: &[f64],
         nominal: bool,
-        proj: P,
-    ) -> Result<(), SolveError>
-    where
-        U: Fn(usize) -> f64,
-        A: Fn(usize) -> f64,
-        P: Fn(usize) -> f64,
-    {
+        proj: &[f64],
+    ) -> Result<(), SolveError> {
         let s = &mut self.summary;
         let t_rep = t_sim - model.t_shift_s;
-        let (w_mid, a_mid) = (proj(0), proj(1));
+        let (w_mid, a_mid) = (proj[0], proj[1]);
         raise(
             &mut s.max_midspan_deflection_m,
             &mut s.time_of_max_deflection_s,
@@ -695,8 +745,8 @@ impl Recorder {
         let mut band_at = 0.0;
         if self.spans.is_empty() {
             for (&paired, xs) in self.deck_mirror.iter().zip(&self.deck_x) {
-                let band = [proj(at), proj(at + 1)];
-                let all = [proj(at + 2), proj(at + 3)];
+                let band = [proj[at], proj[at + 1]];
+                let all = [proj[at + 2], proj[at + 3]];
                 at += 4;
                 let k = if paired { 2 } else { 1 };
                 for ((b, x), p) in band.iter().zip(&all).zip(xs).take(k) {
@@ -716,12 +766,12 @@ impl Recorder {
         s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(all_max);
         if self.spans.is_empty() {
             let sp = &mut s.spans[0];
-            let (r0, r1) = (proj(at).abs(), proj(at + 1).abs());
+            let (r0, r1) = (proj[at].abs(), proj[at + 1].abs());
             sp.max_left_end_rotation_rad = sp.max_left_end_rotation_rad.max(r0);
             sp.max_right_end_rotation_rad = sp.max_right_end_rotation_rad.max(r1);
         } else {
             for (i, (ob, sp)) in self.spans.iter().zip(s.spans.iter_mut()).enumerate() {
-                let (w, acc) = (proj(at), proj(at + 1));
+                let (w, acc) = (proj[at], proj[at + 1]);
                 at += 2;
                 self.span_now[2 * i] = w;
                 self.span_now[2 * i + 1] = acc;
@@ -738,7 +788,7 @@ impl Recorder {
                     t_rep,
                 );
                 for &x in &ob.deck_x {
-                    let (all, band) = (proj(at).abs(), proj(at + 1).abs());
+                    let (all, band) = (proj[at].abs(), proj[at + 1].abs());
                     at += 2;
                     sp.max_deck_accel_m_s2 = sp.max_deck_accel_m_s2.max(all);
                     if band > sp.max_deck_accel_en1990_m_s2 {
@@ -747,7 +797,7 @@ impl Recorder {
                         sp.position_of_max_deck_accel_en1990_m = x;
                     }
                 }
-                let (r0, r1) = (proj(at).abs(), proj(at + 1).abs());
+                let (r0, r1) = (proj[at].abs(), proj[at + 1].abs());
                 at += 2;
                 sp.max_left_end_rotation_rad = sp.max_left_end_rotation_rad.max(r0);
                 sp.max_right_end_rotation_rad = sp.max_right_end_rotation_rad.max(r1);
@@ -756,7 +806,7 @@ impl Recorder {
         if self.has_cars {
             for (c, peaks) in s.cars.iter_mut().enumerate() {
                 let (o, op) = self.body_dofs[c];
-                let (acc, pitch_acc) = (a(o).abs(), op.map_or(0.0, |p| a(p).abs()));
+                let (acc, pitch_acc) = (a.get(o).abs(), op.map_or(0.0, |p| a.get(p).abs()));
                 peaks.max_body_accel_whole_run_m_s2 = peaks.max_body_accel_whole_run_m_s2.max(acc);
                 peaks.max_body_pitch_accel_whole_run_rad_s2 =
                     peaks.max_body_pitch_accel_whole_run_rad_s2.max(pitch_acc);
@@ -768,9 +818,10 @@ impl Recorder {
                 if t_sim < t_in - 1e-12 || t_sim > t_out + 1e-12 {
                     continue;
                 }
-                peaks.max_body_displacement_m = peaks.max_body_displacement_m.max(u(o).abs());
-                peaks.max_body_pitch_rad =
-                    peaks.max_body_pitch_rad.max(op.map_or(0.0, |p| u(p).abs()));
+                peaks.max_body_displacement_m = peaks.max_body_displacement_m.max(u.get(o).abs());
+                peaks.max_body_pitch_rad = peaks
+                    .max_body_pitch_rad
+                    .max(op.map_or(0.0, |p| u.get(p).abs()));
                 peaks.max_body_accel_m_s2 = peaks.max_body_accel_m_s2.max(acc);
                 peaks.max_body_pitch_accel_rad_s2 =
                     peaks.max_body_pitch_accel_rad_s2.max(pitch_acc);
@@ -809,10 +860,10 @@ impl Recorder {
         }
         if nominal {
             for (c, m) in self.meters.iter_mut().enumerate() {
-                if t_sim > m.4 + 1e-12 {
+                if self.external_meters || t_sim > m.4 + 1e-12 {
                     continue; // the car's window is over: its meters are final
                 }
-                let acc = a(self.body_dofs[c].0);
+                let acc = a.get(self.body_dofs[c].0);
                 let inside = t_sim >= m.3 - 1e-12;
                 m.0.push(acc, inside);
                 m.1.push(acc, inside);
@@ -822,8 +873,8 @@ impl Recorder {
                 h.data.extend_from_slice(&[t_rep, w_mid, a_mid]);
                 h.data.extend_from_slice(&self.span_now);
                 for &(o, op) in &self.body_dofs {
-                    let (p, pa) = op.map_or((0.0, 0.0), |p| (u(p), a(p)));
-                    h.data.extend_from_slice(&[u(o), a(o), p, pa]);
+                    let (p, pa) = op.map_or((0.0, 0.0), |p| (u.get(p), a.get(p)));
+                    h.data.extend_from_slice(&[u.get(o), a.get(o), p, pa]);
                 }
                 for w in model.train.units[0].wheels.clone() {
                     h.data.push(self.contact_n[w]);

@@ -4,7 +4,8 @@
 //! passages per second at 20 and 80 m/s; the cost per step against the number of modes and
 //! of cars, for trains and for bridges of several spans; and the throughput of a 200-job study on 1 and 2 threads with the speedup.
 //! Each figure is the best of several repetitions (least disturbed by other load).
-//! `--quick`: fewer repetitions, no Fig. 6 grid; `--solver`: the paper-case lines only.
+//! `--quick`: fewer repetitions, no Fig. 6 grid; `--solver`: the paper-case lines only;
+//! `--batch-only K`: one batch of K paper-case jobs, nothing else (for `perf stat`).
 
 use std::path::Path;
 use std::time::Instant;
@@ -44,6 +45,9 @@ fn main() {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
     println!();
+    if std::env::args().any(|a| a == "--batch-only") {
+        batch_sizes(1);
+    }
     // warm-up: the first passage of a process runs on a cold CPU (frequency ramp, caches)
     let _ = tbi_solver::simulate(&Case::at_speed(80.0));
     println!("paper case (5 cars, 20 modes, dt = 2.5e-4 s), smooth track / class 4 + defect:");
@@ -169,6 +173,22 @@ fn batch_sizes(reps: usize) {
         c.resolve().unwrap()
     };
     let jobs: Vec<tbi_solver::Params> = (0..32).map(job).collect();
+    // `--batch-only K`: one batch of K jobs and nothing else (for a profiler or `perf stat`)
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(k) = args
+        .iter()
+        .position(|a| a == "--batch-only")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|k| k.parse::<usize>().ok())
+    {
+        let k = k.clamp(1, jobs.len());
+        let t = Instant::now();
+        let out = tbi_solver::simulate_batch(&jobs[..k], &[]).unwrap();
+        let steps = out[0].as_ref().unwrap().summary.steps;
+        let us = t.elapsed().as_secs_f64() * 1e6 / (steps * k) as f64;
+        println!("batch of {k}: {us:.3} us/job-step ({steps} steps)");
+        std::process::exit(0);
+    }
     let (t1, steps) = best_of(reps, || {
         tbi_solver::simulate_with(&jobs[0], &Default::default())
             .unwrap()
