@@ -642,8 +642,8 @@ fn wheel_sums<L: Lanes>(
             acc[4] = l.mul_add(acc[4], ddp, x);
             j += 4;
         }
-        for s in 0..5 {
-            part[s][r] = acc[s];
+        for (p, a) in part.iter_mut().zip(acc) {
+            p[r] = a;
         }
     }
     let mut out = [l.zero(); 5];
