@@ -619,16 +619,18 @@ fn shards_are_balanced_and_cover_every_job_once() {
         let (lo, hi) = c
             .iter()
             .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(*x), b.max(*x)));
-        let max_job = s
-            .jobs
+        // shards take whole batches (longest first): the spread is at most one batch
+        let all: Vec<usize> = (0..s.jobs.len()).collect();
+        let max_batch = s
+            .batches(&all, tbi_study::runner::DEFAULT_BATCH, n)
             .iter()
-            .map(|j| s.point_cost[j.point])
+            .map(|b| s.batch_cost(b))
             .fold(0.0, f64::max);
         assert!(
-            hi - lo <= max_job,
-            "{n} shards: spread {} > largest job {}",
+            hi - lo <= max_batch,
+            "{n} shards: spread {} > largest batch {}",
             hi - lo,
-            max_job
+            max_batch
         );
         assert_eq!(s.shards(n), sh, "the split is deterministic");
     }

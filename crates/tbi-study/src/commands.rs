@@ -325,10 +325,12 @@ pub fn plan(file: &Path, threads: Option<usize>, calibrate: bool) -> anyhow::Res
             )?;
             writeln!(
                 o,
-                "estimate     {} on {} thread(s) (the longest job {})",
+                "estimate     {} on {} thread(s) in batches of up to {} (a job in a batch {:.2} of its time alone; the longest batch {})",
                 human_time(est.wall_s),
                 threads,
-                human_time(est.longest_job_s)
+                crate::runner::DEFAULT_BATCH,
+                est.batch_factor,
+                human_time(est.longest_batch_s)
             )?;
         }
     }
@@ -338,17 +340,20 @@ pub fn plan(file: &Path, threads: Option<usize>, calibrate: bool) -> anyhow::Res
 /// A wall-time estimate of a study.
 struct Estimate {
     seconds_per_cost: f64,
+    /// Measured time of a job in a batch over its single-job estimate.
+    batch_factor: f64,
     calibration_jobs: usize,
     calibration_s: f64,
     history_s: f64,
-    longest_job_s: f64,
+    longest_batch_s: f64,
     wall_s: f64,
 }
 
 /// Estimate a study's wall time on `threads` threads: a few of its jobs are run (the cheapest
 /// one that integrates anything, a median one and, with kept histories, the shortest kept one
-/// with its history written), giving seconds per unit of the cost model; the jobs are then
-/// scheduled longest first on the threads as `tbi run` does, and the writing of the kept
+/// with its history written), giving seconds per unit of the cost model, and one batch of the
+/// cheapest family, giving what batching saves; the batches are then scheduled longest first on
+/// the threads as `tbi run` does, and the writing of the kept
 /// histories (and reading them back for the report's plots) and the summaries and report
 /// are added.
 fn estimate_wall_time(study: &Study, threads: usize) -> Option<Estimate> {
@@ -417,15 +422,40 @@ fn estimate_wall_time(study: &Study, threads: usize) -> Option<Estimate> {
             }
         }
     }
-    let calibration_s = t0.elapsed().as_secs_f64();
-    // longest-first on `threads` workers, as the runner schedules
-    let mut times: Vec<f64> = study
-        .jobs
+    // batches as the runner makes them; one batch of the cheapest family (up to 8 jobs) run
+    // to measure what batching saves against the single-job model
+    let all: Vec<usize> = (0..study.jobs.len()).collect();
+    let batches = study.batches(&all, crate::runner::DEFAULT_BATCH, threads);
+    let single = |j: &crate::study::Job| fixed_s + cost(j) * seconds_per_cost;
+    let mut batch_factor = 1.0;
+    let mut batch_jobs = 0;
+    if let Some(b) = batches
         .iter()
-        .map(|j| {
-            fixed_s
-                + cost(j) * seconds_per_cost
-                + per_job_history.get(&j.key).copied().unwrap_or(0.0)
+        .filter(|b| b.len() > 1 && study.point_steps[study.jobs[b[0]].point] > 0)
+        .min_by(|a, b| cost(&study.jobs[a[0]]).total_cmp(&cost(&study.jobs[b[0]])))
+    {
+        let jobs: Vec<&crate::study::Job> = b.iter().take(8).map(|&i| &study.jobs[i]).collect();
+        let t = std::time::Instant::now();
+        let _ = crate::runner::execute_batch(study, &jobs);
+        let measured = t.elapsed().as_secs_f64();
+        let predicted: f64 = jobs.iter().map(|j| single(j)).sum();
+        if predicted > 0.0 {
+            batch_factor = (measured / predicted).clamp(0.05, 1.5);
+        }
+        batch_jobs = jobs.len();
+    }
+    let calibration_s = t0.elapsed().as_secs_f64();
+    // longest-first on `threads` workers, batch by batch, as the runner schedules
+    let mut times: Vec<f64> = batches
+        .iter()
+        .map(|b| {
+            let f = if b.len() > 1 { batch_factor } else { 1.0 };
+            b.iter()
+                .map(|&i| {
+                    let j = &study.jobs[i];
+                    f * single(j) + per_job_history.get(&j.key).copied().unwrap_or(0.0)
+                })
+                .sum::<f64>()
         })
         .collect();
     times.sort_by(|a, b| b.total_cmp(a));
@@ -441,10 +471,11 @@ fn estimate_wall_time(study: &Study, threads: usize) -> Option<Estimate> {
     let report_s = 0.015 + 3e-4 * study.points.len() as f64;
     Some(Estimate {
         seconds_per_cost,
-        calibration_jobs: picks.len() + usize::from(!kept.is_empty()),
+        batch_factor,
+        calibration_jobs: picks.len() + usize::from(!kept.is_empty()) + batch_jobs,
         calibration_s,
         history_s,
-        longest_job_s: times.first().copied().unwrap_or(0.0),
+        longest_batch_s: times.first().copied().unwrap_or(0.0),
         wall_s: makespan + report_s,
     })
 }
