@@ -30,8 +30,9 @@ use crate::model::Model;
 use crate::newmark::Kernel;
 use crate::params::{Params, Roughness};
 use crate::response::{Recorder, Strided};
-use crate::simd::Lanes;
-use crate::structured::StructuredOn;
+use crate::simd::{ldot, Lanes};
+use crate::small_lu::solve_small;
+use crate::structured::{CapPath, StructuredOn};
 use crate::track::{eval_lanes, Side, Track};
 use crate::Outcome;
 
@@ -396,7 +397,8 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
 }
 
 /// Take lane `i` of group `g` out of the batch with error `e`: its recorder is dropped and its
-/// values are ignored from then on (its state is zeroed, so it rarely stays non-finite).
+/// values are ignored from then on (its state is zeroed here; a later stage of the same step may
+/// write non-finite values into it, which no living lane reads).
 fn kill(g: &mut Group, lanes: &mut [Lane], i: usize, e: SolveError) {
     g.alive[i] = false;
     if let Some(j) = g.jobs[i] {
@@ -557,59 +559,6 @@ fn zeros(v: &Lv, alive: &[bool; LANES]) -> Zeros {
     } else {
         Zeros::Some(z)
     }
-}
-
-/// Σ_j a_j b_j for every lane, with [`crate::simd::dot`]'s association: four accumulators
-/// (index mod 4 from the start of the slices), summed (0 + 2) + (1 + 3), then the tail.
-#[inline(always)]
-pub(crate) fn ldot<L: Lanes>(l: L, a: &[f64], b: &[Lv]) -> L::V {
-    let n = a.len().min(b.len());
-    let nb = n / 4;
-    let mut acc = [l.zero(); 4];
-    for (ab, bb) in a[..nb * 4]
-        .as_chunks::<4>()
-        .0
-        .iter()
-        .zip(b[..nb * 4].as_chunks::<4>().0)
-    {
-        for r in 0..4 {
-            acc[r] = l.mul_add(acc[r], l.splat(ab[r]), l.load(&bb[r]));
-        }
-    }
-    let mut s = l.add(l.add(acc[0], acc[2]), l.add(acc[1], acc[3]));
-    for j in nb * 4..n {
-        s = l.add(s, l.mul(l.splat(a[j]), l.load(&b[j])));
-    }
-    s
-}
-
-/// Σ a_j b_j over the even and over the odd indices j for every lane, with the association of
-/// the recorder's `lane_sums`: four accumulators, (0 + 2, 1 + 3), then the tail by parity.
-#[inline(always)]
-pub(crate) fn lane_sums<L: Lanes>(l: L, a: &[f64], b: &[Lv]) -> (L::V, L::V) {
-    let n = a.len().min(b.len());
-    let nb = n / 4;
-    let mut acc = [l.zero(); 4];
-    for (ab, bb) in a[..nb * 4]
-        .as_chunks::<4>()
-        .0
-        .iter()
-        .zip(b[..nb * 4].as_chunks::<4>().0)
-    {
-        for r in 0..4 {
-            acc[r] = l.mul_add(acc[r], l.splat(ab[r]), l.load(&bb[r]));
-        }
-    }
-    let (mut even, mut odd) = (l.add(acc[0], acc[2]), l.add(acc[1], acc[3]));
-    for j in nb * 4..n {
-        let t = l.mul(l.splat(a[j]), l.load(&b[j]));
-        if j % 2 == 0 {
-            even = l.add(even, t);
-        } else {
-            odd = l.add(odd, t);
-        }
-    }
-    (even, odd)
 }
 
 /// The five wheel sums of [`crate::kinematics`] (φ·q, φ·q̇, φ′·q, φ′·q̇, φ″·q) for every lane,
@@ -910,30 +859,61 @@ fn woodbury<L: Lanes>(l: L, sh: &Shared<L>, g: &mut Group) -> [bool; LANES] {
         let s = ldot(l, &k.g[i * n..(i + 1) * n], &g.y);
         l.store(s, &mut g.s[i]);
     }
-    // forward and back substitution with the shared LU (`small_lu::lu_solve_factored`)
+    // each job's capacitance system, as `small_lu::solve_small` solves it alone
     let (lu, m) = (&k.cap[..w_on * w_on], w_on);
     let s = &mut g.s[..m];
-    for col in 0..m {
-        let p = k.lu_piv[col];
-        if p != col {
-            s.swap(col, p);
+    match k.cap_path {
+        CapPath::Shared | CapPath::Large => {
+            let large = k.cap_path == CapPath::Large;
+            for col in 0..m {
+                let p = k.lu_piv[col];
+                if p != col {
+                    s.swap(col, p);
+                }
+                let sc = l.load(&s[col]);
+                for r in col + 1..m {
+                    let f = lu[r * m + col];
+                    if large && f == 0.0 {
+                        continue; // `lu_solve_in_place` skips a zero multiplier
+                    }
+                    let v = l.sub(l.load(&s[r]), l.mul(l.splat(f), sc));
+                    l.store(v, &mut s[r]);
+                }
+            }
+            for r in (0..m).rev() {
+                let mut acc = l.load(&s[r]);
+                for c in r + 1..m {
+                    acc = l.sub(acc, l.mul(l.splat(lu[r * m + c]), l.load(&s[c])));
+                }
+                let x = if large {
+                    l.div(acc, l.splat(lu[r * m + r]))
+                } else {
+                    l.mul(acc, l.splat(k.lu_inv[r]))
+                };
+                l.store(x, &mut s[r]);
+            }
+            // (beyond 8 wheels the one-job solve leaves a non-finite x to the Newmark check)
+            if !large {
+                for x in s.iter() {
+                    for (b, v) in bad.iter_mut().zip(x) {
+                        *b |= !v.is_finite();
+                    }
+                }
+            }
         }
-        let sc = l.load(&s[col]);
-        for r in col + 1..m {
-            let v = l.sub(l.load(&s[r]), l.mul(l.splat(lu[r * m + col]), sc));
-            l.store(v, &mut s[r]);
-        }
-    }
-    for r in (0..m).rev() {
-        let mut acc = l.load(&s[r]);
-        for c in r + 1..m {
-            acc = l.sub(acc, l.mul(l.splat(lu[r * m + c]), l.load(&s[c])));
-        }
-        l.store(l.mul(acc, l.splat(k.lu_inv[r])), &mut s[r]);
-    }
-    for x in s.iter() {
-        for (b, v) in bad.iter_mut().zip(x) {
-            *b |= !v.is_finite();
+        CapPath::PerJob => {
+            let mut a = [0.0; 64];
+            let mut x = [0.0; 8];
+            for lane in 0..LANES {
+                a[..m * m].copy_from_slice(&k.cap0[..m * m]);
+                for (xi, si) in x.iter_mut().zip(s.iter()) {
+                    *xi = si[lane];
+                }
+                bad[lane] = !solve_small(&mut a[..m * m], m, &mut x[..m]);
+                for (xi, si) in x.iter().zip(s.iter_mut()) {
+                    si[lane] = *xi;
+                }
+            }
         }
     }
     let neg = l.splat(-1.0);

@@ -656,7 +656,7 @@ impl Recorder {
         qdd: &[[f64; 4]],
         out: &mut [[f64; 4]],
     ) {
-        use crate::batch::{lane_sums as lsums, ldot};
+        use crate::simd::{lane_sums as lsums, ldot};
         let n = self.n;
         l.store(ldot(l, &self.mid_phi, q), &mut out[0]);
         l.store(ldot(l, &self.mid_phi, qdd), &mut out[1]);

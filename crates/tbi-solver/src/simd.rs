@@ -21,6 +21,7 @@ pub trait Lanes: Copy {
     fn add(self, a: Self::V, b: Self::V) -> Self::V;
     fn sub(self, a: Self::V, b: Self::V) -> Self::V;
     fn mul(self, a: Self::V, b: Self::V) -> Self::V;
+    fn div(self, a: Self::V, b: Self::V) -> Self::V;
     fn to_array(self, v: Self::V) -> [f64; 4];
     /// The vector of four values.
     fn vector(self, a: [f64; 4]) -> Self::V;
@@ -78,6 +79,10 @@ impl Lanes for Portable {
     #[inline(always)]
     fn mul(self, a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
         [a[0] * b[0], a[1] * b[1], a[2] * b[2], a[3] * b[3]]
+    }
+    #[inline(always)]
+    fn div(self, a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+        [a[0] / b[0], a[1] / b[1], a[2] / b[2], a[3] / b[3]]
     }
     #[inline(always)]
     fn to_array(self, v: [f64; 4]) -> [f64; 4] {
@@ -145,6 +150,11 @@ mod x86 {
             unsafe { (_mm_mul_pd(a.0, b.0), _mm_mul_pd(a.1, b.1)) }
         }
         #[inline(always)]
+        fn div(self, a: Self::V, b: Self::V) -> Self::V {
+            // SAFETY: SSE2 is baseline on x86-64.
+            unsafe { (_mm_div_pd(a.0, b.0), _mm_div_pd(a.1, b.1)) }
+        }
+        #[inline(always)]
         fn to_array(self, v: Self::V) -> [f64; 4] {
             let mut a = [0.0; 4];
             self.store(v, &mut a);
@@ -206,6 +216,11 @@ mod x86 {
         fn mul(self, a: __m256d, b: __m256d) -> __m256d {
             // SAFETY: the token proves AVX.
             unsafe { _mm256_mul_pd(a, b) }
+        }
+        #[inline(always)]
+        fn div(self, a: __m256d, b: __m256d) -> __m256d {
+            // SAFETY: the token proves AVX.
+            unsafe { _mm256_div_pd(a, b) }
         }
         #[inline(always)]
         fn to_array(self, v: __m256d) -> [f64; 4] {
@@ -305,6 +320,61 @@ pub fn scale_into<L: Lanes>(l: L, out: &mut [f64], x: &[f64], d: &[f64]) {
     for j in n / 4 * 4..n {
         out[j] = x[j] * d[j];
     }
+}
+
+// Four jobs to a vector (the batched integration): lane l of every [f64; 4] is job l's.
+
+/// Σ_j a_j b_j for every lane, with [`dot`]'s association: four accumulators
+/// (index mod 4 from the start of the slices), summed (0 + 2) + (1 + 3), then the tail.
+#[inline(always)]
+pub(crate) fn ldot<L: Lanes>(l: L, a: &[f64], b: &[[f64; 4]]) -> L::V {
+    let n = a.len().min(b.len());
+    let nb = n / 4;
+    let mut acc = [l.zero(); 4];
+    for (ab, bb) in a[..nb * 4]
+        .as_chunks::<4>()
+        .0
+        .iter()
+        .zip(b[..nb * 4].as_chunks::<4>().0)
+    {
+        for r in 0..4 {
+            acc[r] = l.mul_add(acc[r], l.splat(ab[r]), l.load(&bb[r]));
+        }
+    }
+    let mut s = l.add(l.add(acc[0], acc[2]), l.add(acc[1], acc[3]));
+    for j in nb * 4..n {
+        s = l.add(s, l.mul(l.splat(a[j]), l.load(&b[j])));
+    }
+    s
+}
+
+/// Σ a_j b_j over the even and over the odd indices j for every lane, with the association of
+/// the recorder's `lane_sums`: four accumulators, (0 + 2, 1 + 3), then the tail by parity.
+#[inline(always)]
+pub(crate) fn lane_sums<L: Lanes>(l: L, a: &[f64], b: &[[f64; 4]]) -> (L::V, L::V) {
+    let n = a.len().min(b.len());
+    let nb = n / 4;
+    let mut acc = [l.zero(); 4];
+    for (ab, bb) in a[..nb * 4]
+        .as_chunks::<4>()
+        .0
+        .iter()
+        .zip(b[..nb * 4].as_chunks::<4>().0)
+    {
+        for r in 0..4 {
+            acc[r] = l.mul_add(acc[r], l.splat(ab[r]), l.load(&bb[r]));
+        }
+    }
+    let (mut even, mut odd) = (l.add(acc[0], acc[2]), l.add(acc[1], acc[3]));
+    for j in nb * 4..n {
+        let t = l.mul(l.splat(a[j]), l.load(&b[j]));
+        if j % 2 == 0 {
+            even = l.add(even, t);
+        } else {
+            odd = l.add(odd, t);
+        }
+    }
+    (even, odd)
 }
 
 #[cfg(test)]

@@ -28,7 +28,8 @@ fn pivot_row(a: &[f64], m: usize, col: usize) -> Option<usize> {
 ///
 /// With [`lu_solve_factored`] it does, step for step, the arithmetic of [`lu_solve_no_swap`]
 /// when no swap is needed (the same bits), which lets the batched integration factorise the
-/// shared capacitance matrix once and solve every job's right-hand side apart.
+/// shared capacitance matrix once and solve every job's right-hand side apart (with a swap,
+/// `solve_small` takes nalgebra's LU, which the batch calls lane by lane instead).
 pub(crate) fn lu_factor(a: &mut [f64], m: usize, inv: &mut [f64], piv: &mut [usize]) -> bool {
     for col in 0..m {
         let Some(p) = pivot_row(a, m, col) else {
@@ -52,14 +53,10 @@ pub(crate) fn lu_factor(a: &mut [f64], m: usize, inv: &mut [f64], piv: &mut [usi
     true
 }
 
-/// Solve with the factors of [`lu_factor`]: b becomes x. False if x is not finite.
-pub(crate) fn lu_solve_factored(
-    a: &[f64],
-    m: usize,
-    inv: &[f64],
-    piv: &[usize],
-    b: &mut [f64],
-) -> bool {
+/// Solve with the factors of [`lu_factor`]: b becomes x. False if x is not finite. (The
+/// batched integration does these operations four jobs at a time; this is their reference.)
+#[cfg(test)]
+fn lu_solve_factored(a: &[f64], m: usize, inv: &[f64], piv: &[usize], b: &mut [f64]) -> bool {
     for col in 0..m {
         if piv[col] != col {
             b.swap(col, piv[col]);
@@ -78,18 +75,91 @@ pub(crate) fn lu_solve_factored(
     b[..m].iter().all(|x| x.is_finite())
 }
 
-/// Most wheels on a bridge the pivoting solve handles without allocating (beyond, it
-/// allocates its pivot buffers; the capacitance matrix is W×W, W the wheels on the bridge).
-const PIVOT_STACK: usize = 256;
-
-/// [`lu_factor`] then [`lu_solve_factored`] on one right-hand side.
-fn lu_solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
-    let (mut inv, mut piv) = ([0.0; PIVOT_STACK], [0usize; PIVOT_STACK]);
-    if m > PIVOT_STACK {
-        let (mut inv, mut piv) = (vec![0.0; m], vec![0; m]);
-        return lu_factor(a, m, &mut inv, &mut piv) && lu_solve_factored(a, m, &inv, &piv, b);
+/// Solve the dense m×m system `a x = b` in place (b becomes x) by LU with partial pivoting.
+/// Returns false if the matrix is singular (a non-finite x is left to the caller). The solve
+/// of the capacitance matrix beyond 8 wheels.
+pub(crate) fn lu_solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
+    for col in 0..m {
+        let Some(p) = pivot_row(a, m, col) else {
+            return false;
+        };
+        if p != col {
+            for c in 0..m {
+                a.swap(col * m + c, p * m + c);
+            }
+            b.swap(col, p);
+        }
+        let inv = 1.0 / a[col * m + col];
+        for r in col + 1..m {
+            let f = a[r * m + col] * inv;
+            if f != 0.0 {
+                for c in col + 1..m {
+                    a[r * m + c] -= f * a[col * m + c];
+                }
+                b[r] -= f * b[col];
+            }
+        }
     }
-    lu_factor(a, m, &mut inv, &mut piv) && lu_solve_factored(a, m, &inv, &piv, b)
+    for r in (0..m).rev() {
+        let mut acc = b[r];
+        for c in r + 1..m {
+            acc -= a[r * m + c] * b[c];
+        }
+        b[r] = acc / a[r * m + r];
+    }
+    true
+}
+
+/// The factorisation of [`lu_solve_in_place`] kept apart from its solves: the same row
+/// operations (a zero multiplier skips its row), the multipliers stored below the diagonal
+/// (a swap exchanges columns ≥ the pivot's only), the row swapped in at each column in `piv`.
+/// With [`lu_solve_large_factored`] the same bits as `lu_solve_in_place`.
+pub(crate) fn lu_factor_large(a: &mut [f64], m: usize, piv: &mut [usize]) -> bool {
+    for col in 0..m {
+        let Some(p) = pivot_row(a, m, col) else {
+            return false;
+        };
+        piv[col] = p;
+        if p != col {
+            for c in col..m {
+                a.swap(col * m + c, p * m + c);
+            }
+        }
+        let inv = 1.0 / a[col * m + col];
+        for r in col + 1..m {
+            let f = a[r * m + col] * inv;
+            a[r * m + col] = f;
+            if f != 0.0 {
+                for c in col + 1..m {
+                    a[r * m + c] -= f * a[col * m + c];
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Solve with the factors of [`lu_factor_large`] (b becomes x), as [`lu_solve_in_place`] does.
+#[cfg(test)]
+fn lu_solve_large_factored(a: &[f64], m: usize, piv: &[usize], b: &mut [f64]) {
+    for col in 0..m {
+        if piv[col] != col {
+            b.swap(col, piv[col]);
+        }
+        for r in col + 1..m {
+            let f = a[r * m + col];
+            if f != 0.0 {
+                b[r] -= f * b[col];
+            }
+        }
+    }
+    for r in (0..m).rev() {
+        let mut acc = b[r];
+        for c in r + 1..m {
+            acc -= a[r * m + c] * b[c];
+        }
+        b[r] = acc / a[r * m + r];
+    }
 }
 
 /// LU with partial pivoting for a compile-time size when no row swap is needed (every pivot at
@@ -135,9 +205,9 @@ fn lu_solve_no_swap<const N: usize>(a: &[f64], b: &[f64]) -> Option<[f64; N]> {
 }
 
 /// Solve the m×m row-major system `a x = b` in place (b becomes x) by LU with partial
-/// pivoting: for m ≤ 8 unrolled when no row swap is needed, otherwise [`lu_factor`] and
-/// [`lu_solve_factored`] (the same bits as the unrolled path when no swap is needed). False
-/// if singular or x not finite.
+/// pivoting: for m ≤ 8 unrolled when no row swap is needed (the same bits as [`lu_factor`] and
+/// [`lu_solve_factored`]), nalgebra's fixed-size LU otherwise; [`lu_solve_in_place`] beyond.
+/// False if singular or (m ≤ 8) x not finite.
 pub(crate) fn solve_small(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
     macro_rules! no_swap {
         ($n:literal) => {{
@@ -158,7 +228,27 @@ pub(crate) fn solve_small(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
         8 => no_swap!(8),
         _ => {}
     }
-    lu_solve_in_place(a, m, b)
+    macro_rules! fixed {
+        ($n:literal) => {{
+            let lu = nalgebra::SMatrix::<f64, $n, $n>::from_row_slice(a).lu();
+            let mut x = nalgebra::SVector::<f64, $n>::from_column_slice(b);
+            let ok = lu.solve_mut(&mut x) && x.iter().all(|v| v.is_finite());
+            b.copy_from_slice(x.as_slice());
+            ok
+        }};
+    }
+    match m {
+        0 => true,
+        1 => fixed!(1),
+        2 => fixed!(2),
+        3 => fixed!(3),
+        4 => fixed!(4),
+        5 => fixed!(5),
+        6 => fixed!(6),
+        7 => fixed!(7),
+        8 => fixed!(8),
+        _ => lu_solve_in_place(a, m, b),
+    }
 }
 
 /// Invert the dense m×m matrix `a` (destroyed) into `inv` by Gauss–Jordan elimination with
@@ -241,8 +331,19 @@ mod tests {
                     let fast = lu_solve_no_swap::<4>(&a, &b);
                     assert_eq!(fast.is_some(), case != 1, "case {case}: no-swap path taken");
                 }
-                // without swaps, the factorisation kept apart gives the unrolled path's bits
-                if case != 1 {
+                // beyond 8 (and for any m), the large factorisation kept apart gives the bits of
+                // the one-pass solve, with and without swaps
+                {
+                    let (mut lu, mut x) = (a.clone(), b.clone());
+                    let mut piv = vec![0; m];
+                    assert!(lu_factor_large(&mut lu, m, &mut piv));
+                    lu_solve_large_factored(&lu, m, &piv, &mut x);
+                    let (mut a2, mut y) = (a.clone(), b.clone());
+                    assert!(lu_solve_in_place(&mut a2, m, &mut y));
+                    assert_eq!(x, y, "large path, m = {m}, case {case}");
+                }
+                // up to 8 without swaps, the factorisation kept apart gives the unrolled path's bits
+                if case != 1 && m <= 8 {
                     let (mut lu, mut x) = (a.clone(), b.clone());
                     let (mut inv, mut piv) = (vec![0.0; m], vec![0; m]);
                     assert!(lu_factor(&mut lu, m, &mut inv, &mut piv));

@@ -23,7 +23,7 @@ use crate::kinematics::{wheel_motion, Kinematics};
 use crate::model::Model;
 use crate::newmark::{Kernel, Singular};
 use crate::simd::{axpy, dot, dots, scale_into, Baseline, Lanes};
-use crate::small_lu::{invert_in_place, lu_factor, solve_small};
+use crate::small_lu::{invert_in_place, lu_factor, lu_factor_large, solve_small};
 
 /// The blocks of the effective matrix that depend only on (c_C, c_K), factorised.
 #[derive(Clone)]
@@ -43,6 +43,20 @@ pub(crate) struct Factors {
 const EQUILIBRIUM: usize = 0;
 const NOMINAL: usize = 1;
 const SCRATCH: usize = 2;
+
+/// How the batched integration solves each job's capacitance system, so that it does what
+/// `small_lu::solve_small` does on one job.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum CapPath {
+    /// At most 8 wheels and no row swap: the shared factors of `small_lu::lu_factor`
+    /// (reciprocal pivots; the unrolled path's bits).
+    Shared,
+    /// More than 8 wheels: the shared factors of `small_lu::lu_factor_large` (zero multipliers
+    /// skipped, division by the pivots; `lu_solve_in_place`'s bits).
+    Large,
+    /// At most 8 wheels with a row swap (or singular): `solve_small` on each job (nalgebra's LU).
+    PerJob,
+}
 
 /// Structured step kernel (see module docs), its short kernels on `L`.
 pub(crate) struct StructuredOn<L: Lanes> {
@@ -79,9 +93,12 @@ pub(crate) struct StructuredOn<L: Lanes> {
     pub(crate) vec_at: Vec<usize>,
     /// Scratch for A_v,u.
     pub(crate) work: Vec<f64>,
-    /// The LU factors of `cap` for the batched integration (pivot reciprocals and swaps).
+    /// The LU factors of `cap` for the batched integration (pivot reciprocals and swaps), the
+    /// capacitance matrix before them, and how each job's right-hand side is to be solved.
     pub(crate) lu_inv: Vec<f64>,
     pub(crate) lu_piv: Vec<usize>,
+    pub(crate) cap0: Vec<f64>,
+    pub(crate) cap_path: CapPath,
 }
 
 /// The structured kernel on the baseline lanes: the same arithmetic as the production step
@@ -248,6 +265,8 @@ impl<L: Lanes> StructuredOn<L> {
             work: vec![0.0; dmax * dmax],
             lu_inv: vec![0.0; nw],
             lu_piv: vec![0; nw],
+            cap0: vec![0.0; nw * nw],
+            cap_path: CapPath::Shared,
         }
     }
 }
@@ -589,8 +608,9 @@ impl<L: Lanes> StructuredOn<L> {
     }
 
     /// The batched integration's share of stage 4: φ∘D⁻¹ of the wheels on the span, the
-    /// capacitance matrix I + G D⁻¹ Φᵀ (each entry the same dot product as in [`Self::woodbury`])
-    /// and its LU factors (`cap`, `lu_inv`, `lu_piv`), once for every job of a batch.
+    /// capacitance matrix I + G D⁻¹ Φᵀ (each entry the same dot product as in [`Self::woodbury`];
+    /// kept in `cap0`) and, as [`CapPath`] says, its LU factors (`cap`, `lu_inv`, `lu_piv`), once
+    /// for every job of a batch.
     #[inline(always)]
     pub(crate) fn capacitance(&mut self, kin: &Kinematics) -> Result<(), Singular> {
         let n = self.n;
@@ -635,14 +655,24 @@ impl<L: Lanes> StructuredOn<L> {
             }
             row[i] += 1.0;
         }
-        if !lu_factor(
-            &mut self.cap[..w_on * w_on],
+        let m2 = w_on * w_on;
+        self.cap0[..m2].copy_from_slice(&self.cap[..m2]);
+        self.cap_path = if w_on > 8 {
+            if !lu_factor_large(&mut self.cap[..m2], w_on, &mut self.lu_piv) {
+                return Err(Singular);
+            }
+            CapPath::Large
+        } else if lu_factor(
+            &mut self.cap[..m2],
             w_on,
             &mut self.lu_inv,
             &mut self.lu_piv,
-        ) {
-            return Err(Singular);
-        }
+        ) && (0..w_on).all(|c| self.lu_piv[c] == c)
+        {
+            CapPath::Shared
+        } else {
+            CapPath::PerJob
+        };
         Ok(())
     }
 

@@ -434,15 +434,27 @@ fn estimate_wall_time(study: &Study, threads: usize) -> Option<Estimate> {
         .filter(|b| b.len() > 1 && study.point_steps[study.jobs[b[0]].point] > 0)
         .min_by(|a, b| cost(&study.jobs[a[0]]).total_cmp(&cost(&study.jobs[b[0]])))
     {
-        let jobs: Vec<&crate::study::Job> = b.iter().take(8).map(|&i| &study.jobs[i]).collect();
-        let t = std::time::Instant::now();
-        let _ = crate::runner::execute_batch(study, &jobs);
-        let measured = t.elapsed().as_secs_f64();
-        let predicted: f64 = jobs.iter().map(|j| single(j)).sum();
-        if predicted > 0.0 {
-            batch_factor = (measured / predicted).clamp(0.05, 1.5);
+        // up to 8 jobs, within about a second of their single-job estimate (at least 2, and
+        // none when two would take more than 3 s: the factor then stays 1, an upper bound)
+        let mut jobs: Vec<&crate::study::Job> = Vec::new();
+        let mut predicted = 0.0;
+        for &i in b.iter().take(8) {
+            let t = single(&study.jobs[i]);
+            if jobs.len() >= 2 && predicted + t > 1.0 {
+                break;
+            }
+            jobs.push(&study.jobs[i]);
+            predicted += t;
         }
-        batch_jobs = jobs.len();
+        if predicted <= 3.0 {
+            let t = std::time::Instant::now();
+            let _ = crate::runner::execute_batch(study, &jobs);
+            let measured = t.elapsed().as_secs_f64();
+            if predicted > 0.0 {
+                batch_factor = (measured / predicted).clamp(0.05, 1.5);
+            }
+            batch_jobs = jobs.len();
+        }
     }
     let calibration_s = t0.elapsed().as_secs_f64();
     // longest-first on `threads` workers, batch by batch, as the runner schedules

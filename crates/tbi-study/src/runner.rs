@@ -151,23 +151,29 @@ pub fn execute_batch(
         return jobs.iter().map(|j| execute(study, j)).collect();
     }
     let t0 = Instant::now();
-    let params: Vec<Result<tbi_solver::Params, String>> = jobs
-        .iter()
-        .map(|j| study.job_params(j).map_err(|e| e.0))
-        .collect();
-    let ok: Vec<usize> = (0..jobs.len()).filter(|&i| params[i].is_ok()).collect();
-    let batch: Vec<tbi_solver::Params> = ok
-        .iter()
-        .map(|&i| params[i].clone().expect("resolved"))
-        .collect();
-    let history: Vec<bool> = ok.iter().map(|&i| jobs[i].keep_history).collect();
+    // everything that could panic inside the guard: resolving and integrating
     let result = catch_unwind(AssertUnwindSafe(|| {
-        tbi_solver::simulate_batch(&batch, &history)
+        let params: Vec<Result<tbi_solver::Params, String>> = jobs
+            .iter()
+            .map(|j| study.job_params(j).map_err(|e| e.0))
+            .collect();
+        let ok: Vec<usize> = (0..jobs.len()).filter(|&i| params[i].is_ok()).collect();
+        if ok.len() <= 1 {
+            return None; // nothing to share: each job alone (the same bits)
+        }
+        let batch: Vec<tbi_solver::Params> = ok
+            .iter()
+            .map(|&i| params[i].clone().expect("resolved"))
+            .collect();
+        let history: Vec<bool> = ok.iter().map(|&i| jobs[i].keep_history).collect();
+        let outcomes = tbi_solver::simulate_batch(&batch, &history).ok()?;
+        Some((params, ok.len(), outcomes))
     }));
-    let Ok(Ok(outcomes)) = result else {
+    let Ok(Some((params, ran, outcomes))) = result else {
         return jobs.iter().map(|j| execute(study, j)).collect();
     };
-    let share = t0.elapsed().as_secs_f64() / jobs.len() as f64;
+    // the batch's wall time shared by the jobs it integrated
+    let share = t0.elapsed().as_secs_f64() / ran as f64;
     let mut outcomes = outcomes.into_iter();
     jobs.iter()
         .zip(&params)
@@ -179,6 +185,7 @@ pub fn execute_batch(
                     .expect("one outcome per resolved job")
                     .map_err(|e| e.to_string()),
             };
+            let elapsed_s = if p.is_ok() { share } else { 0.0 };
             let (status, error, summary, history) = match outcome {
                 Ok(o) => (Status::Ok, None, Some(o.summary), o.history),
                 Err(e) => (Status::Failed, Some(e), None, None),
@@ -194,7 +201,7 @@ pub fn execute_batch(
                     summary,
                 },
                 history,
-                share,
+                elapsed_s,
             )
         })
         .collect()

@@ -783,8 +783,9 @@ impl Study {
 
     /// The jobs `jobs` (indices into `self.jobs`) in batches: the jobs of one family
     /// ([`Study::point_family`]) in job order, cut into runs of at most `max` (`max` ≤ 1: every
-    /// job alone); while there are fewer batches than `workers` the largest is halved, so that
-    /// every worker has one. Deterministic; the batch a job lands in never changes its result.
+    /// job alone); while there are fewer batches than `workers` the largest is halved (at a
+    /// multiple of four jobs, the vector width, when it has more than eight), so that every
+    /// worker has one. Deterministic; the batch a job lands in never changes its result.
     pub fn batches(&self, jobs: &[usize], max: usize, workers: usize) -> Vec<Vec<usize>> {
         let max = max.max(1);
         let mut families: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
@@ -811,7 +812,15 @@ impl Study {
                 break;
             };
             let b = out.remove(i);
-            let (lo, hi) = b.split_at(b.len().div_ceil(2));
+            // halves in whole vectors of four lanes where the batch allows
+            let half = b.len().div_ceil(2);
+            let cut = (half.div_ceil(tbi_solver::batch::LANES) * tbi_solver::batch::LANES)
+                .min(b.len() - 1);
+            let (lo, hi) = b.split_at(if half > tbi_solver::batch::LANES {
+                cut
+            } else {
+                half
+            });
             out.insert(i, hi.to_vec());
             out.insert(i, lo.to_vec());
         }
