@@ -27,7 +27,7 @@ use crate::comfort::MeterLanes;
 use crate::error::SolveError;
 use crate::kinematics::Kinematics;
 use crate::model::Model;
-use crate::newmark::Kernel;
+use crate::newmark::{Kernel, Schedule, Step};
 use crate::params::{Params, Roughness};
 use crate::response::{Recorder, Strided};
 use crate::simd::{ldot, Lanes};
@@ -211,8 +211,7 @@ struct Scratch {
 #[inline(always)]
 fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
     let spec = &model.solver;
-    let (beta, gamma, dt) = (spec.newmark_beta, spec.newmark_gamma, spec.dt_s);
-    let t_end = model.t_end_s;
+    let (beta, gamma) = (spec.newmark_beta, spec.newmark_gamma);
     let nd = model.dofs();
     let mut sh = Shared {
         k: StructuredOn::with_lanes(model, l),
@@ -281,27 +280,16 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
     }
     observe_all(l, model, &mut groups, lanes, &mut scratch, 0.0, true, &cars);
 
-    let snap = 1e-6 * dt;
-    let mut t = 0.0;
-    let mut k_nom: usize = 0;
-    let mut at_nominal = true;
-    let mut ev = 0;
+    // the one-job loop's schedule: the same steps
+    let mut schedule = Schedule::new();
     let mut steps = 0;
-    while t < t_end - snap && alive(&groups) {
-        while ev < model.events_s.len() && model.events_s[ev] <= t + snap {
-            ev += 1;
-        }
-        let t_nom = (((k_nom + 1) as f64) * dt).min(t_end);
-        let (t_next, is_event, is_nominal) = match model.events_s.get(ev) {
-            Some(&te) if te < t_nom - snap => (te, true, false),
-            Some(&te) if te <= t_nom + snap => (t_nom, true, true),
-            _ => (t_nom, false, true),
-        };
-        let h = if at_nominal && is_nominal && t_nom < t_end {
-            dt
-        } else {
-            t_next - t
-        };
+    while let Some(step) = schedule.next(model).filter(|_| alive(&groups)) {
+        let Step {
+            t_next,
+            h,
+            is_event,
+            is_nominal,
+        } = step;
         let singular = SolveError::Singular {
             time_s: t_next - model.t_shift_s,
             step: steps,
@@ -363,11 +351,8 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
             is_nominal,
             &cars,
         );
-        t = t_next;
-        if is_nominal {
-            k_nom += 1;
-        }
-        at_nominal = is_nominal;
+        schedule.advance(&step);
+        let t = t_next;
         if is_event {
             if let Err(e) = equilibrate(l, model, &mut sh, &mut groups, lanes, t, steps) {
                 fail_all(lanes, &mut groups, e);

@@ -22,6 +22,8 @@
 //!   each field with its unit, range and default.
 //! * [`simulate`] (`&Case` → [`Summary`]) and [`simulate_with`] (`&Params` + [`Options`] →
 //!   [`Outcome`]: the summary and, when asked, the [`History`]).
+//! * [`simulate_batch`] ([`batch`]) — passages that differ only in their random roughness
+//!   integrated together in lock-step, each the same bits as [`simulate_with`] alone.
 //! * [`Error`] = a [`ParamError`] (bad input, names the field) or a [`SolveError`] (the
 //!   integration failed, says when).
 //! * [`metrics`] — the registry of reported metrics (name, title, unit, accessor, limits) and

@@ -92,6 +92,78 @@ fn equilibrate<K: Kernel, L: Lanes>(
         .map_err(|_| singular(model, t, step))
 }
 
+/// One step of a passage's schedule.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Step {
+    /// The time at the end of the step (simulation time) and the step size \[s\].
+    pub t_next: f64,
+    pub h: f64,
+    /// The step ends at an event (restart from equilibrium after it) / at a nominal time.
+    pub is_event: bool,
+    pub is_nominal: bool,
+}
+
+/// The steps of a passage: nominal steps of Δt to the end, split at every event, one step of the
+/// nominal size again once a nominal time is reached (shared by the one-job and the batched
+/// loops, so that both take the same steps).
+pub(crate) struct Schedule {
+    t: f64,
+    k_nom: usize,
+    at_nominal: bool,
+    ev: usize,
+}
+
+impl Schedule {
+    pub(crate) fn new() -> Schedule {
+        Schedule {
+            t: 0.0,
+            k_nom: 0,
+            at_nominal: true,
+            ev: 0,
+        }
+    }
+
+    /// The next step, or None at the end of the passage.
+    #[inline(always)]
+    pub(crate) fn next(&mut self, model: &Model) -> Option<Step> {
+        let (dt, t_end) = (model.solver.dt_s, model.t_end_s);
+        let snap = 1e-6 * dt;
+        if self.t >= t_end - snap {
+            return None;
+        }
+        while self.ev < model.events_s.len() && model.events_s[self.ev] <= self.t + snap {
+            self.ev += 1;
+        }
+        let t_nom = (((self.k_nom + 1) as f64) * dt).min(t_end);
+        let (t_next, is_event, is_nominal) = match model.events_s.get(self.ev) {
+            Some(&te) if te < t_nom - snap => (te, true, false),
+            Some(&te) if te <= t_nom + snap => (t_nom, true, true),
+            _ => (t_nom, false, true),
+        };
+        let h = if self.at_nominal && is_nominal && t_nom < t_end {
+            dt
+        } else {
+            t_next - self.t
+        };
+        Some(Step {
+            t_next,
+            h,
+            is_event,
+            is_nominal,
+        })
+    }
+
+    /// The step was taken.
+    #[inline(always)]
+    pub(crate) fn advance(&mut self, step: &Step) {
+        self.t = step.t_next;
+        if step.is_nominal {
+            self.k_nom += 1;
+        }
+        self.at_nominal = step.is_nominal;
+    }
+}
+
 /// [`integrate`] with the kinematics and the recorder on `lanes`.
 #[inline(always)]
 pub(crate) fn integrate_with<K: Kernel, L: Lanes>(
@@ -102,8 +174,7 @@ pub(crate) fn integrate_with<K: Kernel, L: Lanes>(
 ) -> Result<usize, SolveError> {
     let nd = model.dofs();
     let spec = &model.solver;
-    let (beta, gamma, dt) = (spec.newmark_beta, spec.newmark_gamma, spec.dt_s);
-    let t_end = model.t_end_s;
+    let (beta, gamma) = (spec.newmark_beta, spec.newmark_gamma);
     let mut u = vec![0.0; nd];
     let mut ud = vec![0.0; nd];
     let mut a = vec![0.0; nd];
@@ -127,27 +198,15 @@ pub(crate) fn integrate_with<K: Kernel, L: Lanes>(
     kernel.contact_forces(model, &kin, &u, &ud, &a, &mut contact);
     rec.observe_with(lanes, model, 0.0, &u, &a, &contact, true)?;
 
-    let snap = 1e-6 * dt;
-    let mut t = 0.0;
-    let mut k_nom: usize = 0;
-    let mut at_nominal = true;
-    let mut ev = 0;
+    let mut schedule = Schedule::new();
     let mut steps = 0;
-    while t < t_end - snap {
-        while ev < model.events_s.len() && model.events_s[ev] <= t + snap {
-            ev += 1;
-        }
-        let t_nom = (((k_nom + 1) as f64) * dt).min(t_end);
-        let (t_next, is_event, is_nominal) = match model.events_s.get(ev) {
-            Some(&te) if te < t_nom - snap => (te, true, false),
-            Some(&te) if te <= t_nom + snap => (t_nom, true, true),
-            _ => (t_nom, false, true),
-        };
-        let h = if at_nominal && is_nominal && t_nom < t_end {
-            dt
-        } else {
-            t_next - t
-        };
+    while let Some(step) = schedule.next(model) {
+        let Step {
+            t_next,
+            h,
+            is_event,
+            is_nominal,
+        } = step;
         kernel
             .set_coefficients(model, gamma * h, beta * h * h)
             .map_err(|_| singular(model, t_next, steps))?;
@@ -178,11 +237,8 @@ pub(crate) fn integrate_with<K: Kernel, L: Lanes>(
         }
         kernel.contact_forces(model, &kin, &u, &ud, &a, &mut contact);
         rec.observe_with(lanes, model, t_next, &u, &a, &contact, is_nominal)?;
-        t = t_next;
-        if is_nominal {
-            k_nom += 1;
-        }
-        at_nominal = is_nominal;
+        schedule.advance(&step);
+        let t = t_next;
         if is_event {
             equilibrate(
                 lanes,

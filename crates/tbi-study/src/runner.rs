@@ -41,8 +41,7 @@ pub struct RunOptions {
     pub batch: usize,
 }
 
-/// Default batch size of `tbi run`: 32 jobs (eight groups of four lanes).
-pub const DEFAULT_BATCH: usize = 32;
+pub use crate::study::DEFAULT_BATCH;
 
 /// What a run did.
 #[derive(Debug, Clone, Default)]
@@ -112,17 +111,27 @@ pub fn execute(study: &Study, job: &Job) -> (JobRecord, Option<tbi_solver::Histo
             tbi_solver::simulate_with(&params, &opts).map_err(|e| e.to_string())
         },
     ));
-    let (status, error, summary, history) = match result {
-        Ok(Ok(o)) => (Status::Ok, None, Some(o.summary), o.history),
-        Ok(Err(e)) => (Status::Failed, Some(e), None, None),
-        Err(p) => {
-            let msg = p
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            (Status::Failed, Some(format!("panic: {msg}")), None, None)
-        }
+    let outcome = result.unwrap_or_else(|p| {
+        let msg = p
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".into());
+        Err(format!("panic: {msg}"))
+    });
+    let (rec, history) = record(study, job, outcome);
+    (rec, history, t0.elapsed().as_secs_f64())
+}
+
+/// A job's record (and history) from its outcome or the reason it failed.
+fn record(
+    study: &Study,
+    job: &Job,
+    outcome: Result<tbi_solver::Outcome, String>,
+) -> (JobRecord, Option<tbi_solver::History>) {
+    let (status, error, summary, history) = match outcome {
+        Ok(o) => (Status::Ok, None, Some(o.summary), o.history),
+        Err(e) => (Status::Failed, Some(e), None, None),
     };
     (
         JobRecord {
@@ -135,7 +144,6 @@ pub fn execute(study: &Study, job: &Job) -> (JobRecord, Option<tbi_solver::Histo
             summary,
         },
         history,
-        t0.elapsed().as_secs_f64(),
     )
 }
 
@@ -186,23 +194,8 @@ pub fn execute_batch(
                     .map_err(|e| e.to_string()),
             };
             let elapsed_s = if p.is_ok() { share } else { 0.0 };
-            let (status, error, summary, history) = match outcome {
-                Ok(o) => (Status::Ok, None, Some(o.summary), o.history),
-                Err(e) => (Status::Failed, Some(e), None, None),
-            };
-            (
-                JobRecord {
-                    key: job.key.clone(),
-                    params: study.point_params(job.point),
-                    sample: job.sample,
-                    seed: job.seed,
-                    status,
-                    error,
-                    summary,
-                },
-                history,
-                elapsed_s,
-            )
+            let (rec, history) = record(study, job, outcome);
+            (rec, history, elapsed_s)
         })
         .collect()
 }

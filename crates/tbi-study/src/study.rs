@@ -187,6 +187,10 @@ pub struct Job {
     pub keep_history: bool,
 }
 
+/// Default batch size of `tbi run` and of the shard split: 32 jobs (eight vectors of four
+/// lanes, [`tbi_solver::batch`]).
+pub const DEFAULT_BATCH: usize = 32;
+
 /// A resolved study.
 #[derive(Debug, Clone)]
 pub struct Study {
@@ -745,14 +749,14 @@ fn check_labels(file: &Path, at: &str, l: &[String], n: usize) -> Result<Vec<Str
 
 impl Study {
     /// Deterministic balanced split of the jobs into `n` shards by estimated cost, batch by
-    /// batch: the jobs in batches of at most [`crate::runner::DEFAULT_BATCH`] of one family
+    /// batch: the jobs in batches of at most [`DEFAULT_BATCH`] of one family
     /// ([`Study::batches`], at least `n` of them when there are enough jobs), then longest
     /// processing time first (batches by decreasing cost, ties by their first key, each to the
     /// least loaded shard, ties to the lowest index). Returns the job indices of each shard, in
     /// job order.
     pub fn shards(&self, n: usize) -> Vec<Vec<usize>> {
         let all: Vec<usize> = (0..self.jobs.len()).collect();
-        let mut batches = self.batches(&all, crate::runner::DEFAULT_BATCH, n);
+        let mut batches = self.batches(&all, DEFAULT_BATCH, n);
         let cost = |b: &Vec<usize>| self.batch_cost(b);
         batches.sort_by(|a, b| {
             cost(b)
