@@ -6,11 +6,11 @@
 //! enters the right-hand side only. Jobs whose resolved parameters are equal but for the
 //! roughness ([`shared_part`]) have the same model, the same event times and so the same steps:
 //! the mode shapes at the wheels, the vehicle factorisations, the coupling rows, the capacitance
-//! matrix and its LU are computed once per step for all of them ([`StructuredOn`]'s shared
+//! matrix and its LU are computed once per step for all of them (the structured kernel's shared
 //! stages), and only the right-hand sides, the solves with those factors, the Newmark updates,
 //! the contact forces and the recorders are per job.
 //!
-//! The per-job work runs four jobs to a vector ([`Lanes`]: AVX2 or SSE2), lane l of every
+//! The per-job work runs four jobs to a vector (AVX2 or SSE2 lanes), lane l of every
 //! vector belonging to job l of the group. Each lane does exactly the IEEE operations of the
 //! unbatched step, in the same order: a dot product over the modes keeps the unbatched four
 //! accumulators (modes by index mod 4, summed (0 + 2) + (1 + 3), then the tail), a matrix-vector
