@@ -538,40 +538,14 @@ impl<L: Lanes> StructuredOn<L> {
             self.y[j] *= fac.inv_d[j];
         }
         if w_on > 0 {
-            for l in 0..w_on {
-                scale_into(
-                    self.lanes,
-                    &mut self.phid[l * n..(l + 1) * n],
-                    kin.phi(l),
-                    &fac.inv_d,
-                );
-            }
+            scale_rows(self.lanes, kin, &fac.inv_d, &mut self.phid, n);
             // g_i against four rows of φ∘D⁻¹ per pass
             let lanes = self.lanes;
             let pd = |l: usize| &self.phid[l * n..(l + 1) * n];
             for i in 0..w_on {
                 let gi = &self.g[i * n..(i + 1) * n];
                 let row = &mut self.cap[i * w_on..(i + 1) * w_on];
-                let mut l = 0;
-                while l + 4 <= w_on {
-                    // φ_l∘D⁻¹ is zero outside slot l's window: the dots run over the four
-                    // windows' span (all modes but on a series of simply supported spans)
-                    let lo = (l..l + 4).map(|m| kin.window(m).start).min().unwrap_or(0);
-                    let hi = (l..l + 4).map(|m| kin.window(m).end).max().unwrap_or(n);
-                    let w = lo..hi;
-                    let d = dots(
-                        lanes,
-                        &gi[w.clone()],
-                        [
-                            &pd(l)[w.clone()],
-                            &pd(l + 1)[w.clone()],
-                            &pd(l + 2)[w.clone()],
-                            &pd(l + 3)[w],
-                        ],
-                    );
-                    row[l..l + 4].copy_from_slice(&d);
-                    l += 4;
-                }
+                let l = cap_blocks(lanes, kin, gi, &self.phid, n, row);
                 let sy = match w_on - l {
                     0 => dots(lanes, gi, [&self.y[..n]])[0],
                     1 => {
@@ -616,37 +590,13 @@ impl<L: Lanes> StructuredOn<L> {
         let n = self.n;
         let fac = &self.fac[self.cur];
         let w_on = kin.on.len();
-        for l in 0..w_on {
-            scale_into(
-                self.lanes,
-                &mut self.phid[l * n..(l + 1) * n],
-                kin.phi(l),
-                &fac.inv_d,
-            );
-        }
+        scale_rows(self.lanes, kin, &fac.inv_d, &mut self.phid, n);
         let lanes = self.lanes;
         let pd = |l: usize| &self.phid[l * n..(l + 1) * n];
         for i in 0..w_on {
             let gi = &self.g[i * n..(i + 1) * n];
             let row = &mut self.cap[i * w_on..(i + 1) * w_on];
-            let mut l = 0;
-            while l + 4 <= w_on {
-                let lo = (l..l + 4).map(|m| kin.window(m).start).min().unwrap_or(0);
-                let hi = (l..l + 4).map(|m| kin.window(m).end).max().unwrap_or(n);
-                let w = lo..hi;
-                let d = dots(
-                    lanes,
-                    &gi[w.clone()],
-                    [
-                        &pd(l)[w.clone()],
-                        &pd(l + 1)[w.clone()],
-                        &pd(l + 2)[w.clone()],
-                        &pd(l + 3)[w],
-                    ],
-                );
-                row[l..l + 4].copy_from_slice(&d);
-                l += 4;
-            }
+            let l = cap_blocks(lanes, kin, gi, &self.phid, n, row);
             match w_on - l {
                 0 => {}
                 1 => row[l] = dots(lanes, gi, [pd(l)])[0],
@@ -699,6 +649,51 @@ impl<L: Lanes> StructuredOn<L> {
             }
         }
     }
+}
+
+/// φ_l∘D⁻¹ of every wheel slot l on the span into `phid` (rows of n).
+#[inline(always)]
+fn scale_rows<L: Lanes>(lanes: L, kin: &Kinematics, inv_d: &[f64], phid: &mut [f64], n: usize) {
+    for l in 0..kin.on.len() {
+        scale_into(lanes, &mut phid[l * n..(l + 1) * n], kin.phi(l), inv_d);
+    }
+}
+
+/// Row i of the capacitance matrix over the whole blocks of four wheels: g_i against four rows
+/// of φ∘D⁻¹ per pass, into `row`; returns the first wheel left (the caller does the rest, 0–3
+/// wheels, over all modes). Shared by the one-job solve and the batched integration, so both
+/// compute every entry with the same dot product.
+#[inline(always)]
+fn cap_blocks<L: Lanes>(
+    lanes: L,
+    kin: &Kinematics,
+    gi: &[f64],
+    phid: &[f64],
+    n: usize,
+    row: &mut [f64],
+) -> usize {
+    let pd = |l: usize| &phid[l * n..(l + 1) * n];
+    let mut l = 0;
+    while l + 4 <= kin.on.len() {
+        // φ_l∘D⁻¹ is zero outside slot l's window: the dots run over the four windows' span
+        // (all modes but on a series of simply supported spans)
+        let lo = (l..l + 4).map(|m| kin.window(m).start).min().unwrap_or(0);
+        let hi = (l..l + 4).map(|m| kin.window(m).end).max().unwrap_or(n);
+        let w = lo..hi;
+        let d = dots(
+            lanes,
+            &gi[w.clone()],
+            [
+                &pd(l)[w.clone()],
+                &pd(l + 1)[w.clone()],
+                &pd(l + 2)[w.clone()],
+                &pd(l + 3)[w],
+            ],
+        );
+        row[l..l + 4].copy_from_slice(&d);
+        l += 4;
+    }
+    l
 }
 
 /// y = A x for a d×d column-major A (d = y.len() = x.len()).
