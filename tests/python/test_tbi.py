@@ -75,6 +75,13 @@ def test_bad_input_is_a_value_error_naming_the_field():
         tbi.simulate("no-such-file.json")
 
 
+def test_a_batch_out_of_range_is_a_value_error_and_writes_nothing(tmp_path):
+    for batch in (0, 1025):
+        with pytest.raises(ValueError, match="batch = "):
+            tbi.run(STUDY, tmp_path / "out", progress=False, batch=batch)
+    assert not (tmp_path / "out").exists()
+
+
 STUDY = {
     "name": "py-small",
     "seed": 7,
@@ -99,15 +106,18 @@ def test_run_equals_the_cli_run(tmp_path):
     assert (tmp_path / "py" / "summary.csv").read_bytes() == (tmp_path / "cli" / "summary.csv").read_bytes()
 
 
-def test_ctrl_c_keeps_the_finished_jobs_and_resumes(tmp_path):
-    big = dict(STUDY, samples=60, name="py-interrupt")
+@pytest.mark.parametrize("batch", [1, 8])
+def test_ctrl_c_keeps_the_finished_jobs_and_resumes(tmp_path, batch):
+    # enough batches that the two threads cannot have started them all when five records
+    # are on disk (batch 8: 30 batches, at most 3 of them running or done by then)
+    big = dict(STUDY, samples=120, name="py-interrupt")
     study = tmp_path / "big.json"
     study.write_text(json.dumps(big))
     out = tmp_path / "out"
     script = (
         "import sys, tbi\n"
         "try:\n"
-        f"    tbi.run({str(study)!r}, {str(out)!r}, threads=2, progress=False)\n"
+        f"    tbi.run({str(study)!r}, {str(out)!r}, threads=2, progress=False, batch={batch})\n"
         "except KeyboardInterrupt:\n"
         "    sys.exit(42)\n"
         "sys.exit(0)\n"
@@ -120,12 +130,12 @@ def test_ctrl_c_keeps_the_finished_jobs_and_resumes(tmp_path):
     p.send_signal(signal.SIGINT)
     assert p.wait(timeout=120) == 42, "KeyboardInterrupt raised in the caller"
     kept = [json.loads(l) for l in jobs.read_text().splitlines()]
-    assert 5 <= len(kept) < 120
+    assert 5 <= len(kept) < 240
     # resume: the rest runs, the kept records are unchanged, the result equals an
     # uninterrupted CLI run
     tbi.run(study, out, progress=False)
     after = {json.loads(l)["key"]: l for l in jobs.read_text().splitlines()}
-    assert len(after) == 120
+    assert len(after) == 240
     for r in kept:
         assert json.loads(after[r["key"]]) == r
     cli("run", study, "--out", tmp_path / "cli", "--quiet")

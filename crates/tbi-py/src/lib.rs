@@ -65,10 +65,10 @@ fn simulate(
     Ok((summary, cols, data))
 }
 
-/// run(text, label, out, threads, progress) -> exit code (0 ok, 1 jobs failed); Ctrl-C stops
-/// starting jobs, keeps the finished ones and raises KeyboardInterrupt.
+/// run(text, label, out, threads, progress, batch) -> exit code (0 ok, 1 jobs failed); Ctrl-C
+/// stops starting batches, keeps the finished jobs and raises KeyboardInterrupt.
 #[pyfunction]
-#[pyo3(signature = (text, label, out, threads=None, progress=true))]
+#[pyo3(signature = (text, label, out, threads=None, progress=true, batch=tbi_study::runner::DEFAULT_BATCH))]
 fn run(
     py: Python<'_>,
     text: Option<String>,
@@ -76,7 +76,13 @@ fn run(
     out: PathBuf,
     threads: Option<usize>,
     progress: bool,
+    batch: usize,
 ) -> PyResult<u8> {
+    if !(1..=1024).contains(&batch) {
+        return Err(PyValueError::new_err(format!(
+            "batch = {batch}: the jobs integrated together must be 1 to 1024 (1 = one at a time)"
+        )));
+    }
     let file = PathBuf::from(&label);
     let spec: tbi_study::study::StudySpec = match &text {
         Some(t) => tbi_study::input::parse_json(&file, t),
@@ -94,7 +100,7 @@ fn run(
             &out,
             threads,
             !progress,
-            tbi_study::runner::DEFAULT_BATCH,
+            batch,
         )
     });
     let mut interrupted = None;

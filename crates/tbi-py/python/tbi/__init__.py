@@ -68,15 +68,18 @@ def run(
     out: PathLike,
     threads: Optional[int] = None,
     progress: bool = True,
+    batch: int = 32,
 ) -> Dict[str, Any]:
-    """Run a study into the results folder ``out``, as ``tbi run STUDY --out OUT``.
+    """Run a study into the results folder ``out``, as ``tbi run STUDY --out OUT --batch BATCH``.
 
-    Resumes a partial run; releases the interpreter lock while it works; Ctrl-C stops
-    starting new jobs, keeps the finished ones and raises ``KeyboardInterrupt``. Returns
+    ``batch`` is how many jobs that differ only in their random roughness are integrated
+    together (1 to 1024; 1 = one at a time); it never changes a result. Resumes a partial
+    run; releases the interpreter lock while it works; Ctrl-C stops starting new batches,
+    keeps the finished jobs and raises ``KeyboardInterrupt``. Returns
     ``{"exit_code": 0 | 1, "out": out, "summary": <summary.json as a dict>}``.
     """
     text, label = _source(study, "study")
-    code = _tbi.run(text, label, os.fspath(out), threads, progress)
+    code = _tbi.run(text, label, os.fspath(out), threads, progress, batch)
     with open(os.path.join(os.fspath(out), "summary.json"), encoding="utf-8") as f:
         s = json.load(f)
     return {"exit_code": code, "out": os.fspath(out), "summary": s}
