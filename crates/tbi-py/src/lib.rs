@@ -95,13 +95,7 @@ fn run(
     tbi_study::runner::use_external_interrupt();
     tbi_study::runner::clear_interrupt();
     let worker = std::thread::spawn(move || {
-        tbi_study::commands::run_loaded(
-            &study,
-            &out,
-            threads,
-            !progress,
-            batch,
-        )
+        tbi_study::commands::run_loaded(&study, &out, threads, !progress, batch)
     });
     let mut interrupted = None;
     while !worker.is_finished() {

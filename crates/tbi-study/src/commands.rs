@@ -274,11 +274,40 @@ pub fn plan(file: &Path, threads: Option<usize>, calibrate: bool) -> anyhow::Res
     let mut o = std::io::stdout().lock();
     writeln!(o, "study        {}", study.spec.name)?;
     writeln!(o, "seed         {}", study.spec.seed)?;
-    writeln!(
-        o,
-        "samples      {} per grid point with random roughness",
-        study.spec.samples
-    )?;
+    match &study.spec.samples {
+        crate::study::Samples::Fixed(n) => writeln!(
+            o,
+            "samples      {n} per grid point with random roughness or parameters"
+        )?,
+        crate::study::Samples::Adaptive(a) => writeln!(
+            o,
+            "samples      adaptive: {} then rounds of {} up to {} per grid point, until {}",
+            a.min,
+            a.batch,
+            a.max,
+            a.until
+                .iter()
+                .map(|t| match (t.ci95_half_width, t.ci95_half_width_rel) {
+                    (Some(h), _) => format!("{} ±{h:e}", t.metric),
+                    (_, Some(r)) => format!("{} ±{}%", t.metric, r * 100.0),
+                    _ => t.metric.clone(),
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        )?,
+    }
+    for r in &study.spec.random_parameters {
+        writeln!(
+            o,
+            "random       {} ~ {} ({})",
+            r.path,
+            serde_json::to_string(&r.distribution).unwrap_or_default(),
+            match study.spec.design {
+                crate::design::Design::Mc => "Monte Carlo",
+                crate::design::Design::Lhs => "Latin hypercube",
+            }
+        )?;
+    }
     for a in &study.axes {
         let shown: Vec<&str> = a.labels.iter().map(|s| s.as_str()).collect();
         let text = if shown.len() > 12 {

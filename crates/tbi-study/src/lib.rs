@@ -8,6 +8,7 @@
 pub mod cli;
 pub mod cluster;
 pub mod commands;
+pub mod design;
 pub mod en1991;
 pub mod export;
 pub mod input;

@@ -33,6 +33,10 @@ pub struct JobRecord {
     pub sample: u64,
     /// Roughness seed of the sample (None without random roughness).
     pub seed: Option<u64>,
+    /// The values of the study's random parameters in this sample, path → value (absent
+    /// without random parameters).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random: Option<Map<String, Value>>,
     pub status: Status,
     /// Why the job failed.
     pub error: Option<String>,
@@ -168,6 +172,7 @@ mod tests {
             params: Map::new(),
             sample: 0,
             seed: None,
+            random: None,
             status: Status::Ok,
             error: None,
             summary: None,

@@ -139,6 +139,7 @@ fn record(
             params: study.point_params(job.point),
             sample: job.sample,
             seed: job.seed,
+            random: (!job.random.is_empty()).then(|| study.random_map(&job.random)),
             status,
             error,
             summary,

@@ -27,6 +27,7 @@ use serde_json::{Map, Value};
 use sha2::{Digest, Sha256};
 use tbi_solver::{Case, Params};
 
+use crate::design::{Design, RandomParameter};
 use crate::input::{from_value, parse_json, read_text, InputError};
 
 /// A study file as written.
@@ -43,9 +44,17 @@ pub struct StudySpec {
     pub assumptions: Vec<String>,
     /// Study seed: sample i's roughness seed derives from (seed, i).
     pub seed: u64,
-    /// Monte Carlo samples per grid point with random roughness (≥ 1).
-    #[serde(default = "one")]
-    pub samples: u64,
+    /// Monte Carlo samples per grid point with random roughness or random parameters: a
+    /// number (≥ 1), or adaptive rounds until confidence targets hold ([`Samples`]).
+    #[serde(default)]
+    pub samples: Samples,
+    /// Uncertain design parameters: a path into the case and a distribution each; sample i
+    /// draws one value of each ([`crate::design`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub random_parameters: Vec<RandomParameter>,
+    /// How the random parameters are sampled: `mc` (default) or `lhs`.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub design: Design,
     /// The base case (the `tbi simulate` schema, partial; defaults as there).
     #[serde(default = "empty_object")]
     pub base: Value,
@@ -58,8 +67,92 @@ pub struct StudySpec {
     pub keep_history: Vec<Map<String, Value>>,
 }
 
-fn one() -> u64 {
-    1
+fn is_default<T: Default + PartialEq>(x: &T) -> bool {
+    *x == T::default()
+}
+
+/// The samples of a random grid point: a fixed number, or adaptive rounds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Samples {
+    Fixed(u64),
+    Adaptive(AdaptiveSpec),
+}
+
+impl std::fmt::Display for Samples {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Samples::Fixed(n) => write!(f, "{n}"),
+            Samples::Adaptive(a) => write!(
+                f,
+                "adaptive, {} then rounds of {} up to {}",
+                a.min, a.batch, a.max
+            ),
+        }
+    }
+}
+
+impl Default for Samples {
+    fn default() -> Self {
+        Samples::Fixed(1)
+    }
+}
+
+/// Adaptive samples: rounds of `batch` after a first round of `min`, until every target of
+/// `until` holds or `max` samples are used.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptiveSpec {
+    pub min: u64,
+    pub max: u64,
+    pub batch: u64,
+    pub until: Vec<Target>,
+}
+
+/// A confidence target on the mean of a metric: the Student-t 95 % half-width at most
+/// `ci95_half_width` (absolute, in the metric's unit) or `ci95_half_width_rel` times |mean|.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Target {
+    pub metric: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ci95_half_width: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ci95_half_width_rel: Option<f64>,
+}
+
+impl Samples {
+    /// The samples of the first round (all of them when fixed).
+    pub fn first(&self) -> u64 {
+        match self {
+            Samples::Fixed(n) => *n,
+            Samples::Adaptive(a) => a.min,
+        }
+    }
+    /// The most samples a point can use.
+    pub fn most(&self) -> u64 {
+        match self {
+            Samples::Fixed(n) => *n,
+            Samples::Adaptive(a) => a.max,
+        }
+    }
+    /// The rounds as (first sample, size), up to the most samples: each round is its own
+    /// Latin hypercube under `"design": "lhs"`.
+    pub fn rounds(&self) -> Vec<(u64, u64)> {
+        match self {
+            Samples::Fixed(n) => vec![(0, *n)],
+            Samples::Adaptive(a) => {
+                let mut out = vec![(0, a.min)];
+                let mut n = a.min;
+                while n < a.max {
+                    let k = a.batch.min(a.max - n);
+                    out.push((n, k));
+                    n += k;
+                }
+                out
+            }
+        }
+    }
 }
 fn empty_object() -> Value {
     Value::Object(Map::new())
@@ -183,6 +276,9 @@ pub struct Job {
     pub sample: u64,
     /// Roughness seed (None when the case has no random roughness).
     pub seed: Option<u64>,
+    /// The values of the random parameters in this sample, in the order of
+    /// `random_parameters` (empty without).
+    pub random: Vec<f64>,
     pub key: String,
     pub keep_history: bool,
 }
@@ -210,8 +306,162 @@ pub struct Study {
     /// [`tbi_solver::batch`]); numbered in order of first appearance.
     pub point_family: Vec<usize>,
     pub jobs: Vec<Job>,
+    /// The random parameter values of samples 0, 1, … up to the most samples a point can use
+    /// (empty without random parameters).
+    pub sample_values: Vec<Vec<f64>>,
     /// sha256 of the canonical JSON of the spec.
     pub hash: String,
+}
+
+/// Check the `samples` field.
+fn check_samples(s: &Samples) -> Result<(), String> {
+    const MOST: u64 = 1_000_000;
+    match s {
+        Samples::Fixed(n) => {
+            if *n == 0 || *n > MOST {
+                return Err(format!("field `samples` must be in 1..=1000000, got {n}"));
+            }
+        }
+        Samples::Adaptive(a) => {
+            if a.min < 2 || a.min > MOST {
+                return Err(format!(
+                    "field `samples.min` must be in 2..=1000000 (a confidence interval needs two samples), got {}",
+                    a.min
+                ));
+            }
+            if a.max < a.min || a.max > MOST {
+                return Err(format!(
+                    "field `samples.max` must be in {}..=1000000 (at least `min`), got {}",
+                    a.min, a.max
+                ));
+            }
+            if a.batch == 0 || a.batch > MOST {
+                return Err(format!(
+                    "field `samples.batch` must be in 1..=1000000, got {}",
+                    a.batch
+                ));
+            }
+            if a.until.is_empty() {
+                return Err("field `samples.until` must name at least one target (or give `samples` as a number)".into());
+            }
+            for (i, t) in a.until.iter().enumerate() {
+                if !tbi_solver::metrics::METRICS
+                    .iter()
+                    .any(|m| m.name == t.metric)
+                {
+                    let names: Vec<&str> = tbi_solver::metrics::METRICS
+                        .iter()
+                        .map(|m| m.name)
+                        .collect();
+                    return Err(format!(
+                        "field `samples.until[{i}].metric`: `{}` is not a metric (metrics: {})",
+                        t.metric,
+                        names.join(", ")
+                    ));
+                }
+                match (t.ci95_half_width, t.ci95_half_width_rel) {
+                    (Some(h), None) | (None, Some(h)) if h.is_finite() && h > 0.0 => {}
+                    (Some(_), Some(_)) | (None, None) => {
+                        return Err(format!(
+                            "field `samples.until[{i}]`: give one of `ci95_half_width` (absolute) or `ci95_half_width_rel` (relative to |mean|)"
+                        ))
+                    }
+                    (Some(h), None) | (None, Some(h)) => {
+                        return Err(format!(
+                            "field `samples.until[{i}]`: the half-width must be finite and > 0, got {h}"
+                        ))
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Check the `random_parameters`: paths into the case that take a float, set by no axis,
+/// valid distributions.
+fn check_random_parameters(spec: &StudySpec, axes: &[Axis]) -> Result<(), String> {
+    let mut seen = BTreeMap::new();
+    for (i, r) in spec.random_parameters.iter().enumerate() {
+        let at = format!("random_parameters[{i}]");
+        let path = &r.path;
+        if path.is_empty() || path.split('.').any(|p| p.is_empty()) {
+            return Err(format!("field `{at}.path`: `{path}` is not a dotted path"));
+        }
+        if path == "track.random.seed" || path.starts_with("track.random.seed.") {
+            return Err(format!(
+                "field `{at}.path`: the roughness seed is set by the study (from `seed` and the sample index)"
+            ));
+        }
+        if seen.insert(path.clone(), i).is_some() {
+            return Err(format!("field `{at}.path`: `{path}` is given twice"));
+        }
+        let overlaps = |a: &str, b: &str| {
+            a == b || b.starts_with(&format!("{a}.")) || a.starts_with(&format!("{b}."))
+        };
+        if let Some(a) = axes
+            .iter()
+            .find(|a| a.paths.iter().any(|p| overlaps(p, path)))
+        {
+            return Err(format!(
+                "field `{at}.path`: `{path}` is also set by the grid axis `{}`; a parameter is either on the grid or random",
+                a.name
+            ));
+        }
+        r.distribution
+            .check()
+            .map_err(|e| format!("field `{at}.distribution`: {e}"))?;
+        // the path must take a float in the case schema
+        let x = r.distribution.median();
+        let mut c = spec.base.clone();
+        set_path(&mut c, path, &Value::from(x));
+        let case: Case = serde_json::from_value(c).map_err(|e| {
+            format!("field `{at}.path`: `{path}` = {x} does not make a valid case: {e}")
+        })?;
+        let typed = serde_json::to_value(&case).unwrap_or(Value::Null);
+        let pointer = format!("/{}", path.replace('.', "/"));
+        match typed.pointer(&pointer) {
+            Some(Value::Number(n)) if n.is_f64() => {}
+            other => {
+                return Err(format!(
+                    "field `{at}.path`: `{path}` is not a real-valued parameter of the case (it reads {})",
+                    other.map_or("nothing".to_string(), |v| v.to_string())
+                ))
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The random parameter values of samples 0 .. the most a point can use.
+fn sample_values(spec: &StudySpec) -> Vec<Vec<f64>> {
+    let dims = spec.random_parameters.len();
+    if dims == 0 {
+        return Vec::new();
+    }
+    let dists: Vec<_> = spec
+        .random_parameters
+        .iter()
+        .map(|r| r.distribution)
+        .collect();
+    let to_values =
+        |u: &[f64]| -> Vec<f64> { dists.iter().zip(u).map(|(d, &u)| d.quantile(u)).collect() };
+    match spec.design {
+        Design::Mc => (0..spec.samples.most())
+            .map(|i| to_values(&crate::design::mc_uniforms(spec.seed, i, dims)))
+            .collect(),
+        Design::Lhs => spec
+            .samples
+            .rounds()
+            .into_iter()
+            .flat_map(|(first, size)| {
+                crate::design::lhs_uniforms(spec.seed, first, size as usize, dims)
+                    .into_iter()
+                    .map(|u| to_values(&u))
+                    .collect::<Vec<_>>()
+            })
+            .collect(),
+    }
 }
 
 /// Set `path` (dotted) in `root` to `value`: null removes, objects merge into objects, other
@@ -270,7 +520,22 @@ pub fn sample_seed(study_seed: u64, sample: u64) -> u64 {
 
 /// Stable key of a job: sha256 of its canonical parameters and sample, 16 hex digits.
 pub fn job_key(params: &Map<String, Value>, sample: u64) -> String {
-    let canon = serde_json::json!({ "params": params, "sample": sample });
+    job_key_random(params, sample, &Map::new())
+}
+
+/// Stable key of a job with random parameter values (path → value): without any, the same as
+/// [`job_key`]; with them, they are part of the hash, so a changed distribution or design
+/// gives new jobs.
+pub fn job_key_random(
+    params: &Map<String, Value>,
+    sample: u64,
+    random: &Map<String, Value>,
+) -> String {
+    let canon = if random.is_empty() {
+        serde_json::json!({ "params": params, "sample": sample })
+    } else {
+        serde_json::json!({ "params": params, "random": random, "sample": sample })
+    };
     let digest = Sha256::digest(canon.to_string().as_bytes());
     digest[..8].iter().map(|b| format!("{b:02x}")).collect()
 }
@@ -302,15 +567,7 @@ impl Study {
     /// Check and expand a parsed spec.
     pub fn from_spec(file: &Path, mut spec: StudySpec) -> Result<Study, InputError> {
         let err = |m: String| InputError::at(file, m);
-        if spec.samples == 0 {
-            return Err(err("field `samples` must be >= 1, got 0".into()));
-        }
-        if spec.samples > 1_000_000 {
-            return Err(err(format!(
-                "field `samples` must be <= 1000000, got {}",
-                spec.samples
-            )));
-        }
+        check_samples(&spec.samples).map_err(err)?;
         if !spec.base.is_object() {
             return Err(err(
                 "field `base` must be a JSON object (a partial case)".into()
@@ -353,6 +610,7 @@ impl Study {
                 }
             }
         }
+        check_random_parameters(&spec, &axes).map_err(err)?;
         if base_has_seed(&spec.base) {
             return Err(err(
                 "field `base.track.random.seed`: the roughness seed is set by the study (from `seed` and the sample index); remove it".into(),
@@ -409,7 +667,9 @@ impl Study {
             point_cost: Vec::with_capacity(total),
             point_family: Vec::with_capacity(total),
             jobs: Vec::new(),
+            sample_values: Vec::new(),
         };
+        study.sample_values = sample_values(&study.spec);
         let mut families: std::collections::HashMap<String, usize> = Default::default();
         for p in 0..total {
             let params = study.point_params_resolved(p).map_err(|e| {
@@ -429,22 +689,14 @@ impl Study {
                 .push(*families.entry(key).or_insert(next));
         }
         for p in 0..total {
-            let params = study.point_params(p);
-            let samples = if study.point_random[p] {
-                study.spec.samples
+            let samples = if study.point_sampled(p) {
+                study.spec.samples.first()
             } else {
                 1
             };
             for s in 0..samples {
-                let seed = study.point_random[p].then(|| sample_seed(study.spec.seed, s));
-                let keep_history = keep.iter().any(|m| matches(m, &params, s));
-                study.jobs.push(Job {
-                    point: p,
-                    sample: s,
-                    seed,
-                    key: job_key(&params, s),
-                    keep_history,
-                });
+                let job = study.make_job(p, s);
+                study.jobs.push(job);
             }
         }
         for (i, entry) in keep.iter().enumerate() {
@@ -460,6 +712,44 @@ impl Study {
             }
         }
         Ok(study)
+    }
+
+    /// Whether grid point `p` runs samples (random roughness or random parameters).
+    pub fn point_sampled(&self, p: usize) -> bool {
+        self.point_random[p] || !self.spec.random_parameters.is_empty()
+    }
+
+    /// The job of sample `s` at point `p`.
+    pub fn make_job(&self, p: usize, s: u64) -> Job {
+        let params = self.point_params(p);
+        let random: Vec<f64> = if self.spec.random_parameters.is_empty() {
+            Vec::new()
+        } else {
+            self.sample_values[s as usize].clone()
+        };
+        let key = job_key_random(&params, s, &self.random_map(&random));
+        Job {
+            point: p,
+            sample: s,
+            seed: self.point_random[p].then(|| sample_seed(self.spec.seed, s)),
+            keep_history: self
+                .spec
+                .keep_history
+                .iter()
+                .any(|m| matches(m, &params, s)),
+            random,
+            key,
+        }
+    }
+
+    /// The random parameter values of a job as path → value.
+    pub fn random_map(&self, values: &[f64]) -> Map<String, Value> {
+        self.spec
+            .random_parameters
+            .iter()
+            .zip(values)
+            .map(|(r, &v)| (r.path.clone(), Value::from(v)))
+            .collect()
     }
 
     /// (path → value) of a grid point.
@@ -497,11 +787,15 @@ impl Study {
 
     /// The case of a grid point as written (seed not yet set; not yet checked).
     pub fn point_case(&self, p: usize) -> Result<Case, InputError> {
+        from_value(&self.file, "", self.point_value(p))
+    }
+
+    fn point_value(&self, p: usize) -> Value {
         let mut v = self.spec.base.clone();
         for (path, val) in self.point_params(p) {
             set_path(&mut v, &path, &val);
         }
-        from_value(&self.file, "", v)
+        v
     }
 
     /// The resolved parameters of a grid point (seed not yet set).
@@ -513,7 +807,11 @@ impl Study {
 
     /// The case of a job, with its roughness seed.
     pub fn job_case(&self, job: &Job) -> Result<Case, InputError> {
-        let mut case = self.point_case(job.point)?;
+        let mut v = self.point_value(job.point);
+        for (path, val) in self.random_map(&job.random) {
+            set_path(&mut v, &path, &val);
+        }
+        let mut case: Case = from_value(&self.file, "", v)?;
         if let (Some(r), Some(seed)) = (case.track.random.as_mut(), job.seed) {
             r.seed = Some(seed);
         }
@@ -786,18 +1084,23 @@ impl Study {
     }
 
     /// The jobs `jobs` (indices into `self.jobs`) in batches: the jobs of one family
-    /// ([`Study::point_family`]) in job order, cut into runs of at most `max` (`max` ≤ 1: every
+    /// ([`Study::point_family`]; with random parameters, of one family and sample) in job order, cut into runs of at most `max` (`max` ≤ 1: every
     /// job alone); while there are fewer batches than `workers` the largest is halved (at a
     /// multiple of four jobs, the vector width, when it has more than eight), so that every
     /// worker has one. Deterministic; the batch a job lands in never changes its result.
     pub fn batches(&self, jobs: &[usize], max: usize, workers: usize) -> Vec<Vec<usize>> {
         let max = max.max(1);
-        let mut families: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+        // with random design parameters the jobs of one family share their parameters only
+        // within one sample
+        let per_sample = !self.spec.random_parameters.is_empty();
+        let mut families: BTreeMap<(usize, u64), Vec<usize>> = BTreeMap::new();
         let mut sorted = jobs.to_vec();
         sorted.sort_unstable();
         for j in sorted {
+            let job = &self.jobs[j];
+            let sample = if per_sample { job.sample } else { 0 };
             families
-                .entry(self.point_family[self.jobs[j].point])
+                .entry((self.point_family[job.point], sample))
                 .or_default()
                 .push(j);
         }

@@ -467,7 +467,7 @@ pub fn build_report(
         doc.text(study.spec.description.clone());
     }
     doc.text(format!(
-        "tbi {} · study hash {} · {} grid points · {} jobs: {} ok, {} failed, {} missing · seed {} · {} samples per rough grid point",
+        "tbi {} · study hash {} · {} grid points · {} jobs: {} ok, {} failed, {} missing · seed {} · samples per sampled grid point: {}",
         env!("CARGO_PKG_VERSION"),
         &summary.study_hash[..16],
         summary.points.len(),
@@ -661,7 +661,7 @@ fn table_convergence(
     lay: &Layout,
     records: &[&Path],
 ) -> anyhow::Result<Option<Table>> {
-    if study.spec.samples < 2 || !study.point_random.iter().any(|r| *r) {
+    if study.spec.samples.most() < 2 || !(0..study.points.len()).any(|p| study.point_sampled(p)) {
         return Ok(None);
     }
     // per series: the random point with the largest mean DAF
@@ -669,7 +669,7 @@ fn table_convergence(
     for (name, pts) in &lay.series {
         if let Some((p, _)) = pts
             .iter()
-            .filter(|&&p| study.point_random[p])
+            .filter(|&&p| study.point_sampled(p))
             .filter_map(|&p| stat(s, p, "daf", "mean").map(|v| (p, v)))
             .max_by(|a, b| a.1.total_cmp(&b.1))
         {
