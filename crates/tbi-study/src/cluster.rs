@@ -73,16 +73,17 @@ pub fn run_shard(
 ) -> anyhow::Result<crate::runner::RunReport> {
     dir.prepare(study)?;
     prepare_shards(study, dir, shard.count)?;
-    let shards = study.shards(shard.count);
     let opts = RunOptions {
         threads,
         quiet,
         records: dir.shard(shard.index),
         timings: dir.shard_timings(shard.index),
-        subset: Some(shards[shard.index].clone()),
+        subset: None,
         batch,
     };
-    crate::runner::run(study, dir, &opts)
+    // a shard runs its grid points' adaptive rounds itself (they are all in this shard)
+    let mut study = study.clone();
+    crate::runner::run_rounds(&mut study, dir, &opts, Some(shard))
 }
 
 /// What merging found.
@@ -139,6 +140,12 @@ pub fn merge(study: &Study, dir: &ResultsDir) -> anyhow::Result<MergeCheck> {
         ))
         .into());
     }
+    // the adaptive rounds the shards ran (each shard settled its own points)
+    let mut settled = study.clone();
+    let files: Vec<std::path::PathBuf> = (0..meta.shards).map(|s| dir.shard(s)).collect();
+    let refs: Vec<&Path> = files.iter().map(|f| f.as_path()).collect();
+    crate::adaptive::settle(&mut settled, &refs)?;
+    let study = &settled;
     let shards = study.shards(meta.shards);
     let index: HashMap<&str, usize> = study
         .jobs

@@ -563,7 +563,9 @@ pub fn run_loaded(
         batch,
     };
     let t0 = std::time::Instant::now();
-    let rep = crate::runner::run(study, &dir, &opts)?;
+    let mut settled = study.clone();
+    let rep = crate::runner::run_rounds(&mut settled, &dir, &opts, None)?;
+    let study = &settled;
     let summary = write_summaries(study, &dir, &[&opts.records])?;
     crate::report::write_report(study, &summary, &dir, &[&opts.records])?;
     if !quiet {

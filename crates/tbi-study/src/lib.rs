@@ -5,6 +5,7 @@
 //! 0 success, 1 some jobs (or validation checks) failed, 2 bad input or I/O, 130 interrupted
 //! (Ctrl-C; finished jobs kept, a re-run resumes).
 
+pub mod adaptive;
 pub mod cli;
 pub mod cluster;
 pub mod commands;

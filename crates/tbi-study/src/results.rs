@@ -222,9 +222,13 @@ impl ResultsDir {
     }
 
     /// The study of this folder, rebuilt from its header.
+    /// The study of the folder, with the adaptive rounds its `jobs.jsonl` calls for
+    /// ([`crate::adaptive::settle`]).
     pub fn study(&self) -> anyhow::Result<Study> {
         let head = self.read_header()?;
-        Ok(Study::from_spec(&self.header(), head.study)?)
+        let mut study = Study::from_spec(&self.header(), head.study)?;
+        crate::adaptive::settle(&mut study, &[&self.jobs()])?;
+        Ok(study)
     }
 }
 

@@ -362,6 +362,41 @@ pub fn run(study: &Study, dir: &ResultsDir, opts: &RunOptions) -> anyhow::Result
     Ok(report)
 }
 
+/// Run `study` round by round: the jobs there are, then the adaptive rounds their records call
+/// for ([`crate::adaptive::settle`]), until no round is added, a job fails to be written or
+/// the run is interrupted. With `shard`, only the jobs of that shard (its grid points' rounds
+/// under adaptive samples, [`Study::shards`]). A study with a fixed number of samples runs in
+/// one round. `study` ends settled on the records.
+pub fn run_rounds(
+    study: &mut Study,
+    dir: &ResultsDir,
+    opts: &RunOptions,
+    shard: Option<crate::study::ShardSpec>,
+) -> anyhow::Result<RunReport> {
+    let mut total = RunReport::default();
+    let mut first = true;
+    loop {
+        crate::adaptive::settle(study, &[&opts.records])?;
+        let mut o = opts.clone();
+        if let Some(sh) = shard {
+            o.subset = Some(study.shards(sh.count).swap_remove(sh.index));
+        }
+        let rep = run(study, dir, &o)?;
+        if first {
+            total.already_done = rep.already_done;
+            first = false;
+        }
+        total.owned = rep.owned;
+        total.ran += rep.ran;
+        total.failed += rep.failed;
+        total.failed_total = rep.failed_total;
+        total.interrupted = rep.interrupted;
+        if rep.interrupted || !crate::adaptive::settle(study, &[&opts.records])? {
+            return Ok(total);
+        }
+    }
+}
+
 /// A progress bar on stderr over `len` units of estimated cost, hidden when stderr is not a
 /// terminal or when quiet.
 pub fn progress_bar(len: u64, quiet: bool) -> ProgressBar {

@@ -18,7 +18,7 @@ use tbi_solver::metrics::METRICS;
 use crate::output::{write_atomic, write_json_atomic};
 use crate::records::{self, Status};
 use crate::results::ResultsDir;
-use crate::study::Study;
+use crate::study::{Samples, Study, Target};
 
 /// Statistics of one metric at one grid point.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -85,6 +85,24 @@ pub fn stats(values: &[f64]) -> Option<Stats> {
     })
 }
 
+/// The achieved Student-t 95 % half-width of the mean of `values` (None below two values)
+/// and whether it meets the target.
+pub fn target_check(t: &Target, values: &[f64]) -> (Option<f64>, bool) {
+    let Some(s) = stats(values) else {
+        return (None, false);
+    };
+    let Some(high) = s.ci95_high else {
+        return (None, false);
+    };
+    let half = high - s.mean;
+    let met = match (t.ci95_half_width, t.ci95_half_width_rel) {
+        (Some(h), _) => half <= h,
+        (_, Some(r)) => half <= r * s.mean.abs(),
+        _ => false,
+    };
+    (Some(half), met)
+}
+
 /// Aggregate of one grid point.
 #[derive(Debug, Clone, Serialize)]
 pub struct PointSummary {
@@ -98,6 +116,33 @@ pub struct PointSummary {
     /// Up to three failure reasons.
     pub failures: Vec<String>,
     pub stats: Map<String, Value>,
+    /// Adaptive samples: the samples used and the targets reached (absent with a fixed number).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub adaptive: Option<AdaptivePoint>,
+}
+
+/// Where the rounds of an adaptive point ended.
+#[derive(Debug, Clone, Serialize)]
+pub struct AdaptivePoint {
+    /// Samples in the point's rounds (finished or not).
+    pub samples: usize,
+    /// Every target holds.
+    pub target_met: bool,
+    /// `met` (every target holds), `max` (stopped at the most samples without) or `running`
+    /// (a round is not finished).
+    pub state: &'static str,
+    pub targets: Vec<TargetState>,
+}
+
+/// One target at one point.
+#[derive(Debug, Clone, Serialize)]
+pub struct TargetState {
+    pub metric: String,
+    /// The half-width asked for, in the metric's unit (a relative target times |mean|).
+    pub target_half_width: Option<f64>,
+    /// The achieved Student-t 95 % half-width of the mean.
+    pub half_width: Option<f64>,
+    pub met: bool,
 }
 
 /// The aggregate of a study (`summary.json`).
@@ -219,6 +264,52 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
         }
         let n_ok = ok[p].len();
         let n_failed = failed[p].len();
+        let adaptive = match &study.spec.samples {
+            Samples::Adaptive(a) if study.point_sampled(p) => {
+                let targets: Vec<TargetState> = a
+                    .until
+                    .iter()
+                    .map(|t| {
+                        let mi = METRICS
+                            .iter()
+                            .position(|m| m.name == t.metric)
+                            .expect("a metric (checked on load)");
+                        let xs: Vec<f64> = ok[p]
+                            .iter()
+                            .map(|(_, v)| v[mi])
+                            .filter(|x| x.is_finite())
+                            .collect();
+                        let (half, met) = target_check(t, &xs);
+                        let mean = stats(&xs).map(|s| s.mean);
+                        TargetState {
+                            metric: t.metric.clone(),
+                            target_half_width: match (t.ci95_half_width, t.ci95_half_width_rel) {
+                                (Some(h), _) => Some(h),
+                                (_, Some(r)) => mean.map(|m| r * m.abs()),
+                                _ => None,
+                            },
+                            half_width: half,
+                            met,
+                        }
+                    })
+                    .collect();
+                let target_met = targets.iter().all(|t| t.met);
+                let complete = n_ok + n_failed == jobs_per_point[p];
+                Some(AdaptivePoint {
+                    samples: jobs_per_point[p],
+                    target_met,
+                    state: if !complete {
+                        "running"
+                    } else if target_met {
+                        "met"
+                    } else {
+                        "max"
+                    },
+                    targets,
+                })
+            }
+            _ => None,
+        };
         points.push(PointSummary {
             index: p,
             labels: study.point_labels(p),
@@ -233,6 +324,7 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
                 .map(|(s, e)| format!("sample {s}: {e}"))
                 .collect(),
             stats: st,
+            adaptive,
         });
     }
     let jobs_ok = points.iter().map(|p| p.n_ok).sum();
@@ -305,6 +397,20 @@ pub fn write_csv(s: &StudySummary) -> anyhow::Result<Vec<u8>> {
     let mut head: Vec<String> = vec!["point".into()];
     head.extend(s.axes.iter().map(|a| a.name.clone()));
     head.extend(["n_jobs", "n_ok", "n_failed", "n_missing"].map(String::from));
+    // adaptive samples: where each point's rounds ended and the half-widths reached
+    let targets: Vec<String> = s
+        .points
+        .iter()
+        .find_map(|p| p.adaptive.as_ref())
+        .map(|a| a.targets.iter().map(|t| t.metric.clone()).collect())
+        .unwrap_or_default();
+    if !targets.is_empty() {
+        head.extend(["adaptive_state", "target_met"].map(String::from));
+        for m in &targets {
+            head.push(format!("{m}_ci95_half_width"));
+            head.push(format!("{m}_ci95_half_width_target"));
+        }
+    }
     for m in &s.metrics {
         for f in STAT_FIELDS {
             head.push(format!("{m}_{f}"));
@@ -315,6 +421,19 @@ pub fn write_csv(s: &StudySummary) -> anyhow::Result<Vec<u8>> {
         let mut row: Vec<String> = vec![p.index.to_string()];
         row.extend(p.labels.iter().cloned());
         row.extend([p.n_jobs, p.n_ok, p.n_failed, p.n_missing].map(|x| x.to_string()));
+        if !targets.is_empty() {
+            match &p.adaptive {
+                Some(a) => {
+                    row.push(a.state.to_string());
+                    row.push(a.target_met.to_string());
+                    for t in &a.targets {
+                        row.push(cell(t.half_width.map(Value::from).as_ref()));
+                        row.push(cell(t.target_half_width.map(Value::from).as_ref()));
+                    }
+                }
+                None => row.extend(std::iter::repeat_n(String::new(), 2 + 2 * targets.len())),
+            }
+        }
         for m in &s.metrics {
             let st = p.stats.get(m);
             for f in STAT_FIELDS {

@@ -1052,7 +1052,43 @@ impl Study {
     /// processing time first (batches by decreasing cost, ties by their first key, each to the
     /// least loaded shard, ties to the lowest index). Returns the job indices of each shard, in
     /// job order.
+    ///
+    /// Under adaptive samples a shard takes whole grid points instead (longest processing time
+    /// first on a point's first-round cost, ties by the key of its sample 0), so that it runs
+    /// their later rounds itself: the split depends on the study alone, not on the rounds run.
     pub fn shards(&self, n: usize) -> Vec<Vec<usize>> {
+        if let Samples::Adaptive(a) = &self.spec.samples {
+            let np = self.points.len();
+            let cost = |p: usize| {
+                self.point_cost[p]
+                    * if self.point_sampled(p) {
+                        a.min as f64
+                    } else {
+                        1.0
+                    }
+            };
+            let first_key: Vec<String> = (0..np).map(|p| self.make_job(p, 0).key).collect();
+            let mut order: Vec<usize> = (0..np).collect();
+            order.sort_by(|&x, &y| {
+                cost(y)
+                    .total_cmp(&cost(x))
+                    .then_with(|| first_key[x].cmp(&first_key[y]))
+            });
+            let mut load = vec![0.0f64; n];
+            let mut owner = vec![0usize; np];
+            for p in order {
+                let s = (0..n)
+                    .min_by(|&x, &y| load[x].total_cmp(&load[y]).then(x.cmp(&y)))
+                    .expect("n > 0");
+                load[s] += cost(p);
+                owner[p] = s;
+            }
+            let mut out = vec![Vec::new(); n];
+            for (i, j) in self.jobs.iter().enumerate() {
+                out[owner[j.point]].push(i);
+            }
+            return out;
+        }
         let all: Vec<usize> = (0..self.jobs.len()).collect();
         let mut batches = self.batches(&all, DEFAULT_BATCH, n);
         let cost = |b: &Vec<usize>| self.batch_cost(b);
