@@ -14,6 +14,43 @@ use common::{records_by_key as records, tbi};
 #[test]
 #[ignore = "needs a Slurm cluster: scripts/slurm-test.sh (make test) runs it"]
 fn a_study_as_a_4_shard_slurm_array_equals_a_local_run() {
+    let a = array_equals_local(
+        json!({
+            "name": "slurm integration",
+            "seed": 5, "samples": 4,
+            "base": {"vehicle": {"cars": 2}, "bridge": {"modes": 10}, "solver": {"dt_s": 5e-4}},
+            "grid": [
+                {"path": "speed_m_s", "values": [30, 50, 70, 90]},
+                {"path": "track.random", "values": [null, {"class": 4}, {"class": 6}]}
+            ]
+        }),
+        4,
+    );
+    assert_eq!(a, 4 + 8 * 4);
+}
+
+#[test]
+#[ignore = "needs a Slurm cluster: scripts/slurm-test.sh (make test) runs it"]
+fn an_adaptive_study_as_a_3_shard_slurm_array_equals_a_local_run() {
+    // each array task runs its grid points' rounds to their end; the points stop at
+    // different sample counts (measured: 16, 24, 24 at max, 16, 16)
+    let n = array_equals_local(
+        json!({
+            "name": "slurm adaptive",
+            "seed": 5,
+            "samples": {"min": 8, "max": 24, "batch": 4,
+                        "until": [{"metric": "daf", "ci95_half_width": 0.008}]},
+            "base": {"vehicle": {"cars": 1}, "bridge": {"modes": 6}, "track": {"random": {"class": 4}}},
+            "grid": [{"path": "speed_m_s", "values": [40, 50, 60, 70, 80]}]
+        }),
+        3,
+    );
+    assert_eq!(n, 16 + 24 + 24 + 16 + 16);
+}
+
+/// Run `study` locally and as an `shards`-task Slurm array with its merge job; the merged
+/// records and summary must equal the local ones. Returns the number of jobs.
+fn array_equals_local(study_json: serde_json::Value, shards: usize) -> usize {
     assert_eq!(
         std::env::var("TBI_SLURM").as_deref(),
         Ok("1"),
@@ -26,20 +63,7 @@ fn a_study_as_a_4_shard_slurm_array_equals_a_local_run() {
     // the compute "node" is this machine: a folder every task can reach
     let tmp = tempfile::tempdir().unwrap();
     let study = tmp.path().join("study.json");
-    std::fs::write(
-        &study,
-        json!({
-            "name": "slurm integration",
-            "seed": 5, "samples": 4,
-            "base": {"vehicle": {"cars": 2}, "bridge": {"modes": 10}, "solver": {"dt_s": 5e-4}},
-            "grid": [
-                {"path": "speed_m_s", "values": [30, 50, 70, 90]},
-                {"path": "track.random", "values": [null, {"class": 4}, {"class": 6}]}
-            ]
-        })
-        .to_string(),
-    )
-    .unwrap();
+    std::fs::write(&study, study_json.to_string()).unwrap();
     let local = tmp.path().join("local");
     tbi()
         .args([
@@ -60,7 +84,7 @@ fn a_study_as_a_4_shard_slurm_array_equals_a_local_run() {
             "--out",
             dir.to_str().unwrap(),
             "--shards",
-            "4",
+            &shards.to_string(),
             "--submit",
         ])
         .output()
@@ -101,7 +125,7 @@ fn a_study_as_a_4_shard_slurm_array_equals_a_local_run() {
         "array and merge done in {:.1} s",
         t0.elapsed().as_secs_f64()
     );
-    for i in 0..4 {
+    for i in 0..shards {
         let log = std::fs::read_to_string(dir.join(format!("slurm/logs/{}_{i}.out", ids[0])))
             .unwrap_or_default();
         eprintln!("task {i}: {}", log.trim());
@@ -113,11 +137,11 @@ fn a_study_as_a_4_shard_slurm_array_equals_a_local_run() {
     let merged = dir.join("jobs.jsonl");
     assert!(merged.exists(), "the merge job wrote no jobs.jsonl");
     let (a, b) = (records(&merged), records(&local.join("jobs.jsonl")));
-    assert_eq!(a.len(), 4 + 8 * 4);
     assert_eq!(a, b, "merged results differ from the local run");
     assert_eq!(
         std::fs::read(dir.join("summary.csv")).unwrap(),
         std::fs::read(local.join("summary.csv")).unwrap()
     );
     assert!(dir.join("report.html").exists());
+    a.len()
 }

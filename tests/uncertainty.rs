@@ -1,0 +1,323 @@
+//! Monte Carlo with a stated confidence and uncertain design parameters, end to end: adaptive
+//! rounds that give the same samples for any thread count, batch, kill and resume or shard
+//! layout; the stopping rule against an independent Student-t computation; random
+//! parameters in the records, common to the grid points, stratified under LHS; bad input.
+
+use std::path::Path;
+use std::process::Command as StdCommand;
+use std::time::{Duration, Instant};
+
+use serde_json::{json, Value};
+use statrs::distribution::{ContinuousCDF, StudentsT};
+use tbi_study::design::Distribution;
+
+mod common;
+use common::{records_by_key, tbi, write_json as write};
+
+fn run(study: &Path, out: &Path, extra: &[&str]) {
+    let mut args = vec![
+        "run",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ];
+    args.extend_from_slice(extra);
+    tbi().args(args).assert().success();
+}
+
+fn csv_rows(path: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let head: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    r.records()
+        .map(|row| {
+            head.iter()
+                .cloned()
+                .zip(row.unwrap().iter().map(String::from))
+                .collect()
+        })
+        .collect()
+}
+
+/// Five speeds, class 4, rounds of 4 after 8, at most 24, until the mean DAF is known to
+/// ±0.008: the points stop at different counts.
+fn adaptive_study() -> Value {
+    json!({
+        "name": "adaptive", "seed": 5,
+        "samples": {"min": 8, "max": 24, "batch": 4,
+                    "until": [{"metric": "daf", "ci95_half_width": 0.008}]},
+        "base": {"vehicle": {"cars": 1}, "bridge": {"modes": 6}, "track": {"random": {"class": 4}}},
+        "grid": [{"path": "speed_m_s", "values": [40, 50, 60, 70, 80]}]
+    })
+}
+
+/// The Student-t 95 % half-width of the mean of xs (n − 1 degrees of freedom).
+fn half_width(xs: &[f64]) -> f64 {
+    let n = xs.len() as f64;
+    let m = xs.iter().sum::<f64>() / n;
+    let s = (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    StudentsT::new(0.0, 1.0, n - 1.0)
+        .unwrap()
+        .inverse_cdf(0.975)
+        * s
+        / n.sqrt()
+}
+
+#[test]
+fn adaptive_rounds_stop_where_the_target_is_first_met_whatever_the_run_layout() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = write(tmp.path(), "a.json", &adaptive_study());
+    let one = tmp.path().join("one");
+    run(&study, &one, &["--threads", "1"]);
+    let want = std::fs::read(one.join("summary.csv")).unwrap();
+
+    // every point: met at the first complete round whose half-width is within the target, or
+    // at max; checked against the records with an independent t quantile
+    let recs = records_by_key(&one.join("jobs.jsonl"));
+    let rows = csv_rows(&one.join("summary.csv"));
+    let mut counts = Vec::new();
+    for row in &rows {
+        let speed: f64 = row["speed_m_s"].parse().unwrap();
+        let mut daf: Vec<(u64, f64)> = recs
+            .values()
+            .filter(|r| r["params"]["speed_m_s"].as_f64() == Some(speed))
+            .map(|r| {
+                (
+                    r["sample"].as_u64().unwrap(),
+                    r["summary"]["daf"].as_f64().unwrap(),
+                )
+            })
+            .collect();
+        daf.sort_by_key(|x| x.0);
+        let n = daf.len();
+        assert_eq!(row["n_jobs"].parse::<usize>().unwrap(), n);
+        assert!(daf.iter().enumerate().all(|(i, (s, _))| *s == i as u64));
+        let xs: Vec<f64> = daf.iter().map(|x| x.1).collect();
+        let rounds: Vec<usize> = (8..=24).step_by(4).collect();
+        assert!(rounds.contains(&n), "{n} samples is not the end of a round");
+        // no earlier round met the target
+        for &k in rounds.iter().filter(|&&k| k < n) {
+            assert!(
+                half_width(&xs[..k]) > 0.008,
+                "speed {speed}: met at {k} already"
+            );
+        }
+        let h = half_width(&xs);
+        // the summary's half-width equals the independent one (tbi rounds its t quantile to
+        // 12 digits: ≤ 5e-12 relative, ≤ 1e-13 here)
+        let got: f64 = row["daf_ci95_half_width"].parse().unwrap();
+        assert!((got - h).abs() < 1e-12, "{got} vs {h}");
+        match row["adaptive_state"].as_str() {
+            "met" => assert!(h <= 0.008 && row["target_met"] == "true"),
+            "max" => assert!(n == 24 && h > 0.008 && row["target_met"] == "false"),
+            s => panic!("state {s}"),
+        }
+        counts.push(n);
+    }
+    assert!(
+        counts.iter().min() < counts.iter().max(),
+        "{counts:?}: rounds must differ"
+    );
+
+    // two threads with small batches: the same bytes
+    let two = tmp.path().join("two");
+    run(&study, &two, &["--threads", "2", "--batch", "3"]);
+    assert_eq!(std::fs::read(two.join("summary.csv")).unwrap(), want);
+    assert_eq!(
+        std::fs::read(two.join("jobs.jsonl")).unwrap(),
+        std::fs::read(one.join("jobs.jsonl")).unwrap()
+    );
+
+    // SIGKILL after the first records, then resume
+    let part = tmp.path().join("part");
+    let bin = assert_cmd::cargo::cargo_bin("tbi");
+    let mut child = StdCommand::new(&bin)
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            part.to_str().unwrap(),
+            "-q",
+            "--threads",
+            "1",
+            "--batch",
+            "1",
+        ])
+        .spawn()
+        .unwrap();
+    let jobs = part.join("jobs.jsonl");
+    let t0 = Instant::now();
+    while std::fs::read_to_string(&jobs)
+        .map(|t| t.lines().count())
+        .unwrap_or(0)
+        < 3
+        && t0.elapsed() < Duration::from_secs(60)
+    {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let kept = std::fs::read_to_string(&jobs).unwrap().lines().count();
+    assert!(
+        kept < counts.iter().sum::<usize>(),
+        "finished before the kill"
+    );
+    run(&study, &part, &[]);
+    assert_eq!(std::fs::read(part.join("summary.csv")).unwrap(), want);
+
+    // three shards, each running its points' rounds, then merged
+    let sh = tmp.path().join("sharded");
+    for i in 0..3 {
+        run(&study, &sh, &["--shard", &format!("{i}/3")]);
+    }
+    tbi()
+        .args(["merge", sh.to_str().unwrap()])
+        .assert()
+        .success();
+    assert_eq!(std::fs::read(sh.join("summary.csv")).unwrap(), want);
+    // summarize and report on the folder see the same rounds
+    tbi()
+        .args(["summarize", one.to_str().unwrap()])
+        .assert()
+        .success();
+    assert_eq!(std::fs::read(one.join("summary.csv")).unwrap(), want);
+}
+
+#[test]
+fn random_parameters_are_recorded_common_to_the_grid_points_and_stratified_by_lhs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let damping = json!({"uniform": {"low": 0.01, "high": 0.03}});
+    let mass = json!({"truncated_normal": {"mean": 15000.0, "std": 1500.0, "low": 12000.0, "high": 18000.0}});
+    let n = 10;
+    for design in ["mc", "lhs"] {
+        let s = json!({
+            "name": design, "seed": 3, "samples": n, "design": design,
+            "base": {"vehicle": {"cars": 1}, "bridge": {"modes": 4}},
+            "random_parameters": [
+                {"path": "bridge.damping_ratio", "distribution": damping},
+                {"path": "bridge.mass_per_length_kg_m", "distribution": mass}
+            ],
+            "grid": [{"path": "speed_m_s", "values": [50.0, 70.0]}]
+        });
+        let f = write(tmp.path(), &format!("{design}.json"), &s);
+        let out = tmp.path().join(design);
+        run(&f, &out, &[]);
+        let recs = records_by_key(&out.join("jobs.jsonl"));
+        // a smooth track with random parameters runs n samples per point
+        assert_eq!(recs.len(), 2 * n);
+        let value = |speed: f64, sample: u64, path: &str| -> f64 {
+            let r = recs
+                .values()
+                .find(|r| r["params"]["speed_m_s"].as_f64() == Some(speed) && r["sample"] == sample)
+                .unwrap();
+            assert!(r["seed"].is_null(), "no roughness, no roughness seed");
+            r["random"][path].as_f64().unwrap()
+        };
+        let dists: [Distribution; 2] = [
+            serde_json::from_value(damping.clone()).unwrap(),
+            serde_json::from_value(mass.clone()).unwrap(),
+        ];
+        for (k, path) in ["bridge.damping_ratio", "bridge.mass_per_length_kg_m"]
+            .iter()
+            .enumerate()
+        {
+            let xs: Vec<f64> = (0..n as u64).map(|i| value(50.0, i, path)).collect();
+            // common random numbers: the same values at the other speed
+            for (i, x) in xs.iter().enumerate() {
+                assert_eq!(value(70.0, i as u64, path), *x);
+            }
+            let mut strata: Vec<usize> = xs
+                .iter()
+                .map(|&x| (dists[k].cdf(x) * n as f64).floor() as usize)
+                .collect();
+            strata.sort_unstable();
+            strata.dedup();
+            if design == "lhs" {
+                assert_eq!(strata, (0..n).collect::<Vec<_>>(), "{path}");
+            } else {
+                // all ten strata hit by ten independent draws has probability 10!/10¹⁰ = 4e-4
+                assert!(
+                    strata.len() < n,
+                    "MC fills the strata unevenly (this draw: {strata:?})"
+                );
+            }
+        }
+        // the parameters reach the model: the DAFs of the samples differ
+        let dafs: Vec<f64> = recs
+            .values()
+            .map(|r| r["summary"]["daf"].as_f64().unwrap())
+            .collect();
+        assert!(dafs.iter().any(|d| *d != dafs[0]));
+    }
+}
+
+#[test]
+fn bad_adaptive_and_random_parameter_input_exits_2_naming_the_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = json!({"name": "bad", "seed": 1, "base": {"bridge": {"modes": 4}},
+                      "grid": [{"path": "speed_m_s", "values": [50.0]}]});
+    let cases: Vec<(Value, &str)> = vec![
+        (
+            json!({"samples": {"min": 1, "max": 10, "batch": 2, "until": [{"metric": "daf", "ci95_half_width": 0.01}]}}),
+            "samples.min",
+        ),
+        (
+            json!({"samples": {"min": 5, "max": 4, "batch": 2, "until": [{"metric": "daf", "ci95_half_width": 0.01}]}}),
+            "samples.max",
+        ),
+        (
+            json!({"samples": {"min": 5, "max": 10, "batch": 2, "until": [{"metric": "dafx", "ci95_half_width": 0.01}]}}),
+            "`dafx` is not a metric",
+        ),
+        (
+            json!({"samples": {"min": 5, "max": 10, "batch": 2, "until": [{"metric": "daf"}]}}),
+            "samples.until[0]",
+        ),
+        (
+            json!({"samples": {"min": 5, "max": 10, "batch": 2, "until": [{"metric": "daf", "ci95_half_width": -1.0}]}}),
+            "finite and > 0",
+        ),
+        (
+            json!({"random_parameters": [{"path": "speed_m_s", "distribution": {"uniform": {"low": 1.0, "high": 2.0}}}]}),
+            "also set by the grid axis",
+        ),
+        (
+            json!({"random_parameters": [{"path": "bridge.damping_ratio", "distribution": {"normal": {"mean": 0.02, "std": 0.0}}}]}),
+            "random_parameters[0].distribution",
+        ),
+        (
+            json!({"random_parameters": [{"path": "bridge.modes", "distribution": {"uniform": {"low": 4.0, "high": 8.0}}}]}),
+            "random_parameters[0].path",
+        ),
+        (
+            json!({"random_parameters": [{"path": "bridge.no_such_field", "distribution": {"uniform": {"low": 4.0, "high": 8.0}}}]}),
+            "no_such_field",
+        ),
+        (json!({"design": "sobol"}), "design"),
+    ];
+    for (i, (extra, needle)) in cases.into_iter().enumerate() {
+        let mut s = base.clone();
+        for (k, v) in extra.as_object().unwrap() {
+            s[k] = v.clone();
+        }
+        let f = write(tmp.path(), &format!("b{i}.json"), &s);
+        let out = tmp.path().join(format!("o{i}"));
+        let a = tbi()
+            .args([
+                "run",
+                f.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "-q",
+            ])
+            .assert()
+            .code(2);
+        let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(err.contains(needle), "case {i}: {err}");
+        assert!(
+            err.contains(&format!("b{i}.json")),
+            "case {i} names the file: {err}"
+        );
+        assert!(!out.exists(), "case {i} wrote {}", out.display());
+    }
+}
