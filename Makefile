@@ -3,7 +3,7 @@ CARGO ?= cargo
 TBI    = target/release/tbi
 
 
-.PHONY: all build install run paper bless test slurm-test python python-test en1991-example bench lint fmt fmt-check clippy doc validate
+.PHONY: all build install run paper bless test slurm-test python python-test en1991-example uncertainty-example bench lint fmt fmt-check clippy doc validate
 
 all: build
 
@@ -49,6 +49,12 @@ en1991-example: build
 	    --bridge-type prestressed-concrete --mass-kg-m 13500,16500 \
 	    --train Eurostar --train AVE-S103 --out results/en1991_psc20 --quiet || [ $$? -eq 1 ]
 	printf 'jobs.jsonl\ntimings.jsonl\nsummary.json\nsummary.csv\n' > results/en1991_psc20/.gitignore
+
+## The committed adaptive Monte Carlo example (docs/uncertainty.md): the paper's bridge on a
+## class-4 track at 60 and 80 m/s with its mass and damping uncertain, to a stated confidence.
+uncertainty-example: build
+	rm -rf results/uncertainty_paper_class4
+	$(TBI) run studies/uncertainty/paper_class4_mass_damping.json --out results/uncertainty_paper_class4 --quiet
 
 ## Only the Slurm integration test.
 slurm-test: build

@@ -12,6 +12,7 @@ pub mod commands;
 pub mod design;
 pub mod en1991;
 pub mod export;
+pub mod extremes;
 pub mod input;
 pub mod output;
 pub mod records;

@@ -116,6 +116,10 @@ pub struct PointSummary {
     /// Up to three failure reasons.
     pub failures: Vec<String>,
     pub stats: Map<String, Value>,
+    /// Spearman rank correlations, metric → random parameter → ρ (absent without random
+    /// parameters; null below three samples or for a constant metric).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spearman: Option<Map<String, Value>>,
     /// Adaptive samples: the samples used and the targets reached (absent with a fixed number).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub adaptive: Option<AdaptivePoint>,
@@ -255,13 +259,30 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
                 .map(|(_, v)| v[mi])
                 .filter(|x| x.is_finite())
                 .collect();
-            st.insert(
-                m.name.to_string(),
-                stats(&vals).map_or(Value::Null, |s| {
-                    serde_json::to_value(s).unwrap_or(Value::Null)
-                }),
-            );
+            st.insert(m.name.to_string(), metric_stats(&vals));
         }
+        // Spearman rank correlation of every metric with every random parameter
+        let sensitivity = (!study.spec.random_parameters.is_empty()).then(|| {
+            let mut out = Map::new();
+            for (mi, m) in METRICS.iter().enumerate() {
+                let pairs: Vec<(&[f64], f64)> = ok[p]
+                    .iter()
+                    .filter(|(_, v)| v[mi].is_finite())
+                    .map(|(smp, v)| (study.sample_values[*smp as usize].as_slice(), v[mi]))
+                    .collect();
+                let y: Vec<f64> = pairs.iter().map(|x| x.1).collect();
+                let mut per = Map::new();
+                for (k, r) in study.spec.random_parameters.iter().enumerate() {
+                    let x: Vec<f64> = pairs.iter().map(|x| x.0[k]).collect();
+                    per.insert(
+                        r.path.clone(),
+                        crate::extremes::spearman(&x, &y).map_or(Value::Null, Value::from),
+                    );
+                }
+                out.insert(m.name.to_string(), Value::Object(per));
+            }
+            out
+        });
         let n_ok = ok[p].len();
         let n_failed = failed[p].len();
         let adaptive = match &study.spec.samples {
@@ -325,6 +346,7 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
                 .collect(),
             stats: st,
             adaptive,
+            spearman: sensitivity,
         });
     }
     let jobs_ok = points.iter().map(|p| p.n_ok).sum();
@@ -370,6 +392,35 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
     })
 }
 
+/// The statistics and characteristic values of one metric at one point as a JSON object (null
+/// without values): [`Stats`], the distribution-free 95 %-confidence upper bound of the 95 %
+/// fractile (`p95_upper95`, null below 59 values) and the Gumbel fit (`gumbel_*`, null below
+/// three distinct values), [`crate::extremes`].
+fn metric_stats(vals: &[f64]) -> Value {
+    let Some(st) = stats(vals) else {
+        return Value::Null;
+    };
+    let mut o = match serde_json::to_value(st) {
+        Ok(Value::Object(o)) => o,
+        _ => return Value::Null,
+    };
+    let mut sorted = vals.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let num = |x: Option<f64>| x.filter(|x| x.is_finite()).map_or(Value::Null, Value::from);
+    o.insert(
+        "p95_upper95".into(),
+        num(crate::extremes::p95_upper95(&sorted)),
+    );
+    let g = crate::extremes::gumbel_fit(vals);
+    o.insert("gumbel_mu".into(), num(g.map(|g| g.mu)));
+    o.insert("gumbel_beta".into(), num(g.map(|g| g.beta)));
+    o.insert("gumbel_p95".into(), num(g.map(|g| g.p95)));
+    o.insert("gumbel_p99".into(), num(g.map(|g| g.p99)));
+    o.insert("gumbel_ks_d".into(), num(g.map(|g| g.ks_d)));
+    o.insert("gumbel_ppcc".into(), num(g.map(|g| g.ppcc)));
+    Value::Object(o)
+}
+
 /// The statistics columns, in order.
 pub const STAT_FIELDS: &[&str] = &[
     "mean",
@@ -381,6 +432,10 @@ pub const STAT_FIELDS: &[&str] = &[
     "max",
     "ci95_low",
     "ci95_high",
+    "p95_upper95",
+    "gumbel_p95",
+    "gumbel_p99",
+    "gumbel_ks_d",
 ];
 
 fn cell(v: Option<&Value>) -> String {

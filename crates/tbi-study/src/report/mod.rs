@@ -507,6 +507,9 @@ pub fn build_report(
         table_comfort(study, summary, &lay, &xname),
         table_convergence(study, summary, &lay, records)?,
         table_envelope(study, summary),
+        table_adaptive(study, summary),
+        table_characteristic(study, summary),
+        table_spearman(study, summary),
         // every grid point, up to a size a reader scrolls through (summary.csv has them all)
         (summary.points.len() <= MAX_POINTS_TABLE).then(|| table_points(study, summary)),
     ]
@@ -741,6 +744,164 @@ fn table_convergence(
 }
 
 /// The metrics of the per-point table (registry order).
+/// The metrics of the characteristic-value and sensitivity tables.
+const KEY_METRICS: [&str; 2] = ["daf", "max_car_body_accel_m_s2"];
+
+fn metric_label(name: &str) -> String {
+    METRICS
+        .iter()
+        .find(|m| m.name == name)
+        .map_or(name.to_string(), |m| m.axis_label())
+}
+
+fn point_rows(study: &Study, s: &StudySummary) -> impl Iterator<Item = usize> {
+    let sampled: Vec<usize> = (0..s.points.len())
+        .filter(|&p| study.point_sampled(p))
+        .take(MAX_POINTS_TABLE)
+        .collect();
+    sampled.into_iter()
+}
+
+/// Adaptive samples: the samples each point used and the half-widths reached.
+fn table_adaptive(study: &Study, s: &StudySummary) -> Option<Table> {
+    let crate::study::Samples::Adaptive(a) = &study.spec.samples else {
+        return None;
+    };
+    let mut head: Vec<String> = vec!["point".into()];
+    head.extend(study.axes.iter().map(|a| x_label(&a.name)));
+    head.extend(["n", "state"].map(String::from));
+    for t in &a.until {
+        head.push(format!("{} ±95 %", metric_label(&t.metric)));
+        head.push("target".into());
+    }
+    let rows = point_rows(study, s)
+        .filter_map(|p| {
+            let pt = &s.points[p];
+            let ad = pt.adaptive.as_ref()?;
+            let mut r = vec![p.to_string()];
+            r.extend(pt.labels.iter().cloned());
+            r.push(ad.samples.to_string());
+            r.push(ad.state.to_string());
+            for t in &ad.targets {
+                r.push(t.half_width.map_or("–".into(), sig4));
+                r.push(t.target_half_width.map_or("–".into(), sig4));
+            }
+            Some(r)
+        })
+        .collect();
+    Some(Table {
+        title: "Adaptive samples".into(),
+        note: format!(
+            "Rounds of {} after {} samples, at most {}, until every Student-t 95 % half-width of the mean is within its target; state: met, max (stopped at the most samples) or running.",
+            a.batch, a.min, a.max
+        ),
+        head,
+        rows,
+        left_cols: 1 + study.axes.len(),
+    })
+}
+
+/// Characteristic values: the distribution-free bound and the Gumbel fractiles.
+fn table_characteristic(study: &Study, s: &StudySummary) -> Option<Table> {
+    if study.spec.samples.most() < 3 || !(0..s.points.len()).any(|p| study.point_sampled(p)) {
+        return None;
+    }
+    let mut head: Vec<String> = vec!["point".into()];
+    head.extend(study.axes.iter().map(|a| x_label(&a.name)));
+    head.push("n".into());
+    for m in KEY_METRICS {
+        let l = metric_label(m);
+        head.extend([
+            format!("{l} p95"),
+            "upper bound".into(),
+            "Gumbel p95".into(),
+            "Gumbel p99".into(),
+            "KS D".into(),
+        ]);
+    }
+    let fmt = |v: Option<f64>| v.map_or("–".to_string(), sig4);
+    let rows = point_rows(study, s)
+        .map(|p| {
+            let pt = &s.points[p];
+            let mut r = vec![p.to_string()];
+            r.extend(pt.labels.iter().cloned());
+            r.push(pt.n_ok.to_string());
+            for m in KEY_METRICS {
+                for f in [
+                    "p95",
+                    "p95_upper95",
+                    "gumbel_p95",
+                    "gumbel_p99",
+                    "gumbel_ks_d",
+                ] {
+                    r.push(fmt(stat(s, p, m, f)));
+                }
+            }
+            r
+        })
+        .collect();
+    Some(Table {
+        title: "Characteristic values".into(),
+        note: "The characteristic (95 %) value used is the distribution-free upper bound of the 95 % fractile at 95 % confidence (an order statistic; it needs at least 59 samples, – below). Below 59 samples, or to extrapolate to the 99 % fractile, the Gumbel (EV1) maximum-likelihood fit is shown, with its Kolmogorov–Smirnov distance D from the samples as the figure of fit (the probability-plot correlation is in summary.json). p95 is the empirical fractile.".into(),
+        head,
+        rows,
+        left_cols: 1 + study.axes.len(),
+    })
+}
+
+/// Spearman rank correlations of the key metrics with the random parameters.
+fn table_spearman(study: &Study, s: &StudySummary) -> Option<Table> {
+    let params = &study.spec.random_parameters;
+    if params.is_empty() {
+        return None;
+    }
+    let mut head: Vec<String> = vec!["point".into()];
+    head.extend(study.axes.iter().map(|a| x_label(&a.name)));
+    for m in KEY_METRICS {
+        for r in params {
+            head.push(format!("ρ({}, {})", metric_label(m), r.path));
+        }
+        head.push(format!("{} dominant", metric_label(m)));
+    }
+    let rows = point_rows(study, s)
+        .map(|p| {
+            let pt = &s.points[p];
+            let mut row = vec![p.to_string()];
+            row.extend(pt.labels.iter().cloned());
+            for m in KEY_METRICS {
+                let rho: Vec<Option<f64>> = params
+                    .iter()
+                    .map(|r| {
+                        pt.spearman
+                            .as_ref()
+                            .and_then(|sp| sp.get(m))
+                            .and_then(|v| v.get(&r.path))
+                            .and_then(|v| v.as_f64())
+                    })
+                    .collect();
+                row.extend(
+                    rho.iter()
+                        .map(|v| v.map_or("–".into(), |x| format!("{x:.3}"))),
+                );
+                let dom = rho
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, v)| v.map(|x| (k, x.abs())))
+                    .max_by(|a, b| a.1.total_cmp(&b.1));
+                row.push(dom.map_or("–".into(), |(k, _)| params[k].path.clone()));
+            }
+            row
+        })
+        .collect();
+    Some(Table {
+        title: "Sensitivity to the random parameters".into(),
+        note: "Spearman rank correlation ρ of each metric with each random parameter over the samples of a point (all metrics in summary.json); dominant: the largest |ρ|. The roughness of a sample is independent of its parameters and acts as noise.".into(),
+        head,
+        rows,
+        left_cols: 1 + study.axes.len(),
+    })
+}
+
 fn point_table_metrics() -> impl Iterator<Item = &'static metrics::Metric> {
     METRICS.iter().filter(|m| m.tabulated)
 }
