@@ -16,6 +16,7 @@ use std::path::Path;
 use tbi_solver::metrics::METRICS;
 
 use crate::records::{self, Status};
+use crate::results::ResultsDir;
 use crate::stats::target_check;
 use crate::study::{Samples, Study};
 
@@ -86,4 +87,11 @@ pub fn settle(study: &mut Study, files: &[&Path]) -> anyhow::Result<bool> {
     study.jobs.extend(added);
     study.jobs.sort_by_key(|j| (j.point, j.sample));
     Ok(true)
+}
+
+/// The study of a results folder with the adaptive rounds its `jobs.jsonl` calls for.
+pub fn study_of(dir: &ResultsDir) -> anyhow::Result<Study> {
+    let mut study = dir.study()?;
+    settle(&mut study, &[&dir.jobs()])?;
+    Ok(study)
 }

@@ -597,7 +597,7 @@ pub fn run_loaded(
 /// The study of a results folder that holds finished jobs; an error that says what to do
 /// when it holds none.
 fn finished_study(rd: &ResultsDir) -> anyhow::Result<Study> {
-    let study = rd.study()?;
+    let study = crate::adaptive::study_of(rd)?;
     let jobs = rd.jobs();
     let n = crate::records::read_all(&jobs)?.len();
     if n == 0 {

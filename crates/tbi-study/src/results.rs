@@ -222,13 +222,11 @@ impl ResultsDir {
     }
 
     /// The study of this folder, rebuilt from its header.
-    /// The study of the folder, with the adaptive rounds its `jobs.jsonl` calls for
-    /// ([`crate::adaptive::settle`]).
+    /// The study of the folder (before any adaptive round: [`crate::adaptive::study_of`]
+    /// settles it on the folder's records).
     pub fn study(&self) -> anyhow::Result<Study> {
         let head = self.read_header()?;
-        let mut study = Study::from_spec(&self.header(), head.study)?;
-        crate::adaptive::settle(&mut study, &[&self.jobs()])?;
-        Ok(study)
+        Ok(Study::from_spec(&self.header(), head.study)?)
     }
 }
 
