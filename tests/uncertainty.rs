@@ -1,7 +1,8 @@
 //! Monte Carlo with a stated confidence and uncertain design parameters, end to end: adaptive
 //! rounds that give the same samples for any thread count, batch, kill and resume or shard
 //! layout; the stopping rule against an independent Student-t computation; random
-//! parameters in the records, common to the grid points, stratified under LHS; bad input.
+//! parameters in the records, common to the grid points, stratified under LHS; bad input;
+//! extending a finished study in place.
 
 use std::path::Path;
 use std::process::Command as StdCommand;
@@ -320,4 +321,196 @@ fn bad_adaptive_and_random_parameter_input_exits_2_naming_the_field() {
         );
         assert!(!out.exists(), "case {i} wrote {}", out.display());
     }
+}
+
+#[test]
+fn extending_the_fig6_study_runs_exactly_the_new_jobs_and_keeps_the_old_records() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let tmp = tempfile::tempdir().unwrap();
+    // the committed results of the Fig. 6 study (make run regenerates them)
+    let dir = tmp.path().join("fig6");
+    std::fs::create_dir_all(&dir).unwrap();
+    for f in ["study.json", "jobs.jsonl"] {
+        std::fs::copy(root.join("results/paper/fig06_09_10").join(f), dir.join(f)).unwrap();
+    }
+    let old_lines: Vec<String> = std::fs::read_to_string(dir.join("jobs.jsonl"))
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    let header_text = std::fs::read_to_string(dir.join("study.json")).unwrap();
+    let old_head: Value = serde_json::from_str(&header_text).unwrap();
+    let spec: Value = serde_json::from_str(
+        &std::fs::read_to_string(root.join("studies/paper/fig06_09_10.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(old_lines.len(), 1342);
+
+    // refused: another base, a removed speed, fewer samples; the folder unchanged
+    let refuse = |name: &str, edit: &dyn Fn(&mut Value), needle: &str| {
+        let mut s = spec.clone();
+        edit(&mut s);
+        let f = write(tmp.path(), name, &s);
+        let a = tbi()
+            .args([
+                "run",
+                f.to_str().unwrap(),
+                "--out",
+                dir.to_str().unwrap(),
+                "-q",
+            ])
+            .assert()
+            .code(2);
+        let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(err.contains(needle), "{name}: {err}");
+        assert_eq!(
+            std::fs::read_to_string(dir.join("study.json")).unwrap(),
+            header_text,
+            "{name} rewrote the header"
+        );
+        assert!(!dir.join("summary.csv").exists(), "{name} wrote a summary");
+    };
+    refuse(
+        "base.json",
+        &|s| s["base"]["bridge"]["modes"] = json!(10),
+        "`base` differs",
+    );
+    refuse(
+        "fewer_speeds.json",
+        &|s| {
+            s["grid"][0]["values"].as_array_mut().unwrap().pop();
+        },
+        "lacks the value 90",
+    );
+    refuse(
+        "fewer_samples.json",
+        &|s| s["samples"] = json!(10),
+        "may only grow",
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("jobs.jsonl"))
+            .unwrap()
+            .lines()
+            .count(),
+        1342
+    );
+
+    // one more speed and 10 more samples: 22 speeds × 3 classes × 10 + (1 + 3 × 30) new jobs
+    let mut ext = spec.clone();
+    ext["grid"][0]["values"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!(95));
+    ext["samples"] = json!(30);
+    let f = write(tmp.path(), "extended.json", &ext);
+    let a = tbi()
+        .args([
+            "run",
+            f.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+            "--threads",
+            "2",
+        ])
+        .assert()
+        .success();
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    let new_jobs = 22 * 3 * 10 + 1 + 3 * 30;
+    assert!(
+        err.contains(&format!(
+            "{} jobs ({new_jobs} run now, 1342 already done)",
+            1342 + new_jobs
+        )),
+        "{err}"
+    );
+    let text = std::fs::read_to_string(dir.join("jobs.jsonl")).unwrap();
+    let lines: std::collections::HashSet<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1342 + new_jobs);
+    for l in &old_lines {
+        assert!(
+            lines.contains(l.as_str()),
+            "an old record changed: {}",
+            &l[..60]
+        );
+    }
+    let head: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("study.json")).unwrap()).unwrap();
+    assert_eq!(head["extends"], json!([old_head["study_hash"]]));
+    // the extended folder equals a fresh run of the extended study
+    let fresh = tmp.path().join("fresh");
+    run(&f, &fresh, &["--threads", "2"]);
+    assert_eq!(
+        std::fs::read(fresh.join("summary.csv")).unwrap(),
+        std::fs::read(dir.join("summary.csv")).unwrap()
+    );
+    assert_eq!(
+        std::fs::read(fresh.join("jobs.jsonl")).unwrap(),
+        std::fs::read(dir.join("jobs.jsonl")).unwrap()
+    );
+}
+
+#[test]
+fn an_adaptive_study_extends_to_a_higher_max_and_new_targets_but_not_an_lhs_sample_count() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = adaptive_study();
+    let f = write(tmp.path(), "a.json", &s);
+    let dir = tmp.path().join("a");
+    run(&f, &dir, &[]);
+    let before = records_by_key(&dir.join("jobs.jsonl"));
+    // a higher max and a second, tighter target
+    let mut ext = s.clone();
+    ext["samples"]["max"] = json!(40);
+    ext["samples"]["until"] = json!([{"metric": "daf", "ci95_half_width": 0.006},
+                                     {"metric": "max_car_body_accel_m_s2", "ci95_half_width_rel": 0.2}]);
+    let g = write(tmp.path(), "ext.json", &ext);
+    run(&g, &dir, &[]);
+    let after = records_by_key(&dir.join("jobs.jsonl"));
+    assert!(after.len() > before.len());
+    for (k, r) in &before {
+        assert_eq!(&after[k], r);
+    }
+    let fresh = tmp.path().join("fresh");
+    run(&g, &fresh, &[]);
+    assert_eq!(
+        std::fs::read(fresh.join("summary.csv")).unwrap(),
+        std::fs::read(dir.join("summary.csv")).unwrap()
+    );
+    // min and batch fixed; an LHS study's fixed count cannot grow
+    let mut bad = s.clone();
+    bad["samples"]["batch"] = json!(8);
+    let h = write(tmp.path(), "bad.json", &bad);
+    let a = tbi()
+        .args([
+            "run",
+            h.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .code(2);
+    assert!(String::from_utf8_lossy(&a.get_output().stderr)
+        .contains("only `max` and `until` may change"));
+    let lhs = json!({"name": "l", "seed": 1, "samples": 4, "design": "lhs",
+        "base": {"vehicle": {"cars": 1}, "bridge": {"modes": 4}},
+        "random_parameters": [{"path": "bridge.damping_ratio", "distribution": {"uniform": {"low": 0.01, "high": 0.03}}}],
+        "grid": [{"path": "speed_m_s", "values": [50.0]}]});
+    let l = write(tmp.path(), "l.json", &lhs);
+    let ld = tmp.path().join("l");
+    run(&l, &ld, &[]);
+    let mut more = lhs.clone();
+    more["samples"] = json!(8);
+    let m = write(tmp.path(), "m.json", &more);
+    let a = tbi()
+        .args([
+            "run",
+            m.to_str().unwrap(),
+            "--out",
+            ld.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .code(2);
+    assert!(String::from_utf8_lossy(&a.get_output().stderr)
+        .contains("Latin hypercube spans all the samples"));
 }

@@ -553,7 +553,12 @@ pub fn run_loaded(
     batch: usize,
 ) -> anyhow::Result<u8> {
     let dir = ResultsDir::new(out);
-    dir.prepare(study)?;
+    if dir.prepare_or_extend(study)? && !quiet {
+        eprintln!(
+            "{}: extending the folder's study; its finished jobs are kept",
+            out.display()
+        );
+    }
     let opts = RunOptions {
         threads: threads.unwrap_or_else(default_threads),
         quiet,

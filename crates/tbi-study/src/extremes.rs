@@ -78,7 +78,7 @@ pub fn gumbel_fit(xs: &[f64]) -> Option<Gumbel> {
     let nf = n as f64;
     let mean = xs.iter().sum::<f64>() / nf;
     let s = (xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (nf - 1.0)).sqrt();
-    if !(s > 0.0) {
+    if s.is_nan() || s <= 0.0 {
         return None;
     }
     // centred on the mean for range; the ML equation is shift-invariant in β
@@ -101,7 +101,7 @@ pub fn gumbel_fit(xs: &[f64]) -> Option<Gumbel> {
     for _ in 0..100 {
         let (f, df) = g(b);
         let mut nb = b - f / df;
-        if !(nb > 0.0) || !nb.is_finite() {
+        if !nb.is_finite() || nb <= 0.0 {
             nb = b / 2.0;
         }
         if (nb - b).abs() <= 1e-14 * b {

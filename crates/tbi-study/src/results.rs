@@ -29,6 +29,9 @@ pub struct StudyHeader {
     pub jobs: usize,
     pub grid_points: usize,
     pub study: StudySpec,
+    /// The hashes of the studies this folder held before it was extended, oldest first.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub extends: Vec<String>,
 }
 
 /// The output folder of `tbi simulate --out DIR`: one case.
@@ -180,6 +183,57 @@ impl ResultsDir {
 
     /// Create the folder and write its header, or check that it holds the same study.
     pub fn prepare(&self, study: &Study) -> anyhow::Result<()> {
+        self.create_or_check(study)
+    }
+
+    /// As [`ResultsDir::prepare`], but a study that extends the folder's one
+    /// ([`crate::study::extension_error`]) is accepted: the header takes the new study (the
+    /// old hash kept in `extends`), and the finished records stay, their keys being content
+    /// hashes. A sharded folder is not extended (its shards were split for the old study).
+    pub fn prepare_or_extend(&self, study: &Study) -> anyhow::Result<bool> {
+        let head_path = self.header();
+        if !head_path.exists() {
+            self.create_or_check(study)?;
+            return Ok(false);
+        }
+        let head = self.read_header()?;
+        if head.study_hash == study.hash {
+            return Ok(false);
+        }
+        let old = Study::from_spec(&head_path, head.study.clone())?;
+        if let Some(why) = crate::study::extension_error(&old, study) {
+            return Err(InputError(format!(
+                "{} holds the results of a different study (`{}`, hash {}…) that {} does not extend: {why}; use another --out folder or remove it",
+                self.root.display(),
+                head.study.name,
+                &head.study_hash[..12],
+                study.file.display(),
+            ))
+            .into());
+        }
+        if self.shards().exists() {
+            return Err(InputError(format!(
+                "{}: {} extends the folder's study, but the folder is sharded; extend it with a plain `tbi run` after `tbi merge`, or into another folder",
+                self.root.display(),
+                study.file.display()
+            ))
+            .into());
+        }
+        let mut extends = head.extends.clone();
+        extends.push(head.study_hash.clone());
+        let new_head = StudyHeader {
+            tbi_version: env!("CARGO_PKG_VERSION").to_string(),
+            study_hash: study.hash.clone(),
+            jobs: study.jobs.len(),
+            grid_points: study.points.len(),
+            study: study.spec.clone(),
+            extends,
+        };
+        write_json_atomic(&head_path, &new_head)?;
+        Ok(true)
+    }
+
+    fn create_or_check(&self, study: &Study) -> anyhow::Result<()> {
         std::fs::create_dir_all(&self.root)
             .with_context(|| format!("cannot create {}", self.root.display()))?;
         let head_path = self.header();
@@ -204,6 +258,7 @@ impl ResultsDir {
             jobs: study.jobs.len(),
             grid_points: study.points.len(),
             study: study.spec.clone(),
+            extends: Vec::new(),
         };
         write_json_atomic(&head_path, &head)
     }
