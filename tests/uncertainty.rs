@@ -68,6 +68,16 @@ fn half_width(xs: &[f64]) -> f64 {
 fn adaptive_rounds_stop_where_the_target_is_first_met_whatever_the_run_layout() {
     let tmp = tempfile::tempdir().unwrap();
     let study = write(tmp.path(), "a.json", &adaptive_study());
+    // the plan states the least (first rounds) and the most jobs
+    let a = tbi()
+        .args(["plan", study.to_str().unwrap(), "--no-calibrate"])
+        .assert()
+        .success();
+    let plan = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+    assert!(
+        plan.contains("40 jobs in the first rounds (the least), at most 120"),
+        "{plan}"
+    );
     let one = tmp.path().join("one");
     run(&study, &one, &["--threads", "1"]);
     let want = std::fs::read(one.join("summary.csv")).unwrap();

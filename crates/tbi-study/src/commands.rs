@@ -336,6 +336,19 @@ pub fn plan(file: &Path, threads: Option<usize>, calibrate: bool) -> anyhow::Res
         random
     )?;
     writeln!(o, "jobs         {}", study.jobs.len())?;
+    // adaptive samples: the first rounds are the least a study runs, max per point the most
+    let (least, most) = cost_range(&study);
+    if let crate::study::Samples::Adaptive(a) = &study.spec.samples {
+        let most_jobs: u64 = (0..study.points.len())
+            .map(|p| if study.point_sampled(p) { a.max } else { 1 })
+            .sum();
+        writeln!(
+            o,
+            "adaptive     {} jobs in the first rounds (the least), at most {most_jobs} ({:.1}× the cost of the least)",
+            study.jobs.len(),
+            most / least.max(f64::MIN_POSITIVE)
+        )?;
+    }
     let steps = study.total_steps();
     writeln!(o, "time steps   {steps}")?;
     if calibrate {
@@ -361,9 +374,33 @@ pub fn plan(file: &Path, threads: Option<usize>, calibrate: bool) -> anyhow::Res
                 est.batch_factor,
                 human_time(est.longest_batch_s)
             )?;
+            if most > least {
+                writeln!(
+                    o,
+                    "estimate     at most {} if every point runs to its max samples",
+                    human_time(est.wall_s * most / least)
+                )?;
+            }
         }
     }
     Ok(0)
+}
+
+/// The estimated cost of the study's jobs as they are (under adaptive samples the first rounds:
+/// the least) and with every sampled point at its most samples.
+fn cost_range(study: &Study) -> (f64, f64) {
+    let least: f64 = study.jobs.iter().map(|j| study.point_cost[j.point]).sum();
+    let most: f64 = (0..study.points.len())
+        .map(|p| {
+            let n = if study.point_sampled(p) {
+                study.spec.samples.most()
+            } else {
+                1
+            };
+            study.point_cost[p] * n as f64
+        })
+        .sum();
+    (least, most.max(least))
 }
 
 /// A wall-time estimate of a study.
