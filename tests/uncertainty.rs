@@ -524,3 +524,97 @@ fn an_adaptive_study_extends_to_a_higher_max_and_new_targets_but_not_an_lhs_samp
     assert!(String::from_utf8_lossy(&a.get_output().stderr)
         .contains("Latin hypercube spans all the samples"));
 }
+
+#[test]
+fn a_saltelli_study_gives_sobol_indices_equal_to_a_recomputation_from_its_records() {
+    let tmp = tempfile::tempdir().unwrap();
+    let n = 12usize;
+    let s = json!({
+        "name": "saltelli", "seed": 4, "samples": n, "design": "saltelli",
+        "base": {"vehicle": {"cars": 1}, "bridge": {"modes": 4}, "track": {"random": {"class": 4}}},
+        "random_parameters": [
+            {"path": "bridge.damping_ratio", "distribution": {"uniform": {"low": 0.01, "high": 0.04}}},
+            {"path": "bridge.mass_per_length_kg_m", "distribution": {"lognormal": {"mean": 25000.0, "std": 2500.0}}}
+        ],
+        "grid": [{"path": "speed_m_s", "values": [70.0]}]
+    });
+    let f = write(tmp.path(), "s.json", &s);
+    let out = tmp.path().join("o");
+    run(&f, &out, &[]);
+    let recs = records_by_key(&out.join("jobs.jsonl"));
+    let d = 2;
+    assert_eq!(recs.len(), n * (d + 2));
+    let mut by_sample: Vec<&Value> = recs.values().collect();
+    by_sample.sort_by_key(|r| r["sample"].as_u64().unwrap());
+    let paths = ["bridge.damping_ratio", "bridge.mass_per_length_kg_m"];
+    let x = |r: &Value, k: usize| r["random"][paths[k]].as_f64().unwrap();
+    let (mut ya, mut yb, mut yab) = (Vec::new(), Vec::new(), vec![Vec::new(); d]);
+    for row in by_sample.chunks(d + 2) {
+        let (a, b) = (row[0], row[1]);
+        // one roughness per row; AB(i) is A with column i from B
+        assert!(row.iter().all(|r| r["seed"] == a["seed"]));
+        for i in 0..d {
+            for k in 0..d {
+                let want = if k == i { x(b, k) } else { x(a, k) };
+                assert_eq!(x(row[2 + i], k), want);
+            }
+        }
+        let daf = |r: &Value| r["summary"]["daf"].as_f64().unwrap();
+        ya.push(daf(a));
+        yb.push(daf(b));
+        for i in 0..d {
+            yab[i].push(daf(row[2 + i]));
+        }
+    }
+    // Jansen's total and Saltelli's first-order estimators written out again
+    let all: Vec<f64> = ya.iter().chain(&yb).copied().collect();
+    let m = all.iter().sum::<f64>() / all.len() as f64;
+    let v = all.iter().map(|y| (y - m).powi(2)).sum::<f64>() / (all.len() as f64 - 1.0);
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let sob = &summary["points"][0]["sobol"]["daf"];
+    assert_eq!(sob["rows"], json!(n));
+    for i in 0..d {
+        let total: f64 =
+            (0..n).map(|r| (ya[r] - yab[i][r]).powi(2)).sum::<f64>() / (2.0 * n as f64) / v;
+        let first: f64 = (0..n)
+            .map(|r| (yb[r] - m) * (yab[i][r] - ya[r]))
+            .sum::<f64>()
+            / n as f64
+            / v;
+        let ix = &sob["indices"][paths[i]];
+        // the same sums, possibly in another order: equal to rounding (12 terms of O(1e-3))
+        assert!(
+            (ix["total"]["value"].as_f64().unwrap() - total).abs() < 1e-12,
+            "{ix}"
+        );
+        assert!(
+            (ix["first"]["value"].as_f64().unwrap() - first).abs() < 1e-12,
+            "{ix}"
+        );
+        let (lo, hi) = (
+            ix["total"]["ci95_low"].as_f64().unwrap(),
+            ix["total"]["ci95_high"].as_f64().unwrap(),
+        );
+        assert!(lo <= total && total <= hi && lo >= 0.0, "{ix}");
+    }
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("## Sobol indices") && out.join("plots/sobol_daf_0.svg").exists());
+    // the design needs random parameters and a fixed count
+    let mut bad = s.clone();
+    bad["samples"] = json!({"min": 4, "max": 8, "batch": 2, "until": [{"metric": "daf", "ci95_half_width": 0.1}]});
+    let g = write(tmp.path(), "bad.json", &bad);
+    let a = tbi()
+        .args([
+            "run",
+            g.to_str().unwrap(),
+            "--out",
+            tmp.path().join("b").to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .code(2);
+    assert!(
+        String::from_utf8_lossy(&a.get_output().stderr).contains("fixed number of base samples")
+    );
+}

@@ -275,6 +275,11 @@ pub fn plan(file: &Path, threads: Option<usize>, calibrate: bool) -> anyhow::Res
     writeln!(o, "study        {}", study.spec.name)?;
     writeln!(o, "seed         {}", study.spec.seed)?;
     match &study.spec.samples {
+        crate::study::Samples::Fixed(n) if study.jobs_per_sample() > 1 => writeln!(
+            o,
+            "samples      {n} base rows of the Saltelli design per grid point, {} jobs each",
+            study.jobs_per_sample()
+        )?,
         crate::study::Samples::Fixed(n) => writeln!(
             o,
             "samples      {n} per grid point with random roughness or parameters"
@@ -305,6 +310,7 @@ pub fn plan(file: &Path, threads: Option<usize>, calibrate: bool) -> anyhow::Res
             match study.spec.design {
                 crate::design::Design::Mc => "Monte Carlo",
                 crate::design::Design::Lhs => "Latin hypercube",
+                crate::design::Design::Saltelli => "Saltelli design for Sobol indices",
             }
         )?;
     }
@@ -393,7 +399,7 @@ fn cost_range(study: &Study) -> (f64, f64) {
     let most: f64 = (0..study.points.len())
         .map(|p| {
             let n = if study.point_sampled(p) {
-                study.spec.samples.most()
+                study.most_jobs_per_point()
             } else {
                 1
             };

@@ -62,6 +62,9 @@ pub enum Design {
     Mc,
     /// A Latin hypercube over the samples of a point (each adaptive round its own).
     Lhs,
+    /// Saltelli's design for Sobol indices: `samples` base rows, d + 2 jobs each
+    /// ([`crate::sobol`]).
+    Saltelli,
 }
 
 fn std_normal() -> Normal {
@@ -200,9 +203,14 @@ fn keyed(label: &str, words: &[u64]) -> ChaCha8Rng {
 
 /// The uniform numbers of `sample` under plain Monte Carlo, one per parameter.
 pub fn mc_uniforms(seed: u64, sample: u64, dims: usize) -> Vec<f64> {
-    let mut r = keyed("tbi random_parameters mc", &[seed]);
-    r.set_stream(sample);
-    (0..dims).map(|_| unit(r.next_u64())).collect()
+    keyed_uniforms("tbi random_parameters mc", seed, sample, dims)
+}
+
+/// `count` uniform numbers of stream `stream` of ChaCha8 keyed by sha256(label ‖ seed).
+pub fn keyed_uniforms(label: &str, seed: u64, stream: u64, count: usize) -> Vec<f64> {
+    let mut r = keyed(label, &[seed]);
+    r.set_stream(stream);
+    (0..count).map(|_| unit(r.next_u64())).collect()
 }
 
 /// The uniform numbers of the `size` samples of the Latin hypercube that starts at sample

@@ -19,5 +19,6 @@ pub mod records;
 pub mod report;
 pub mod results;
 pub mod runner;
+pub mod sobol;
 pub mod stats;
 pub mod study;

@@ -120,6 +120,11 @@ pub struct PointSummary {
     /// parameters; null below three samples or for a constant metric).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spearman: Option<Map<String, Value>>,
+    /// Under the Saltelli design: metric → random parameter → first-order and total Sobol
+    /// indices with bootstrap intervals ([`crate::sobol`]; null below three complete rows),
+    /// and `rows`, the complete rows used.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sobol: Option<Map<String, Value>>,
     /// Adaptive samples: the samples used and the targets reached (absent with a fixed number).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub adaptive: Option<AdaptivePoint>,
@@ -331,6 +336,8 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
             }
             _ => None,
         };
+        let sobol = (study.spec.design == crate::design::Design::Saltelli)
+            .then(|| sobol_of_point(study, &ok[p]));
         points.push(PointSummary {
             index: p,
             labels: study.point_labels(p),
@@ -347,6 +354,7 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
             stats: st,
             adaptive,
             spearman: sensitivity,
+            sobol,
         });
     }
     let jobs_ok = points.iter().map(|p| p.n_ok).sum();
@@ -390,6 +398,60 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
             })
             .collect(),
     })
+}
+
+/// The Sobol indices of every metric at one point from its successful jobs (sample, values):
+/// the rows of the Saltelli design whose d + 2 jobs all succeeded with finite values.
+fn sobol_of_point(study: &Study, ok: &[(u64, Vec<f64>)]) -> Map<String, Value> {
+    let d = study.spec.random_parameters.len();
+    let k = d + 2;
+    let by_sample: HashMap<u64, &Vec<f64>> = ok.iter().map(|(s, v)| (*s, v)).collect();
+    let rows = ok
+        .iter()
+        .map(|(s, _)| s / k as u64)
+        .max()
+        .map_or(0, |r| r + 1);
+    let mut out = Map::new();
+    for (mi, m) in METRICS.iter().enumerate() {
+        let (mut ya, mut yb) = (Vec::new(), Vec::new());
+        let mut yab: Vec<Vec<f64>> = vec![Vec::new(); d];
+        for r in 0..rows {
+            let vals: Option<Vec<f64>> = (0..k as u64)
+                .map(|role| {
+                    by_sample
+                        .get(&(r * k as u64 + role))
+                        .map(|v| v[mi])
+                        .filter(|x| x.is_finite())
+                })
+                .collect();
+            if let Some(v) = vals {
+                ya.push(v[0]);
+                yb.push(v[1]);
+                for i in 0..d {
+                    yab[i].push(v[2 + i]);
+                }
+            }
+        }
+        let ix = crate::sobol::sobol_indices(&ya, &yb, &yab, study.spec.seed);
+        let per: Map<String, Value> = study
+            .spec
+            .random_parameters
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let v = ix
+                    .as_ref()
+                    .and_then(|ix| serde_json::to_value(ix[i]).ok())
+                    .unwrap_or(Value::Null);
+                (r.path.clone(), v)
+            })
+            .collect();
+        let mut entry = Map::new();
+        entry.insert("rows".into(), Value::from(ya.len()));
+        entry.insert("indices".into(), Value::Object(per));
+        out.insert(m.name.to_string(), Value::Object(entry));
+    }
+    out
 }
 
 /// The statistics and characteristic values of one metric at one point as a JSON object (null

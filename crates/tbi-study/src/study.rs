@@ -485,6 +485,28 @@ fn check_samples(s: &Samples) -> Result<(), String> {
 /// Check the `random_parameters`: paths into the case that take a float, set by no axis,
 /// valid distributions.
 fn check_random_parameters(spec: &StudySpec, axes: &[Axis]) -> Result<(), String> {
+    if spec.design != Design::Mc && spec.random_parameters.is_empty() {
+        return Err(format!(
+            "field `design`: `{}` samples random parameters, and `random_parameters` is empty",
+            serde_json::to_value(spec.design)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default()
+        ));
+    }
+    if spec.design == Design::Saltelli {
+        match spec.samples {
+            Samples::Fixed(n) if n >= 3 => {}
+            Samples::Fixed(n) => {
+                return Err(format!(
+                    "field `samples`: the Saltelli design needs at least 3 base samples, got {n}"
+                ))
+            }
+            Samples::Adaptive(_) => {
+                return Err("field `samples`: the Saltelli design takes a fixed number of base samples (each runs d + 2 jobs), not adaptive rounds".into())
+            }
+        }
+    }
     let mut seen = BTreeMap::new();
     for (i, r) in spec.random_parameters.iter().enumerate() {
         let at = format!("random_parameters[{i}]");
@@ -553,6 +575,9 @@ fn sample_values(spec: &StudySpec) -> Vec<Vec<f64>> {
     match spec.design {
         Design::Mc => (0..spec.samples.most())
             .map(|i| to_values(&crate::design::mc_uniforms(spec.seed, i, dims)))
+            .collect(),
+        Design::Saltelli => (0..spec.samples.most() * (dims as u64 + 2))
+            .map(|i| to_values(&crate::sobol::saltelli_uniforms(spec.seed, i, dims)))
             .collect(),
         Design::Lhs => spec
             .samples
@@ -794,7 +819,7 @@ impl Study {
         }
         for p in 0..total {
             let samples = if study.point_sampled(p) {
-                study.spec.samples.first()
+                study.spec.samples.first() * study.jobs_per_sample()
             } else {
                 1
             };
@@ -818,6 +843,21 @@ impl Study {
         Ok(study)
     }
 
+    /// Jobs per sample: d + 2 under the Saltelli design (a row of A, of B and of each AB⁽ⁱ⁾,
+    /// [`crate::sobol`]), else 1.
+    pub fn jobs_per_sample(&self) -> u64 {
+        if self.spec.design == Design::Saltelli {
+            self.spec.random_parameters.len() as u64 + 2
+        } else {
+            1
+        }
+    }
+
+    /// The most jobs a sampled grid point can run.
+    pub fn most_jobs_per_point(&self) -> u64 {
+        self.spec.samples.most() * self.jobs_per_sample()
+    }
+
     /// Whether grid point `p` runs samples (random roughness or random parameters).
     pub fn point_sampled(&self, p: usize) -> bool {
         self.point_random[p] || !self.spec.random_parameters.is_empty()
@@ -835,7 +875,8 @@ impl Study {
         Job {
             point: p,
             sample: s,
-            seed: self.point_random[p].then(|| sample_seed(self.spec.seed, s)),
+            seed: self.point_random[p]
+                .then(|| sample_seed(self.spec.seed, s / self.jobs_per_sample())),
             keep_history: self
                 .spec
                 .keep_history

@@ -498,6 +498,7 @@ pub fn build_report(
     figures.extend(span_daf_figure(study, &lay, records, &xlabel, &vlines)?);
     figures.extend(effect_figures(study, summary, &lay, &xname)?);
     figures.extend(history_figures(study, dir)?);
+    figures.extend(sobol_figures(study, summary)?);
     for (title, stem, svg) in figures {
         doc.figure(title, dir.plot_relative(&stem), svg);
     }
@@ -510,6 +511,7 @@ pub fn build_report(
         table_adaptive(study, summary),
         table_characteristic(study, summary),
         table_spearman(study, summary),
+        table_sobol(study, summary),
         // every grid point, up to a size a reader scrolls through (summary.csv has them all)
         (summary.points.len() <= MAX_POINTS_TABLE).then(|| table_points(study, summary)),
     ]
@@ -900,6 +902,121 @@ fn table_spearman(study: &Study, s: &StudySummary) -> Option<Table> {
         rows,
         left_cols: 1 + study.axes.len(),
     })
+}
+
+/// The Sobol index `which` (`first`/`total`) of a metric and parameter at a point: (value,
+/// low, high).
+fn sobol_index(
+    pt: &crate::stats::PointSummary,
+    metric: &str,
+    path: &str,
+    which: &str,
+) -> Option<(f64, f64, f64)> {
+    let ix = pt
+        .sobol
+        .as_ref()?
+        .get(metric)?
+        .get("indices")?
+        .get(path)?
+        .get(which)?;
+    let f = |k: &str| ix.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+    Some((f("value"), f("ci95_low"), f("ci95_high")))
+}
+
+/// Sobol indices (Saltelli design): first-order and total per parameter, with intervals.
+fn table_sobol(study: &Study, s: &StudySummary) -> Option<Table> {
+    if study.spec.design != crate::design::Design::Saltelli {
+        return None;
+    }
+    let params = &study.spec.random_parameters;
+    let mut head: Vec<String> = vec!["point".into()];
+    head.extend(study.axes.iter().map(|a| x_label(&a.name)));
+    head.extend(
+        [
+            "metric",
+            "parameter",
+            "rows",
+            "S first order [95 %]",
+            "S total [95 %]",
+        ]
+        .map(String::from),
+    );
+    let fmt = |x: Option<(f64, f64, f64)>| {
+        x.map_or("–".into(), |(v, l, h)| format!("{v:.3} [{l:.3}, {h:.3}]"))
+    };
+    let mut rows = Vec::new();
+    for p in point_rows(study, s) {
+        let pt = &s.points[p];
+        for m in KEY_METRICS {
+            let used = pt
+                .sobol
+                .as_ref()
+                .and_then(|x| x.get(m))
+                .and_then(|x| x.get("rows"))
+                .and_then(|x| x.as_u64())
+                .unwrap_or(0);
+            for r in params {
+                let mut row = vec![p.to_string()];
+                row.extend(pt.labels.iter().cloned());
+                row.push(metric_label(m));
+                row.push(r.path.clone());
+                row.push(used.to_string());
+                row.push(fmt(sobol_index(pt, m, &r.path, "first")));
+                row.push(fmt(sobol_index(pt, m, &r.path, "total")));
+                rows.push(row);
+            }
+        }
+    }
+    Some(Table {
+        title: "Sobol indices".into(),
+        note: "First-order (Saltelli 2010) and total (Jansen) Sobol indices from the Saltelli design, with 95 % bootstrap intervals (1000 resamplings of the rows). The roughness of a row is held fixed within it: the total index is that of the parameter with the roughness among the other inputs; the first-order index includes the parameter's interaction with the roughness; 1 − Σ total bounds from below the share of the roughness alone.".into(),
+        head,
+        rows,
+        left_cols: 3 + study.axes.len(),
+    })
+}
+
+/// Bar plots of the Sobol indices of the key metrics, one per metric at the first sampled
+/// point of each series (all points' indices are in summary.json).
+fn sobol_figures(study: &Study, s: &StudySummary) -> anyhow::Result<Vec<(String, String, String)>> {
+    if study.spec.design != crate::design::Design::Saltelli {
+        return Ok(Vec::new());
+    }
+    let params = &study.spec.random_parameters;
+    let cats: Vec<String> = params.iter().map(|r| r.path.clone()).collect();
+    let mut out = Vec::new();
+    for p in point_rows(study, s).take(4) {
+        let pt = &s.points[p];
+        for m in KEY_METRICS {
+            let group = |which: &str, name: &str| {
+                let v: Vec<(f64, f64, f64)> = params
+                    .iter()
+                    .map(|r| {
+                        sobol_index(pt, m, &r.path, which).unwrap_or((f64::NAN, f64::NAN, f64::NAN))
+                    })
+                    .collect();
+                plot::Bars {
+                    name: name.into(),
+                    y: v.iter().map(|x| x.0).collect(),
+                    lo: v.iter().map(|x| x.1).collect(),
+                    hi: v.iter().map(|x| x.2).collect(),
+                }
+            };
+            let title = format!(
+                "Sobol indices of {} at {}",
+                metric_label(m),
+                study.point_text(p)
+            );
+            let svg = plot::bars_svg(
+                &title,
+                "Sobol index [-]",
+                &cats,
+                &[group("first", "first order"), group("total", "total")],
+            )?;
+            out.push((title, format!("sobol_{m}_{p}"), svg));
+        }
+    }
+    Ok(out)
 }
 
 fn point_table_metrics() -> impl Iterator<Item = &'static metrics::Metric> {

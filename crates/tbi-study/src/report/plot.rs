@@ -202,3 +202,100 @@ pub fn plot_svg(
     }
     Ok(svg)
 }
+
+/// One group of bars (e.g. the first-order indices) over the categories of a bar chart, with
+/// optional error bars.
+pub struct Bars {
+    pub name: String,
+    pub y: Vec<f64>,
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+}
+
+/// Draw a grouped bar chart with error bars as an SVG string: one group of bars per category
+/// (x axis), one colour per [`Bars`].
+pub fn bars_svg(
+    title: &str,
+    ylabel: &str,
+    categories: &[String],
+    groups: &[Bars],
+) -> anyhow::Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (860, 460)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let vals = groups
+            .iter()
+            .flat_map(|g| g.y.iter().chain(&g.lo).chain(&g.hi).copied())
+            .filter(|v| v.is_finite());
+        let (lo, hi) = vals.fold((0.0f64, 1.0f64), |(a, b), v| (a.min(v), b.max(v)));
+        let n = categories.len().max(1);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..n as f64, (lo - 0.05)..(hi + 0.1))
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        let cats = categories.to_vec();
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(n * 2 + 1)
+            .x_label_formatter(&move |x: &f64| {
+                let i = x.floor() as usize;
+                if (x - i as f64 - 0.5).abs() < 1e-6 {
+                    cats.get(i).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            })
+            .y_desc(ylabel)
+            .label_style(("sans-serif", 13))
+            .light_line_style(RGBColor(238, 238, 238))
+            .draw()
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        let ng = groups.len().max(1) as f64;
+        let width = 0.8 / ng;
+        for (gi, g) in groups.iter().enumerate() {
+            let color = PALETTE[gi % PALETTE.len()];
+            let x = |c: usize| c as f64 + 0.1 + gi as f64 * width;
+            chart
+                .draw_series(g.y.iter().enumerate().filter(|(_, y)| y.is_finite()).map(
+                    |(c, &y)| {
+                        Rectangle::new(
+                            [(x(c), 0.0), (x(c) + width * 0.9, y)],
+                            color.mix(0.8).filled(),
+                        )
+                    },
+                ))
+                .map_err(|e| anyhow::anyhow!("{e}"))?
+                .label(g.name.clone())
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 14, y + 5)], color.filled())
+                });
+            for c in 0..g.y.len() {
+                let (l, h) = (g.lo[c], g.hi[c]);
+                if l.is_finite() && h.is_finite() {
+                    let xm = x(c) + width * 0.45;
+                    chart
+                        .draw_series(std::iter::once(PathElement::new(
+                            vec![(xm, l), (xm, h)],
+                            BLACK.stroke_width(1),
+                        )))
+                        .map_err(|e| anyhow::anyhow!("{e}"))?;
+                }
+            }
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    Ok(svg)
+}
