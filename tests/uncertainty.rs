@@ -253,6 +253,18 @@ fn random_parameters_are_recorded_common_to_the_grid_points_and_stratified_by_lh
                 );
             }
         }
+        // the columnar export carries them as columns
+        tbi()
+            .args(["export", out.to_str().unwrap(), "--format", "csv"])
+            .assert()
+            .success();
+        for row in csv_rows(&out.join("jobs.csv")) {
+            let r = &recs[&row["key"]];
+            for path in ["bridge.damping_ratio", "bridge.mass_per_length_kg_m"] {
+                let got: f64 = row[&format!("random.{path}")].parse().unwrap();
+                assert_eq!(got, r["random"][path].as_f64().unwrap());
+            }
+        }
         // the parameters reach the model: the DAFs of the samples differ
         let dafs: Vec<f64> = recs
             .values()

@@ -2,7 +2,8 @@
 //! typed columnar tables (`docs/records.md`, "Columnar exports").
 //!
 //! * `jobs.parquet` / `jobs.csv`: one row per job record in job order: `key`, `status`,
-//!   `sample`, `seed`, `error`, then every grid parameter as `param.<path>` and every summary
+//!   `sample`, `seed`, `error`, then every grid parameter as `param.<path>`, every random
+//!   design parameter as `random.<path>` and every summary
 //!   field, nested objects flattened with dotted names (`cars.0.max_body_accel_m_s2`), lists of
 //!   numbers as list columns (Parquet) or JSON text (CSV).
 //! * `summary.parquet`: `summary.csv` with typed columns.
@@ -107,6 +108,12 @@ pub fn jobs_table(dir: &ResultsDir) -> anyhow::Result<Table> {
                 _ => x.clone(),
             };
             row.insert(name, cell);
+        }
+        // the random design parameters of the sample
+        for (k, x) in r.random.iter().flatten() {
+            let name = format!("random.{k}");
+            t.push_col(&name);
+            row.insert(name, x.clone());
         }
         if let Some(s) = &r.summary {
             let mut flat = Vec::new();
