@@ -224,7 +224,23 @@ fn threads_do_not_change_results_and_added_values_keep_results() {
     for (k, v) in &r1 {
         assert_eq!(r3.get(k), Some(v), "job {k} changed when a speed was added");
     }
-    // a different study into the same folder is refused with exit 2
+    // a study that is not an extension (another seed) into the same folder is refused with
+    // exit 2, naming what differs; the one with an added speed extends it
+    let mut other = small_study();
+    other["seed"] = json!(8);
+    let study4 = write(tmp.path(), "s4.json", &other);
+    tbi()
+        .args([
+            "run",
+            study4.to_str().unwrap(),
+            "--out",
+            d1.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("different study"))
+        .stderr(predicates::str::contains("`seed` differs"));
     tbi()
         .args([
             "run",
@@ -234,8 +250,8 @@ fn threads_do_not_change_results_and_added_values_keep_results() {
             "-q",
         ])
         .assert()
-        .code(2)
-        .stderr(predicates::str::contains("different study"));
+        .success();
+    assert_eq!(records(&d1), r3);
 }
 
 #[test]

@@ -139,7 +139,7 @@ fn adaptive_rounds_stop_where_the_target_is_first_met_whatever_the_run_layout() 
         std::fs::read(one.join("jobs.jsonl")).unwrap()
     );
 
-    // SIGKILL after the first records, then resume
+    // SIGKILL in the second round (after 45 records: the first rounds are 5 × 8), then resume
     let part = tmp.path().join("part");
     let bin = assert_cmd::cargo::cargo_bin("tbi");
     let mut child = StdCommand::new(&bin)
@@ -161,7 +161,7 @@ fn adaptive_rounds_stop_where_the_target_is_first_met_whatever_the_run_layout() 
     while std::fs::read_to_string(&jobs)
         .map(|t| t.lines().count())
         .unwrap_or(0)
-        < 3
+        < 45
         && t0.elapsed() < Duration::from_secs(60)
     {
         std::thread::sleep(Duration::from_millis(2));
@@ -316,7 +316,17 @@ fn bad_adaptive_and_random_parameter_input_exits_2_naming_the_field() {
             json!({"random_parameters": [{"path": "bridge.no_such_field", "distribution": {"uniform": {"low": 4.0, "high": 8.0}}}]}),
             "no_such_field",
         ),
-        (json!({"design": "sobol"}), "design"),
+        (json!({"design": "sobol"}), "unknown variant `sobol`"),
+        (json!({"design": "lhs"}), "`random_parameters` is empty"),
+        (
+            json!({"design": "saltelli"}),
+            "`random_parameters` is empty",
+        ),
+        (json!({"samples": 2.5}), "whole number"),
+        (
+            json!({"samples": {"min": 5, "max": 10, "batch": 2, "untill": []}}),
+            "unknown field `untill`",
+        ),
     ];
     for (i, (extra, needle)) in cases.into_iter().enumerate() {
         let mut s = base.clone();
@@ -497,6 +507,14 @@ fn an_adaptive_study_extends_to_a_higher_max_and_new_targets_but_not_an_lhs_samp
         std::fs::read(fresh.join("summary.csv")).unwrap(),
         std::fs::read(dir.join("summary.csv")).unwrap()
     );
+    // an adaptive study may keep the history of a sample of a later round
+    let mut keep = s.clone();
+    keep["keep_history"] = json!([{"speed_m_s": 40.0, "sample": 20}]);
+    let k = write(tmp.path(), "keep.json", &keep);
+    tbi()
+        .args(["plan", k.to_str().unwrap(), "--no-calibrate"])
+        .assert()
+        .success();
     // min and batch fixed; an LHS study's fixed count cannot grow
     let mut bad = s.clone();
     bad["samples"]["batch"] = json!(8);
@@ -535,6 +553,27 @@ fn an_adaptive_study_extends_to_a_higher_max_and_new_targets_but_not_an_lhs_samp
         .code(2);
     assert!(String::from_utf8_lossy(&a.get_output().stderr)
         .contains("Latin hypercube spans all the samples"));
+    // nor an adaptive LHS study's max when its last round is short (another hypercube)
+    let mut short = lhs.clone();
+    short["samples"] = json!({"min": 4, "max": 10, "batch": 4,
+                              "until": [{"metric": "daf", "ci95_half_width": 1e-9}]});
+    let sh = write(tmp.path(), "short.json", &short);
+    let sd = tmp.path().join("short");
+    run(&sh, &sd, &[]);
+    assert_eq!(records_by_key(&sd.join("jobs.jsonl")).len(), 10);
+    short["samples"]["max"] = json!(12);
+    let sh2 = write(tmp.path(), "short2.json", &short);
+    let a = tbi()
+        .args([
+            "run",
+            sh2.to_str().unwrap(),
+            "--out",
+            sd.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .code(2);
+    assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("last round (2 samples)"));
 }
 
 #[test]
@@ -563,8 +602,10 @@ fn a_saltelli_study_gives_sobol_indices_equal_to_a_recomputation_from_its_record
     let (mut ya, mut yb, mut yab) = (Vec::new(), Vec::new(), vec![Vec::new(); d]);
     for row in by_sample.chunks(d + 2) {
         let (a, b) = (row[0], row[1]);
-        // one roughness per row; AB(i) is A with column i from B
+        // one roughness per row (the seed of sample `row`); AB(i) is A with column i from B
         assert!(row.iter().all(|r| r["seed"] == a["seed"]));
+        let b_row = row[0]["sample"].as_u64().unwrap() / (d as u64 + 2);
+        assert_eq!(a["seed"], json!(tbi_study::study::sample_seed(4, b_row)));
         for i in 0..d {
             for k in 0..d {
                 let want = if k == i { x(b, k) } else { x(a, k) };
@@ -629,4 +670,50 @@ fn a_saltelli_study_gives_sobol_indices_equal_to_a_recomputation_from_its_record
     assert!(
         String::from_utf8_lossy(&a.get_output().stderr).contains("fixed number of base samples")
     );
+}
+
+#[test]
+fn a_merged_sharded_folder_extends_and_its_shards_then_refuse_the_new_study() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = json!({"name": "m", "seed": 2, "samples": 3,
+        "base": {"vehicle": {"cars": 1}, "bridge": {"modes": 4}, "track": {"random": {"class": 4}}},
+        "grid": [{"path": "speed_m_s", "values": [50.0, 60.0]}]});
+    let f = write(tmp.path(), "s.json", &s);
+    let dir = tmp.path().join("d");
+    // unmerged shards: no extension
+    run(&f, &dir, &["--shard", "0/2"]);
+    let mut ext = s.clone();
+    ext["samples"] = json!(5);
+    let g = write(tmp.path(), "ext.json", &ext);
+    let a = tbi()
+        .args([
+            "run",
+            g.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+            "-q",
+        ])
+        .assert()
+        .code(2);
+    assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("merge them first"));
+    run(&f, &dir, &["--shard", "1/2"]);
+    tbi()
+        .args(["merge", dir.to_str().unwrap()])
+        .assert()
+        .success();
+    run(&g, &dir, &[]);
+    assert_eq!(records_by_key(&dir.join("jobs.jsonl")).len(), 10);
+    let a = tbi()
+        .args([
+            "run",
+            g.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+            "--shard",
+            "0/2",
+            "-q",
+        ])
+        .assert()
+        .code(2);
+    assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("cut for another study"));
 }

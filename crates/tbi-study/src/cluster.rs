@@ -48,6 +48,14 @@ pub fn prepare_shards(study: &Study, dir: &ResultsDir, count: usize) -> anyhow::
     if meta_path.exists() {
         let have: ShardMeta = serde_json::from_str(&std::fs::read_to_string(&meta_path)?)
             .with_context(|| format!("{} is not a shard header", meta_path.display()))?;
+        if have.study_hash != study.hash {
+            return Err(InputError(format!(
+                "{}: its shards were cut for another study (hash {}…; the folder was extended since, or holds another study); run the extended study unsharded, or into another folder",
+                dir.root().display(),
+                &have.study_hash[..12.min(have.study_hash.len())]
+            ))
+            .into());
+        }
         if have.shards != count {
             return Err(InputError(format!(
                 "{} is sharded {} ways, not {count}; use --shard I/{} or another --out folder",

@@ -7,8 +7,9 @@
 //!   least the confidence γ; for p = γ = 0.95 it needs n ≥ 59 (r = n, the sample maximum), then
 //!   n ≥ 93 for the second largest, 124 for the third, …. Below 59 it is unavailable.
 //! * **Gumbel fit**: F(x) = exp(−exp(−(x − μ)/β)) by maximum likelihood (β solves
-//!   β = x̄ − Σ xᵢ e^{−xᵢ/β} / Σ e^{−xᵢ/β}, Newton's method from the moment estimate
-//!   β₀ = s√6/π; μ = −β ln(n⁻¹ Σ e^{−xᵢ/β})), its fractiles x_p = μ − β ln(−ln p), and two
+//!   β = x̄ − Σ xᵢ e^{−xᵢ/β} / Σ e^{−xᵢ/β}, by Newton's method from the moment estimate
+//!   β₀ = s√6/π inside a bracket of the root, bisecting when a step leaves it — plain Newton can
+//!   cycle on skewed samples; μ = −β ln(n⁻¹ Σ e^{−xᵢ/β})), its fractiles x_p = μ − β ln(−ln p), and two
 //!   figures of fit: the Kolmogorov–Smirnov distance D between the fitted and the empirical
 //!   distribution and the probability-plot correlation coefficient (the correlation of the
 //!   sorted values with the fitted quantiles at the Gringorten positions (i − 0.44)/(n + 0.12)).
@@ -81,30 +82,58 @@ pub fn gumbel_fit(xs: &[f64]) -> Option<Gumbel> {
     if s.is_nan() || s <= 0.0 {
         return None;
     }
-    // centred on the mean for range; the ML equation is shift-invariant in β
+    // centred on the mean; the weights w = exp(−(z − z_min)/β) ≤ 1 never overflow, and the
+    // ratio Σ z w / Σ w does not depend on the shift
     let z: Vec<f64> = xs.iter().map(|x| x - mean).collect();
-    // g(β) = β − z̄ + Σ z e^{−z/β} / Σ e^{−z/β}, z̄ = 0
+    let zmin = z.iter().copied().fold(f64::INFINITY, f64::min);
+    // g(β) = β + Σ z w / Σ w (z̄ = 0) is increasing, g(0⁺) = z_min < 0 < g(∞) = ∞; its root is
+    // the ML β. Newton's step inside a bracket, bisection when the step leaves it.
     let g = |b: f64| -> (f64, f64) {
         let (mut s0, mut s1, mut s2) = (0.0, 0.0, 0.0);
         for &zi in &z {
-            let w = (-zi / b).exp();
+            let w = (-(zi - zmin) / b).exp();
             s0 += w;
             s1 += zi * w;
             s2 += zi * zi * w;
         }
         let r = s1 / s0;
-        // d/dβ (s1/s0) = (s2 s0 − s1²)/(β² s0²)
+        // d/dβ (s1/s0) = (s2 s0 − s1²)/(β² s0²) ≥ 0
         (b + r, 1.0 + (s2 * s0 - s1 * s1) / (b * b * s0 * s0))
     };
-    let mut b = s * 6f64.sqrt() / std::f64::consts::PI;
-    let mut converged = false;
-    for _ in 0..100 {
-        let (f, df) = g(b);
-        let mut nb = b - f / df;
-        if !nb.is_finite() || nb <= 0.0 {
-            nb = b / 2.0;
+    let b0 = s * 6f64.sqrt() / std::f64::consts::PI;
+    let (mut lo, mut hi) = (b0, b0);
+    while g(lo).0 > 0.0 {
+        lo /= 2.0;
+        if lo < 1e-300 {
+            return None;
         }
-        if (nb - b).abs() <= 1e-14 * b {
+    }
+    while g(hi).0 < 0.0 {
+        hi *= 2.0;
+        if !hi.is_finite() {
+            return None;
+        }
+    }
+    let mut b = b0;
+    let mut converged = false;
+    for _ in 0..200 {
+        let (f, df) = g(b);
+        if f == 0.0 {
+            converged = true;
+            break;
+        }
+        if f < 0.0 {
+            lo = b;
+        } else {
+            hi = b;
+        }
+        let newton = b - f / df;
+        let nb = if newton > lo && newton < hi && newton.is_finite() {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (nb - b).abs() <= 1e-14 * b || hi - lo <= 1e-15 * hi {
             b = nb;
             converged = true;
             break;
@@ -114,8 +143,9 @@ pub fn gumbel_fit(xs: &[f64]) -> Option<Gumbel> {
     if !converged {
         return None;
     }
-    let s0 = z.iter().map(|zi| (-zi / b).exp()).sum::<f64>() / nf;
-    let mu = mean - b * s0.ln();
+    // μ = x̄ − β ln(n⁻¹ Σ e^{−z/β}) = x̄ + z_min − β ln(n⁻¹ Σ w)
+    let s0 = z.iter().map(|zi| (-(zi - zmin) / b).exp()).sum::<f64>() / nf;
+    let mu = mean + zmin - b * s0.ln();
     let mut fit = Gumbel {
         mu,
         beta: b,
@@ -241,6 +271,22 @@ mod tests {
         let fu = gumbel_fit(&u).unwrap();
         assert!(fu.ks_d > 5.0 * f.ks_d && fu.ppcc < f.ppcc, "{fu:?}");
         assert!(gumbel_fit(&[1.0, 1.0, 1.0]).is_none() && gumbel_fit(&[1.0, 2.0]).is_none());
+        // a strongly left-skewed sample, on which plain Newton cycles between two values of β:
+        // the bracketed iteration converges and the likelihood equations hold
+        let mut skew = vec![1.0; 99];
+        skew.push(0.0);
+        let f = gumbel_fit(&skew).expect("converges");
+        let e: Vec<f64> = skew.iter().map(|x| (-(x - f.mu) / f.beta).exp()).collect();
+        let xbar = skew.iter().sum::<f64>() / 100.0;
+        let xw: f64 = skew.iter().zip(&e).map(|(x, w)| x * w).sum::<f64>() / 100.0;
+        let (r_mu, r_beta) = (e.iter().sum::<f64>() / 100.0 - 1.0, f.beta - (xbar - xw));
+        // measured 4.4e-16 and 8.3e-16; and the figures of fit say it is no Gumbel sample
+        // (D = 0.52, PPCC = 0.18)
+        assert!(
+            r_mu.abs() < 5e-15 && r_beta.abs() < 8e-15,
+            "{f:?}: {r_mu:e} {r_beta:e}"
+        );
+        assert!(f.ks_d > 0.4 && f.ppcc < 0.5);
     }
 
     #[test]

@@ -189,7 +189,8 @@ impl ResultsDir {
     /// As [`ResultsDir::prepare`], but a study that extends the folder's one
     /// ([`crate::study::extension_error`]) is accepted: the header takes the new study (the
     /// old hash kept in `extends`), and the finished records stay, their keys being content
-    /// hashes. A sharded folder is not extended (its shards were split for the old study).
+    /// hashes. A folder with unmerged shards is not extended (they were split for the old study);
+    /// a merged one is, by this run, and its shards then refuse the new study.
     pub fn prepare_or_extend(&self, study: &Study) -> anyhow::Result<bool> {
         let head_path = self.header();
         if !head_path.exists() {
@@ -211,11 +212,12 @@ impl ResultsDir {
             ))
             .into());
         }
-        if self.shards().exists() {
+        if self.shards().exists() && !self.jobs().exists() {
             return Err(InputError(format!(
-                "{}: {} extends the folder's study, but the folder is sharded; extend it with a plain `tbi run` after `tbi merge`, or into another folder",
+                "{}: {} extends the folder's study, but the folder holds unmerged shards; merge them first (`tbi merge {}`), then extend it with a plain `tbi run`",
                 self.root.display(),
-                study.file.display()
+                study.file.display(),
+                self.root.display()
             ))
             .into());
         }

@@ -258,19 +258,24 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
         ok[p].sort_by_key(|(s, _)| *s);
         failed[p].sort_by_key(|(s, _)| *s);
         let mut st = Map::new();
+        // the independent samples: under the Saltelli design only the rows of A (the B and
+        // AB rows of a row share its roughness, and parameters, with it)
+        let k = study.jobs_per_sample();
+        let independent: Vec<&(u64, Vec<f64>)> =
+            ok[p].iter().filter(|(smp, _)| smp % k == 0).collect();
         for (mi, m) in METRICS.iter().enumerate() {
-            let vals: Vec<f64> = ok[p]
+            let vals: Vec<f64> = independent
                 .iter()
                 .map(|(_, v)| v[mi])
                 .filter(|x| x.is_finite())
                 .collect();
-            st.insert(m.name.to_string(), metric_stats(&vals));
+            st.insert(m.name.to_string(), metric_stats(&vals, m.worst_is_min));
         }
         // Spearman rank correlation of every metric with every random parameter
         let sensitivity = (!study.spec.random_parameters.is_empty()).then(|| {
             let mut out = Map::new();
             for (mi, m) in METRICS.iter().enumerate() {
-                let pairs: Vec<(&[f64], f64)> = ok[p]
+                let pairs: Vec<(&[f64], f64)> = independent
                     .iter()
                     .filter(|(_, v)| v[mi].is_finite())
                     .map(|(smp, v)| (study.sample_values[*smp as usize].as_slice(), v[mi]))
@@ -324,12 +329,14 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
                 Some(AdaptivePoint {
                     samples: jobs_per_point[p],
                     target_met,
-                    state: if !complete {
-                        "running"
-                    } else if target_met {
+                    // a complete point short of max with a target unmet waits for its next
+                    // round (an interrupt between rounds)
+                    state: if target_met && complete {
                         "met"
-                    } else {
+                    } else if complete && jobs_per_point[p] as u64 >= a.max {
                         "max"
+                    } else {
+                        "running"
                     },
                     targets,
                 })
@@ -458,7 +465,12 @@ fn sobol_of_point(study: &Study, ok: &[(u64, Vec<f64>)]) -> Map<String, Value> {
 /// without values): [`Stats`], the distribution-free 95 %-confidence upper bound of the 95 %
 /// fractile (`p95_upper95`, null below 59 values) and the Gumbel fit (`gumbel_*`, null below
 /// three distinct values), [`crate::extremes`].
-fn metric_stats(vals: &[f64]) -> Value {
+///
+/// For a metric whose worst value is its minimum (a contact force) the characteristic values
+/// are those of the lower tail: the bound and the fit are those of −x, negated (the lower
+/// 95 %-confidence bound of the 5 % fractile; the 5 % and 1 % fractiles of a Gumbel fit of the
+/// minima; `gumbel_mu` and `gumbel_beta` are those of the fit of −x).
+fn metric_stats(vals: &[f64], worst_is_min: bool) -> Value {
     let Some(st) = stats(vals) else {
         return Value::Null;
     };
@@ -466,18 +478,20 @@ fn metric_stats(vals: &[f64]) -> Value {
         Ok(Value::Object(o)) => o,
         _ => return Value::Null,
     };
-    let mut sorted = vals.to_vec();
+    let sign = if worst_is_min { -1.0 } else { 1.0 };
+    let worst: Vec<f64> = vals.iter().map(|x| sign * x).collect();
+    let mut sorted = worst.clone();
     sorted.sort_by(f64::total_cmp);
     let num = |x: Option<f64>| x.filter(|x| x.is_finite()).map_or(Value::Null, Value::from);
     o.insert(
         "p95_upper95".into(),
-        num(crate::extremes::p95_upper95(&sorted)),
+        num(crate::extremes::p95_upper95(&sorted).map(|x| sign * x)),
     );
-    let g = crate::extremes::gumbel_fit(vals);
+    let g = crate::extremes::gumbel_fit(&worst);
     o.insert("gumbel_mu".into(), num(g.map(|g| g.mu)));
     o.insert("gumbel_beta".into(), num(g.map(|g| g.beta)));
-    o.insert("gumbel_p95".into(), num(g.map(|g| g.p95)));
-    o.insert("gumbel_p99".into(), num(g.map(|g| g.p99)));
+    o.insert("gumbel_p95".into(), num(g.map(|g| sign * g.p95)));
+    o.insert("gumbel_p99".into(), num(g.map(|g| sign * g.p99)));
     o.insert("gumbel_ks_d".into(), num(g.map(|g| g.ks_d)));
     o.insert("gumbel_ppcc".into(), num(g.map(|g| g.ppcc)));
     Value::Object(o)

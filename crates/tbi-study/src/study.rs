@@ -72,11 +72,31 @@ fn is_default<T: Default + PartialEq>(x: &T) -> bool {
 }
 
 /// The samples of a random grid point: a fixed number, or adaptive rounds.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Samples {
     Fixed(u64),
     Adaptive(AdaptiveSpec),
+}
+
+impl<'de> Deserialize<'de> for Samples {
+    /// A whole number, or an object read strictly as [`AdaptiveSpec`] (unknown fields named).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        match Value::deserialize(d)? {
+            Value::Number(n) => n.as_u64().map(Samples::Fixed).ok_or_else(|| {
+                D::Error::custom(format!(
+                    "`samples` must be a whole number >= 1 or an object {{min, max, batch, until}}, got {n}"
+                ))
+            }),
+            v @ Value::Object(_) => serde_json::from_value::<AdaptiveSpec>(v)
+                .map(Samples::Adaptive)
+                .map_err(|e| D::Error::custom(format!("adaptive `samples`: {e}"))),
+            other => Err(D::Error::custom(format!(
+                "`samples` must be a whole number >= 1 or an object {{min, max, batch, until}}, got {other}"
+            ))),
+        }
+    }
 }
 
 impl std::fmt::Display for Samples {
@@ -407,6 +427,18 @@ pub fn extension_error(old: &Study, new: &Study) -> Option<String> {
                     y.max, x.max
                 ));
             }
+            if y.max > x.max
+                && o.design == Design::Lhs
+                && !o.random_parameters.is_empty()
+                && (x.max - x.min) % x.batch != 0
+            {
+                return Some(format!(
+                    "`samples.max` grows from {} under `\"design\": \"lhs\"`, whose last round ({} samples) is shorter than `batch` ({}): a longer round is another Latin hypercube, so its samples would change; choose a `max` with (max − min) a multiple of `batch` from the start",
+                    x.max,
+                    (x.max - x.min) % x.batch,
+                    x.batch
+                ));
+            }
         }
         (a, b) => {
             return Some(format!(
@@ -652,9 +684,9 @@ pub fn job_key(params: &Map<String, Value>, sample: u64) -> String {
     job_key_random(params, sample, &Map::new())
 }
 
-/// Stable key of a job with random parameter values (path → value): without any, the same as
-/// [`job_key`]; with them, they are part of the hash, so a changed distribution or design
-/// gives new jobs.
+/// Stable key of a job with random design parameters, given what fixes their values
+/// ([`Study::random_identity`]): without any, the same as [`job_key`]; with them, a changed
+/// distribution, design or hypercube gives new jobs.
 pub fn job_key_random(
     params: &Map<String, Value>,
     sample: u64,
@@ -829,10 +861,17 @@ impl Study {
             }
         }
         for (i, entry) in keep.iter().enumerate() {
-            let hit = study
-                .jobs
-                .iter()
-                .any(|j| matches(entry, &study.point_params(j.point), j.sample));
+            // against every job the study can run (adaptive: up to max samples a point)
+            let sample = entry.get("sample").and_then(|v| v.as_u64());
+            let hit = (0..study.points.len()).any(|p| {
+                let most = if study.point_sampled(p) {
+                    study.most_jobs_per_point()
+                } else {
+                    1
+                };
+                let s = sample.unwrap_or(0);
+                s < most && matches(entry, &study.point_params(p), s)
+            });
             if !hit {
                 return Err(err(format!(
                     "field `keep_history[{i}]` ({}) matches no job of the study",
@@ -871,7 +910,7 @@ impl Study {
         } else {
             self.sample_values[s as usize].clone()
         };
-        let key = job_key_random(&params, s, &self.random_map(&random));
+        let key = job_key_random(&params, s, &self.random_identity(s));
         Job {
             point: p,
             sample: s,
@@ -885,6 +924,39 @@ impl Study {
             random,
             key,
         }
+    }
+
+    /// What fixes sample `s`'s random parameter values besides the study seed (which a folder
+    /// cannot change): the design, the parameters with their distributions and, for a Latin
+    /// hypercube, the round (first sample, size) `s` belongs to. Part of the job key instead of
+    /// the values themselves, whose last bits come from the platform's `ln`/`exp` (a key must be
+    /// the same on every machine that merges or extends a folder). Empty without random
+    /// parameters.
+    pub fn random_identity(&self, s: u64) -> Map<String, Value> {
+        let mut m = Map::new();
+        if self.spec.random_parameters.is_empty() {
+            return m;
+        }
+        m.insert(
+            "design".into(),
+            serde_json::to_value(self.spec.design).unwrap_or(Value::Null),
+        );
+        m.insert(
+            "parameters".into(),
+            serde_json::to_value(&self.spec.random_parameters).unwrap_or(Value::Null),
+        );
+        if self.spec.design == Design::Lhs {
+            if let Some((first, size)) = self
+                .spec
+                .samples
+                .rounds()
+                .into_iter()
+                .find(|(f, n)| s >= *f && s < f + n)
+            {
+                m.insert("round".into(), serde_json::json!([first, size]));
+            }
+        }
+        m
     }
 
     /// The random parameter values of a job as path → value.
