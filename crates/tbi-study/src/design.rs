@@ -236,9 +236,9 @@ pub fn lhs_uniforms(seed: u64, first: u64, size: usize, dims: usize) -> Vec<Vec<
 mod tests {
     use super::*;
 
-    #[test]
-    fn quantiles_invert_the_distribution_functions() {
-        let ds = [
+    /// One distribution of each kind.
+    fn four() -> [Distribution; 4] {
+        [
             Distribution::Uniform {
                 low: 0.01,
                 high: 0.03,
@@ -257,7 +257,12 @@ mod tests {
                 low: 0.005,
                 high: 0.05,
             },
-        ];
+        ]
+    }
+
+    #[test]
+    fn quantiles_invert_the_distribution_functions() {
+        let ds = four();
         for d in ds {
             d.check().unwrap();
             for u in [1e-9, 0.01, 0.3, 0.5, 0.77, 0.999] {
@@ -348,26 +353,7 @@ mod tests {
 
     #[test]
     fn marginals_follow_their_distributions_kolmogorov_smirnov() {
-        let ds = [
-            Distribution::Uniform {
-                low: 0.01,
-                high: 0.03,
-            },
-            Distribution::Normal {
-                mean: 25000.0,
-                std: 1500.0,
-            },
-            Distribution::Lognormal {
-                mean: 2.0,
-                std: 0.5,
-            },
-            Distribution::TruncatedNormal {
-                mean: 0.02,
-                std: 0.01,
-                low: 0.005,
-                high: 0.05,
-            },
-        ];
+        let ds = four();
         let n = 2000;
         // Monte Carlo: below the 5 % critical value 1.358/√n = 0.0304 (measured 0.0250,
         // 0.0153, 0.0130, 0.0149: a draw, not a tolerance; a broken quantile gives D ≫ 0.03)

@@ -17,6 +17,18 @@
 
 use serde::Serialize;
 
+/// Type-7 percentile of sorted values.
+pub fn percentile(sorted: &[f64], p: f64) -> f64 {
+    let n = sorted.len();
+    if n == 1 {
+        return sorted[0];
+    }
+    let h = (n - 1) as f64 * p;
+    let lo = h.floor() as usize;
+    let hi = (lo + 1).min(n - 1);
+    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
 /// The rank r (1-based, of the ascending sample) of the distribution-free upper bound of the
 /// `p`-fractile at confidence `conf` from `n` samples; None when even the maximum is not
 /// enough.

@@ -34,6 +34,20 @@ pub struct StudyHeader {
     pub extends: Vec<String>,
 }
 
+impl StudyHeader {
+    /// The header of a folder holding `study` (after the studies of `extends`).
+    fn of(study: &Study, extends: Vec<String>) -> StudyHeader {
+        StudyHeader {
+            tbi_version: env!("CARGO_PKG_VERSION").to_string(),
+            study_hash: study.hash.clone(),
+            jobs: study.jobs.len(),
+            grid_points: study.points.len(),
+            study: study.spec.clone(),
+            extends,
+        }
+    }
+}
+
 /// The output folder of `tbi simulate --out DIR`: one case.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CaseDir {
@@ -223,15 +237,7 @@ impl ResultsDir {
         }
         let mut extends = head.extends.clone();
         extends.push(head.study_hash.clone());
-        let new_head = StudyHeader {
-            tbi_version: env!("CARGO_PKG_VERSION").to_string(),
-            study_hash: study.hash.clone(),
-            jobs: study.jobs.len(),
-            grid_points: study.points.len(),
-            study: study.spec.clone(),
-            extends,
-        };
-        write_json_atomic(&head_path, &new_head)?;
+        write_json_atomic(&head_path, &StudyHeader::of(study, extends))?;
         Ok(true)
     }
 
@@ -254,15 +260,7 @@ impl ResultsDir {
             }
             return Ok(());
         }
-        let head = StudyHeader {
-            tbi_version: env!("CARGO_PKG_VERSION").to_string(),
-            study_hash: study.hash.clone(),
-            jobs: study.jobs.len(),
-            grid_points: study.points.len(),
-            study: study.spec.clone(),
-            extends: Vec::new(),
-        };
-        write_json_atomic(&head_path, &head)
+        write_json_atomic(&head_path, &StudyHeader::of(study, Vec::new()))
     }
 
     /// Read the header.

@@ -122,8 +122,8 @@ pub fn sobol_indices(ya: &[f64], yb: &[f64], yab: &[Vec<f64>], seed: u64) -> Opt
         }
         Index {
             value,
-            ci95_low: crate::stats::percentile(&xs, 0.025),
-            ci95_high: crate::stats::percentile(&xs, 0.975),
+            ci95_low: crate::extremes::percentile(&xs, 0.025),
+            ci95_high: crate::extremes::percentile(&xs, 0.975),
         }
     };
     Some(

@@ -35,17 +35,7 @@ pub struct Stats {
     pub ci95_high: Option<f64>,
 }
 
-/// Type-7 percentile of sorted values.
-pub fn percentile(sorted: &[f64], p: f64) -> f64 {
-    let n = sorted.len();
-    if n == 1 {
-        return sorted[0];
-    }
-    let h = (n - 1) as f64 * p;
-    let lo = h.floor() as usize;
-    let hi = (lo + 1).min(n - 1);
-    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
-}
+pub use crate::extremes::percentile;
 
 /// Statistics of values given in sample order (None if empty).
 pub fn stats(values: &[f64]) -> Option<Stats> {
