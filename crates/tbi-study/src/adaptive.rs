@@ -69,7 +69,7 @@ pub fn settle(study: &mut Study, files: &[&Path]) -> anyhow::Result<bool> {
             let ok: Vec<&Vec<f64>> = got.iter().filter_map(|v| v.as_ref()).collect();
             let met = a.until.iter().enumerate().all(|(i, t)| {
                 let xs: Vec<f64> = ok.iter().map(|v| v[i]).filter(|x| x.is_finite()).collect();
-                target_check(t, &xs).1
+                target_check(t, &xs).2
             });
             if met || n >= a.max {
                 break;

@@ -344,9 +344,15 @@ pub fn plan(file: &Path, threads: Option<usize>, calibrate: bool) -> anyhow::Res
     writeln!(o, "jobs         {}", study.jobs.len())?;
     // adaptive samples: the first rounds are the least a study runs, max per point the most
     let (least, most) = cost_range(&study);
-    if let crate::study::Samples::Adaptive(a) = &study.spec.samples {
+    if let crate::study::Samples::Adaptive(_) = &study.spec.samples {
         let most_jobs: u64 = (0..study.points.len())
-            .map(|p| if study.point_sampled(p) { a.max } else { 1 })
+            .map(|p| {
+                if study.point_sampled(p) {
+                    study.most_jobs_per_point()
+                } else {
+                    1
+                }
+            })
             .sum();
         writeln!(
             o,

@@ -71,6 +71,12 @@ fn std_normal() -> Normal {
     Normal::new(0.0, 1.0).expect("standard normal")
 }
 
+/// Φ at the standardised bounds of a truncated normal: (Φ((low − mean)/std), Φ((high − mean)/std)).
+fn truncation(mean: f64, std: f64, low: f64, high: f64) -> (f64, f64) {
+    let n = std_normal();
+    (n.cdf((low - mean) / std), n.cdf((high - mean) / std))
+}
+
 impl Distribution {
     /// Why the distribution's parameters are not valid, if they are not.
     pub fn check(&self) -> Result<(), String> {
@@ -108,8 +114,8 @@ impl Distribution {
                         "truncated_normal needs std > 0 and finite low < high, got mean = {mean}, std = {std}, low = {low}, high = {high}"
                     ));
                 }
-                let n = std_normal();
-                let mass = n.cdf((high - mean) / std) - n.cdf((low - mean) / std);
+                let (a, b) = truncation(mean, std, low, high);
+                let mass = b - a;
                 if mass < 1e-12 {
                     return Err(format!(
                         "truncated_normal: [{low}, {high}] holds a probability of {mass:e} of normal({mean}, {std}); at least 1e-12 is needed"
@@ -136,8 +142,7 @@ impl Distribution {
                 low,
                 high,
             } => {
-                let a = n.cdf((low - mean) / std);
-                let b = n.cdf((high - mean) / std);
+                let (a, b) = truncation(mean, std, low, high);
                 (mean + std * n.inverse_cdf(a + u * (b - a))).clamp(low, high)
             }
         }
@@ -163,9 +168,9 @@ impl Distribution {
                 low,
                 high,
             } => {
-                let a = n.cdf((low - mean) / std);
-                let b = n.cdf((high - mean) / std);
-                ((n.cdf((x.clamp(low, high) - mean) / std) - a) / (b - a)).clamp(0.0, 1.0)
+                let (a, b) = truncation(mean, std, low, high);
+                ((std_normal().cdf((x.clamp(low, high) - mean) / std) - a) / (b - a))
+                    .clamp(0.0, 1.0)
             }
         }
     }

@@ -375,8 +375,9 @@ pub fn run_rounds(
 ) -> anyhow::Result<RunReport> {
     let mut total = RunReport::default();
     let mut first = true;
+    // the rounds the records of an earlier run call for, then one settle after each round
+    crate::adaptive::settle(study, &[&opts.records])?;
     loop {
-        crate::adaptive::settle(study, &[&opts.records])?;
         let mut o = opts.clone();
         if let Some(sh) = shard {
             o.subset = Some(study.shards(sh.count).swap_remove(sh.index));

@@ -75,22 +75,21 @@ pub fn stats(values: &[f64]) -> Option<Stats> {
     })
 }
 
-/// The achieved Student-t 95 % half-width of the mean of `values` (None below two values)
-/// and whether it meets the target.
-pub fn target_check(t: &Target, values: &[f64]) -> (Option<f64>, bool) {
+/// The achieved Student-t 95 % half-width of the mean of `values` (None below two values),
+/// the half-width the target asks for in the metric's unit (a relative target times |mean|;
+/// None without values) and whether the first meets the second.
+pub fn target_check(t: &Target, values: &[f64]) -> (Option<f64>, Option<f64>, bool) {
     let Some(s) = stats(values) else {
-        return (None, false);
+        return (None, None, false);
     };
-    let Some(high) = s.ci95_high else {
-        return (None, false);
+    let asked = match (t.ci95_half_width, t.ci95_half_width_rel) {
+        (Some(h), _) => Some(h),
+        (_, Some(r)) => Some(r * s.mean.abs()),
+        _ => None,
     };
-    let half = high - s.mean;
-    let met = match (t.ci95_half_width, t.ci95_half_width_rel) {
-        (Some(h), _) => half <= h,
-        (_, Some(r)) => half <= r * s.mean.abs(),
-        _ => false,
-    };
-    (Some(half), met)
+    let half = s.ci95_high.map(|high| high - s.mean);
+    let met = matches!((half, asked), (Some(h), Some(a)) if h <= a);
+    (half, asked, met)
 }
 
 /// Aggregate of one grid point.
@@ -300,15 +299,10 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
                             .map(|(_, v)| v[mi])
                             .filter(|x| x.is_finite())
                             .collect();
-                        let (half, met) = target_check(t, &xs);
-                        let mean = stats(&xs).map(|s| s.mean);
+                        let (half, asked, met) = target_check(t, &xs);
                         TargetState {
                             metric: t.metric.clone(),
-                            target_half_width: match (t.ci95_half_width, t.ci95_half_width_rel) {
-                                (Some(h), _) => Some(h),
-                                (_, Some(r)) => mean.map(|m| r * m.abs()),
-                                _ => None,
-                            },
+                            target_half_width: asked,
                             half_width: half,
                             met,
                         }

@@ -156,6 +156,19 @@ impl Samples {
             Samples::Adaptive(a) => a.max,
         }
     }
+    /// The round (first sample, size) sample `s` belongs to; None beyond the most samples.
+    pub fn round_of(&self, s: u64) -> Option<(u64, u64)> {
+        match self {
+            Samples::Fixed(n) => (s < *n).then_some((0, *n)),
+            Samples::Adaptive(a) if s >= a.max => None,
+            Samples::Adaptive(a) if s < a.min => Some((0, a.min)),
+            Samples::Adaptive(a) => {
+                let first = a.min + (s - a.min) / a.batch * a.batch;
+                Some((first, a.batch.min(a.max - first)))
+            }
+        }
+    }
+
     /// The rounds as (first sample, size), up to the most samples: each round is its own
     /// Latin hypercube under `"design": "lhs"`.
     pub fn rounds(&self) -> Vec<(u64, u64)> {
@@ -946,13 +959,7 @@ impl Study {
             serde_json::to_value(&self.spec.random_parameters).unwrap_or(Value::Null),
         );
         if self.spec.design == Design::Lhs {
-            if let Some((first, size)) = self
-                .spec
-                .samples
-                .rounds()
-                .into_iter()
-                .find(|(f, n)| s >= *f && s < f + n)
-            {
+            if let Some((first, size)) = self.spec.samples.round_of(s) {
                 m.insert("round".into(), serde_json::json!([first, size]));
             }
         }
@@ -1501,6 +1508,32 @@ mod tests {
         assert_eq!(sample_seed(7, 3), sample_seed(7, 3));
         assert_ne!(sample_seed(7, 3), sample_seed(7, 4));
         assert_ne!(sample_seed(7, 3), sample_seed(8, 3));
+    }
+
+    #[test]
+    fn the_round_of_a_sample_is_the_round_that_holds_it() {
+        let ad = |min, max, batch| {
+            Samples::Adaptive(AdaptiveSpec {
+                min,
+                max,
+                batch,
+                until: Vec::new(),
+            })
+        };
+        for samples in [
+            Samples::Fixed(7),
+            ad(10, 25, 10),
+            ad(4, 40, 4),
+            ad(5, 5, 3),
+            ad(3, 11, 5),
+        ] {
+            let rounds = samples.rounds();
+            let most = samples.most();
+            for s in 0..most + 3 {
+                let want = rounds.iter().copied().find(|(f, n)| s >= *f && s < f + n);
+                assert_eq!(samples.round_of(s), want, "{samples:?} sample {s}");
+            }
+        }
     }
 
     #[test]

@@ -756,12 +756,13 @@ fn metric_label(name: &str) -> String {
         .map_or(name.to_string(), |m| m.axis_label())
 }
 
+/// The sampled grid points a table shows (up to [`MAX_POINTS_TABLE`]).
 fn point_rows(study: &Study, s: &StudySummary) -> impl Iterator<Item = usize> {
-    let sampled: Vec<usize> = (0..s.points.len())
+    (0..s.points.len())
         .filter(|&p| study.point_sampled(p))
         .take(MAX_POINTS_TABLE)
-        .collect();
-    sampled.into_iter()
+        .collect::<Vec<_>>()
+        .into_iter()
 }
 
 /// Adaptive samples: the samples each point used and the half-widths reached.
