@@ -1,12 +1,12 @@
 //! The batched integration (`tbi_solver::batch`): passages that differ only in their random
-//! roughness integrated in lock-step give, job by job, the unbatched solver's result bit for
-//! bit — whatever the batch size, the companions and the lane a job lands in — on cars, moving
-//! forces, articulated sets, bridges of several spans, events, pivoting solves and histories.
-//!
-//! The reference is the unbatched production solver (`simulate_with`), itself verified against
-//! closed forms and the dense assembly in `tests/physics.rs` and `tests/multispan.rs`. The
-//! measured difference is exactly zero on every case, so the tests assert equality of the
-//! serialised summaries and of the history data.
+//! roughness integrated in lock-step. A job's result does not depend on its batch: the same
+//! bits whatever the batch size, the companions and the lane a job lands in. Against the
+//! unbatched solver (`simulate_with`, itself verified against closed forms and the dense
+//! assembly in `tests/physics.rs` and `tests/multispan.rs`): a job without random roughness
+//! is the batch's base passage, the unbatched bits exactly; a rough job is the base passage
+//! plus √A times the response to its unit profile (the system is linear in the rail), equal to
+//! the unbatched result within rounding — on cars, moving forces, articulated sets, bridges
+//! of several spans, events, pivoting solves and histories.
 
 use serde_json::{json, Value};
 use tbi_solver::{simulate_batch, simulate_with, Case, Options, Outcome, Params};
@@ -39,6 +39,100 @@ fn alone(p: &Params, history: bool) -> Outcome {
     .expect("the passage runs")
 }
 
+/// The largest relative difference |x − y| / max(|x|, |y|) between the numbers of two JSON
+/// values of the same shape (a difference in anything but a number is infinite), and where.
+fn rel_diff(a: &Value, b: &Value) -> (f64, String) {
+    let worst = |it: Vec<(f64, String)>| {
+        it.into_iter()
+            .fold((0.0, String::new()), |m, x| if x.0 > m.0 { x } else { m })
+    };
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            let d = if x == y {
+                0.0
+            } else {
+                (x - y).abs() / x.abs().max(y.abs())
+            };
+            (d, String::new())
+        }
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => worst(
+            x.iter()
+                .zip(y)
+                .enumerate()
+                .map(|(i, (x, y))| {
+                    let (d, at) = rel_diff(x, y);
+                    (d, format!("[{i}]{at}"))
+                })
+                .collect(),
+        ),
+        (Value::Object(x), Value::Object(y)) if x.len() == y.len() => worst(
+            x.iter()
+                .map(|(k, v)| {
+                    let (d, at) = y
+                        .get(k)
+                        .map_or((f64::INFINITY, String::new()), |w| rel_diff(v, w));
+                    (d, format!(".{k}{at}"))
+                })
+                .collect(),
+        ),
+        _ if a == b => (0.0, String::new()),
+        _ => (f64::INFINITY, String::new()),
+    }
+}
+
+/// The largest difference of two histories' data, relative to each column's largest value.
+fn history_diff(a: &tbi_solver::History, b: &tbi_solver::History) -> f64 {
+    assert_eq!(a.columns, b.columns);
+    let w = a.columns.len();
+    (0..w)
+        .map(|c| {
+            let (ca, cb) = (
+                a.data.iter().skip(c).step_by(w),
+                b.data.iter().skip(c).step_by(w),
+            );
+            let scale = ca
+                .clone()
+                .chain(cb.clone())
+                .fold(0.0f64, |m, x| m.max(x.abs()));
+            let d = ca.zip(cb).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+            if d == 0.0 {
+                0.0
+            } else {
+                d / scale
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Equal within `tol` relative on every summary number and every history column; returns the
+/// largest difference.
+fn close(a: &Outcome, b: &Outcome, tol: f64, what: &str) -> f64 {
+    let (sa, sb) = (
+        serde_json::to_value(&a.summary).unwrap(),
+        serde_json::to_value(&b.summary).unwrap(),
+    );
+    let (mut d, mut at) = rel_diff(&sa, &sb);
+    match (&a.history, &b.history) {
+        (Some(ha), Some(hb)) => {
+            let dh = history_diff(ha, hb);
+            if dh > d {
+                (d, at) = (dh, "history".into());
+            }
+        }
+        (None, None) => {}
+        _ => panic!("{what}: one history missing"),
+    }
+    if d > 1e-13 {
+        eprintln!("DIFF {what}: {d:e} at {at}");
+    }
+    assert!(
+        d <= tol,
+        "{what}: relative difference {d:e} at {at} > {tol:e}"
+    );
+    d
+}
+
 fn same(a: &Outcome, b: &Outcome, what: &str) {
     let (sa, sb) = (
         serde_json::to_string(&a.summary).unwrap(),
@@ -69,14 +163,45 @@ fn rough_jobs(base: &Value, n: usize) -> Vec<Params> {
         .collect()
 }
 
-fn check_batch(what: &str, jobs: &[Params], history: &[bool]) {
+/// The largest relative difference measured between a rough job of a batch and the unbatched
+/// solver over these tests: 6.4e-13 (the ISO 2631 W_k r.m.s., whose 0.4 Hz high-pass at
+/// Δt = 2.5e-4 s carries rounding noise of that order in either solver; deck accelerations
+/// 1.9e-13, histories below; 2026-12-18). The bound of 1e-12 is kept.
+const VS_UNBATCHED: f64 = 1e-12;
+
+/// Every job of `jobs` in one batch: a smooth job the unbatched bits, a rough one the unbatched
+/// result within [`VS_UNBATCHED`] and the bits of itself in a batch of one. Returns the largest
+/// difference from the unbatched solver.
+fn check_batch(what: &str, jobs: &[Params], history: &[bool]) -> f64 {
     let out = simulate_batch(jobs, history).expect("jobs share all but the roughness");
     assert_eq!(out.len(), jobs.len());
+    let mut worst = 0.0f64;
     for (i, (p, o)) in jobs.iter().zip(out).enumerate() {
         let o = o.unwrap_or_else(|e| panic!("{what}: job {i} failed: {e}"));
         let h = history.get(i).copied().unwrap_or(false);
-        same(&alone(p, h), &o, &format!("{what}, job {i}"));
+        let what = format!("{what}, job {i}");
+        if p.track.roughness.random().is_none() {
+            same(&alone(p, h), &o, &what);
+            continue;
+        }
+        worst = worst.max(close(&alone(p, h), &o, VS_UNBATCHED, &what));
+        let single = simulate_batch(std::slice::from_ref(p), &[h]).unwrap();
+        let single = single.into_iter().next().unwrap().unwrap();
+        same(&single, &o, &format!("{what} vs a batch of one"));
+        if h {
+            // with a history the peaks are updated job by job, without one (on one span) in
+            // vectors: the same summary bits
+            let plain = simulate_batch(std::slice::from_ref(p), &[false]).unwrap();
+            let plain = plain.into_iter().next().unwrap().unwrap();
+            assert_eq!(
+                serde_json::to_string(&plain.summary).unwrap(),
+                serde_json::to_string(&o.summary).unwrap(),
+                "{what}: the summary with and without a history"
+            );
+        }
     }
+    eprintln!("{what}: largest relative difference from the unbatched solver {worst:e}");
+    worst
 }
 
 #[test]
@@ -96,6 +221,8 @@ fn a_batch_gives_every_job_the_unbatched_bits() {
     let lead = json!({"speed_m_s": 70.0, "track": {"lead_in_m": 40.0}});
     let mut mixed = rough_jobs(&lead, 3);
     mixed.insert(1, with_track(&lead, Value::Null));
+    // and once more without a history (its peaks in vectors): the unbatched bits too
+    mixed.push(with_track(&lead, Value::Null));
     check_batch("smooth among rough", &mixed, &[false, true]);
 }
 
@@ -150,9 +277,10 @@ fn a_job_has_the_same_bits_alone_in_a_batch_of_3_and_of_32() {
         let o = out.into_iter().nth(at).unwrap().unwrap();
         same(&alone, &o, what);
     }
-    same(
+    close(
         &alone,
         &self::alone(&target, true),
+        VS_UNBATCHED,
         "batch of 1 vs unbatched",
     );
 }
@@ -179,11 +307,34 @@ fn a_failing_job_leaves_the_batch_and_the_others_finish() {
     let jobs = vec![gentle.clone(), harsh.clone(), gentle.clone()];
     let out = simulate_batch(&jobs, &[]).unwrap();
     let want = simulate_with(&harsh, &Options::default()).unwrap_err();
-    assert_eq!(out[1].as_ref().unwrap_err(), &want);
+    // the same wheel at the same step; the force (a small difference of the static load and
+    // the dynamic part) within 1e-11 of the largest contact force of a gentle passage (a
+    // scale of the forces; measured 2.9e-7 N on −631 N, 4e-12 of that scale)
+    use tbi_solver::SolveError::ContactLoss;
+    match (out[1].as_ref().unwrap_err(), &want) {
+        (
+            ContactLoss {
+                wheel,
+                force_n,
+                time_s,
+            },
+            ContactLoss {
+                wheel: w,
+                force_n: f,
+                time_s: t,
+            },
+        ) => {
+            assert_eq!((wheel, time_s), (w, t));
+            let scale = out[0].as_ref().unwrap().summary.max_contact_force_n;
+            assert!((force_n - f).abs() <= 1e-11 * scale, "{force_n} vs {f}");
+        }
+        (got, _) => panic!("{got:?} instead of {want:?}"),
+    }
     for i in [0, 2] {
-        same(
+        close(
             &alone(&gentle, false),
             out[i].as_ref().unwrap(),
+            VS_UNBATCHED,
             "the gentle job",
         );
     }

@@ -1054,8 +1054,11 @@ fn spans_and_continuity_are_study_axes() {
     assert_eq!(summary, r["summary"]);
 }
 
-/// Batching is a way of running, not part of the results: a study run unbatched, in batches of
-/// 2 and of 32, on 1 and 2 threads, gives the same records and byte-identical summaries.
+/// Batching is a way of running, not part of the results: a study run job by job, in batches of
+/// 2 and of 32, on 1 and 2 threads, gives the same records and byte-identical summaries; run
+/// through the unbatched solver (`--batch 0`) its numbers are the same within 1e-12 relative
+/// (the rough jobs: base passage plus scaled unit response against a direct integration;
+/// measured 1.0e-13).
 #[test]
 fn batch_size_and_threads_do_not_change_a_byte() {
     let tmp = tempfile::tempdir().unwrap();
@@ -1086,11 +1089,53 @@ fn batch_size_and_threads_do_not_change_a_byte() {
         for f in ["summary.csv", "summary.json", "jobs.jsonl"] {
             assert!(
                 std::fs::read(d.join(f)).unwrap() == std::fs::read(outs[0].join(f)).unwrap(),
-                "{}: {f} differs from the unbatched run",
+                "{}: {f} differs from the run job by job",
                 d.display()
             );
         }
     }
+    let direct = tmp.path().join("unbatched");
+    tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            direct.to_str().unwrap(),
+            "--batch",
+            "0",
+            "-q",
+        ])
+        .assert()
+        .success();
+    let got = records(&direct);
+    assert_eq!(got.len(), want.len());
+    // the largest relative difference of the numbers of two values of the same shape
+    fn diff(a: &Value, b: &Value) -> f64 {
+        match (a, b) {
+            (Value::Number(x), Value::Number(y)) => {
+                let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+                if x == y {
+                    0.0
+                } else {
+                    (x - y).abs() / x.abs().max(y.abs())
+                }
+            }
+            (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
+                x.iter().zip(y).map(|(x, y)| diff(x, y)).fold(0.0, f64::max)
+            }
+            (Value::Object(x), Value::Object(y)) if x.len() == y.len() => x
+                .iter()
+                .map(|(k, v)| y.get(k).map_or(f64::INFINITY, |w| diff(v, w)))
+                .fold(0.0, f64::max),
+            _ if a == b => 0.0,
+            _ => f64::INFINITY,
+        }
+    }
+    let worst = want
+        .iter()
+        .map(|(key, r)| diff(&r["summary"], &got[key]["summary"]))
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-12, "unbatched vs batched: {worst:e}");
     // a batch size out of range is refused before anything runs
     let bad = tmp.path().join("bad");
     tbi()
@@ -1100,7 +1145,7 @@ fn batch_size_and_threads_do_not_change_a_byte() {
             "--out",
             bad.to_str().unwrap(),
             "--batch",
-            "0",
+            "1025",
         ])
         .assert()
         .code(2);
@@ -1108,7 +1153,7 @@ fn batch_size_and_threads_do_not_change_a_byte() {
 }
 
 /// The batches of a study: the jobs of one family (all but the roughness equal) together, in
-/// job order, at most `max` each, halved until every worker has one; shards take whole batches.
+/// sample order, at most `max` each, halved until every worker has one; shards take whole batches.
 #[test]
 fn batches_hold_one_family_and_shards_take_whole_batches() {
     let s = Study::from_spec(Path::new("s.json"), spec(small_study())).unwrap();
@@ -1123,7 +1168,11 @@ fn batches_hold_one_family_and_shards_take_whole_batches() {
         assert_eq!(seen, all, "max {max}, workers {workers}: every job once");
         for batch in &b {
             assert!(!batch.is_empty() && batch.len() <= max);
-            assert!(batch.windows(2).all(|w| w[0] < w[1]), "job order");
+            let order = |j: usize| (s.jobs[j].sample, j);
+            assert!(
+                batch.windows(2).all(|w| order(w[0]) < order(w[1])),
+                "sample order"
+            );
             let f = s.point_family[s.jobs[batch[0]].point];
             assert!(batch.iter().all(|&j| s.point_family[s.jobs[j].point] == f));
         }

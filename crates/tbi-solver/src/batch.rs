@@ -6,30 +6,35 @@
 //! enters the right-hand side only. Jobs whose resolved parameters are equal but for the
 //! roughness ([`shared_part`]) have the same model, the same event times and so the same steps:
 //! the mode shapes at the wheels, the vehicle factorisations, the coupling rows, the capacitance
-//! matrix and its LU are computed once per step for all of them (the structured kernel's shared
-//! stages), and only the right-hand sides, the solves with those factors, the Newmark updates,
-//! the contact forces and the recorders are per job.
+//! matrix and its LU are computed once per step for all of them.
 //!
-//! The per-job work runs four jobs to a vector (AVX2 or SSE2 lanes), lane l of every
-//! vector belonging to job l of the group. Each lane does exactly the IEEE operations of the
-//! unbatched step, in the same order: a dot product over the modes keeps the unbatched four
-//! accumulators (modes by index mod 4, summed (0 + 2) + (1 + 3), then the tail), a matrix-vector
-//! product the same chain. A job's result therefore does not depend on its batch, its companions
-//! or the vector width, and equals the unbatched solver's bit for bit (`tests/batch.rs`). Where
-//! the unbatched step skips work on a condition that differs between the lanes (a unit at rest,
-//! a zero update), the lanes that skip it keep their values exactly (a per-lane fallback).
+//! The system is linear in the rail, and a class's profile is √A times its unit profile (the
+//! same phases with the spectrum's level A = 1, [`unit_profile`]). A batch integrates one base
+//! passage (static loads, defects, no random roughness) and one passage per distinct unit
+//! profile (the roughness alone); a rough job is base + √A × unit — its contact forces, the state
+//! entries its recorder reads, its modal projections — and a job without roughness is the base
+//! passage. The classes of one sample share one unit passage.
 //!
-//! A job that fails (a non-finite state, a singular solve of its own right-hand side, contact
-//! loss when asked to fail on it) leaves the batch with its error; the others go on. A shared
-//! factorisation that fails fails every job, as it would alone.
+//! The passages run four to a vector (AVX2 or SSE2 lanes), each lane doing exactly the IEEE
+//! operations of the unbatched step in the same order (the kernel's four accumulators, its
+//! matrix-vector chains; where the unbatched step skips work on a condition that differs between
+//! lanes, the lanes that skip it keep their values exactly). The jobs are observed four to a
+//! vector too: the combination, the comfort filters and the peaks (compare and blend). A job's
+//! result is therefore a function of its parameters alone, the same bits whatever its batch, its
+//! companions or its lane; a job without roughness equals the unbatched solver bit for bit, a
+//! rough one within rounding (`tests/batch.rs`).
+//!
+//! A passage that fails (a non-finite state, a singular solve of its own right-hand side) fails
+//! the jobs made of it; a job that loses contact when asked to fail on it leaves alone; the
+//! others go on. A shared factorisation that fails fails every job, as it would alone.
 
 use crate::comfort::MeterLanes;
 use crate::error::SolveError;
 use crate::kinematics::Kinematics;
 use crate::model::Model;
 use crate::newmark::{Kernel, Schedule, Step};
-use crate::params::{Params, Roughness};
-use crate::response::{Recorder, Strided};
+use crate::params::{Params, RandomParams, Roughness, Spectrum, TrackParams};
+use crate::response::{PeaksLanes, Recorder, Strided};
 use crate::simd::{ldot, Lanes};
 use crate::small_lu::solve_small;
 use crate::structured::{CapPath, StructuredOn};
@@ -59,20 +64,40 @@ pub enum BatchError {
     NotShared { index: usize },
 }
 
-/// One job of a batch: its rail, its recorder, its fate.
+/// One integrated passage of a batch: the base passage (static loads, defects, no random
+/// roughness) or the response to one unit random profile alone (no static loads, no defects).
 struct Lane {
     track: Track,
     flat: bool,
+    /// The static wheel loads act (the base passage).
+    gravity: bool,
+    error: Option<SolveError>,
+}
+
+/// Where a job's response comes from: the base passage itself (a job without random
+/// roughness), or the base passage plus `scale` times the response to the unit profile
+/// integrated in lane `lane` (a rough job: its profile is `scale` times that unit profile).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Source {
+    Base,
+    Unit { lane: usize, scale: f64 },
+}
+
+/// One job of a batch: its source, its recorder, its fate.
+struct Job {
+    src: Source,
     rec: Option<Recorder>,
     error: Option<SolveError>,
 }
 
-/// The per-job state of a group of [`LANES`] jobs, one [`Lv`] per quantity.
+/// The state of a group of [`LANES`] integrated passages, one [`Lv`] per quantity.
 struct Group {
     /// Indices into the lanes of the batch (None: padding).
     jobs: [Option<usize>; LANES],
     /// Lanes still integrating.
     alive: [bool; LANES],
+    /// 1 where the static loads act, 0 where not.
+    gravity: Lv,
     u: Vec<Lv>,
     ud: Vec<Lv>,
     a: Vec<Lv>,
@@ -88,15 +113,48 @@ struct Group {
     rail: Vec<[Lv; 3]>,
     /// Units at rest in every lane (their rows are zero this step).
     idle: Vec<bool>,
+    /// When the lanes of the group that have a random profile have it on one grid: the lane
+    /// whose profile each vector lane reads (None: no profile, a zero rail; padding reads the
+    /// first profile), for the rail in vectors, their table cells interleaved lane by lane,
+    /// and 1 where the lane has the defects.
+    grid: Option<[Option<usize>; LANES]>,
+    cells: Vec<[Lv; 6]>,
+    defect_mask: Lv,
+    /// The recorders' modal projections of the current instant.
+    proj: Vec<Lv>,
+}
+
+/// How an observed group's states come from the integrated passages (the same operations in
+/// every case: base, or base + scale × unit, lane by lane).
+#[derive(Debug, Clone, Copy)]
+enum Combine {
+    /// Every lane rough, its unit passage in lane i of integration group k: whole vectors.
+    Aligned(usize),
+    /// Every lane rough (padding reads lane 0's passage): unit values gathered
+    /// (integration group, lane) into a vector.
+    Gather([(usize, usize); LANES]),
+    /// Some lane is the base passage itself: lane by lane.
+    Mixed,
+}
+
+/// Four jobs of a batch observed together: their combined state (only the entries the
+/// recorders read), contact forces, projections and comfort meters.
+struct ObsGroup {
+    /// Indices into the jobs of the batch (None: padding).
+    jobs: [Option<usize>; LANES],
+    alive: [bool; LANES],
+    /// How the lanes' states are combined from the passages.
+    combine: Combine,
+    scale: Lv,
+    u: Vec<Lv>,
+    a: Vec<Lv>,
+    contact: Vec<Lv>,
     /// The recorders' modal projections of the current instant.
     proj: Vec<Lv>,
     /// The comfort meters of every car (Sperling, W_k, unweighted), four jobs each.
     meters: Vec<[MeterLanes; 3]>,
-    /// When every job of the group has a random profile on one grid: the job whose profile
-    /// each vector lane reads (padding lanes read the first job's), for the rail in vectors,
-    /// and their table cells interleaved lane by lane.
-    grid: Option<[usize; LANES]>,
-    cells: Vec<[Lv; 6]>,
+    /// The peaks in vectors (one span, no history), else None: each job's recorder.
+    peaks: Option<PeaksLanes>,
 }
 
 impl Group {
@@ -106,6 +164,7 @@ impl Group {
         Group {
             jobs,
             alive: jobs.map(|j| j.is_some()),
+            gravity: z,
             u: vec![z; nd],
             ud: vec![z; nd],
             a: vec![z; nd],
@@ -121,15 +180,30 @@ impl Group {
             idle: vec![false; model.train.units.len()],
             grid: None,
             cells: Vec::new(),
+            defect_mask: z,
             proj: Vec::new(),
-            meters: Vec::new(),
         }
     }
 }
 
+/// A random profile's unit profile (the same phases, band, harmonics, convention and fade-in
+/// with the spectrum's level A set to 1) and the factor √A that scales it to the profile: the
+/// harmonic amplitudes √(c A S₁(n_k) Δn) are √A times those of the unit spectrum S₁.
+pub fn unit_profile(r: &RandomParams) -> (RandomParams, f64) {
+    let mut unit = r.clone();
+    let level = match &mut unit.spectrum {
+        Spectrum::Fryba { a, .. } => std::mem::replace(a, 1.0),
+        Spectrum::FraUs { av_cm2_rad_m } => std::mem::replace(av_cm2_rad_m, 1.0),
+    };
+    (unit, level.sqrt())
+}
+
 /// Integrate passages that differ only in their roughness as one batch (see module docs):
-/// one outcome per job, in order, each equal bit for bit to
-/// [`crate::simulate_with`] on its parameters. `history[i]` asks for job i's time histories.
+/// one outcome per job, in order. A job without random roughness equals
+/// [`crate::simulate_with`] on its parameters bit for bit; a rough job is the base passage
+/// plus √A times the response to its unit profile ([`unit_profile`]), which equals
+/// [`crate::simulate_with`] within rounding (≤ 1e-12 relative, `tests/batch.rs`) and does
+/// not depend on the batch. `history[i]` asks for job i's time histories.
 pub fn simulate_batch(
     params: &[Params],
     history: &[bool],
@@ -149,48 +223,98 @@ pub fn simulate_batch(
             .map(|i| crate::simulate_model(&model, keep(i), crate::Method::Structured))
             .collect());
     }
-    let mut lanes: Vec<Lane> = params
+    // one lane per distinct unit profile, in order of first use, then the base passage
+    let mut units: Vec<RandomParams> = Vec::new();
+    let mut jobs: Vec<Job> = params
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let track = model.track_of(&p.track);
-            Lane {
-                flat: track.random.is_none() && track.defects.is_empty(),
-                track,
+            let src = match p.track.roughness.random() {
+                None => Source::Base,
+                Some(r) => {
+                    let (unit, scale) = unit_profile(r);
+                    let lane = units.iter().position(|u| *u == unit).unwrap_or_else(|| {
+                        units.push(unit);
+                        units.len() - 1
+                    });
+                    Source::Unit { lane, scale }
+                }
+            };
+            Job {
+                src,
                 rec: Some(Recorder::new(&model, keep(i))),
                 error: None,
             }
         })
         .collect();
-    let static_max = crate::statics::static_max_midspans(&model);
-    let steps = integrate_fastest(&model, &mut lanes);
-    Ok(lanes
+    let mut lanes: Vec<Lane> = units
         .into_iter()
-        .map(|lane| match lane.error {
-            Some(e) => Err(e),
-            None => {
-                let rec = lane.rec.expect("a recorder while no error");
-                let (summary, history) = rec.finish(&model, &static_max, steps);
-                Ok(Outcome { summary, history })
+        .map(|unit| {
+            let track = model.track_of(&TrackParams {
+                roughness: Roughness::Random(unit),
+                defects: Vec::new(),
+                ..shared.track.clone()
+            });
+            Lane {
+                flat: false,
+                track,
+                gravity: false,
+                error: None,
+            }
+        })
+        .collect();
+    let base = model.track_of(&shared.track);
+    lanes.push(Lane {
+        flat: base.defects.is_empty(),
+        track: base,
+        gravity: true,
+        error: None,
+    });
+    let static_max = crate::statics::static_max_midspans(&model);
+    let steps = integrate_fastest(&model, &mut lanes, &mut jobs);
+    let base = lanes.len() - 1;
+    Ok(jobs
+        .into_iter()
+        .map(|job| {
+            // the job's own failure, else that of a passage it is made of
+            let lane_error = match job.src {
+                Source::Base => lanes[base].error.clone(),
+                Source::Unit { lane, .. } => lanes[lane]
+                    .error
+                    .clone()
+                    .or_else(|| lanes[base].error.clone()),
+            };
+            match job.error.or(lane_error) {
+                Some(e) => Err(e),
+                None => {
+                    let rec = job.rec.expect("a recorder while no error");
+                    let (summary, history) = rec.finish(&model, &static_max, steps);
+                    Ok(Outcome { summary, history })
+                }
             }
         })
         .collect())
 }
 
 /// The batched step loop on the widest lanes the CPU has (as `crate::integrate_fastest`).
-fn integrate_fastest(model: &Model, lanes: &mut [Lane]) -> usize {
+fn integrate_fastest(model: &Model, lanes: &mut [Lane], jobs: &mut [Job]) -> usize {
     #[cfg(target_arch = "x86_64")]
     if let Some(avx) = crate::simd::Avx::detect() {
         // SAFETY: the token proves the CPU has AVX2.
-        return unsafe { integrate_avx2(model, lanes, avx) };
+        return unsafe { integrate_avx2(model, lanes, jobs, avx) };
     }
-    integrate(model, lanes, crate::simd::Baseline::default())
+    integrate(model, lanes, jobs, crate::simd::Baseline::default())
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn integrate_avx2(model: &Model, lanes: &mut [Lane], avx: crate::simd::Avx) -> usize {
-    integrate(model, lanes, avx)
+unsafe fn integrate_avx2(
+    model: &Model,
+    lanes: &mut [Lane],
+    jobs: &mut [Job],
+    avx: crate::simd::Avx,
+) -> usize {
+    integrate(model, lanes, jobs, avx)
 }
 
 /// The shared state of a batch: the structured kernel's job-independent stages and the
@@ -206,10 +330,11 @@ struct Scratch {
     proj: Vec<f64>,
 }
 
-/// The time loop of `crate::newmark::integrate_with`, every job of `lanes` in lock-step.
-/// Returns the number of steps; each lane's recorder holds its peaks or its error.
+/// The time loop of `crate::newmark::integrate_with`, every passage of `lanes` in lock-step,
+/// every job of `jobs` observed from them. Returns the number of steps; each job's recorder
+/// holds its peaks or its error.
 #[inline(always)]
-fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
+fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], jobs: &mut [Job], l: L) -> usize {
     let spec = &model.solver;
     let (beta, gamma) = (spec.newmark_beta, spec.newmark_gamma);
     let nd = model.dofs();
@@ -226,41 +351,145 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
         })
         .collect();
     for g in groups.iter_mut() {
-        let first = g.jobs[0].expect("a group has a first job");
+        for i in 0..LANES {
+            let on = |f: fn(&Lane) -> bool| g.jobs[i].is_some_and(|j| f(&lanes[j]));
+            g.gravity[i] = if on(|x| x.gravity) { 1.0 } else { 0.0 };
+            g.defect_mask[i] = if on(|x| !x.track.defects.is_empty()) {
+                1.0
+            } else {
+                0.0
+            };
+        }
         let profile = |j: usize| lanes[j].track.random.as_ref();
-        let shared = g
+        let Some(first) = g
             .jobs
             .iter()
             .flatten()
-            .all(|&j| match (profile(j), profile(first)) {
-                (Some(p), Some(q)) => p.same_grid(q),
-                _ => false,
+            .copied()
+            .find(|&j| profile(j).is_some())
+        else {
+            continue;
+        };
+        let p0 = profile(first).expect("a profile");
+        // the lanes with a profile on one grid (the defects of the lanes that have them are
+        // one list: a batch shares them)
+        let shared = g.jobs.iter().flatten().all(|&j| {
+            profile(j).is_none_or(|p| p.same_grid(p0))
+                && (lanes[j].track.defects.is_empty()
+                    || lanes[j].track.defects == lanes[lanes.len() - 1].track.defects)
+        });
+        if shared {
+            let grid = g.jobs.map(|j| match j {
+                Some(j) => profile(j).is_some().then_some(j),
+                None => Some(first),
             });
-        g.grid = shared.then(|| g.jobs.map(|j| j.unwrap_or(first)));
-        if let Some(jobs) = g.grid {
-            g.cells = crate::track::interleave_cells(jobs.map(|j| profile(j).expect("a profile")));
+            g.cells = crate::track::interleave_cells(grid.map(|j| j.and_then(profile)));
+            g.grid = Some(grid);
         }
     }
-    let rec0 = lanes[0].rec.as_ref().expect("recorders before the run");
+    let rec0 = jobs[0].rec.as_ref().expect("recorders before the run");
     let np = rec0.projections();
+    for g in groups.iter_mut() {
+        g.proj = vec![[0.0; LANES]; np];
+    }
+    let need = rec0.state_read();
     // each car's comfort window, bounce DOF and meters (the same for every job)
     let cars: Vec<((f64, f64), usize)> = rec0.car_meters().map(|(w, d, _)| (w, d)).collect();
     let meters: Vec<[MeterLanes; 3]> = rec0
         .car_meters()
         .map(|(_, _, m)| m.map(MeterLanes::new))
         .collect();
-    for g in groups.iter_mut() {
-        g.proj = vec![[0.0; LANES]; np];
-        g.meters = meters.clone();
+    // the jobs observed four at a time: first the fours of one scale (class) whose unit
+    // passages are the four lanes of one integration group, in lane order (combined in whole
+    // vectors), then the others in job order
+    let mut fours: std::collections::BTreeMap<(u64, usize), Vec<Option<usize>>> =
+        Default::default();
+    for (j, job) in jobs.iter().enumerate() {
+        if let Source::Unit { lane, scale } = job.src {
+            let slots = fours
+                .entry((scale.to_bits(), lane / LANES))
+                .or_insert_with(|| vec![None; LANES]);
+            slots[lane % LANES].get_or_insert(j);
+        }
     }
-    for lane in lanes.iter_mut() {
-        if let Some(r) = lane.rec.as_mut() {
+    let mut chunks: Vec<Vec<usize>> = Vec::new();
+    let mut placed = vec![false; jobs.len()];
+    for slots in fours.values() {
+        if slots.iter().all(|x| x.is_some()) {
+            let c: Vec<usize> = slots.iter().flatten().copied().collect();
+            c.iter().for_each(|&j| placed[j] = true);
+            chunks.push(c);
+        }
+    }
+    let rest: Vec<usize> = (0..jobs.len()).filter(|&j| !placed[j]).collect();
+    chunks.extend(rest.chunks(LANES).map(|c| c.to_vec()));
+    let z = [0.0; LANES];
+    let mut obs: Vec<ObsGroup> = chunks
+        .iter()
+        .map(|c| {
+            let ids: [Option<usize>; LANES] = std::array::from_fn(|i| c.get(i).copied());
+            let src = |i: usize| ids[i].map(|j| jobs[j].src);
+            let unit = |i: usize| match src(i).or(src(0)) {
+                Some(Source::Unit { lane, .. }) => Some(lane),
+                _ => None,
+            };
+            let combine = match std::array::from_fn::<_, LANES, _>(unit) {
+                u if u.iter().any(|x| x.is_none()) => Combine::Mixed,
+                u => {
+                    let u = u.map(|x| x.expect("a unit lane"));
+                    if u[0] % LANES == 0 && (0..LANES).all(|i| u[i] == u[0] + i) {
+                        Combine::Aligned(u[0] / LANES)
+                    } else {
+                        Combine::Gather(u.map(|x| (x / LANES, x % LANES)))
+                    }
+                }
+            };
+            let scale = std::array::from_fn(|i| match src(i).or(src(0)) {
+                Some(Source::Unit { scale, .. }) => scale,
+                _ => 0.0,
+            });
+            ObsGroup {
+                jobs: ids,
+                alive: ids.map(|j| j.is_some()),
+                combine,
+                scale,
+                u: vec![z; nd],
+                a: vec![z; nd],
+                contact: vec![z; model.train.wheels.len()],
+                proj: vec![z; np],
+                meters: meters.clone(),
+                peaks: None,
+            }
+        })
+        .collect();
+    for g in obs.iter_mut() {
+        let first = g.jobs[0].expect("a group has a first job");
+        let rec = |i: usize| {
+            jobs[g.jobs[i].unwrap_or(first)]
+                .rec
+                .as_ref()
+                .expect("recorders before the run")
+        };
+        let recs = [rec(0), rec(1), rec(2), rec(3)];
+        if recs.iter().all(|r| PeaksLanes::applies(r)) {
+            g.peaks = Some(PeaksLanes::new(recs));
+        }
+    }
+    for job in jobs.iter_mut() {
+        if let Some(r) = job.rec.as_mut() {
             r.external_meters = true;
         }
     }
     let mut scratch = Scratch {
         contact: vec![0.0; model.train.wheels.len()],
         proj: vec![0.0; np],
+    };
+    let mut ob = Observer {
+        obs: &mut obs,
+        jobs,
+        s: &mut scratch,
+        cars: &cars,
+        need: &need,
     };
 
     let fail_all = |lanes: &mut [Lane], groups: &mut [Group], e: SolveError| {
@@ -272,18 +501,17 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
             }
         }
     };
-    let alive = |groups: &[Group]| groups.iter().any(|g| g.alive.iter().any(|&a| a));
 
     if let Err(e) = equilibrate(l, model, &mut sh, &mut groups, lanes, 0.0, 0) {
         fail_all(lanes, &mut groups, e);
         return 0;
     }
-    observe_all(l, model, &mut groups, lanes, &mut scratch, 0.0, true, &cars);
+    ob.observe(l, model, &mut groups, lanes, 0.0, true);
 
     // the one-job loop's schedule: the same steps
     let mut schedule = Schedule::new();
     let mut steps = 0;
-    while let Some(step) = schedule.next(model).filter(|_| alive(&groups)) {
+    while let Some(step) = schedule.next(model).filter(|_| ob.any_alive()) {
         let Step {
             t_next,
             h,
@@ -341,16 +569,7 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
                 }
             }
         }
-        observe_all(
-            l,
-            model,
-            &mut groups,
-            lanes,
-            &mut scratch,
-            t_next,
-            is_nominal,
-            &cars,
-        );
+        ob.observe(l, model, &mut groups, lanes, t_next, is_nominal);
         schedule.advance(&step);
         let t = t_next;
         if is_event {
@@ -358,19 +577,22 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
                 fail_all(lanes, &mut groups, e);
                 return steps;
             }
-            observe_all(l, model, &mut groups, lanes, &mut scratch, t, false, &cars);
+            ob.observe(l, model, &mut groups, lanes, t, false);
         }
     }
     // the meters' totals back to each job's recorder
-    for g in &groups {
+    for g in ob.obs.iter() {
         for i in 0..LANES {
             let (Some(j), true) = (g.jobs[i], g.alive[i]) else {
                 continue;
             };
-            let rec = lanes[j]
+            let rec = ob.jobs[j]
                 .rec
                 .as_mut()
-                .expect("a living lane has its recorder");
+                .expect("a living job has its recorder");
+            if let Some(p) = &g.peaks {
+                p.store(i, rec);
+            }
             for (c, m) in g.meters.iter().enumerate() {
                 for (k, m) in m.iter().enumerate() {
                     rec.set_meter_totals(c, k, m.totals(i));
@@ -381,14 +603,13 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], l: L) -> usize {
     steps
 }
 
-/// Take lane `i` of group `g` out of the batch with error `e`: its recorder is dropped and its
-/// values are ignored from then on (its state is zeroed here; a later stage of the same step may
-/// write non-finite values into it, which no living lane reads).
+/// Take lane `i` of group `g` out of the batch with error `e` (the jobs made of it fail with
+/// it): its state is zeroed here; a later stage of the same step may write non-finite values
+/// into it, which no living lane reads.
 fn kill(g: &mut Group, lanes: &mut [Lane], i: usize, e: SolveError) {
     g.alive[i] = false;
     if let Some(j) = g.jobs[i] {
         lanes[j].error.get_or_insert(e);
-        lanes[j].rec = None;
     }
     for v in [&mut g.u, &mut g.ud, &mut g.a] {
         v.iter_mut().for_each(|x| x[i] = 0.0);
@@ -431,15 +652,18 @@ fn update_kinematics<L: Lanes>(
 ) {
     sh.kin.update_with(l, model, t, side);
     for g in groups.iter_mut() {
-        if let Some(jobs) = g.grid {
+        if let Some(grid) = g.grid {
             // one grid: the cell and its local coordinate shared, the polynomials in vectors
-            let p = jobs.map(|j| lanes[j].track.random.as_ref().expect("a random profile"));
-            let track = &lanes[jobs[0]].track;
+            let p = grid.map(|j| j.and_then(|j| lanes[j].track.random.as_ref()));
+            let p0 = p.iter().flatten().next().expect("a grid has a profile");
+            // the defects are the base passage's (the lanes without them are masked)
+            let track = &lanes[lanes.len() - 1].track;
+            let mask = l.load(&g.defect_mask);
             for (k, &x) in sh.kin.x.iter().enumerate() {
-                let mut v = match eval_lanes(l, p[0], &g.cells, x) {
+                let mut v = match eval_lanes(l, p0, &g.cells, x) {
                     Some(v) => v,
                     None => {
-                        let e = [p[0].eval(x), p[1].eval(x), p[2].eval(x), p[3].eval(x)];
+                        let e = p.map(|p| p.map_or((0.0, 0.0, 0.0), |p| p.eval(x)));
                         [
                             l.vector([e[0].0, e[1].0, e[2].0, e[3].0]),
                             l.vector([e[0].1, e[1].1, e[2].1, e[3].1]),
@@ -447,7 +671,7 @@ fn update_kinematics<L: Lanes>(
                         ]
                     }
                 };
-                track.add_defects_lanes(l, x, side, &mut v);
+                track.add_defects_lanes(l, x, side, mask, &mut v);
                 for (r, v) in g.rail[k].iter_mut().zip(v) {
                     l.store(v, r);
                 }
@@ -679,6 +903,7 @@ fn rhs<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, predicted: 
         l.store(l.mul(l.splat(m), s), &mut g.b[j]);
     }
     let neg = l.splat(-1.0);
+    let gravity = l.load(&g.gravity);
     for (ui, unit) in model.train.units.iter().enumerate() {
         let o = model.unit_offset(ui);
         let d = unit.dofs;
@@ -716,7 +941,8 @@ fn rhs<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, predicted: 
     let (vv, v2) = (l.splat(v), l.splat(v * v));
     let two_v = l.splat(2.0 * v);
     for (k, wh) in model.train.wheels.iter().enumerate() {
-        let stat = l.splat(wh.static_load_n);
+        // the static load where it acts (×1 exactly), zero where not
+        let stat = l.mul(l.splat(wh.static_load_n), gravity);
         if g.idle[wh.unit] {
             l.store(stat, &mut g.n_known[k]);
             continue;
@@ -976,70 +1202,206 @@ fn contact_forces<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, 
     }
 }
 
-/// Feed every living lane's state to its recorder: the modal projections and, at the nominal
-/// steps, the comfort meters of the cars (`cars`: window and bounce DOF) four jobs at a time,
-/// then each lane's peaks.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn observe_all<L: Lanes>(
-    l: L,
-    model: &Model,
-    groups: &mut [Group],
-    lanes: &mut [Lane],
-    s: &mut Scratch,
-    t: f64,
-    nominal: bool,
-    cars: &[((f64, f64), usize)],
-) {
-    let n = model.modes();
-    for g in groups.iter_mut() {
-        if nominal {
-            for (m, &((t_in, t_out), bounce)) in g.meters.iter_mut().zip(cars) {
-                if t > t_out + 1e-12 {
-                    continue; // the car's window is over: its meters are final
-                }
-                let inside = t >= t_in - 1e-12;
-                for m in m.iter_mut() {
-                    m.push(l, &g.a[bounce], inside);
+/// The jobs of a batch and what observing them needs.
+struct Observer<'a> {
+    obs: &'a mut [ObsGroup],
+    jobs: &'a mut [Job],
+    s: &'a mut Scratch,
+    /// Each car's comfort window and bounce DOF.
+    cars: &'a [((f64, f64), usize)],
+    /// The state entries the recorders read.
+    need: &'a [usize],
+}
+
+impl Observer<'_> {
+    fn any_alive(&self) -> bool {
+        self.obs.iter().any(|g| g.alive.iter().any(|&a| a))
+    }
+
+    /// Feed every living job its state: a failed passage fails the jobs made of it; each
+    /// job's state is its source combined (the base passage, or base + scale × unit, the same
+    /// operations in vectors and lane by lane); then the modal projections and, at the nominal
+    /// steps, the comfort meters of the cars four jobs at a time, then each job's peaks.
+    #[inline(always)]
+    fn observe<L: Lanes>(
+        &mut self,
+        l: L,
+        model: &Model,
+        groups: &mut [Group],
+        lanes: &[Lane],
+        t: f64,
+        nominal: bool,
+    ) {
+        let n = model.modes();
+        // the modal projections of every passage (linear in the state: a job's are its
+        // source's combined like its state)
+        let Some(rec) = self.jobs.iter().find_map(|j| j.rec.as_ref()) else {
+            return;
+        };
+        for g in groups.iter_mut() {
+            rec.project_lanes(l, &g.u[..n], &g.a[..n], &mut g.proj);
+        }
+        let groups: &[Group] = groups;
+        let base = lanes.len() - 1;
+        let (gb, lb) = (base / LANES, base % LANES);
+        let at = |lane: usize| (&groups[lane / LANES], lane % LANES);
+        for g in self.obs.iter_mut() {
+            for i in 0..LANES {
+                let Some(j) = g.jobs[i].filter(|_| g.alive[i]) else {
+                    continue;
+                };
+                let failed = match self.jobs[j].src {
+                    Source::Base => lanes[base].error.as_ref(),
+                    Source::Unit { lane, .. } => {
+                        lanes[lane].error.as_ref().or(lanes[base].error.as_ref())
+                    }
+                };
+                if let Some(e) = failed {
+                    kill_job(g, self.jobs, i, e.clone());
                 }
             }
-        }
-        let Some(first) = (0..LANES).find(|&i| g.alive[i]) else {
-            continue;
-        };
-        let j0 = g.jobs[first].expect("a living lane has a job");
-        let rec = lanes[j0]
-            .rec
-            .as_ref()
-            .expect("a living lane has its recorder");
-        rec.project_lanes(l, &g.u[..n], &g.a[..n], &mut g.proj);
-        for i in 0..LANES {
-            if !g.alive[i] {
+            if !g.alive.iter().any(|&a| a) {
                 continue;
             }
-            let Some(j) = g.jobs[i] else { continue };
-            for (x, v) in s.contact.iter_mut().zip(&g.contact) {
-                *x = v[i];
+            let bg = &groups[gb];
+            let srcs: [Option<Source>; LANES] = g.jobs.map(|j| j.map(|j| self.jobs[j].src));
+            let sv = l.load(&g.scale);
+            // base + scale × unit of one entry, lane by lane or in vectors
+            macro_rules! combine {
+                ($field:ident, $out:expr, $idx:expr) => {{
+                    let b = bg.$field[$idx][lb];
+                    match g.combine {
+                        Combine::Aligned(k) => {
+                            let x = l.load(&groups[k].$field[$idx]);
+                            l.store(l.add(l.splat(b), l.mul(sv, x)), &mut $out[$idx]);
+                        }
+                        Combine::Gather(at) => {
+                            // (no closures here: they would not inherit the target features)
+                            let x = l.vector([
+                                groups[at[0].0].$field[$idx][at[0].1],
+                                groups[at[1].0].$field[$idx][at[1].1],
+                                groups[at[2].0].$field[$idx][at[2].1],
+                                groups[at[3].0].$field[$idx][at[3].1],
+                            ]);
+                            l.store(l.add(l.splat(b), l.mul(sv, x)), &mut $out[$idx]);
+                        }
+                        Combine::Mixed => {
+                            for (i, src) in srcs.iter().enumerate() {
+                                $out[$idx][i] = match src {
+                                    Some(Source::Unit { lane, scale }) => {
+                                        let (ug, ul) = at(*lane);
+                                        b + scale * ug.$field[$idx][ul]
+                                    }
+                                    _ => b,
+                                };
+                            }
+                        }
+                    }
+                }};
             }
-            for (x, v) in s.proj.iter_mut().zip(&g.proj) {
-                *x = v[i];
+            if let Combine::Aligned(k) = g.combine {
+                // whole vectors over runs of entries: the projections, the contacts, each body
+                // DOF
+                let ug = &groups[k];
+                combine_run(l, &mut g.proj, &bg.proj, lb, &ug.proj, sv);
+                combine_run(l, &mut g.contact, &bg.contact, lb, &ug.contact, sv);
+                for &d in self.need {
+                    let r = d..d + 1;
+                    combine_run(
+                        l,
+                        &mut g.u[r.clone()],
+                        &bg.u[r.clone()],
+                        lb,
+                        &ug.u[r.clone()],
+                        sv,
+                    );
+                    combine_run(l, &mut g.a[r.clone()], &bg.a[r.clone()], lb, &ug.a[r], sv);
+                }
+            } else {
+                for k in 0..g.proj.len() {
+                    combine!(proj, g.proj, k);
+                }
+                for &d in self.need {
+                    combine!(u, g.u, d);
+                    combine!(a, g.a, d);
+                }
+                for k in 0..g.contact.len() {
+                    combine!(contact, g.contact, k);
+                }
             }
-            let rec = lanes[j]
+            if nominal {
+                for (m, &((t_in, t_out), bounce)) in g.meters.iter_mut().zip(self.cars) {
+                    if t > t_out + 1e-12 {
+                        continue; // the car's window is over: its meters are final
+                    }
+                    let inside = t >= t_in - 1e-12;
+                    for m in m.iter_mut() {
+                        m.push(l, &g.a[bounce], inside);
+                    }
+                }
+            }
+            let first = (0..LANES).find(|&i| g.alive[i]).expect("a living lane");
+            let j0 = g.jobs[first].expect("a living lane has a job");
+            let rec = self.jobs[j0]
                 .rec
-                .as_mut()
-                .expect("a living lane has its recorder");
-            let out = rec.observe_projected(
-                model,
-                t,
-                Strided::lane(&g.u, i),
-                Strided::lane(&g.a, i),
-                &s.contact,
-                nominal,
-                &s.proj,
-            );
-            if let Err(e) = out {
-                kill(g, lanes, i, e);
+                .as_ref()
+                .expect("a living job has its recorder");
+            if let Some(peaks) = g.peaks.as_mut() {
+                let t_rep = t - model.t_shift_s;
+                let (u, a, c, p) = (&g.u, &g.a, &g.contact, &g.proj);
+                let failed = peaks.observe(l, rec, t, t_rep, u, a, c, p, g.alive);
+                for (i, e) in failed.into_iter().enumerate() {
+                    if let Some(e) = e {
+                        kill_job(g, self.jobs, i, e);
+                    }
+                }
+                continue;
+            }
+            for i in 0..LANES {
+                let Some(j) = g.jobs[i].filter(|_| g.alive[i]) else {
+                    continue;
+                };
+                for (x, v) in self.s.contact.iter_mut().zip(&g.contact) {
+                    *x = v[i];
+                }
+                for (x, v) in self.s.proj.iter_mut().zip(&g.proj) {
+                    *x = v[i];
+                }
+                let rec = self.jobs[j]
+                    .rec
+                    .as_mut()
+                    .expect("a living job has its recorder");
+                let out = rec.observe_projected(
+                    model,
+                    t,
+                    Strided::lane(&g.u, i),
+                    Strided::lane(&g.a, i),
+                    &self.s.contact,
+                    nominal,
+                    &self.s.proj,
+                );
+                if let Err(e) = out {
+                    kill_job(g, self.jobs, i, e);
+                }
             }
         }
+    }
+}
+
+/// out_i ← base_i\[lb\] + s·unit_i over a run of entries, whole vectors (the lane-by-lane
+/// `b + scale * x` of [`Combine::Mixed`] in every lane).
+#[inline(always)]
+fn combine_run<L: Lanes>(l: L, out: &mut [Lv], base: &[Lv], lb: usize, unit: &[Lv], sv: L::V) {
+    for ((o, b), x) in out.iter_mut().zip(base).zip(unit) {
+        l.store(l.add(l.splat(b[lb]), l.mul(sv, l.load(x))), o);
+    }
+}
+
+/// Take job lane `i` of observed group `g` out of the batch with error `e`.
+fn kill_job(g: &mut ObsGroup, jobs: &mut [Job], i: usize, e: SolveError) {
+    g.alive[i] = false;
+    if let Some(j) = g.jobs[i] {
+        jobs[j].error.get_or_insert(e);
+        jobs[j].rec = None;
     }
 }

@@ -86,81 +86,102 @@ impl Analog {
     }
 }
 
-fn poly_mul(a: &[f64], b: &[f64]) -> Vec<f64> {
-    let mut c = vec![0.0; a.len() + b.len() - 1];
-    for (i, x) in a.iter().enumerate() {
-        for (j, y) in b.iter().enumerate() {
-            c[i + j] += x * y;
-        }
-    }
-    c
-}
-
 /// Largest section order the fixed-size digital filter holds.
-const MAX_ORDER: usize = 3;
+const MAX_ORDER: usize = 2;
 
-/// A digital filter section (order ≤ 3) in transposed direct form II, fixed-size (no heap).
+/// A digital filter section (order ≤ 2), fixed-size (no heap): the bilinear transform of an
+/// analog section, realised as the trapezoidal rule on the section's state-space form
+/// (x′ = A x + B u, y = C x + D u; the trapezoidal rule is the bilinear transform) and stepped
+/// in increments, x ← x + P x + Q ū with ū the mean of the last two inputs. At the meters'
+/// sampling rate (Δt ≈ 10⁻⁴ s, poles of 0.4 … 100 Hz) the poles of a direct form crowd
+/// z = 1 and its states cancel each other in every output; here the states are the analog
+/// ones and each step adds a small increment, so the rounding noise stays near the unit
+/// roundoff (`tests` below: 10⁻¹⁴ of the output where the transposed direct form gave
+/// 10⁻¹¹ for W_k and 10⁻⁹ for Sperling's third-order section).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Digital {
-    b: [f64; MAX_ORDER + 1],
-    a: [f64; MAX_ORDER + 1],
-    state: [f64; MAX_ORDER],
+    p: [[f64; MAX_ORDER]; MAX_ORDER],
+    q: [f64; MAX_ORDER],
+    c: [f64; MAX_ORDER],
+    d: f64,
+    x: [f64; MAX_ORDER],
+    u_prev: f64,
 }
 
 impl Digital {
-    /// Bilinear transform s = (2/Δt)(1 − z⁻¹)/(1 + z⁻¹) of an analog section (order ≤ 3).
+    /// Bilinear transform s = (2/Δt)(1 − z⁻¹)/(1 + z⁻¹) of an analog section (order ≤ 2,
+    /// numerator degree ≤ denominator degree) in the form above.
     pub fn bilinear(h: &Analog, dt: f64) -> Digital {
-        let m = h.num.len().max(h.den.len()) - 1;
+        let m = h
+            .den
+            .iter()
+            .rposition(|&c| c != 0.0)
+            .expect("a non-zero denominator");
         assert!(
             m <= MAX_ORDER,
             "filter sections are of order <= {MAX_ORDER}"
         );
-        let k = 2.0 / dt;
-        let map = |c: &[f64]| {
-            let mut out = vec![0.0; m + 1];
-            for (i, &ci) in c.iter().enumerate() {
-                if ci == 0.0 {
-                    continue;
-                }
-                // ci K^i (1 − z⁻¹)^i (1 + z⁻¹)^(m − i)
-                let mut p = vec![ci * k.powi(i as i32)];
-                for _ in 0..i {
-                    p = poly_mul(&p, &[1.0, -1.0]);
-                }
-                for _ in i..m {
-                    p = poly_mul(&p, &[1.0, 1.0]);
-                }
-                for (o, v) in out.iter_mut().zip(p) {
-                    *o += v;
-                }
+        assert!(
+            h.num.iter().rposition(|&c| c != 0.0).unwrap_or(0) <= m,
+            "a proper section"
+        );
+        let lead = h.den[m];
+        let al = |i: usize| h.den[i] / lead;
+        let be = |i: usize| h.num.get(i).copied().unwrap_or(0.0) / lead;
+        let mut f = Digital {
+            p: [[0.0; MAX_ORDER]; MAX_ORDER],
+            q: [0.0; MAX_ORDER],
+            c: [0.0; MAX_ORDER],
+            d: be(m),
+            x: [0.0; MAX_ORDER],
+            u_prev: 0.0,
+        };
+        let th = 0.5 * dt;
+        match m {
+            0 => {}
+            1 => {
+                // x′ = −α₀ x + u, y = (β₀ − β₁α₀) x + β₁ u
+                let (a0, den) = (al(0), 1.0 + th * al(0));
+                f.p[0][0] = -dt * a0 / den;
+                f.q[0] = dt / den;
+                f.c[0] = be(0) - be(1) * a0;
             }
-            out
-        };
-        let (bv, av) = (map(&h.num), map(&h.den));
-        let mut d = Digital {
-            b: [0.0; MAX_ORDER + 1],
-            a: [0.0; MAX_ORDER + 1],
-            state: [0.0; MAX_ORDER],
-        };
-        for i in 0..=m {
-            d.b[i] = bv[i] / av[0];
-            d.a[i] = av[i] / av[0];
+            _ => {
+                // controllable form: x₁′ = x₂, x₂′ = −α₀ x₁ − α₁ x₂ + u,
+                // y = (β₀ − β₂α₀) x₁ + (β₁ − β₂α₁) x₂ + β₂ u;
+                // (I − Δt/2 A)⁻¹ = [[1 + th α₁, th], [−th α₀, 1]] / det
+                let (a0, a1) = (al(0), al(1));
+                let det = 1.0 + th * a1 + th * th * a0;
+                let mi = [
+                    [(1.0 + th * a1) / det, th / det],
+                    [-th * a0 / det, 1.0 / det],
+                ];
+                let a = [[0.0, 1.0], [-a0, -a1]];
+                for ((p, q), mr) in f.p.iter_mut().zip(f.q.iter_mut()).zip(&mi) {
+                    for (col, pc) in p.iter_mut().enumerate() {
+                        *pc = dt * (mr[0] * a[0][col] + mr[1] * a[1][col]);
+                    }
+                    *q = dt * mr[1];
+                }
+                f.c = [be(0) - be(2) * a0, be(1) - be(2) * a1];
+            }
         }
-        d
+        f
     }
 
     /// Filter one sample.
     #[inline]
-    pub fn step(&mut self, x: f64) -> f64 {
-        // transposed direct form II over the full MAX_ORDER: the coefficients past the
-        // section's order are zero, so its extra states stay exactly zero (branch-free)
-        let (b, a, z) = (&self.b, &self.a, &mut self.state);
-        let y = b[0] * x + z[0];
-        for i in 0..MAX_ORDER - 1 {
-            z[i] = b[i + 1] * x - a[i + 1] * y + z[i + 1];
-        }
-        z[MAX_ORDER - 1] = b[MAX_ORDER] * x - a[MAX_ORDER] * y;
-        y
+    pub fn step(&mut self, u: f64) -> f64 {
+        // over the full MAX_ORDER: the coefficients past the section's order are zero, so its
+        // extra states stay exactly zero (branch-free)
+        let (p, q, x) = (&self.p, &self.q, &mut self.x);
+        let ub = 0.5 * (self.u_prev + u);
+        let d0 = p[0][0] * x[0] + p[0][1] * x[1] + q[0] * ub;
+        let d1 = p[1][0] * x[0] + p[1][1] * x[1] + q[1] * ub;
+        x[0] += d0;
+        x[1] += d1;
+        self.u_prev = u;
+        self.c[0] * x[0] + self.c[1] * x[1] + self.d * u
     }
 }
 
@@ -172,6 +193,34 @@ pub fn sperling_weighting() -> Analog {
         num: vec![0.0, 0.588 * alpha / tp, 0.588 * 0.25 / (tp * tp)],
         den: vec![1.0, 1.563 / tp, 0.277 / (tp * tp), 0.0368 / (tp * tp * tp)],
     }
+}
+
+/// The Sperling weighting as the cascade the meters run: the real pole with the zero at
+/// s = 0, then the complex pole pair with the other zero. Mathematically the product is
+/// [`sperling_weighting`] (the bilinear transform maps a product to the product); in floating
+/// point two short sections are better conditioned than one of third order (see
+/// [`Digital`]).
+pub fn sperling_sections() -> Vec<Analog> {
+    let tp = 2.0 * std::f64::consts::PI;
+    let alpha = 1.911f64.sqrt();
+    // D(p) = 1 + 1.563 p + 0.277 p² + 0.0368 p³ = (1 − p/r)(1 + β p + γ p²), r its real root
+    let d = |p: f64| 1.0 + p * (1.563 + p * (0.277 + p * 0.0368));
+    let d1 = |p: f64| 1.563 + p * (2.0 * 0.277 + p * 3.0 * 0.0368);
+    let mut r = -0.75; // D(−1) < 0 < D(−0.5); D is increasing there
+    for _ in 0..8 {
+        r -= d(r) / d1(r);
+    }
+    let (beta, gamma) = (1.563 + 1.0 / r, -0.0368 * r);
+    vec![
+        Analog {
+            num: vec![0.0, 0.588 / tp],
+            den: vec![1.0, -1.0 / (r * tp)],
+        },
+        Analog {
+            num: vec![alpha, 0.25 / tp],
+            den: vec![1.0, beta / tp, gamma / (tp * tp)],
+        },
+    ]
 }
 
 /// The closed-form Sperling weighting |B_s(f)| (`docs/model.md`).
@@ -279,12 +328,12 @@ impl Meter {
 /// same operations as [`Meter::push`] (the batched integration).
 #[derive(Debug, Clone)]
 pub(crate) struct MeterLanes {
-    /// (b, a) of each section.
-    coef: Vec<([f64; MAX_ORDER + 1], [f64; MAX_ORDER + 1])>,
-    /// The states of each section, lane by lane.
-    state: Vec<[[f64; 4]; MAX_ORDER]>,
+    /// The sections' coefficients.
+    coef: Vec<Digital>,
+    /// The states (x₁, x₂, previous input) of each section, lane by lane.
+    state: Vec<[[f64; 4]; MAX_ORDER + 1]>,
     /// Scratch: the states before a sample, for the lanes that must keep them.
-    saved: Vec<[[f64; 4]; MAX_ORDER]>,
+    saved: Vec<[[f64; 4]; MAX_ORDER + 1]>,
     sum_sq: [f64; 4],
     count: [usize; 4],
     quiet: [bool; 4],
@@ -294,9 +343,9 @@ impl MeterLanes {
     /// Four fresh copies of `m`'s filter (its totals and states must be those of a new meter).
     pub(crate) fn new(m: &Meter) -> MeterLanes {
         MeterLanes {
-            coef: m.sections.iter().map(|d| (d.b, d.a)).collect(),
-            state: vec![[[0.0; 4]; MAX_ORDER]; m.sections.len()],
-            saved: vec![[[0.0; 4]; MAX_ORDER]; m.sections.len()],
+            coef: m.sections.clone(),
+            state: vec![[[0.0; 4]; MAX_ORDER + 1]; m.sections.len()],
+            saved: vec![[[0.0; 4]; MAX_ORDER + 1]; m.sections.len()],
             sum_sq: [0.0; 4],
             count: [0; 4],
             quiet: [true; 4],
@@ -323,23 +372,29 @@ impl MeterLanes {
         if held {
             self.saved.copy_from_slice(&self.state);
         }
-        let xv = l.load(x);
-        let mut y = xv;
-        for ((b, a), z) in self.coef.iter().zip(self.state.iter_mut()) {
-            let yo = l.add(l.mul(l.splat(b[0]), y), l.load(&z[0]));
-            for i in 0..MAX_ORDER - 1 {
-                let v = l.add(
-                    l.sub(l.mul(l.splat(b[i + 1]), y), l.mul(l.splat(a[i + 1]), yo)),
-                    l.load(&z[i + 1]),
-                );
-                l.store(v, &mut z[i]);
-            }
-            let v = l.sub(
-                l.mul(l.splat(b[MAX_ORDER]), y),
-                l.mul(l.splat(a[MAX_ORDER]), yo),
+        let half = l.splat(0.5);
+        let mut y = l.load(x);
+        for (f, z) in self.coef.iter().zip(self.state.iter_mut()) {
+            // `Digital::step` in vectors
+            let u = y;
+            let (x0, x1) = (l.load(&z[0]), l.load(&z[1]));
+            let ub = l.mul(half, l.add(l.load(&z[2]), u));
+            let d0 = l.add(
+                l.add(l.mul(l.splat(f.p[0][0]), x0), l.mul(l.splat(f.p[0][1]), x1)),
+                l.mul(l.splat(f.q[0]), ub),
             );
-            l.store(v, &mut z[MAX_ORDER - 1]);
-            y = yo;
+            let d1 = l.add(
+                l.add(l.mul(l.splat(f.p[1][0]), x0), l.mul(l.splat(f.p[1][1]), x1)),
+                l.mul(l.splat(f.q[1]), ub),
+            );
+            let (x0, x1) = (l.add(x0, d0), l.add(x1, d1));
+            l.store(x0, &mut z[0]);
+            l.store(x1, &mut z[1]);
+            l.store(u, &mut z[2]);
+            y = l.add(
+                l.add(l.mul(l.splat(f.c[0]), x0), l.mul(l.splat(f.c[1]), x1)),
+                l.mul(l.splat(f.d), u),
+            );
         }
         let mut yy = [0.0; 4];
         l.store(y, &mut yy);
@@ -484,10 +539,55 @@ mod tests {
         for f in [0.3, 1.0, 2.0, 5.0, 10.0, 20.0] {
             let (a, c) = (h.magnitude(f), sperling_magnitude(f));
             assert!((a / c - 1.0).abs() < 1e-12, "f = {f}: {a} vs {c}");
-            let d = digital_gain(std::slice::from_ref(&h), f, 2.5e-4);
-            assert!((d / c - 1.0).abs() < 5e-3, "f = {f}: digital {d} vs {c}");
         }
         assert!((sperling_wz(1.0) - 4.42).abs() < 1e-12);
+        // the cascade the meters run is the same weighting: its product against the closed
+        // form (measured ≤ 4e-16) and its bilinear discretisation (warping ≤ 0.5 %)
+        let s = sperling_sections();
+        for f in [0.05, 0.3, 1.0, 2.0, 5.0, 10.0, 20.0, 80.0] {
+            let a: f64 = s.iter().map(|s| s.magnitude(f)).product();
+            let c = sperling_magnitude(f);
+            assert!((a / c - 1.0).abs() < 4e-15, "f = {f}: {a} vs {c}");
+            let d = digital_gain(&s, f, 2.5e-4);
+            assert!((d / c - 1.0).abs() < 5e-3, "f = {f}: digital {d} vs {c}");
+        }
+    }
+
+    /// The meters' rounding noise: a linear filter's output to 3x is 3 times its output to x in
+    /// exact arithmetic, so the largest difference of the two outputs, relative to the largest
+    /// output, measures the rounding (10 s of a car-body-like signal, 0.7 … 15 Hz, at
+    /// Δt = 2.5e-4 and 1e-4 s). Measured: Sperling 8.9e-15 / 1.0e-14, W_k 8.3e-15 / 1.4e-14;
+    /// the transposed direct form II of the same bilinear filters gave 5.6e-10 / 4.8e-9 for
+    /// the third-order Sperling section, 8.9e-13 / 4.1e-12 for its two sections and
+    /// 1.7e-11 / 5.0e-11 for W_k.
+    #[test]
+    fn the_meters_round_like_a_well_conditioned_filter() {
+        for dt in [2.5e-4, 1e-4] {
+            for (what, sections) in [
+                ("Sperling", sperling_sections()),
+                ("W_k", iso_wk_sections()),
+            ] {
+                let digital: Vec<Digital> =
+                    sections.iter().map(|s| Digital::bilinear(s, dt)).collect();
+                let (mut f1, mut f3) = (digital.clone(), digital);
+                let (mut diff, mut peak) = (0.0f64, 0.0f64);
+                for i in 0..(10.0 / dt) as usize {
+                    let t = i as f64 * dt;
+                    let x = (2.0 * std::f64::consts::PI * 0.7 * t).sin()
+                        + 0.5 * (2.0 * std::f64::consts::PI * 3.1 * t + 1.0).sin()
+                        + 0.2 * (2.0 * std::f64::consts::PI * 15.0 * t + 2.0).sin();
+                    let (mut y1, mut y3) = (x, 3.0 * x);
+                    for (a, b) in f1.iter_mut().zip(f3.iter_mut()) {
+                        y1 = a.step(y1);
+                        y3 = b.step(y3);
+                    }
+                    diff = diff.max((y3 - 3.0 * y1).abs());
+                    peak = peak.max(y1.abs());
+                }
+                let d = diff / peak;
+                assert!(d < 1e-13, "{what}, dt = {dt}: {d:e}");
+            }
+        }
     }
 
     #[test]

@@ -41,6 +41,35 @@ pub trait Lanes: Copy {
         let a = self.to_array(v);
         (a[0] + a[2], a[1] + a[3])
     }
+    /// |v| lane by lane (the sign bit cleared, as `f64::abs`).
+    #[inline(always)]
+    fn abs(self, v: Self::V) -> Self::V {
+        let a = self.to_array(v);
+        self.vector([a[0].abs(), a[1].abs(), a[2].abs(), a[3].abs()])
+    }
+    /// Lane by lane: x where a > b, else y (false where either is NaN).
+    #[inline(always)]
+    fn select_gt(self, a: Self::V, b: Self::V, x: Self::V, y: Self::V) -> Self::V {
+        let (a, b, x, y) = (
+            self.to_array(a),
+            self.to_array(b),
+            self.to_array(x),
+            self.to_array(y),
+        );
+        let pick = |i: usize| if a[i] > b[i] { x[i] } else { y[i] };
+        self.vector([pick(0), pick(1), pick(2), pick(3)])
+    }
+    /// The larger of a and b lane by lane, as `a.max(b)` for numbers that are not NaN and
+    /// not zeros of opposite signs (b where they are equal).
+    #[inline(always)]
+    fn max(self, a: Self::V, b: Self::V) -> Self::V {
+        self.select_gt(a, b, a, b)
+    }
+    /// The smaller of a and b lane by lane (b where they are equal; as for [`Lanes::max`]).
+    #[inline(always)]
+    fn min(self, a: Self::V, b: Self::V) -> Self::V {
+        self.select_gt(b, a, a, b)
+    }
     /// (v₀ + v₂) + (v₁ + v₃): the order every kernel reduces its lanes in.
     #[inline(always)]
     fn sum(self, v: Self::V) -> f64 {
@@ -240,6 +269,16 @@ mod x86 {
                 (_mm_cvtsd_f64(p), _mm_cvtsd_f64(_mm_unpackhi_pd(p, p)))
             }
         }
+        #[inline(always)]
+        fn abs(self, v: __m256d) -> __m256d {
+            // SAFETY: the token proves AVX.
+            unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), v) }
+        }
+        #[inline(always)]
+        fn select_gt(self, a: __m256d, b: __m256d, x: __m256d, y: __m256d) -> __m256d {
+            // SAFETY: the token proves AVX.
+            unsafe { _mm256_blendv_pd(y, x, _mm256_cmp_pd::<_CMP_GT_OQ>(a, b)) }
+        }
     }
 }
 
@@ -398,6 +437,11 @@ mod tests {
             l.mul(x, y),
             l.mul_add(x, y, x),
             l.splat(0.1),
+            l.abs(l.sub(x, y)),
+            l.max(x, y),
+            l.min(x, y),
+            l.select_gt(x, y, l.splat(1.0), l.splat(2.0)),
+            l.max(l.abs(l.vector([-0.0, 0.0, -3.0, 1.0])), l.splat(0.0)),
         ] {
             out.extend(l.to_array(v));
             out.push(l.sum(v));

@@ -243,10 +243,14 @@ impl RandomProfile {
 }
 
 /// The cells of four profiles on one grid ([`RandomProfile::same_grid`]) interleaved: cell i,
-/// coefficient m, lane l at `[i][m][l]` (one contiguous read per cell for the four lanes).
-pub(crate) fn interleave_cells(p: [&RandomProfile; 4]) -> Vec<[[f64; 4]; 6]> {
-    (0..p[0].coef.len())
-        .map(|i| std::array::from_fn(|m| std::array::from_fn(|l| p[l].coef[i][m])))
+/// coefficient m, lane l at `[i][m][l]` (one contiguous read per cell for the four lanes); a
+/// lane without a profile (None) gets zero cells, i.e. a zero rail.
+pub(crate) fn interleave_cells(p: [Option<&RandomProfile>; 4]) -> Vec<[[f64; 4]; 6]> {
+    let len = p.iter().flatten().map(|q| q.coef.len()).max().unwrap_or(0);
+    (0..len)
+        .map(|i| {
+            std::array::from_fn(|m| std::array::from_fn(|l| p[l].map_or(0.0, |q| q.coef[i][m])))
+        })
         .collect()
 }
 
@@ -296,19 +300,21 @@ pub(crate) fn eval_lanes<L: Lanes>(
 }
 
 impl Track {
-    /// Add the defects' (r, r′, r″) at x to four lanes (each lane as [`Track::eval`] adds them).
+    /// Add the defects' (r, r′, r″) at x to the lanes of four whose `mask` is 1 (each such lane
+    /// as [`Track::eval`] adds them: t·1 = t exactly; a lane whose mask is 0 gets a zero added).
     #[inline(always)]
     pub(crate) fn add_defects_lanes<L: Lanes>(
         &self,
         l: L,
         x: f64,
         side: Side,
+        mask: L::V,
         out: &mut [L::V; 3],
     ) {
         for d in &self.defects {
             if let Some(t) = d.terms(x, side) {
                 for (o, t) in out.iter_mut().zip(t) {
-                    *o = l.add(*o, l.splat(t));
+                    *o = l.add(*o, l.mul(l.splat(t), mask));
                 }
             }
         }

@@ -65,9 +65,10 @@ pub enum Command {
         #[arg(long, value_name = "I/N")]
         shard: Option<crate::study::ShardSpec>,
         /// Integrate up to K jobs that differ only in their random roughness together (1: every
-        /// job alone). Results are the same bits whatever K.
+        /// job alone). Results are the same bits whatever K ≥ 1. 0: every job through the
+        /// unbatched solver (for comparison: rough jobs then equal within 1e-12, not bit for bit).
         #[arg(long, value_name = "K", default_value_t = crate::runner::DEFAULT_BATCH as u64,
-              value_parser = clap::value_parser!(u64).range(1..=1024))]
+              value_parser = clap::value_parser!(u64).range(0..=1024))]
         batch: u64,
     },
     /// Check that every shard of DIR is complete, then write jobs.jsonl, summaries and report.

@@ -37,7 +37,9 @@ pub struct RunOptions {
     pub timings: PathBuf,
     /// Indices (into `study.jobs`) of the jobs this run owns; None = all.
     pub subset: Option<Vec<usize>>,
-    /// Most jobs integrated together as one batch (1: every job alone, the unbatched solver).
+    /// Most jobs integrated together as one batch (1: every job alone in the batched engine,
+    /// the same bits; 0: every job alone through the unbatched solver, the same numbers within
+    /// rounding).
     pub batch: usize,
 }
 
@@ -100,15 +102,44 @@ pub fn default_threads() -> usize {
 
 /// Run one job, catching panics: its record, its history when kept, and its wall time in s.
 pub fn execute(study: &Study, job: &Job) -> (JobRecord, Option<tbi_solver::History>, f64) {
+    execute_with(study, job, false)
+}
+
+/// [`execute`] through the unbatched solver (`tbi_solver::simulate_with`, `--batch 0`): a
+/// rough job's numbers then equal the batched engine's within rounding, not bit for bit.
+pub fn execute_unbatched(
+    study: &Study,
+    job: &Job,
+) -> (JobRecord, Option<tbi_solver::History>, f64) {
+    execute_with(study, job, true)
+}
+
+fn execute_with(
+    study: &Study,
+    job: &Job,
+    unbatched: bool,
+) -> (JobRecord, Option<tbi_solver::History>, f64) {
     let t0 = Instant::now();
     let result = catch_unwind(AssertUnwindSafe(
         || -> Result<tbi_solver::Outcome, String> {
             let params = study.job_params(job).map_err(|e| e.0)?;
-            let opts = tbi_solver::Options {
-                history: job.keep_history,
-                ..Default::default()
-            };
-            tbi_solver::simulate_with(&params, &opts).map_err(|e| e.to_string())
+            // a job without random roughness is the batched engine's base passage: the
+            // unbatched solver's bits, at the unbatched cost
+            if unbatched || params.track.roughness.random().is_none() {
+                let opts = tbi_solver::Options {
+                    history: job.keep_history,
+                    ..Default::default()
+                };
+                return tbi_solver::simulate_with(&params, &opts).map_err(|e| e.to_string());
+            }
+            // the batched engine on a batch of one: the bits the job has in any batch
+            let out =
+                tbi_solver::simulate_batch(std::slice::from_ref(&params), &[job.keep_history])
+                    .map_err(|e| e.to_string())?;
+            out.into_iter()
+                .next()
+                .expect("one outcome")
+                .map_err(|e| e.to_string())
         },
     ));
     let outcome = result.unwrap_or_else(|p| {
@@ -168,7 +199,7 @@ pub fn execute_batch(
             .collect();
         let ok: Vec<usize> = (0..jobs.len()).filter(|&i| params[i].is_ok()).collect();
         if ok.len() <= 1 {
-            return None; // nothing to share: each job alone (the same bits)
+            return None; // nothing to share: each job alone (a batch of one, the same bits)
         }
         let batch: Vec<tbi_solver::Params> = ok
             .iter()
@@ -292,9 +323,12 @@ pub fn run(study: &Study, dir: &ResultsDir, opts: &RunOptions) -> anyhow::Result
             return;
         }
         let jobs: Vec<&Job> = batch.iter().map(|&i| &study.jobs[i]).collect();
-        for ((rec, hist, elapsed_s), (&i, job)) in execute_batch(study, &jobs)
-            .into_iter()
-            .zip(batch.iter().zip(&jobs))
+        let results = if opts.batch == 0 {
+            jobs.iter().map(|j| execute_unbatched(study, j)).collect()
+        } else {
+            execute_batch(study, &jobs)
+        };
+        for ((rec, hist, elapsed_s), (&i, job)) in results.into_iter().zip(batch.iter().zip(&jobs))
         {
             let res = (|| -> anyhow::Result<()> {
                 if let Some(h) = hist {

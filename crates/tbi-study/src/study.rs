@@ -1344,7 +1344,8 @@ impl Study {
     }
 
     /// The jobs `jobs` (indices into `self.jobs`) in batches: the jobs of one family
-    /// ([`Study::point_family`]; with random parameters, of one family and sample) in job order, cut into runs of at most `max` (`max` ≤ 1: every
+    /// ([`Study::point_family`]; with random parameters, of one family and sample) in sample
+    /// order (job order within a sample), cut into runs of at most `max` (`max` ≤ 1: every
     /// job alone); while there are fewer batches than `workers` the largest is halved (at a
     /// multiple of four jobs, the vector width, when it has more than eight), so that every
     /// worker has one. Deterministic; the batch a job lands in never changes its result.
@@ -1365,7 +1366,10 @@ impl Study {
                 .push(j);
         }
         let mut out: Vec<Vec<usize>> = Vec::new();
-        for (_, f) in families {
+        for (_, mut f) in families {
+            // sample by sample: the jobs of one sample at several classes (the same phases)
+            // share one integration of their unit profile in a batch
+            f.sort_by_key(|&j| (self.jobs[j].sample, j));
             out.extend(f.chunks(max).map(|c| c.to_vec()));
         }
         while out.len() < workers {

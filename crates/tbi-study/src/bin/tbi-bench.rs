@@ -5,7 +5,8 @@
 //! of cars, for trains and for bridges of several spans; and the throughput of a 200-job study on 1 and 2 threads with the speedup.
 //! Each figure is the best of several repetitions (least disturbed by other load).
 //! `--quick`: fewer repetitions, no Fig. 6 grid; `--solver`: the paper-case lines only;
-//! `--batch-only K`: one batch of K paper-case jobs, nothing else (for `perf stat`).
+//! `--batch-only K [--classes]`: one batch of K paper-case jobs, nothing else (for a profiler);
+//! `--fig6-only`: the full Fig. 6 study batched and unbatched, nothing else.
 
 use std::path::Path;
 use std::time::Instant;
@@ -47,6 +48,11 @@ fn main() {
     println!();
     if std::env::args().any(|a| a == "--batch-only") {
         batch_sizes(1);
+    }
+    if std::env::args().any(|a| a == "--fig6-only") {
+        let fig6 = Study::load(Path::new("studies/paper/fig06_09_10.json")).unwrap();
+        study_throughput("full Fig. 6 study (studies/paper/fig06_09_10.json)", fig6);
+        return;
     }
     // warm-up: the first passage of a process runs on a cold CPU (frequency ramp, caches)
     let _ = tbi_solver::simulate(&Case::at_speed(80.0));
@@ -162,17 +168,25 @@ fn main() {
     }
 }
 
-/// The batched integration: µs per job-step of the paper case on class 4 roughness at 80 m/s
-/// for batches of 1 … 32 jobs (different seeds), against the unbatched solver.
+/// The batched integration: µs per job-step of the paper case at 80 m/s for batches of 1 … 32
+/// jobs against the unbatched solver: on class 4 (every job its own seed), and on classes 4,
+/// 5, 6 of each sample (three jobs share one integration of their unit profile), as the
+/// runner batches the Fig. 6 study.
 fn batch_sizes(reps: usize) {
-    let job = |seed: u64| -> tbi_solver::Params {
+    let job = |class: u64, seed: u64| -> tbi_solver::Params {
         let c: Case = serde_json::from_value(json!({
-            "speed_m_s": 80.0, "track": {"random": {"class": 4, "seed": seed}}
+            "speed_m_s": 80.0, "track": {"random": {"class": class, "seed": seed}}
         }))
         .unwrap();
         c.resolve().unwrap()
     };
-    let jobs: Vec<tbi_solver::Params> = (0..32).map(job).collect();
+    let one_class: Vec<tbi_solver::Params> = (0..32).map(|s| job(4, s)).collect();
+    let classes: Vec<tbi_solver::Params> = (0..33).map(|i| job(4 + i % 3, i / 3)).collect();
+    let jobs = if std::env::args().any(|a| a == "--classes") {
+        &classes
+    } else {
+        &one_class
+    };
     // `--batch-only K`: one batch of K jobs and nothing else (for a profiler or `perf stat`)
     let args: Vec<String> = std::env::args().collect();
     if let Some(k) = args
@@ -197,18 +211,20 @@ fn batch_sizes(reps: usize) {
     });
     let single = t1 * 1e6 / steps as f64;
     println!();
-    println!("batched integration (paper case, class 4, 80 m/s, one thread):");
+    println!("batched integration (paper case, 80 m/s, one thread):");
     println!("  unbatched       {single:7.3} us/job-step");
+    println!("  batch size      class 4, own seeds                 classes 4, 5, 6 of each seed");
     for k in [1usize, 2, 4, 8, 16, 32] {
-        let (t, steps) = best_of(reps, || {
-            let out = tbi_solver::simulate_batch(&jobs[..k], &[]).unwrap();
-            out[0].as_ref().unwrap().summary.steps
-        });
-        let us = t * 1e6 / (steps * k) as f64;
-        println!(
-            "  batch of {k:>2}     {us:7.3} us/job-step   {:5.2}x the unbatched job",
-            single / us
-        );
+        let mut row = format!("  batch of {k:>2}  ");
+        for jobs in [&one_class, &classes] {
+            let (t, steps) = best_of(reps, || {
+                let out = tbi_solver::simulate_batch(&jobs[..k], &[]).unwrap();
+                out[0].as_ref().unwrap().summary.steps
+            });
+            let us = t * 1e6 / (steps * k) as f64;
+            row += &format!("   {us:7.3} us/job-step {:5.2}x unbatched", single / us);
+        }
+        println!("{row}");
     }
 }
 
@@ -218,7 +234,8 @@ fn study_throughput(label: &str, study: Study) {
     // unbatched and batched, 1 and 2 threads, interleaved (unbatched 1 and 2, batched 1 and 2)
     let mut base = [0.0; 2];
     let mut one = 0.0;
-    for (b, batch) in [1, tbi_study::runner::DEFAULT_BATCH]
+    // batch 0: every job through the unbatched solver (`tbi run --batch 0`)
+    for (b, batch) in [0, tbi_study::runner::DEFAULT_BATCH]
         .into_iter()
         .enumerate()
     {
@@ -248,7 +265,7 @@ fn study_throughput(label: &str, study: Study) {
             if ti == 0 {
                 one = t;
             }
-            let mode = if batch == 1 {
+            let mode = if batch == 0 {
                 "unbatched".to_string()
             } else {
                 format!("batch {batch}")
