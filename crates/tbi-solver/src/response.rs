@@ -1011,6 +1011,24 @@ fn raise_lanes<L: Lanes>(l: L, peak: &mut Lv, time: &mut Lv, v: L::V, t: L::V) {
     l.store(l.select_gt(v, p, v, p), peak);
 }
 
+/// `raise` with a place, lane by lane: where v > peak, peak ← v, time ← t and place ← x.
+#[inline(always)]
+fn raise_at<L: Lanes>(l: L, [peak, time, place]: [&mut Lv; 3], v: L::V, t: L::V, x: L::V) {
+    let p = l.load(peak);
+    l.store(l.select_gt(v, p, t, l.load(time)), time);
+    l.store(l.select_gt(v, p, x, l.load(place)), place);
+    l.store(l.select_gt(v, p, v, p), peak);
+}
+
+/// The same for a least value: where v < least, least ← v, time ← t and place ← x.
+#[inline(always)]
+fn lower_at<L: Lanes>(l: L, [least, time, place]: [&mut Lv; 3], v: L::V, t: L::V, x: L::V) {
+    let p = l.load(least);
+    l.store(l.select_gt(p, v, t, l.load(time)), time);
+    l.store(l.select_gt(p, v, x, l.load(place)), place);
+    l.store(l.select_gt(p, v, v, p), least);
+}
+
 /// `peak = peak.max(v)` lane by lane.
 #[inline(always)]
 fn max_into<L: Lanes>(l: L, peak: &mut Lv, v: L::V) {
@@ -1172,16 +1190,8 @@ impl PeaksLanes {
             }
             at += 4;
         }
-        let p = l.load(&self.band[0]);
-        l.store(
-            l.select_gt(bmax, p, t, l.load(&self.band[1])),
-            &mut self.band[1],
-        );
-        l.store(
-            l.select_gt(bmax, p, bat, l.load(&self.band[2])),
-            &mut self.band[2],
-        );
-        l.store(l.select_gt(bmax, p, bmax, p), &mut self.band[0]);
+        let [peak, time, place] = &mut self.band;
+        raise_at(l, [peak, time, place], bmax, t, bat);
         max_into(l, &mut self.all, amax);
         max_into(l, &mut self.rot[0], l.abs(l.load(&proj[at])));
         max_into(l, &mut self.rot[1], l.abs(l.load(&proj[at + 1])));
@@ -1209,17 +1219,8 @@ impl PeaksLanes {
                 max_into(l, &mut peaks[3], pitch);
                 max_into(l, &mut peaks[4], acc);
                 max_into(l, &mut peaks[5], pitch_acc);
-                let best = l.load(&self.train[2]);
-                l.store(
-                    l.select_gt(acc, best, t, l.load(&self.train[3])),
-                    &mut self.train[3],
-                );
-                let car = l.splat((c + 1) as f64);
-                l.store(
-                    l.select_gt(acc, best, car, l.load(&self.train[4])),
-                    &mut self.train[4],
-                );
-                l.store(l.select_gt(acc, best, acc, best), &mut self.train[2]);
+                let [_, _, peak, time, car, _] = &mut self.train;
+                raise_at(l, [peak, time, car], acc, t, l.splat((c + 1) as f64));
                 max_into(l, &mut self.train[5], pitch_acc);
             }
         }
@@ -1232,16 +1233,8 @@ impl PeaksLanes {
             lo = l.min(lo, f);
             hi = l.max(hi, f);
         }
-        let least = l.load(&self.contact[0]);
-        l.store(
-            l.select_gt(least, lo, t, l.load(&self.contact[1])),
-            &mut self.contact[1],
-        );
-        l.store(
-            l.select_gt(least, lo, wheel, l.load(&self.contact[2])),
-            &mut self.contact[2],
-        );
-        l.store(l.select_gt(least, lo, lo, least), &mut self.contact[0]);
+        let [least, time, place, _] = &mut self.contact;
+        lower_at(l, [least, time, place], lo, t, wheel);
         max_into(l, &mut self.contact[3], hi);
         let mut out = [None, None, None, None];
         let lo = l.to_array(lo);
