@@ -5,20 +5,20 @@
 //! 0 success, 1 some jobs (or validation checks) failed, 2 bad input or I/O, 130 interrupted
 //! (Ctrl-C; finished jobs kept, a re-run resumes).
 
-pub mod adaptive;
-pub mod cli;
-pub mod cluster;
+// Layers, bottom to top (`ARCHITECTURE.md`; `tests/repo.rs` holds every module to them).
+pub mod analysis;
 pub mod commands;
-pub mod design;
 pub mod en1991;
-pub mod export;
-pub mod extremes;
-pub mod input;
-pub mod output;
-pub mod records;
+pub mod files;
+pub mod io;
 pub mod report;
-pub mod results;
-pub mod runner;
-pub mod sobol;
-pub mod stats;
+pub mod run;
 pub mod study;
+
+// The module paths from before the grouping by layer (the Python binding and the tests use them).
+pub use analysis::{extremes, sobol, stats};
+pub use commands::cli;
+pub use files::{export, records, results};
+pub use io::{input, output};
+pub use run::{adaptive, cluster, runner};
+pub use study::design;

@@ -16,10 +16,10 @@ use anyhow::Context;
 
 use tbi_solver::metrics::{self, METRICS};
 
-use crate::output::write_atomic;
-use crate::records::{self, Status};
-use crate::results::ResultsDir;
-use crate::stats::{stats, StudySummary};
+use crate::analysis::stats::{stats, StudySummary};
+use crate::files::records::{self, Status};
+use crate::files::results::ResultsDir;
+use crate::io::output::write_atomic;
 use crate::study::Study;
 use doc::{Document, Inline, Table};
 pub use plot::{plot_svg, Series};
@@ -715,7 +715,9 @@ fn table_convergence(
             let d: Vec<f64> = all[..k].iter().map(|x| x.0).collect();
             let b: Vec<f64> = all[..k].iter().map(|x| x.1).collect();
             if let (Some(sd), Some(sb)) = (stats(&d), stats(&b)) {
-                let hw = |st: crate::stats::Stats| st.ci95_high.map_or(f64::NAN, |h| h - st.mean);
+                let hw = |st: crate::analysis::stats::Stats| {
+                    st.ci95_high.map_or(f64::NAN, |h| h - st.mean)
+                };
                 rows.push(vec![
                     name.clone(),
                     study.point_text(*p),
@@ -908,7 +910,7 @@ fn table_spearman(study: &Study, s: &StudySummary) -> Option<Table> {
 /// The Sobol index `which` (`first`/`total`) of a metric and parameter at a point: (value,
 /// low, high).
 fn sobol_index(
-    pt: &crate::stats::PointSummary,
+    pt: &crate::analysis::stats::PointSummary,
     metric: &str,
     path: &str,
     which: &str,
@@ -926,7 +928,7 @@ fn sobol_index(
 
 /// Sobol indices (Saltelli design): first-order and total per parameter, with intervals.
 fn table_sobol(study: &Study, s: &StudySummary) -> Option<Table> {
-    if study.spec.design != crate::design::Design::Saltelli {
+    if study.spec.design != crate::study::design::Design::Saltelli {
         return None;
     }
     let params = &study.spec.random_parameters;
@@ -980,7 +982,7 @@ fn table_sobol(study: &Study, s: &StudySummary) -> Option<Table> {
 /// Bar plots of the Sobol indices of the key metrics, one per metric at the first sampled
 /// point of each series (all points' indices are in summary.json).
 fn sobol_figures(study: &Study, s: &StudySummary) -> anyhow::Result<Vec<(String, String, String)>> {
-    if study.spec.design != crate::design::Design::Saltelli {
+    if study.spec.design != crate::study::design::Design::Saltelli {
         return Ok(Vec::new());
     }
     let params = &study.spec.random_parameters;

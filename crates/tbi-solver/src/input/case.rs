@@ -1,0 +1,526 @@
+//! The case schema: one train at one speed over one bridge on one track, as the user writes it.
+//!
+//! Every field is optional (absent = the default named in [`crate::input::params::defaults`], the
+//! paper's case) and unknown fields are rejected. This file holds only the schema: no default
+//! value, no range and no physical formula lives here. [`Case::resolve`] checks every field
+//! once and turns the case into plain resolved [`crate::input::params::Params`].
+//!
+//! Units are SI and in the field names. Vertical displacements are positive **downward**;
+//! pitch angles are positive when the **leading** end of a body moves down.
+
+use serde::{Deserialize, Serialize};
+
+/// One simulation case (`tbi simulate CASE.json`). See `docs/model.md` for the model and the
+/// README's "Case schema" for every field.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Case {
+    /// Train speed v \[m/s\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed_m_s: Option<f64>,
+    pub bridge: BridgeSpec,
+    pub vehicle: VehicleSpec,
+    pub track: TrackSpec,
+    pub solver: SolverSpec,
+}
+
+/// Modal damping as written: one ratio for every mode, or one per mode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Damping {
+    Uniform(f64),
+    PerMode(Vec<f64>),
+}
+
+/// One value for every span, or one per span.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PerSpan {
+    One(f64),
+    Each(Vec<f64>),
+}
+
+impl From<f64> for PerSpan {
+    fn from(x: f64) -> PerSpan {
+        PerSpan::One(x)
+    }
+}
+
+pub use crate::beam::span::Continuity;
+
+/// Euler–Bernoulli bridge: one simply supported span, a series of simply supported spans, or
+/// a beam continuous over its supports.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BridgeSpec {
+    /// Span L \[m\] of a one-span bridge (shorthand for `spans_m: [L]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub span_m: Option<f64>,
+    /// Spans L₁, L₂, … \[m\] from the left end. Exclusive with `span_m`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spans_m: Option<Vec<f64>>,
+    /// How the spans join: `"simply_supported"` (default) or `"continuous"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub continuity: Option<Continuity>,
+    /// Young's modulus E \[Pa\], one or one per span. Exclusive with `first_frequency_hz`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub youngs_modulus_pa: Option<PerSpan>,
+    /// Second moment of area I \[m⁴\], one or one per span. Exclusive with
+    /// `first_frequency_hz`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub second_moment_m4: Option<PerSpan>,
+    /// Mass per length m \[kg/m\], one or one per span.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass_per_length_kg_m: Option<PerSpan>,
+    /// First bending frequency f₁ \[Hz\] of a one-span bridge; when given, EI follows from it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_frequency_hz: Option<f64>,
+    /// Damping ratio ξ \[-\]: one value; or, on one span, one per mode; or, on several
+    /// spans, one per span.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_ratio: Option<Damping>,
+    /// Number of modes: of the span, of each span of a series, of the whole continuous beam.
+    /// Exclusive with `max_frequency_hz`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub modes: Option<usize>,
+    /// Keep every mode up to this frequency \[Hz\] instead of a count.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_frequency_hz: Option<f64>,
+    /// Number of equally spaced interior points (i·L/(p+1)) of each span where the deck
+    /// acceleration is tracked for its maximum over the span.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deck_points: Option<usize>,
+    /// Upper frequency \[Hz\] of the modes kept in the EN 1990 A2.4.4.2.1 deck acceleration.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deck_accel_cutoff_hz: Option<f64>,
+}
+
+/// Which vehicle model runs over the bridge.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VehicleModel {
+    /// Constant forces (no inertia), one per axle.
+    MovingForce,
+    /// Unsprung masses in permanent contact, one per axle.
+    MovingMass,
+    /// One sprung mass on a spring and damper, with an optional unsprung (wheel) mass.
+    SprungMass,
+    /// A train of identical 10-DOF cars.
+    Car10,
+    /// A train composed of units (`units`): 10-DOF cars and groups of moving axle loads.
+    Train,
+}
+
+impl VehicleModel {
+    /// The schema name of the model.
+    pub fn name(self) -> &'static str {
+        match self {
+            VehicleModel::MovingForce => "moving_force",
+            VehicleModel::MovingMass => "moving_mass",
+            VehicleModel::SprungMass => "sprung_mass",
+            VehicleModel::Car10 => "car10",
+            VehicleModel::Train => "train",
+        }
+    }
+}
+
+/// Vehicle parameters as written. Which fields apply depends on `model`; a field given for a
+/// model it does not belong to is an error.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VehicleSpec {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<VehicleModel>,
+    /// A train of the library (`tbi trains`), e.g. "HSLM-A4", in its own model; with
+    /// `model: "moving_force"` its static axle loads as moving forces.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub train: Option<String>,
+    /// The units of a `train` model, front to rear.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub units: Option<Vec<UnitSpec>>,
+    /// The N forces and their spacing d of `train: "HSLM-B"` (EN 1991-2 Fig. 6.14 gives them
+    /// from the span; tbi takes them as given).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hslm_b: Option<HslmBSpec>,
+    // --- moving_force / moving_mass ---
+    /// Axle force \[N\] (moving_force).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub force_n: Option<f64>,
+    /// Axle positions behind the first axle \[m\] (moving_force, moving_mass).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub axles_m: Option<Vec<f64>>,
+    // --- moving_mass / sprung_mass ---
+    /// Mass per axle (moving_mass) or sprung mass (sprung_mass) \[kg\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass_kg: Option<f64>,
+    /// Suspension stiffness \[N/m\] (sprung_mass).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_n_m: Option<f64>,
+    /// Suspension damping \[N·s/m\] (sprung_mass).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_n_s_m: Option<f64>,
+    /// Unsprung (wheel) mass \[kg\] (sprung_mass).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unsprung_mass_kg: Option<f64>,
+    // --- car10 ---
+    /// Number of identical cars N_v.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cars: Option<usize>,
+    /// Distance from the rear axle of one car to the front axle of the next \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gap_m: Option<f64>,
+    /// Car body mass m₀ \[kg\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub body_mass_kg: Option<f64>,
+    /// Car body pitch inertia I₀ \[kg·m²\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub body_pitch_inertia_kg_m2: Option<f64>,
+    /// Bogie mass m₁ = m₂ \[kg\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bogie_mass_kg: Option<f64>,
+    /// Bogie pitch inertia I₁ = I₂ \[kg·m²\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bogie_pitch_inertia_kg_m2: Option<f64>,
+    /// Wheelset mass m_w \[kg\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wheelset_mass_kg: Option<f64>,
+    /// Secondary (body–bogie) stiffness per bogie \[N/m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub secondary_stiffness_n_m: Option<f64>,
+    /// Secondary (body–bogie) damping per bogie \[N·s/m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub secondary_damping_n_s_m: Option<f64>,
+    /// Primary (bogie–wheelset) stiffness per axle \[N/m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub primary_stiffness_n_m: Option<f64>,
+    /// Primary (bogie–wheelset) damping per axle \[N·s/m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub primary_damping_n_s_m: Option<f64>,
+    /// Distance between the bogie centres l₀ \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bogie_distance_m: Option<f64>,
+    /// Axle spacing within a bogie l₁ = l₂ \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub axle_spacing_m: Option<f64>,
+    /// a₀: distance from the front bogie centre to the body centre of gravity, over l₀.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub body_cg_ratio: Option<f64>,
+    /// a₁ = a₂: distance from the front axle to the bogie centre of gravity, over l₁.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bogie_cg_ratio: Option<f64>,
+}
+
+/// HSLM-B: N point forces of 170 kN at a uniform spacing d.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HslmBSpec {
+    /// N, the number of forces.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub forces: Option<usize>,
+    /// d, their spacing \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spacing_m: Option<f64>,
+}
+
+/// One unit of a `train`, by its `type`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum UnitSpec {
+    /// A 10-DOF car; every car10 parameter may be given (absent = the default car's).
+    Car10(Car10UnitSpec),
+    /// An articulated set: n bodies on n + 1 two-axle bogies, the inner bogies shared (Jacobs
+    /// bogies); absent parameters are the default car's.
+    Articulated(ArticulatedUnitSpec),
+    /// A group of moving axle loads (no inertia): a load model or a locomotive as forces.
+    Axles(AxlesUnitSpec),
+}
+
+/// An articulated set as a train unit, `count` times.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ArticulatedUnitSpec {
+    /// How many of this unit in a row.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub count: Option<usize>,
+    /// From this unit's rear axle to the next unit's front axle \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gap_m: Option<f64>,
+    /// Number of bodies n (n + 1 bogies).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bodies: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub body_mass_kg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub body_pitch_inertia_kg_m2: Option<f64>,
+    /// Distance between the two bogie pivots of one body \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pivot_spacing_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bogie_mass_kg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bogie_pitch_inertia_kg_m2: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wheelset_mass_kg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub axle_spacing_m: Option<f64>,
+    /// Per axle.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub primary_stiffness_n_m: Option<f64>,
+    /// Per axle.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub primary_damping_n_s_m: Option<f64>,
+    /// Per body–bogie connection.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub secondary_stiffness_n_m: Option<f64>,
+    /// Per body–bogie connection.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub secondary_damping_n_s_m: Option<f64>,
+    /// Front pivot to body centre of gravity, over the pivot spacing.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub body_cg_ratio: Option<f64>,
+}
+
+/// A 10-DOF car as a train unit, `count` times.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Car10UnitSpec {
+    /// How many of this unit in a row.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub count: Option<usize>,
+    /// From this unit's rear axle to the next unit's front axle \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gap_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub body_mass_kg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub body_pitch_inertia_kg_m2: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bogie_mass_kg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bogie_pitch_inertia_kg_m2: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wheelset_mass_kg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub secondary_stiffness_n_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub secondary_damping_n_s_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub primary_stiffness_n_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub primary_damping_n_s_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bogie_distance_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub axle_spacing_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub body_cg_ratio: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bogie_cg_ratio: Option<f64>,
+}
+
+/// Moving axle loads as a train unit, `count` times.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AxlesUnitSpec {
+    /// How many of this unit in a row.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub count: Option<usize>,
+    /// From this unit's rear axle to the next unit's front axle \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gap_m: Option<f64>,
+    /// Axle positions behind the unit's first axle \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub axles_m: Option<Vec<f64>>,
+    /// Load of each axle \[N\] (one value for all, or one per axle).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub loads_n: Option<Vec<f64>>,
+}
+
+/// The car10 parameters as written (a car10 unit's or the car10 shorthand's).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Car10Fields {
+    pub body_mass_kg: Option<f64>,
+    pub body_pitch_inertia_kg_m2: Option<f64>,
+    pub bogie_mass_kg: Option<f64>,
+    pub bogie_pitch_inertia_kg_m2: Option<f64>,
+    pub wheelset_mass_kg: Option<f64>,
+    pub secondary_stiffness_n_m: Option<f64>,
+    pub secondary_damping_n_s_m: Option<f64>,
+    pub primary_stiffness_n_m: Option<f64>,
+    pub primary_damping_n_s_m: Option<f64>,
+    pub bogie_distance_m: Option<f64>,
+    pub axle_spacing_m: Option<f64>,
+    pub body_cg_ratio: Option<f64>,
+    pub bogie_cg_ratio: Option<f64>,
+}
+
+impl Car10UnitSpec {
+    /// Its car10 parameters.
+    pub fn car10_fields(&self) -> Car10Fields {
+        Car10Fields {
+            body_mass_kg: self.body_mass_kg,
+            body_pitch_inertia_kg_m2: self.body_pitch_inertia_kg_m2,
+            bogie_mass_kg: self.bogie_mass_kg,
+            bogie_pitch_inertia_kg_m2: self.bogie_pitch_inertia_kg_m2,
+            wheelset_mass_kg: self.wheelset_mass_kg,
+            secondary_stiffness_n_m: self.secondary_stiffness_n_m,
+            secondary_damping_n_s_m: self.secondary_damping_n_s_m,
+            primary_stiffness_n_m: self.primary_stiffness_n_m,
+            primary_damping_n_s_m: self.primary_damping_n_s_m,
+            bogie_distance_m: self.bogie_distance_m,
+            axle_spacing_m: self.axle_spacing_m,
+            body_cg_ratio: self.body_cg_ratio,
+            bogie_cg_ratio: self.bogie_cg_ratio,
+        }
+    }
+}
+
+impl VehicleSpec {
+    /// The car10 parameters of the shorthand model.
+    pub fn car10_fields(&self) -> Car10Fields {
+        Car10Fields {
+            body_mass_kg: self.body_mass_kg,
+            body_pitch_inertia_kg_m2: self.body_pitch_inertia_kg_m2,
+            bogie_mass_kg: self.bogie_mass_kg,
+            bogie_pitch_inertia_kg_m2: self.bogie_pitch_inertia_kg_m2,
+            wheelset_mass_kg: self.wheelset_mass_kg,
+            secondary_stiffness_n_m: self.secondary_stiffness_n_m,
+            secondary_damping_n_s_m: self.secondary_damping_n_s_m,
+            primary_stiffness_n_m: self.primary_stiffness_n_m,
+            primary_damping_n_s_m: self.primary_damping_n_s_m,
+            bogie_distance_m: self.bogie_distance_m,
+            axle_spacing_m: self.axle_spacing_m,
+            body_cg_ratio: self.body_cg_ratio,
+            bogie_cg_ratio: self.bogie_cg_ratio,
+        }
+    }
+}
+
+/// Track: random roughness and/or deterministic defects, both optional (absent = smooth).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrackSpec {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub random: Option<RandomSpec>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub defects: Option<DefectSpec>,
+    /// Length of track before the bridge on which the train starts \[m\] (front axle at
+    /// x = −lead_in_m at the start).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lead_in_m: Option<f64>,
+}
+
+/// Spectrum family of the random roughness.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpectrumKind {
+    /// Frýba's six-class FRA form S(n) = A n₂²(n² + n₁²)/(n⁴(n² + n₂²)).
+    FraFryba,
+    /// US FRA vertical-profile form S_v(Ω) = k A_v Ω_c²/(Ω²(Ω² + Ω_c²)).
+    FraUs,
+    /// Frýba's form with user-given A, n₁, n₂.
+    Custom,
+}
+
+/// How the harmonic amplitudes follow from the PSD.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AmplitudeConvention {
+    /// a_k = √(4 S(n_k) Δn): the paper's Eq. (27); variance 2∫S dn.
+    Paper,
+    /// a_k = √(2 S(n_k) Δn): one-sided PSD; variance ∫S dn.
+    OneSided,
+}
+
+/// Random roughness by spectral representation r(x) = Σ a_k cos(2π n_k x + φ_k).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RandomSpec {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spectrum: Option<SpectrumKind>,
+    /// FRA class 1 (worst) … 6 (best) for `fra_fryba` and `fra_us`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub class: Option<u32>,
+    /// Roughness coefficient A \[m³/cycle\] (custom only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub roughness_coefficient_m3_cycle: Option<f64>,
+    /// n₁ \[cycle/m\] (custom only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub n1_cycle_m: Option<f64>,
+    /// n₂ \[cycle/m\] (custom only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub n2_cycle_m: Option<f64>,
+    /// Seed of the phase stream (ChaCha8, portable).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// Number of harmonics N.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub harmonics: Option<usize>,
+    /// Lower band limit \[cycle/m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub n_min_cycle_m: Option<f64>,
+    /// Upper band limit \[cycle/m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub n_max_cycle_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplitude: Option<AmplitudeConvention>,
+    /// Length over which the roughness fades in, from the train's start position \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fade_in_m: Option<f64>,
+}
+
+/// Deterministic defects after the paper's Eqs. (29)–(32): cosine dips of depth ζ and length η.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DefectSpec {
+    /// Depth ζ \[m\], positive = a dip.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub depth_m: Option<f64>,
+    /// Length η \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub length_m: Option<f64>,
+    /// Position B of the first defect from the left support \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_m: Option<f64>,
+    /// Rail length A between two defects \[m\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spacing_m: Option<f64>,
+    /// Number of defects, overriding N_i + 1 of Eq. (32).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub count: Option<usize>,
+}
+
+/// Time integration.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverSpec {
+    /// Time step Δt \[s\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dt_s: Option<f64>,
+    /// Newmark β.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub newmark_beta: Option<f64>,
+    /// Newmark γ.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub newmark_gamma: Option<f64>,
+    /// Free-vibration tail after the last axle leaves the bridge \[s\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tail_s: Option<f64>,
+    /// Split a step where a wheel enters/leaves the span or a defect edge, and restart the
+    /// accelerations from equilibrium there.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub split_events: Option<bool>,
+    /// Treat a negative contact force as a failed solve.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fail_on_contact_loss: Option<bool>,
+}
+
+impl Case {
+    /// The paper's case at speed `v` \[m/s\] (every other field at its default).
+    pub fn at_speed(v: f64) -> Case {
+        Case {
+            speed_m_s: Some(v),
+            ..Case::default()
+        }
+    }
+}

@@ -1,0 +1,7 @@
+//! What the user writes and what it resolves to: the case schema ([`case`]), the resolved
+//! parameters with their defaults, ranges and resolvers ([`params`]), and the train library
+//! ([`trains`]). Nothing here integrates anything.
+
+pub mod case;
+pub mod params;
+pub mod trains;

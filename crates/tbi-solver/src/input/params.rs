@@ -1,0 +1,1649 @@
+//! Resolved parameters: what a [`Case`] means once every field is checked and every default
+//! filled ([`Case::resolve`]). Plain data, no `Option`: each field states its unit, its
+//! accepted range and where its default comes from. The physics constructors
+//! ([`crate::model::Model::new`], and through it the bridge, the train and the track) take these,
+//! never the schema.
+//!
+//! Defaults are the case of the paper implemented by tbi (a 30 m simply supported bridge
+//! crossed by five Shinkansen cars after Wu & Yang 2003); `docs/parameters.md` lists every
+//! value with its source and marks the ones the paper does not state (assumed).
+
+use crate::error::ParamError;
+use crate::input::case::{
+    AmplitudeConvention, ArticulatedUnitSpec, AxlesUnitSpec, BridgeSpec, Car10Fields, Case,
+    Damping, DefectSpec, PerSpan, RandomSpec, SolverSpec, SpectrumKind, TrackSpec, UnitSpec,
+    VehicleModel, VehicleSpec,
+};
+
+/// Default values of every optional field of the schema, with their sources.
+pub mod defaults {
+    use crate::input::case::{AmplitudeConvention, SpectrumKind, VehicleModel};
+
+    /// Train speed \[m/s\] (80 m/s, the speed of the paper's defect studies).
+    pub const SPEED_M_S: f64 = 80.0;
+    /// Span L \[m\] (paper: 30 m).
+    pub const SPAN_M: f64 = 30.0;
+    /// Young's modulus E \[Pa\] (assumed: the paper does not state E and I separately).
+    pub const YOUNGS_MODULUS_PA: f64 = 29.43e9;
+    /// Second moment of area I \[m⁴\] (assumed, with E).
+    pub const SECOND_MOMENT_M4: f64 = 4.2155;
+    /// Mass per length m \[kg/m\] (assumed: 36 t/m).
+    pub const MASS_PER_LENGTH_KG_M: f64 = 36_000.0;
+    /// Modal damping ratio ξ \[-\] (assumed: 2.5 %).
+    pub const DAMPING_RATIO: f64 = 0.025;
+    /// Number of modes n (paper: 20).
+    pub const MODES: usize = 20;
+    /// Interior deck points where the deck acceleration is tracked.
+    pub const DECK_POINTS: usize = 15;
+    /// EN 1990 A2.4.4.2.1 deck-acceleration band: modes up to max(30 Hz, 1.5 f₁, f₃) \[Hz\].
+    pub const DECK_ACCEL_MIN_CUTOFF_HZ: f64 = 30.0;
+
+    /// Cars in a car10 train (paper: 5).
+    pub const CARS: usize = 5;
+    /// Gap from one car's rear axle to the next car's front axle \[m\] (paper: 4 m).
+    pub const GAP_M: f64 = 4.0;
+    /// Car body mass m₀ \[kg\] (Wu & Yang 2003).
+    pub const BODY_MASS_KG: f64 = 41_750.0;
+    /// Car body pitch inertia I₀ \[kg·m²\] (Wu & Yang 2003).
+    pub const BODY_PITCH_INERTIA_KG_M2: f64 = 2.08e6;
+    /// Bogie mass \[kg\] (Wu & Yang 2003).
+    pub const BOGIE_MASS_KG: f64 = 3_040.0;
+    /// Bogie pitch inertia \[kg·m²\] (Wu & Yang 2003).
+    pub const BOGIE_PITCH_INERTIA_KG_M2: f64 = 3_930.0;
+    /// Wheelset mass \[kg\] (Wu & Yang 2003).
+    pub const WHEELSET_MASS_KG: f64 = 1_780.0;
+    /// Secondary stiffness per bogie \[N/m\] (Wu & Yang 2003; the paper's k_p).
+    pub const SECONDARY_STIFFNESS_N_M: f64 = 530e3;
+    /// Secondary damping per bogie \[N·s/m\] (Wu & Yang 2003; the paper's c_p).
+    pub const SECONDARY_DAMPING_N_S_M: f64 = 90.2e3;
+    /// Primary stiffness per axle \[N/m\] (Wu & Yang 2003; the paper's k_s).
+    pub const PRIMARY_STIFFNESS_N_M: f64 = 1_180e3;
+    /// Primary damping per axle \[N·s/m\] (Wu & Yang 2003; the paper's c_s).
+    pub const PRIMARY_DAMPING_N_S_M: f64 = 39.2e3;
+    /// Bogie centre distance l₀ \[m\] (Wu & Yang 2003).
+    pub const BOGIE_DISTANCE_M: f64 = 17.5;
+    /// Axle spacing in a bogie \[m\] (Wu & Yang 2003).
+    pub const AXLE_SPACING_M: f64 = 2.5;
+    /// Body centre-of-gravity ratio a₀ (symmetric car).
+    pub const BODY_CG_RATIO: f64 = 0.5;
+    /// Bogie centre-of-gravity ratio a₁ (symmetric bogie).
+    pub const BOGIE_CG_RATIO: f64 = 0.5;
+
+    /// Moving/sprung mass \[kg\] (the sprung-mass benchmark of the paper's §3, Fig. 4).
+    pub const MASS_KG: f64 = 5750.0;
+    /// Sprung-mass suspension stiffness \[N/m\] (the same benchmark).
+    pub const STIFFNESS_N_M: f64 = 1595e3;
+
+    /// Lead-in on a smooth approach \[m\].
+    pub const LEAD_IN_SMOOTH_M: f64 = 0.0;
+    /// Lead-in with random roughness \[m\] (room for the fade-in and the settling of the cars).
+    pub const LEAD_IN_ROUGH_M: f64 = 40.0;
+    /// FRA class of the random roughness.
+    pub const ROUGHNESS_CLASS: u32 = 4;
+    /// Seed of the phase stream (a study sets it per sample).
+    pub const ROUGHNESS_SEED: u64 = 1;
+    /// Harmonics N (paper: 180).
+    pub const HARMONICS: usize = 180;
+    /// Lower band limit \[cycle/m\] (paper: 0.0233).
+    pub const N_MIN_CYCLE_M: f64 = 0.0233;
+    /// Upper band limit \[cycle/m\] (paper: 0.131).
+    pub const N_MAX_CYCLE_M: f64 = 0.131;
+    /// Fade-in length of the roughness \[m\].
+    pub const FADE_IN_M: f64 = 20.0;
+    /// Spectrum of the random roughness: Frýba's FRA classes.
+    pub const SPECTRUM: SpectrumKind = SpectrumKind::FraFryba;
+    /// Amplitude convention: the paper's Eq. (27).
+    pub const AMPLITUDE: AmplitudeConvention = AmplitudeConvention::Paper;
+    /// Vehicle model: a train of 10-DOF cars.
+    pub const VEHICLE_MODEL: VehicleModel = VehicleModel::Car10;
+    /// Axle positions of moving forces/masses \[m\]: one axle.
+    pub const AXLES_M: [f64; 1] = [0.0];
+    /// Sprung-mass suspension damping \[N·s/m\] and unsprung mass \[kg\].
+    pub const SPRUNG_DAMPING_N_S_M: f64 = 0.0;
+    pub const UNSPRUNG_MASS_KG: f64 = 0.0;
+    /// Free-vibration tail \[s\], event splitting, contact loss as a failure.
+    pub const TAIL_S: f64 = 0.0;
+    pub const SPLIT_EVENTS: bool = true;
+    pub const FAIL_ON_CONTACT_LOSS: bool = false;
+
+    /// Defect depth ζ \[m\] (paper: 5 mm).
+    pub const DEFECT_DEPTH_M: f64 = 0.005;
+    /// Defect length η \[m\] (assumed: 5 m).
+    pub const DEFECT_LENGTH_M: f64 = 5.0;
+    /// First defect position B \[m\] (paper, case 1: 12.5 m).
+    pub const DEFECT_FIRST_M: f64 = 12.5;
+    /// Rail length A between defects \[m\] (≥ L: a single defect).
+    pub const DEFECT_SPACING_M: f64 = 1000.0;
+
+    /// Time step Δt \[s\] (paper: 2.5e-4 s).
+    pub const DT_S: f64 = 2.5e-4;
+    /// Newmark β (paper: 1/4, average acceleration).
+    pub const NEWMARK_BETA: f64 = 0.25;
+    /// Newmark γ (paper: 1/2).
+    pub const NEWMARK_GAMMA: f64 = 0.5;
+}
+
+/// Gravitational acceleration \[m/s²\].
+pub const GRAVITY_M_S2: f64 = 9.81;
+
+/// Frýba's six-class FRA roughness coefficients A \[m³/cycle\] for classes 1…6.
+pub const FRA_FRYBA_A: [f64; 6] = [15.53e-8, 8.85e-8, 4.92e-8, 2.75e-8, 1.57e-8, 0.98e-8];
+/// Frýba's n₁ \[cycle/m\].
+pub const FRA_FRYBA_N1: f64 = 0.0233;
+/// Frýba's n₂ \[cycle/m\].
+pub const FRA_FRYBA_N2: f64 = 0.131;
+/// US FRA vertical-profile A_v \[cm²·rad/m\] for classes 1…6.
+pub const FRA_US_AV: [f64; 6] = [1.2107, 1.0181, 0.6816, 0.5376, 0.2095, 0.0339];
+/// US FRA k.
+pub const FRA_US_K: f64 = 0.25;
+/// US FRA Ω_c \[rad/m\].
+pub const FRA_US_OMEGA_C: f64 = 0.8245;
+
+/// Everything one passage needs, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Params {
+    /// Train speed v \[m/s\], ≥ 0 (0 gives the static solution). Default 80 m/s.
+    pub speed_m_s: f64,
+    pub bridge: BridgeParams,
+    pub vehicle: VehicleParams,
+    pub track: TrackParams,
+    pub solver: SolverParams,
+}
+
+pub use crate::beam::span::{Continuity, Span};
+
+/// Damping of the bridge's modes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BridgeDamping {
+    /// One ratio per span, each in [0, 1): a series gives each span's modes its ratio; a
+    /// continuous beam gives mode j the ratios weighted by the mode's strain energy in each
+    /// span, ξ_j = Σ_s ξ_s U_sj / Σ_s U_sj, U_sj = ∫_s EI φ_j″² dx.
+    PerSpan(Vec<f64>),
+    /// One ratio per mode (one span only).
+    PerMode(Vec<f64>),
+}
+
+/// The bridge: one simply supported span, a series of simply supported spans end to end, or a
+/// beam continuous over pinned supports, by modal superposition.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BridgeParams {
+    /// The spans from the left end, 1…100. Paper: one span of 30 m, EI = 29.43 GPa × 4.2155
+    /// m⁴ and 36 000 kg/m (assumed; see `docs/parameters.md`).
+    pub spans: Vec<Span>,
+    /// How the spans join (no meaning for one span).
+    pub continuity: Continuity,
+    /// Number of modes: one entry per span of a series (one span: one entry), one entry for
+    /// the whole continuous beam; each 1…1000, 1000 in all at most. Default 20 (the paper's).
+    pub mode_counts: Vec<usize>,
+    /// Modal damping. Default 0.025 on every span (assumed).
+    pub damping: BridgeDamping,
+    /// Number of interior deck points i·L/(p+1) of each span tracked for the deck
+    /// acceleration, 1…999. Default 15.
+    pub deck_points: usize,
+    /// Upper frequency of the modes in the EN 1990 A2.4.4.2.1 deck acceleration \[Hz\], > 0.
+    /// None: max(30 Hz, 1.5 f₁, f₃), per span of a series, of the whole continuous beam.
+    pub deck_accel_cutoff_hz: Option<f64>,
+}
+
+impl BridgeParams {
+    /// Number of modes n in all.
+    pub fn modes(&self) -> usize {
+        self.mode_counts.iter().sum()
+    }
+
+    /// Length of the bridge, the sum of the spans \[m\].
+    pub fn length_m(&self) -> f64 {
+        self.spans.iter().map(|s| s.length_m).sum()
+    }
+
+    /// Left end of every span from the bridge's left end \[m\].
+    pub fn span_starts_m(&self) -> Vec<f64> {
+        let mut x = 0.0;
+        self.spans
+            .iter()
+            .map(|s| {
+                let a = x;
+                x += s.length_m;
+                a
+            })
+            .collect()
+    }
+
+    /// The one span of a one-span bridge.
+    pub fn single_span(&self) -> Option<&Span> {
+        match self.spans.as_slice() {
+            [s] => Some(s),
+            _ => None,
+        }
+    }
+}
+
+/// The vehicle models.
+#[derive(Debug, Clone, PartialEq)]
+pub enum VehicleParams {
+    /// Constant forces, one per axle.
+    MovingForce(AxleLoads),
+    /// Unsprung masses in permanent contact, one per axle; each weighs m g.
+    MovingMass(AxleMasses),
+    /// One sprung mass over an optional unsprung mass.
+    SprungMass(SprungMassParams),
+    /// A train of rigid-body units on wheelsets in permanent contact, front to rear.
+    Train(TrainParams),
+}
+
+/// Moving forces.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxleLoads {
+    /// Axle positions behind the first axle \[m\], each ≥ 0; 1…400 axles. Default \[0\].
+    pub axles_m: Vec<f64>,
+    /// Force of each axle \[N\], finite (positive = downward). Default: the car10 static axle load.
+    pub loads_n: Vec<f64>,
+}
+
+/// Moving unsprung masses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxleMasses {
+    /// Axle positions behind the first axle \[m\], each ≥ 0; 1…400 axles. Default \[0\].
+    pub axles_m: Vec<f64>,
+    /// Mass of each axle \[kg\], > 0. Default 5750 kg.
+    pub masses_kg: Vec<f64>,
+}
+
+/// One sprung mass m_v on a spring k_v and damper c_v over an unsprung mass m_u.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SprungMassParams {
+    /// m_v \[kg\], > 0. Default 5750 kg.
+    pub mass_kg: f64,
+    /// k_v \[N/m\], > 0. Default 1595 kN/m.
+    pub stiffness_n_m: f64,
+    /// c_v \[N·s/m\], ≥ 0. Default 0.
+    pub damping_n_s_m: f64,
+    /// m_u \[kg\], ≥ 0. Default 0.
+    pub unsprung_mass_kg: f64,
+}
+
+/// A train: units front to rear.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainParams {
+    /// The units, front to rear (1…100).
+    pub units: Vec<TrainUnit>,
+}
+
+/// One unit of a train.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainUnit {
+    pub model: UnitModel,
+    /// Distance from this unit's rear axle to the next unit's front axle \[m\], ≥ 0 (for the
+    /// last unit it sets the load period of a train of identical units). Paper: 4 m.
+    pub gap_m: f64,
+}
+
+/// The rigid-body model of one unit.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UnitModel {
+    /// The 10-DOF car (body, two bogies, four wheelsets).
+    Car10(Car10Params),
+    /// An articulated set: bodies sharing (Jacobs) bogies.
+    Articulated(ArticulatedParams),
+    /// Moving axle loads (no inertia), positions behind the unit's first axle.
+    Axles(AxleLoads),
+}
+
+/// The 10-DOF car. Defaults: Wu & Yang (2003), a Shinkansen car.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Car10Params {
+    /// Car body mass m₀ \[kg\], > 0. 41 750 kg.
+    pub body_mass_kg: f64,
+    /// Car body pitch inertia I₀ \[kg·m²\], > 0. 2.08e6 kg·m².
+    pub body_pitch_inertia_kg_m2: f64,
+    /// Bogie mass m₁ = m₂ \[kg\], > 0. 3 040 kg.
+    pub bogie_mass_kg: f64,
+    /// Bogie pitch inertia I₁ = I₂ \[kg·m²\], > 0. 3 930 kg·m².
+    pub bogie_pitch_inertia_kg_m2: f64,
+    /// Wheelset mass m_w \[kg\], ≥ 0. 1 780 kg.
+    pub wheelset_mass_kg: f64,
+    /// Secondary (body–bogie) stiffness per bogie \[N/m\], > 0. 530 kN/m.
+    pub secondary_stiffness_n_m: f64,
+    /// Secondary damping per bogie \[N·s/m\], ≥ 0. 90.2 kN·s/m.
+    pub secondary_damping_n_s_m: f64,
+    /// Primary (bogie–wheelset) stiffness per axle \[N/m\], > 0. 1 180 kN/m.
+    pub primary_stiffness_n_m: f64,
+    /// Primary damping per axle \[N·s/m\], ≥ 0. 39.2 kN·s/m.
+    pub primary_damping_n_s_m: f64,
+    /// Bogie centre distance l₀ \[m\], > 0. 17.5 m.
+    pub bogie_distance_m: f64,
+    /// Axle spacing in a bogie l₁ = l₂ \[m\], > 0. 2.5 m.
+    pub axle_spacing_m: f64,
+    /// a₀ in (0, 1): front bogie centre to body centre of gravity, over l₀. 0.5.
+    pub body_cg_ratio: f64,
+    /// a₁ = a₂ in (0, 1): front axle to bogie centre of gravity, over l₁. 0.5.
+    pub bogie_cg_ratio: f64,
+}
+
+/// An articulated set of n bodies on n + 1 two-axle bogies: body i rests on bogies i and
+/// i + 1 (front to rear), so the inner bogies carry the ends of two bodies. Absent parameters
+/// take the default car's values (a Shinkansen car; the pivot spacing its bogie distance).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArticulatedParams {
+    /// Number of bodies n, 1…30.
+    pub bodies: usize,
+    /// Body mass \[kg\], > 0.
+    pub body_mass_kg: f64,
+    /// Body pitch inertia \[kg·m²\], > 0.
+    pub body_pitch_inertia_kg_m2: f64,
+    /// Distance between the two pivots (bogie centres) of one body \[m\], > 0; also the
+    /// distance between consecutive bogie centres.
+    pub pivot_spacing_m: f64,
+    /// Bogie mass \[kg\], > 0.
+    pub bogie_mass_kg: f64,
+    /// Bogie pitch inertia \[kg·m²\], > 0.
+    pub bogie_pitch_inertia_kg_m2: f64,
+    /// Wheelset mass \[kg\], ≥ 0.
+    pub wheelset_mass_kg: f64,
+    /// Axle spacing in a bogie \[m\], > 0 (the bogie's centre of gravity midway).
+    pub axle_spacing_m: f64,
+    /// Primary stiffness per axle \[N/m\], > 0.
+    pub primary_stiffness_n_m: f64,
+    /// Primary damping per axle \[N·s/m\], ≥ 0.
+    pub primary_damping_n_s_m: f64,
+    /// Secondary stiffness per body–bogie connection \[N/m\], > 0 (an inner bogie has two).
+    pub secondary_stiffness_n_m: f64,
+    /// Secondary damping per body–bogie connection \[N·s/m\], ≥ 0.
+    pub secondary_damping_n_s_m: f64,
+    /// a in (0, 1): front pivot to body centre of gravity, over the pivot spacing.
+    pub body_cg_ratio: f64,
+}
+
+impl ArticulatedParams {
+    /// Static load of each axle \[N\], front to rear: a bogie carries its own weight and, from
+    /// each body resting on it, that body's share by the lever rule (the front pivot (1 − a)
+    /// of the body, the rear pivot a), half on each of its axles, plus the wheelset.
+    pub fn static_axle_loads_n(&self) -> Vec<f64> {
+        let n = self.bodies;
+        let a = self.body_cg_ratio;
+        let g = GRAVITY_M_S2;
+        let mut loads = Vec::with_capacity(2 * (n + 1));
+        for j in 0..=n {
+            let mut carried = self.bogie_mass_kg;
+            if j < n {
+                carried += (1.0 - a) * self.body_mass_kg; // front pivot of body j
+            }
+            if j > 0 {
+                carried += a * self.body_mass_kg; // rear pivot of body j − 1
+            }
+            let axle = (0.5 * carried + self.wheelset_mass_kg) * g;
+            loads.extend([axle, axle]);
+        }
+        loads
+    }
+
+    /// Axle positions behind the set's front axle \[m\]: bogie j's axles at j·l_p and
+    /// j·l_p + l₁.
+    pub fn axle_offsets_m(&self) -> Vec<f64> {
+        (0..=self.bodies)
+            .flat_map(|j| {
+                let x = j as f64 * self.pivot_spacing_m;
+                [x, x + self.axle_spacing_m]
+            })
+            .collect()
+    }
+
+    /// Distance from the front axle to the rear axle of the set \[m\].
+    pub fn axle_span_m(&self) -> f64 {
+        self.bodies as f64 * self.pivot_spacing_m + self.axle_spacing_m
+    }
+}
+
+impl Default for Car10Params {
+    /// Wu & Yang (2003), a Shinkansen car.
+    fn default() -> Self {
+        use defaults as d;
+        Car10Params {
+            body_mass_kg: d::BODY_MASS_KG,
+            body_pitch_inertia_kg_m2: d::BODY_PITCH_INERTIA_KG_M2,
+            bogie_mass_kg: d::BOGIE_MASS_KG,
+            bogie_pitch_inertia_kg_m2: d::BOGIE_PITCH_INERTIA_KG_M2,
+            wheelset_mass_kg: d::WHEELSET_MASS_KG,
+            secondary_stiffness_n_m: d::SECONDARY_STIFFNESS_N_M,
+            secondary_damping_n_s_m: d::SECONDARY_DAMPING_N_S_M,
+            primary_stiffness_n_m: d::PRIMARY_STIFFNESS_N_M,
+            primary_damping_n_s_m: d::PRIMARY_DAMPING_N_S_M,
+            bogie_distance_m: d::BOGIE_DISTANCE_M,
+            axle_spacing_m: d::AXLE_SPACING_M,
+            body_cg_ratio: d::BODY_CG_RATIO,
+            bogie_cg_ratio: d::BOGIE_CG_RATIO,
+        }
+    }
+}
+
+/// The rail the wheels follow.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackParams {
+    /// Track before the bridge on which the train starts \[m\], ≥ 0 (front axle at −lead_in at
+    /// the start). Default 0 m on a smooth approach, 40 m with random roughness.
+    pub lead_in_m: f64,
+    pub roughness: Roughness,
+    /// Cosine dips after the paper's Eqs. (29)–(32), start positions resolved. Default none.
+    pub defects: Vec<DefectParams>,
+}
+
+/// Random roughness, or none.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Roughness {
+    Smooth,
+    Random(RandomParams),
+}
+
+impl Roughness {
+    /// The random profile's parameters, if any.
+    pub fn random(&self) -> Option<&RandomParams> {
+        match self {
+            Roughness::Smooth => None,
+            Roughness::Random(r) => Some(r),
+        }
+    }
+}
+
+/// A one-sided PSD S(n) \[m²/(cycle/m)\], n in cycle/m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Spectrum {
+    /// S(n) = A n₂²(n² + n₁²)/(n⁴(n² + n₂²)) (Frýba; A \[m³/cycle\], n₁, n₂ \[cycle/m\]).
+    Fryba { a: f64, n1: f64, n2: f64 },
+    /// S(n) = 2π·10⁻⁴ · k A_v Ω_c²/(Ω²(Ω² + Ω_c²)), Ω = 2πn (US FRA; A_v \[cm²·rad/m\]).
+    FraUs { av_cm2_rad_m: f64 },
+}
+
+/// Random roughness by spectral representation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RandomParams {
+    /// The PSD: Frýba FRA class 1…6 (default class 4), US FRA class 1…6, or custom A, n₁, n₂.
+    pub spectrum: Spectrum,
+    /// Seed of the ChaCha8 phase stream. Default 1 (a study sets it per sample).
+    pub seed: u64,
+    /// Harmonics N, 1…100 000. Default 180 (paper).
+    pub harmonics: usize,
+    /// Band \[n_min, n_max\] \[cycle/m\], 0 < n_min < n_max ≤ 10. Default \[0.0233, 0.131\] (paper).
+    pub n_min_cycle_m: f64,
+    pub n_max_cycle_m: f64,
+    /// The factor c of the harmonic amplitudes a_k = √(c S(n_k) Δn): 4 for the paper's
+    /// convention (Eq. 27; variance 2∫S dn, the default), 2 for a one-sided PSD (variance ∫S dn).
+    pub amplitude_psd_factor: f64,
+    /// Fade-in length from the train's start position \[m\], 0 ≤ fade_in ≤ lead_in. Default 20 m.
+    pub fade_in_m: f64,
+}
+
+/// One cosine dip r = ½ζ(1 − cos(2π(x − C)/η)) on \[C, C + η\].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefectParams {
+    /// Start C \[m\], from the left support.
+    pub start_m: f64,
+    /// Length η \[m\], > 0.
+    pub length_m: f64,
+    /// Depth ζ \[m\] in \[−0.1, 0.1\], positive = a dip.
+    pub depth_m: f64,
+}
+
+/// Time integration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverParams {
+    /// Time step Δt \[s\] in (0, 0.1]. Default 2.5e-4 s (paper).
+    pub dt_s: f64,
+    /// Newmark β in \[(γ + ½)²/4, ½\] (unconditionally stable). Default ¼ (paper).
+    pub newmark_beta: f64,
+    /// Newmark γ in \[½, 1\]. Default ½ (paper).
+    pub newmark_gamma: f64,
+    /// Free-vibration tail after the last axle leaves the bridge \[s\], ≥ 0. Default 0.
+    pub tail_s: f64,
+    /// Split steps at wheel entry/exit and defect edges, restarting from equilibrium. Default true.
+    pub split_events: bool,
+    /// Treat a negative contact force as a failed solve. Default false (flag only).
+    pub fail_on_contact_loss: bool,
+}
+
+fn positive(field: &str, v: f64) -> Result<f64, ParamError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(ParamError::range(field, v, "> 0 and finite"))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<f64, ParamError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(ParamError::range(field, v, ">= 0 and finite"))
+    }
+}
+
+fn damping_ok(field: &str, x: f64) -> Result<f64, ParamError> {
+    if x.is_finite() && (0.0..1.0).contains(&x) {
+        Ok(x)
+    } else {
+        Err(ParamError::range(field, x, "in [0, 1)"))
+    }
+}
+
+fn not_for(field: &str, present: bool, model: &str) -> Result<(), ParamError> {
+    if present {
+        Err(ParamError::invalid(
+            field,
+            format!("is not a parameter of vehicle model {model}"),
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+impl Case {
+    /// Check every field once and fill every default: the resolved parameters, or an error
+    /// naming the field, the value and the accepted range.
+    pub fn resolve(&self) -> Result<Params, ParamError> {
+        resolve(self)
+    }
+}
+
+/// [`Case::resolve`]: check every field and fill every default.
+fn resolve(case: &Case) -> Result<Params, ParamError> {
+    let speed = non_negative("speed_m_s", case.speed_m_s.unwrap_or(defaults::SPEED_M_S))?;
+    let bridge = resolve_bridge(&case.bridge)?;
+    let vehicle = resolve_vehicle(&case.vehicle)?;
+    let track = resolve_track(&case.track, bridge.length_m())?;
+    let solver = resolve_solver(&case.solver)?;
+    Ok(Params {
+        speed_m_s: speed,
+        bridge,
+        vehicle,
+        track,
+        solver,
+    })
+}
+
+/// One value per span from one value or a list (checked with `check` as `field[i]`).
+fn per_span(
+    field: &str,
+    given: Option<&PerSpan>,
+    default: f64,
+    spans: usize,
+    check: fn(&str, f64) -> Result<f64, ParamError>,
+) -> Result<Vec<f64>, ParamError> {
+    match given {
+        None => Ok(vec![default; spans]),
+        Some(PerSpan::One(x)) => Ok(vec![check(field, *x)?; spans]),
+        Some(PerSpan::Each(v)) => {
+            if v.len() != spans {
+                return Err(ParamError::invalid(
+                    field,
+                    format!(
+                        "has {} values for {spans} span(s); give one value or one per span",
+                        v.len()
+                    ),
+                ));
+            }
+            v.iter()
+                .enumerate()
+                .map(|(i, x)| check(&format!("{field}[{i}]"), *x))
+                .collect()
+        }
+    }
+}
+
+/// A list of damping ratios that must have `len` values, one per `per` (mode or span).
+fn damping_list(v: &[f64], len: usize, per: &str) -> Result<Vec<f64>, ParamError> {
+    if v.len() != len {
+        return Err(ParamError::invalid(
+            "bridge.damping_ratio",
+            format!(
+                "has {} values for {len} {per}s; give one value or one per {per}",
+                v.len()
+            ),
+        ));
+    }
+    v.iter()
+        .enumerate()
+        .map(|(i, x)| damping_ok(&format!("bridge.damping_ratio[{i}]"), *x))
+        .collect()
+}
+
+/// Most doubles the mode tables and the deck rows of a bridge may take (256 MiB).
+const MAX_BRIDGE_DOUBLES: usize = 1 << 25;
+
+/// The mode shape table and the deck observation rows must fit in [`MAX_BRIDGE_DOUBLES`].
+fn check_size(doubles: usize) -> Result<(), ParamError> {
+    if doubles > MAX_BRIDGE_DOUBLES {
+        return Err(ParamError::invalid(
+            "bridge.modes",
+            format!(
+                "the mode shapes and deck points would take {} MiB (at most {} MiB): give fewer modes or deck points",
+                (doubles * 8) >> 20,
+                (MAX_BRIDGE_DOUBLES * 8) >> 20
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Most modes a bridge may have in all.
+const MAX_MODES: usize = 1000;
+
+fn resolve_bridge(b: &BridgeSpec) -> Result<BridgeParams, ParamError> {
+    let lengths = match (b.span_m, &b.spans_m) {
+        (Some(_), Some(_)) => {
+            return Err(ParamError::invalid(
+                "bridge.spans_m",
+                "give either span_m (one span) or spans_m, not both",
+            ))
+        }
+        (Some(l), None) => vec![positive("bridge.span_m", l)?],
+        (None, None) => vec![defaults::SPAN_M],
+        (None, Some(v)) => {
+            if v.is_empty() || v.len() > 100 {
+                return Err(ParamError::range(
+                    "bridge.spans_m",
+                    format!("{} spans", v.len()),
+                    "1 to 100 spans",
+                ));
+            }
+            v.iter()
+                .enumerate()
+                .map(|(i, l)| positive(&format!("bridge.spans_m[{i}]"), *l))
+                .collect::<Result<_, _>>()?
+        }
+    };
+    let ns = lengths.len();
+    let continuity = b.continuity.unwrap_or_default();
+    let m = per_span(
+        "bridge.mass_per_length_kg_m",
+        b.mass_per_length_kg_m.as_ref(),
+        defaults::MASS_PER_LENGTH_KG_M,
+        ns,
+        positive,
+    )?;
+    let ei: Vec<f64> = match b.first_frequency_hz {
+        Some(f) => {
+            positive("bridge.first_frequency_hz", f)?;
+            if b.youngs_modulus_pa.is_some() || b.second_moment_m4.is_some() {
+                return Err(ParamError::invalid(
+                    "bridge.first_frequency_hz",
+                    "give either first_frequency_hz or youngs_modulus_pa/second_moment_m4, not both",
+                ));
+            }
+            if ns > 1 {
+                return Err(ParamError::invalid(
+                    "bridge.first_frequency_hz",
+                    format!("applies to one span, the bridge has {ns}: give youngs_modulus_pa and second_moment_m4"),
+                ));
+            }
+            let root = 2.0 * f * lengths[0] * lengths[0] / std::f64::consts::PI;
+            vec![m[0] * root * root]
+        }
+        None => {
+            let e = per_span(
+                "bridge.youngs_modulus_pa",
+                b.youngs_modulus_pa.as_ref(),
+                defaults::YOUNGS_MODULUS_PA,
+                ns,
+                positive,
+            )?;
+            let i = per_span(
+                "bridge.second_moment_m4",
+                b.second_moment_m4.as_ref(),
+                defaults::SECOND_MOMENT_M4,
+                ns,
+                positive,
+            )?;
+            e.iter().zip(&i).map(|(e, i)| e * i).collect()
+        }
+    };
+    let spans: Vec<Span> = (0..ns)
+        .map(|s| Span {
+            length_m: lengths[s],
+            flexural_rigidity_n_m2: ei[s],
+            mass_per_length_kg_m: m[s],
+        })
+        .collect();
+    let continuous = ns > 1 && continuity == Continuity::Continuous;
+    let mode_counts = match (b.modes, b.max_frequency_hz) {
+        (Some(_), Some(_)) => {
+            return Err(ParamError::invalid(
+                "bridge.max_frequency_hz",
+                "give either modes (a count) or max_frequency_hz, not both",
+            ))
+        }
+        (count, None) => {
+            let n = count.unwrap_or(defaults::MODES);
+            if n == 0 || n > MAX_MODES {
+                return Err(ParamError::range("bridge.modes", n, "in 1..=1000"));
+            }
+            if continuous {
+                vec![n]
+            } else {
+                vec![n; ns]
+            }
+        }
+        (None, Some(f)) => {
+            let f = positive("bridge.max_frequency_hz", f)?;
+            let counts = if continuous {
+                vec![crate::beam::continuous::ContinuousBeam {
+                    spans: spans.clone(),
+                }
+                .count_below(2.0 * std::f64::consts::PI * f * (1.0 + 1e-12))]
+            } else {
+                spans
+                    .iter()
+                    .map(|s| crate::beam::span::sine_modes_below(s, f))
+                    .collect()
+            };
+            if let Some(s) = counts.iter().position(|&n| n == 0) {
+                let f1 = if continuous {
+                    crate::beam::continuous::ContinuousBeam {
+                        spans: spans.clone(),
+                    }
+                    .frequencies(1)[0]
+                        / (2.0 * std::f64::consts::PI)
+                } else {
+                    crate::beam::span::sine_frequency_hz(&spans[s], 1)
+                };
+                return Err(ParamError::invalid(
+                    "bridge.max_frequency_hz",
+                    format!(
+                        "{f} Hz keeps no mode{}; the first is at {f1:.3} Hz",
+                        if continuous {
+                            String::new()
+                        } else {
+                            format!(" of span {}", s + 1)
+                        }
+                    ),
+                ));
+            }
+            counts
+        }
+    };
+    if mode_counts.iter().sum::<usize>() > MAX_MODES {
+        return Err(ParamError::range(
+            if b.max_frequency_hz.is_some() {
+                "bridge.max_frequency_hz"
+            } else {
+                "bridge.modes"
+            },
+            mode_counts.iter().sum::<usize>(),
+            "at most 1000 modes in all",
+        ));
+    }
+    let n_modes: usize = mode_counts.iter().sum();
+    let damping = match &b.damping_ratio {
+        None => BridgeDamping::PerSpan(vec![defaults::DAMPING_RATIO; ns]),
+        Some(Damping::Uniform(x)) => {
+            BridgeDamping::PerSpan(vec![damping_ok("bridge.damping_ratio", *x)?; ns])
+        }
+        // a list: one per mode on one span, one per span on several
+        Some(Damping::PerMode(v)) if ns == 1 => {
+            BridgeDamping::PerMode(damping_list(v, n_modes, "mode")?)
+        }
+        Some(Damping::PerMode(v)) => BridgeDamping::PerSpan(damping_list(v, ns, "span")?),
+    };
+    let deck_points = b.deck_points.unwrap_or(defaults::DECK_POINTS);
+    if deck_points == 0 || deck_points > 999 {
+        return Err(ParamError::range(
+            "bridge.deck_points",
+            deck_points,
+            "in 1..=999",
+        ));
+    }
+    let deck_accel_cutoff_hz = match b.deck_accel_cutoff_hz {
+        Some(f) => Some(positive("bridge.deck_accel_cutoff_hz", f)?),
+        None => None,
+    };
+    let params = BridgeParams {
+        spans,
+        continuity: if ns > 1 {
+            continuity
+        } else {
+            Continuity::SimplySupported
+        },
+        mode_counts,
+        damping,
+        deck_points,
+        deck_accel_cutoff_hz,
+    };
+    if continuous {
+        // the analytic modes must exist (a layout whose mode is clamped in a whole span has
+        // none by this method)
+        let (omega, _) = crate::beam::continuous::exact_modes(&params.spans, params.modes())
+            .map_err(|m| ParamError::invalid("bridge.spans_m", m))?;
+        let table: usize = params
+            .spans
+            .iter()
+            .map(|s| crate::beam::continuous::table_cells(s, omega[omega.len() - 1]) + 1)
+            .sum::<usize>()
+            * 3
+            * params.modes();
+        check_size(table + 2 * params.spans.len() * deck_points * params.modes())?;
+    } else {
+        check_size(2 * deck_points * params.modes())?;
+    }
+    Ok(params)
+}
+
+/// The car10 fields of a vehicle spec, as (name, given).
+fn car_fields(v: &VehicleSpec) -> [(&'static str, bool); 15] {
+    [
+        ("cars", v.cars.is_some()),
+        ("gap_m", v.gap_m.is_some()),
+        ("body_mass_kg", v.body_mass_kg.is_some()),
+        (
+            "body_pitch_inertia_kg_m2",
+            v.body_pitch_inertia_kg_m2.is_some(),
+        ),
+        ("bogie_mass_kg", v.bogie_mass_kg.is_some()),
+        (
+            "bogie_pitch_inertia_kg_m2",
+            v.bogie_pitch_inertia_kg_m2.is_some(),
+        ),
+        ("wheelset_mass_kg", v.wheelset_mass_kg.is_some()),
+        (
+            "secondary_stiffness_n_m",
+            v.secondary_stiffness_n_m.is_some(),
+        ),
+        (
+            "secondary_damping_n_s_m",
+            v.secondary_damping_n_s_m.is_some(),
+        ),
+        ("primary_stiffness_n_m", v.primary_stiffness_n_m.is_some()),
+        ("primary_damping_n_s_m", v.primary_damping_n_s_m.is_some()),
+        ("bogie_distance_m", v.bogie_distance_m.is_some()),
+        ("axle_spacing_m", v.axle_spacing_m.is_some()),
+        ("body_cg_ratio", v.body_cg_ratio.is_some()),
+        ("bogie_cg_ratio", v.bogie_cg_ratio.is_some()),
+    ]
+}
+
+fn resolve_axles(v: &VehicleSpec) -> Result<Vec<f64>, ParamError> {
+    let Some(axles) = &v.axles_m else {
+        return Ok(defaults::AXLES_M.to_vec());
+    };
+    if axles.is_empty() || axles.len() > 400 {
+        return Err(ParamError::range(
+            "vehicle.axles_m",
+            format!("{} axles", axles.len()),
+            "a list of 1..=400 positions",
+        ));
+    }
+    for (i, a) in axles.iter().enumerate() {
+        non_negative(&format!("vehicle.axles_m[{i}]"), *a)?;
+    }
+    Ok(axles.clone())
+}
+
+fn resolve_vehicle(v: &VehicleSpec) -> Result<VehicleParams, ParamError> {
+    if let Some(name) = &v.train {
+        return resolve_library_train(v, name);
+    }
+    let kind = v.model.unwrap_or(defaults::VEHICLE_MODEL);
+    let model = kind.name();
+    if v.hslm_b.is_some() {
+        return Err(ParamError::invalid(
+            "vehicle.hslm_b",
+            "only with `train: \"HSLM-B\"`",
+        ));
+    }
+    if kind != VehicleModel::Train {
+        not_for("vehicle.units", v.units.is_some(), model)?;
+    }
+    let car_field = car_fields(v).iter().find(|(_, p)| *p).map(|(n, _)| *n);
+    // the moving-load and sprung-mass fields, which a car or a train of units does not take
+    let no_load_fields = |why: &str| -> Result<(), ParamError> {
+        for (f, present) in [
+            ("vehicle.force_n", v.force_n.is_some()),
+            ("vehicle.axles_m", v.axles_m.is_some()),
+            ("vehicle.mass_kg", v.mass_kg.is_some()),
+            ("vehicle.stiffness_n_m", v.stiffness_n_m.is_some()),
+            ("vehicle.damping_n_s_m", v.damping_n_s_m.is_some()),
+            ("vehicle.unsprung_mass_kg", v.unsprung_mass_kg.is_some()),
+        ] {
+            if present {
+                return Err(ParamError::invalid(
+                    f,
+                    format!("is not a parameter of vehicle model {model}{why}"),
+                ));
+            }
+        }
+        Ok(())
+    };
+    let no_car_fields = || match car_field {
+        Some(f) => not_for(&format!("vehicle.{f}"), true, model),
+        None => Ok(()),
+    };
+    match kind {
+        VehicleModel::MovingForce | VehicleModel::MovingMass => {
+            no_car_fields()?;
+            not_for("vehicle.stiffness_n_m", v.stiffness_n_m.is_some(), model)?;
+            not_for("vehicle.damping_n_s_m", v.damping_n_s_m.is_some(), model)?;
+            not_for(
+                "vehicle.unsprung_mass_kg",
+                v.unsprung_mass_kg.is_some(),
+                model,
+            )?;
+            let axles_m = resolve_axles(v)?;
+            let n = axles_m.len();
+            if kind == VehicleModel::MovingForce {
+                not_for("vehicle.mass_kg", v.mass_kg.is_some(), model)?;
+                let f = match v.force_n {
+                    Some(f) if !f.is_finite() => {
+                        return Err(ParamError::range("vehicle.force_n", f, "finite"))
+                    }
+                    Some(f) => f,
+                    None => Car10Params::default().static_axle_loads_n()[0],
+                };
+                Ok(VehicleParams::MovingForce(AxleLoads {
+                    axles_m,
+                    loads_n: vec![f; n],
+                }))
+            } else {
+                not_for("vehicle.force_n", v.force_n.is_some(), model)?;
+                let m = positive("vehicle.mass_kg", v.mass_kg.unwrap_or(defaults::MASS_KG))?;
+                Ok(VehicleParams::MovingMass(AxleMasses {
+                    axles_m,
+                    masses_kg: vec![m; n],
+                }))
+            }
+        }
+        VehicleModel::SprungMass => {
+            no_car_fields()?;
+            not_for("vehicle.force_n", v.force_n.is_some(), model)?;
+            not_for("vehicle.axles_m", v.axles_m.is_some(), model)?;
+            Ok(VehicleParams::SprungMass(SprungMassParams {
+                mass_kg: positive("vehicle.mass_kg", v.mass_kg.unwrap_or(defaults::MASS_KG))?,
+                stiffness_n_m: positive(
+                    "vehicle.stiffness_n_m",
+                    v.stiffness_n_m.unwrap_or(defaults::STIFFNESS_N_M),
+                )?,
+                damping_n_s_m: non_negative(
+                    "vehicle.damping_n_s_m",
+                    v.damping_n_s_m.unwrap_or(defaults::SPRUNG_DAMPING_N_S_M),
+                )?,
+                unsprung_mass_kg: non_negative(
+                    "vehicle.unsprung_mass_kg",
+                    v.unsprung_mass_kg.unwrap_or(defaults::UNSPRUNG_MASS_KG),
+                )?,
+            }))
+        }
+        VehicleModel::Car10 => {
+            no_load_fields("")?;
+            let cars = v.cars.unwrap_or(defaults::CARS);
+            if cars == 0 || cars > 100 {
+                return Err(ParamError::range("vehicle.cars", cars, "in 1..=100"));
+            }
+            let gap = non_negative("vehicle.gap_m", v.gap_m.unwrap_or(defaults::GAP_M))?;
+            let car = resolve_car10(&v.car10_fields(), "vehicle")?;
+            Ok(VehicleParams::Train(TrainParams {
+                units: vec![
+                    TrainUnit {
+                        model: UnitModel::Car10(car),
+                        gap_m: gap,
+                    };
+                    cars
+                ],
+            }))
+        }
+        VehicleModel::Train => {
+            no_car_fields()?;
+            no_load_fields(" (give it per unit)")?;
+            let specs = v.units.as_ref().ok_or_else(|| {
+                ParamError::invalid("vehicle.units", "required for vehicle model train")
+            })?;
+            let mut units = Vec::new();
+            for (i, u) in specs.iter().enumerate() {
+                let at = format!("vehicle.units[{i}]");
+                let (count, gap, model) = match u {
+                    UnitSpec::Car10(c) => (
+                        c.count,
+                        c.gap_m,
+                        UnitModel::Car10(resolve_car10(&c.car10_fields(), &at)?),
+                    ),
+                    UnitSpec::Articulated(a) => (
+                        a.count,
+                        a.gap_m,
+                        UnitModel::Articulated(resolve_articulated(a, &at)?),
+                    ),
+                    UnitSpec::Axles(a) => (
+                        a.count,
+                        a.gap_m,
+                        UnitModel::Axles(resolve_axle_unit(a, &at)?),
+                    ),
+                };
+                let count = count.unwrap_or(1);
+                if count == 0 || count > 100 {
+                    return Err(ParamError::range(
+                        &format!("{at}.count"),
+                        count,
+                        "in 1..=100",
+                    ));
+                }
+                let gap_m = non_negative(&format!("{at}.gap_m"), gap.unwrap_or(defaults::GAP_M))?;
+                units.extend(std::iter::repeat_n(TrainUnit { model, gap_m }, count));
+            }
+            if units.is_empty() || units.len() > 100 {
+                return Err(ParamError::range(
+                    "vehicle.units",
+                    format!("{} units", units.len()),
+                    "1..=100 units (counts included)",
+                ));
+            }
+            Ok(VehicleParams::Train(TrainParams { units }))
+        }
+    }
+}
+
+/// An `articulated` unit: the bodies count required (1…30), the rest defaulting to the default
+/// car's values, ranges as for a car10.
+fn resolve_articulated(a: &ArticulatedUnitSpec, at: &str) -> Result<ArticulatedParams, ParamError> {
+    let f = |name: &str| format!("{at}.{name}");
+    let bodies = a.bodies.ok_or_else(|| {
+        ParamError::invalid(&f("bodies"), "required for a unit of type articulated")
+    })?;
+    if bodies == 0 || bodies > 30 {
+        return Err(ParamError::range(&f("bodies"), bodies, "in 1..=30"));
+    }
+    // the shared parameters resolve exactly as a car10's (same names, ranges and defaults)
+    let car = resolve_car10(
+        &Car10Fields {
+            body_mass_kg: a.body_mass_kg,
+            body_pitch_inertia_kg_m2: a.body_pitch_inertia_kg_m2,
+            bogie_mass_kg: a.bogie_mass_kg,
+            bogie_pitch_inertia_kg_m2: a.bogie_pitch_inertia_kg_m2,
+            wheelset_mass_kg: a.wheelset_mass_kg,
+            secondary_stiffness_n_m: a.secondary_stiffness_n_m,
+            secondary_damping_n_s_m: a.secondary_damping_n_s_m,
+            primary_stiffness_n_m: a.primary_stiffness_n_m,
+            primary_damping_n_s_m: a.primary_damping_n_s_m,
+            bogie_distance_m: None,
+            axle_spacing_m: a.axle_spacing_m,
+            body_cg_ratio: a.body_cg_ratio,
+            bogie_cg_ratio: None,
+        },
+        at,
+    )?;
+    let pivot_spacing_m = positive(
+        &f("pivot_spacing_m"),
+        a.pivot_spacing_m.unwrap_or(defaults::BOGIE_DISTANCE_M),
+    )?;
+    if pivot_spacing_m <= car.axle_spacing_m {
+        return Err(ParamError::range(
+            &f("pivot_spacing_m"),
+            pivot_spacing_m,
+            &format!(
+                "greater than axle_spacing_m = {:?} (bogies may not overlap)",
+                car.axle_spacing_m
+            ),
+        ));
+    }
+    Ok(ArticulatedParams {
+        bodies,
+        body_mass_kg: car.body_mass_kg,
+        body_pitch_inertia_kg_m2: car.body_pitch_inertia_kg_m2,
+        pivot_spacing_m,
+        bogie_mass_kg: car.bogie_mass_kg,
+        bogie_pitch_inertia_kg_m2: car.bogie_pitch_inertia_kg_m2,
+        wheelset_mass_kg: car.wheelset_mass_kg,
+        axle_spacing_m: car.axle_spacing_m,
+        primary_stiffness_n_m: car.primary_stiffness_n_m,
+        primary_damping_n_s_m: car.primary_damping_n_s_m,
+        secondary_stiffness_n_m: car.secondary_stiffness_n_m,
+        secondary_damping_n_s_m: car.secondary_damping_n_s_m,
+        body_cg_ratio: car.body_cg_ratio,
+    })
+}
+
+/// An `axles` unit: positions ≥ 0, one load for all axles or one per axle, finite.
+fn resolve_axle_unit(a: &AxlesUnitSpec, at: &str) -> Result<AxleLoads, ParamError> {
+    let axles = a.axles_m.clone().ok_or_else(|| {
+        ParamError::invalid(
+            &format!("{at}.axles_m"),
+            "required for a unit of type axles",
+        )
+    })?;
+    if axles.is_empty() || axles.len() > 400 {
+        return Err(ParamError::range(
+            &format!("{at}.axles_m"),
+            format!("{} axles", axles.len()),
+            "a list of 1..=400 positions",
+        ));
+    }
+    for (k, x) in axles.iter().enumerate() {
+        non_negative(&format!("{at}.axles_m[{k}]"), *x)?;
+    }
+    let loads = a.loads_n.clone().ok_or_else(|| {
+        ParamError::invalid(
+            &format!("{at}.loads_n"),
+            "required for a unit of type axles",
+        )
+    })?;
+    let loads = match loads.len() {
+        1 => vec![loads[0]; axles.len()],
+        n if n == axles.len() => loads,
+        n => {
+            return Err(ParamError::invalid(
+                &format!("{at}.loads_n"),
+                format!(
+                    "has {n} loads for {} axles; give one, or one per axle",
+                    axles.len()
+                ),
+            ))
+        }
+    };
+    for (k, p) in loads.iter().enumerate() {
+        if !p.is_finite() {
+            return Err(ParamError::range(
+                &format!("{at}.loads_n[{k}]"),
+                p,
+                "finite",
+            ));
+        }
+    }
+    Ok(AxleLoads {
+        axles_m: axles,
+        loads_n: loads,
+    })
+}
+
+/// A train of the library, in its own model or (`model: "moving_force"`) as the moving forces
+/// of its static axle loads.
+fn resolve_library_train(v: &VehicleSpec, name: &str) -> Result<VehicleParams, ParamError> {
+    if name.eq_ignore_ascii_case("HSLM-B") {
+        let b = v.hslm_b.clone().ok_or_else(|| {
+            ParamError::invalid(
+                "vehicle.hslm_b",
+                "HSLM-B needs {\"forces\": N, \"spacing_m\": d} (EN 1991-2 Fig. 6.14 gives them from the span)",
+            )
+        })?;
+        let n = b.forces.unwrap_or(0);
+        if n == 0 || n > 400 {
+            return Err(ParamError::range("vehicle.hslm_b.forces", n, "in 1..=400"));
+        }
+        let d = positive("vehicle.hslm_b.spacing_m", b.spacing_m.unwrap_or(f64::NAN))?;
+        let mut others = v.clone();
+        (others.train, others.model, others.hslm_b) = (None, None, None);
+        if others != VehicleSpec::default()
+            || !matches!(v.model, None | Some(VehicleModel::MovingForce))
+        {
+            return Err(ParamError::invalid(
+                "vehicle",
+                "with `train: \"HSLM-B\"`, give only `hslm_b` (and at most model \"moving_force\")",
+            ));
+        }
+        return resolve_vehicle(&crate::input::trains::hslm_b(n, d));
+    }
+    if v.hslm_b.is_some() {
+        return Err(ParamError::invalid(
+            "vehicle.hslm_b",
+            "only with `train: \"HSLM-B\"`",
+        ));
+    }
+    let spec = crate::input::trains::spec(name).ok_or_else(|| {
+        ParamError::invalid(
+            "vehicle.train",
+            format!(
+                "`{name}` is not in the library; it has {}",
+                crate::input::trains::names().join(", ")
+            ),
+        )
+    })?;
+    let mut others = v.clone();
+    others.train = None;
+    others.model = None;
+    if others != VehicleSpec::default() {
+        return Err(ParamError::invalid(
+            "vehicle",
+            "with `train`, give at most `model` (\"moving_force\" for the static axle loads as forces)",
+        ));
+    }
+    let natural = resolve_vehicle(&spec)?;
+    match v.model {
+        None => Ok(natural),
+        Some(VehicleModel::MovingForce) => {
+            let (axles_m, loads_n) = natural.static_axles();
+            Ok(VehicleParams::MovingForce(AxleLoads { axles_m, loads_n }))
+        }
+        Some(m) if Some(m) == spec.model => Ok(natural),
+        Some(_) => Err(ParamError::invalid(
+            "vehicle.model",
+            format!(
+                "train `{name}` is a {} model; give no model, or \"moving_force\"",
+                spec.model.map_or("car10", |k| k.name())
+            ),
+        )),
+    }
+}
+
+/// The car10 parameters of `v` (fields under `at`), defaults filled, ranges checked.
+fn resolve_car10(v: &Car10Fields, at: &str) -> Result<Car10Params, ParamError> {
+    let d = Car10Params::default();
+    let f = |name: &str| format!("{at}.{name}");
+    let c = Car10Params {
+        body_mass_kg: positive(&f("body_mass_kg"), v.body_mass_kg.unwrap_or(d.body_mass_kg))?,
+        body_pitch_inertia_kg_m2: positive(
+            &f("body_pitch_inertia_kg_m2"),
+            v.body_pitch_inertia_kg_m2
+                .unwrap_or(d.body_pitch_inertia_kg_m2),
+        )?,
+        bogie_mass_kg: positive(
+            &f("bogie_mass_kg"),
+            v.bogie_mass_kg.unwrap_or(d.bogie_mass_kg),
+        )?,
+        bogie_pitch_inertia_kg_m2: positive(
+            &f("bogie_pitch_inertia_kg_m2"),
+            v.bogie_pitch_inertia_kg_m2
+                .unwrap_or(d.bogie_pitch_inertia_kg_m2),
+        )?,
+        wheelset_mass_kg: non_negative(
+            &f("wheelset_mass_kg"),
+            v.wheelset_mass_kg.unwrap_or(d.wheelset_mass_kg),
+        )?,
+        secondary_stiffness_n_m: positive(
+            &f("secondary_stiffness_n_m"),
+            v.secondary_stiffness_n_m
+                .unwrap_or(d.secondary_stiffness_n_m),
+        )?,
+        secondary_damping_n_s_m: non_negative(
+            &f("secondary_damping_n_s_m"),
+            v.secondary_damping_n_s_m
+                .unwrap_or(d.secondary_damping_n_s_m),
+        )?,
+        primary_stiffness_n_m: positive(
+            &f("primary_stiffness_n_m"),
+            v.primary_stiffness_n_m.unwrap_or(d.primary_stiffness_n_m),
+        )?,
+        primary_damping_n_s_m: non_negative(
+            &f("primary_damping_n_s_m"),
+            v.primary_damping_n_s_m.unwrap_or(d.primary_damping_n_s_m),
+        )?,
+        bogie_distance_m: positive(
+            &f("bogie_distance_m"),
+            v.bogie_distance_m.unwrap_or(d.bogie_distance_m),
+        )?,
+        axle_spacing_m: positive(
+            &f("axle_spacing_m"),
+            v.axle_spacing_m.unwrap_or(d.axle_spacing_m),
+        )?,
+        body_cg_ratio: v.body_cg_ratio.unwrap_or(d.body_cg_ratio),
+        bogie_cg_ratio: v.bogie_cg_ratio.unwrap_or(d.bogie_cg_ratio),
+    };
+    for (name, r) in [
+        ("body_cg_ratio", c.body_cg_ratio),
+        ("bogie_cg_ratio", c.bogie_cg_ratio),
+    ] {
+        if !(r.is_finite() && r > 0.0 && r < 1.0) {
+            return Err(ParamError::range(&f(name), r, "in (0, 1)"));
+        }
+    }
+    Ok(c)
+}
+
+fn resolve_track(t: &TrackSpec, span_m: f64) -> Result<TrackParams, ParamError> {
+    let default_lead = if t.random.is_some() {
+        defaults::LEAD_IN_ROUGH_M
+    } else {
+        defaults::LEAD_IN_SMOOTH_M
+    };
+    let lead = non_negative("track.lead_in_m", t.lead_in_m.unwrap_or(default_lead))?;
+    let roughness = match &t.random {
+        None => Roughness::Smooth,
+        Some(r) => {
+            let p = resolve_random(r)?;
+            if p.fade_in_m > lead {
+                return Err(ParamError::range(
+                    "track.random.fade_in_m",
+                    p.fade_in_m,
+                    &format!("<= track.lead_in_m ({lead} m)"),
+                ));
+            }
+            Roughness::Random(p)
+        }
+    };
+    let defects = match &t.defects {
+        None => Vec::new(),
+        Some(d) => resolve_defects(d, span_m)?,
+    };
+    Ok(TrackParams {
+        lead_in_m: lead,
+        roughness,
+        defects,
+    })
+}
+
+fn resolve_random(r: &RandomSpec) -> Result<RandomParams, ParamError> {
+    let kind = r.spectrum.unwrap_or(defaults::SPECTRUM);
+    let spectrum = match kind {
+        SpectrumKind::FraFryba | SpectrumKind::FraUs => {
+            for (f, present) in [
+                (
+                    "track.random.roughness_coefficient_m3_cycle",
+                    r.roughness_coefficient_m3_cycle.is_some(),
+                ),
+                ("track.random.n1_cycle_m", r.n1_cycle_m.is_some()),
+                ("track.random.n2_cycle_m", r.n2_cycle_m.is_some()),
+            ] {
+                if present {
+                    return Err(ParamError::invalid(
+                        f,
+                        "only for spectrum \"custom\" (the FRA spectra fix it by class)",
+                    ));
+                }
+            }
+            let c = r.class.unwrap_or(defaults::ROUGHNESS_CLASS);
+            if !(1..=6).contains(&c) {
+                return Err(ParamError::range("track.random.class", c, "in 1..=6"));
+            }
+            let i = c as usize - 1;
+            if kind == SpectrumKind::FraFryba {
+                Spectrum::Fryba {
+                    a: FRA_FRYBA_A[i],
+                    n1: FRA_FRYBA_N1,
+                    n2: FRA_FRYBA_N2,
+                }
+            } else {
+                Spectrum::FraUs {
+                    av_cm2_rad_m: FRA_US_AV[i],
+                }
+            }
+        }
+        SpectrumKind::Custom => {
+            if r.class.is_some() {
+                return Err(ParamError::invalid(
+                    "track.random.class",
+                    "not used with spectrum \"custom\"; give roughness_coefficient_m3_cycle, n1_cycle_m, n2_cycle_m",
+                ));
+            }
+            let a = r.roughness_coefficient_m3_cycle.ok_or_else(|| {
+                ParamError::invalid(
+                    "track.random.roughness_coefficient_m3_cycle",
+                    "required for spectrum \"custom\"",
+                )
+            })?;
+            Spectrum::Fryba {
+                a: non_negative("track.random.roughness_coefficient_m3_cycle", a)?,
+                n1: positive(
+                    "track.random.n1_cycle_m",
+                    r.n1_cycle_m.unwrap_or(FRA_FRYBA_N1),
+                )?,
+                n2: positive(
+                    "track.random.n2_cycle_m",
+                    r.n2_cycle_m.unwrap_or(FRA_FRYBA_N2),
+                )?,
+            }
+        }
+    };
+    let harmonics = r.harmonics.unwrap_or(defaults::HARMONICS);
+    if harmonics == 0 || harmonics > 100_000 {
+        return Err(ParamError::range(
+            "track.random.harmonics",
+            harmonics,
+            "in 1..=100000",
+        ));
+    }
+    let n_min = positive(
+        "track.random.n_min_cycle_m",
+        r.n_min_cycle_m.unwrap_or(defaults::N_MIN_CYCLE_M),
+    )?;
+    let n_max = r.n_max_cycle_m.unwrap_or(defaults::N_MAX_CYCLE_M);
+    if !(n_max.is_finite() && n_max > n_min) {
+        return Err(ParamError::range(
+            "track.random.n_max_cycle_m",
+            n_max,
+            &format!("> n_min_cycle_m ({n_min})"),
+        ));
+    }
+    if n_max > 10.0 {
+        return Err(ParamError::range(
+            "track.random.n_max_cycle_m",
+            n_max,
+            "<= 10 cycle/m (wavelengths >= 0.1 m)",
+        ));
+    }
+    Ok(RandomParams {
+        spectrum,
+        seed: r.seed.unwrap_or(defaults::ROUGHNESS_SEED),
+        harmonics,
+        n_min_cycle_m: n_min,
+        n_max_cycle_m: n_max,
+        amplitude_psd_factor: match r.amplitude.unwrap_or(defaults::AMPLITUDE) {
+            AmplitudeConvention::Paper => 4.0,
+            AmplitudeConvention::OneSided => 2.0,
+        },
+        fade_in_m: non_negative(
+            "track.random.fade_in_m",
+            r.fade_in_m.unwrap_or(defaults::FADE_IN_M),
+        )?,
+    })
+}
+
+fn resolve_defects(d: &DefectSpec, span_m: f64) -> Result<Vec<DefectParams>, ParamError> {
+    let depth = d.depth_m.unwrap_or(defaults::DEFECT_DEPTH_M);
+    if !depth.is_finite() || depth.abs() > 0.1 {
+        return Err(ParamError::range(
+            "track.defects.depth_m",
+            depth,
+            "in [-0.1, 0.1] m",
+        ));
+    }
+    let length = positive(
+        "track.defects.length_m",
+        d.length_m.unwrap_or(defaults::DEFECT_LENGTH_M),
+    )?;
+    let first = d.first_m.unwrap_or(defaults::DEFECT_FIRST_M);
+    if !(first.is_finite() && (0.0..=span_m).contains(&first)) {
+        return Err(ParamError::range(
+            "track.defects.first_m",
+            first,
+            &format!("in [0, the bridge length {span_m} m]"),
+        ));
+    }
+    let spacing = non_negative(
+        "track.defects.spacing_m",
+        d.spacing_m.unwrap_or(defaults::DEFECT_SPACING_M),
+    )?;
+    if let Some(c) = d.count {
+        if c > 10_000 {
+            return Err(ParamError::range("track.defects.count", c, "<= 10000"));
+        }
+    }
+    Ok(defect_starts(first, spacing, length, span_m, d.count)
+        .into_iter()
+        .map(|c| DefectParams {
+            start_m: c,
+            length_m: length,
+            depth_m: depth,
+        })
+        .collect())
+}
+
+fn resolve_solver(s: &SolverSpec) -> Result<SolverParams, ParamError> {
+    let dt = s.dt_s.unwrap_or(defaults::DT_S);
+    if !(dt.is_finite() && dt > 0.0 && dt <= 0.1) {
+        return Err(ParamError::range("solver.dt_s", dt, "in (0, 0.1] s"));
+    }
+    let gamma = s.newmark_gamma.unwrap_or(defaults::NEWMARK_GAMMA);
+    if !(gamma.is_finite() && (0.5..=1.0).contains(&gamma)) {
+        return Err(ParamError::range(
+            "solver.newmark_gamma",
+            gamma,
+            "in [0.5, 1] (unconditional stability needs γ >= 1/2)",
+        ));
+    }
+    let beta = s.newmark_beta.unwrap_or(defaults::NEWMARK_BETA);
+    let beta_min = 0.25 * (gamma + 0.5).powi(2);
+    if !(beta.is_finite() && beta >= beta_min - 1e-12 && beta <= 0.5) {
+        return Err(ParamError::range(
+            "solver.newmark_beta",
+            beta,
+            &format!("in [(γ+1/2)²/4 = {beta_min}, 0.5] (unconditionally stable)"),
+        ));
+    }
+    Ok(SolverParams {
+        dt_s: dt,
+        newmark_beta: beta,
+        newmark_gamma: gamma,
+        tail_s: non_negative("solver.tail_s", s.tail_s.unwrap_or(defaults::TAIL_S))?,
+        split_events: s.split_events.unwrap_or(defaults::SPLIT_EVENTS),
+        fail_on_contact_loss: s
+            .fail_on_contact_loss
+            .unwrap_or(defaults::FAIL_ON_CONTACT_LOSS),
+    })
+}
+
+impl Params {
+    /// The resolved paper case (every default).
+    pub fn paper() -> Params {
+        resolve(&Case::default()).expect("the default case is valid")
+    }
+
+    /// Simulated duration \[s\]: the time for the train to travel lead-in + span + its length,
+    /// plus the tail (0 for v = 0).
+    pub fn passage_duration_s(&self) -> f64 {
+        if self.speed_m_s <= 0.0 {
+            return 0.0;
+        }
+        let len = self.vehicle.length_m();
+        (self.track.lead_in_m + self.bridge.length_m() + len) / self.speed_m_s + self.solver.tail_s
+    }
+
+    /// Nominal number of time steps (without event sub-steps).
+    pub fn nominal_steps(&self) -> usize {
+        (self.passage_duration_s() / self.solver.dt_s).ceil() as usize
+    }
+}
+
+/// Start positions C of the defects (paper Eqs. 31–32): C = B + k(A + η), k = 0 … N_i with
+/// N_i = floor((L − B)/(A + η)), or `count` defects when given.
+fn defect_starts(
+    first_m: f64,
+    spacing_m: f64,
+    length_m: f64,
+    span_m: f64,
+    count: Option<usize>,
+) -> Vec<f64> {
+    let pitch = spacing_m + length_m;
+    let n = match count {
+        Some(c) => c,
+        None => ((span_m - first_m) / pitch + 1e-12).floor() as usize + 1,
+    };
+    (0..n).map(|k| first_m + k as f64 * pitch).collect()
+}
+
+impl Car10Params {
+    /// Static load of each of the four axles \[N\] (paper Eq. 18): each bogie carries half the
+    /// body, each axle half its bogie, plus its wheelset.
+    pub fn static_axle_loads_n(&self) -> [f64; 4] {
+        let (a0, a1) = (self.body_cg_ratio, self.bogie_cg_ratio);
+        let (b0, b1) = (1.0 - a0, 1.0 - a1);
+        let (m0, m1, mw) = (self.body_mass_kg, self.bogie_mass_kg, self.wheelset_mass_kg);
+        let g = GRAVITY_M_S2;
+        [
+            (b1 * (b0 * m0 + m1) + mw) * g,
+            (a1 * (b0 * m0 + m1) + mw) * g,
+            (b1 * (a0 * m0 + m1) + mw) * g,
+            (a1 * (a0 * m0 + m1) + mw) * g,
+        ]
+    }
+
+    /// Axle positions behind the car's front axle \[m\] (paper Eq. 15): 0, l₁, and the rear
+    /// bogie's two axles l₀ behind the front bogie's.
+    pub fn axle_offsets_m(&self) -> [f64; 4] {
+        let (a, l0, l1) = (
+            self.bogie_cg_ratio,
+            self.bogie_distance_m,
+            self.axle_spacing_m,
+        );
+        let rear_bogie = a * l1 + l0;
+        [0.0, l1, rear_bogie - a * l1, rear_bogie + (1.0 - a) * l1]
+    }
+
+    /// Distance from the front axle to the rear axle of one car \[m\].
+    pub fn axle_span_m(&self) -> f64 {
+        self.axle_offsets_m()[3]
+    }
+}
+
+impl UnitModel {
+    /// Distance from the unit's front axle to its rear axle \[m\].
+    pub fn axle_span_m(&self) -> f64 {
+        match self {
+            UnitModel::Car10(c) => c.axle_span_m(),
+            UnitModel::Articulated(a) => a.axle_span_m(),
+            UnitModel::Axles(a) => a.axles_m.iter().copied().fold(0.0, f64::max),
+        }
+    }
+
+    /// Axle positions behind the unit's first axle \[m\] and static axle loads \[N\].
+    pub fn static_axles(&self) -> (Vec<f64>, Vec<f64>) {
+        match self {
+            UnitModel::Car10(c) => (
+                c.axle_offsets_m().to_vec(),
+                c.static_axle_loads_n().to_vec(),
+            ),
+            UnitModel::Articulated(a) => (a.axle_offsets_m(), a.static_axle_loads_n()),
+            UnitModel::Axles(a) => (a.axles_m.clone(), a.loads_n.clone()),
+        }
+    }
+}
+
+impl TrainParams {
+    /// The position of each unit's first axle behind the train's first axle \[m\].
+    pub fn unit_fronts_m(&self) -> Vec<f64> {
+        let mut front = 0.0;
+        self.units
+            .iter()
+            .map(|u| {
+                let f = front;
+                front += u.model.axle_span_m() + u.gap_m;
+                f
+            })
+            .collect()
+    }
+
+    /// Distance from the first to the last axle of the train \[m\].
+    pub fn length_m(&self) -> f64 {
+        match (self.unit_fronts_m().last(), self.units.last()) {
+            (Some(front), Some(u)) => front + u.model.axle_span_m(),
+            _ => 0.0,
+        }
+    }
+}
+
+impl VehicleParams {
+    /// Axle positions behind the first axle \[m\] and static axle loads \[N\], front to rear.
+    pub fn static_axles(&self) -> (Vec<f64>, Vec<f64>) {
+        match self {
+            VehicleParams::MovingForce(a) => (a.axles_m.clone(), a.loads_n.clone()),
+            VehicleParams::MovingMass(a) => (
+                a.axles_m.clone(),
+                a.masses_kg.iter().map(|m| m * GRAVITY_M_S2).collect(),
+            ),
+            VehicleParams::SprungMass(s) => (
+                vec![0.0],
+                vec![(s.mass_kg + s.unsprung_mass_kg) * GRAVITY_M_S2],
+            ),
+            VehicleParams::Train(t) => {
+                let (mut x, mut p) = (Vec::new(), Vec::new());
+                for (u, front) in t.units.iter().zip(t.unit_fronts_m()) {
+                    let (ax, ld) = u.model.static_axles();
+                    x.extend(ax.iter().map(|a| front + a));
+                    p.extend(ld);
+                }
+                (x, p)
+            }
+        }
+    }
+
+    /// Distance from the first to the last axle \[m\].
+    pub fn length_m(&self) -> f64 {
+        let last = |a: &[f64]| a.iter().copied().fold(0.0, f64::max);
+        match self {
+            VehicleParams::MovingForce(a) => last(&a.axles_m),
+            VehicleParams::MovingMass(a) => last(&a.axles_m),
+            VehicleParams::SprungMass(_) => 0.0,
+            VehicleParams::Train(t) => t.length_m(),
+        }
+    }
+}

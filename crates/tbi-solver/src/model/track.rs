@@ -1,0 +1,533 @@
+//! Rail irregularities r(x) \[m\], positive = rail lower (a dip), with r′ and r″ analytic.
+//!
+//! * Random roughness by spectral representation (`docs/model.md`):
+//!   r(x) = W(x) Σ_{k=1..N} a_k cos(2π n_k x + φ_k), n_k = n_min + (k − ½)Δn, Δn = (n_max − n_min)/N,
+//!   φ_k uniform in [0, 2π) from a ChaCha8 stream seeded by `seed` (portable across platforms and
+//!   versions), a_k = √(4 S(n_k) Δn) (paper) or √(2 S(n_k) Δn) (one-sided). The variance of the
+//!   profile over x is Σ a_k²/2. W is a C² fade-in window (W = 10s³ − 15s⁴ + 6s⁵) over
+//!   `fade_in_m` from the train's start position, so the train starts in static equilibrium and
+//!   meets no jolt. The sum is tabulated once per job on a grid with r, r′, r″ at the nodes and
+//!   evaluated by quintic Hermite interpolation (C², error ≈ (2π n_max h)⁶/46080 relative).
+//! * Deterministic defects (paper Eqs. 29–32): r = ½ζ(1 − cos(2π(x − C)/η)) on \[C, C + η\],
+//!   evaluated exactly; r″ jumps at both edges (events for the integrator).
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::input::params::{
+    DefectParams, RandomParams, Spectrum, TrackParams, FRA_US_K, FRA_US_OMEGA_C,
+};
+use crate::numeric::simd::{Baseline, Lanes};
+
+/// Which side of a discontinuity a query is on (left = just before, right = just after, in x).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    Left,
+    Right,
+}
+
+/// Positional tolerance for deciding on which side of an edge a point lies \[m\].
+pub const EDGE_TOL_M: f64 = 1e-9;
+
+/// Is x inside \[a, b\], deciding points on an edge by `side`.
+#[inline]
+pub fn inside(x: f64, a: f64, b: f64, side: Side) -> bool {
+    if (x - a).abs() <= EDGE_TOL_M {
+        side == Side::Right
+    } else if (x - b).abs() <= EDGE_TOL_M {
+        side == Side::Left
+    } else {
+        x > a && x < b
+    }
+}
+
+impl Spectrum {
+    /// S(n) \[m²/(cycle/m)\].
+    pub fn psd(&self, n: f64) -> f64 {
+        match *self {
+            Spectrum::Fryba { a, n1, n2 } => {
+                let n2sq = n * n;
+                a * n2 * n2 * (n2sq + n1 * n1) / (n2sq * n2sq * (n2sq + n2 * n2))
+            }
+            Spectrum::FraUs { av_cm2_rad_m } => {
+                let om = 2.0 * std::f64::consts::PI * n;
+                let oc2 = FRA_US_OMEGA_C * FRA_US_OMEGA_C;
+                let sv = FRA_US_K * av_cm2_rad_m * oc2 / (om * om * (om * om + oc2));
+                2.0 * std::f64::consts::PI * 1e-4 * sv
+            }
+        }
+    }
+}
+
+/// The harmonics of a random profile.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Harmonics {
+    /// Amplitudes a_k \[m\].
+    pub amplitude: Vec<f64>,
+    /// Wavenumbers κ_k = 2π n_k \[rad/m\].
+    pub wavenumber: Vec<f64>,
+    /// Phases φ_k \[rad\].
+    pub phase: Vec<f64>,
+}
+
+impl Harmonics {
+    /// The harmonics of a random profile: band, count, convention and the seeded phase stream.
+    pub fn new(spec: &RandomParams) -> Harmonics {
+        let spectrum = spec.spectrum;
+        let n = spec.harmonics;
+        let dn = (spec.n_max_cycle_m - spec.n_min_cycle_m) / n as f64;
+        let factor = spec.amplitude_psd_factor;
+        let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
+        let mut h = Harmonics {
+            amplitude: Vec::with_capacity(n),
+            wavenumber: Vec::with_capacity(n),
+            phase: Vec::with_capacity(n),
+        };
+        for k in 0..n {
+            let nk = spec.n_min_cycle_m + (k as f64 + 0.5) * dn;
+            h.amplitude.push((factor * spectrum.psd(nk) * dn).sqrt());
+            h.wavenumber.push(2.0 * std::f64::consts::PI * nk);
+            // 53-bit uniform in [0, 1): rand's `gen::<f64>` is value-stable across versions.
+            let u: f64 = rng.gen();
+            h.phase.push(2.0 * std::f64::consts::PI * u);
+        }
+        h
+    }
+
+    /// The theoretical variance of the profile, Σ a_k²/2 \[m²\].
+    pub fn variance(&self) -> f64 {
+        self.amplitude.iter().map(|a| 0.5 * a * a).sum()
+    }
+
+    /// Direct sum: (r, r′, r″) without window.
+    pub fn eval(&self, x: f64) -> (f64, f64, f64) {
+        let (mut r, mut r1, mut r2) = (0.0, 0.0, 0.0);
+        for k in 0..self.amplitude.len() {
+            let (a, w) = (self.amplitude[k], self.wavenumber[k]);
+            let (s, c) = libm::sincos(w * x + self.phase[k]);
+            r += a * c;
+            r1 -= a * w * s;
+            r2 -= a * w * w * c;
+        }
+        (r, r1, r2)
+    }
+}
+
+/// C² fade-in window W(s) = 10s³ − 15s⁴ + 6s⁵ on \[x0, x0 + len\], with derivatives in x.
+fn window(x: f64, x0: f64, len: f64) -> (f64, f64, f64) {
+    if len <= 0.0 {
+        return if x >= x0 {
+            (1.0, 0.0, 0.0)
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+    }
+    let s = (x - x0) / len;
+    if s <= 0.0 {
+        (0.0, 0.0, 0.0)
+    } else if s >= 1.0 {
+        (1.0, 0.0, 0.0)
+    } else {
+        let w = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+        let w1 = 30.0 * s * s * (1.0 - s) * (1.0 - s) / len;
+        let w2 = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (len * len);
+        (w, w1, w2)
+    }
+}
+
+/// Random profile with fade-in, tabulated for fast evaluation.
+#[derive(Debug, Clone)]
+pub struct RandomProfile {
+    pub harmonics: Harmonics,
+    /// Start of the fade-in window \[m\].
+    pub fade_start_m: f64,
+    /// Fade-in length \[m\].
+    pub fade_len_m: f64,
+    x_lo: f64,
+    /// 1/h and 1/h² of the grid spacing h (multiplications in the per-wheel evaluation, not divisions).
+    inv_h: f64,
+    inv_h2: f64,
+    /// Quintic coefficients per interval (6 each), in the local t ∈ \[0, 1\].
+    coef: Vec<[f64; 6]>,
+}
+
+impl RandomProfile {
+    /// Profile with the fade-in starting at `fade_start_m`, tabulated over \[fade_start_m, x_hi\].
+    pub fn new(harmonics: Harmonics, fade_start_m: f64, fade_len_m: f64, x_hi: f64) -> Self {
+        let kmax = harmonics.wavenumber.iter().cloned().fold(0.0, f64::max);
+        // h ≤ 0.1 m and ≤ λ_min/40: r″ interpolation error ≲ 1e-6 relative.
+        let h = if kmax > 0.0 {
+            0.1_f64.min(2.0 * std::f64::consts::PI / kmax / 40.0)
+        } else {
+            0.1
+        };
+        let x_lo = fade_start_m;
+        let cells = (((x_hi - x_lo) / h).ceil() as usize).max(1);
+        let mut p = RandomProfile {
+            harmonics,
+            fade_start_m,
+            fade_len_m,
+            x_lo,
+            inv_h: 1.0 / h,
+            inv_h2: 1.0 / (h * h),
+            coef: Vec::new(),
+        };
+        // Node values of the sum, harmonics advanced by phasor rotation (four at a time).
+        let nodes = cells + 1;
+        let mut f = vec![[0.0f64; 3]; nodes];
+        tabulate_fastest(&p.harmonics, x_lo, h, &mut f);
+        for (i, node) in f.iter_mut().enumerate() {
+            let x = x_lo + i as f64 * h;
+            let (wv, w1, w2) = window(x, fade_start_m, fade_len_m);
+            let (r, r1, r2) = (node[0], node[1], node[2]);
+            *node = [wv * r, w1 * r + wv * r1, w2 * r + 2.0 * w1 * r1 + wv * r2];
+        }
+        p.coef = f
+            .windows(2)
+            .map(|pair| {
+                let ([f0, d0, s0], [f1, d1, s1]) = (pair[0], pair[1]);
+                let (d0, d1) = (d0 * h, d1 * h);
+                let (s0, s1) = (s0 * h * h, s1 * h * h);
+                let df = f1 - f0;
+                [
+                    f0,
+                    d0,
+                    0.5 * s0,
+                    10.0 * df - (6.0 * d0 + 4.0 * d1) - 0.5 * (3.0 * s0 - s1),
+                    -15.0 * df + (8.0 * d0 + 7.0 * d1) + 0.5 * (3.0 * s0 - 2.0 * s1),
+                    6.0 * df - 3.0 * (d0 + d1) - 0.5 * (s0 - s1),
+                ]
+            })
+            .collect();
+        p
+    }
+
+    /// Windowed profile by the direct sum (reference; slow).
+    pub fn eval_direct(&self, x: f64) -> (f64, f64, f64) {
+        let (w, w1, w2) = window(x, self.fade_start_m, self.fade_len_m);
+        if w == 0.0 && w1 == 0.0 && w2 == 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        let (r, r1, r2) = self.harmonics.eval(x);
+        (w * r, w1 * r + w * r1, w2 * r + 2.0 * w1 * r1 + w * r2)
+    }
+
+    /// Windowed profile (tabulated; direct sum outside the table).
+    #[inline]
+    pub fn eval(&self, x: f64) -> (f64, f64, f64) {
+        if x <= self.fade_start_m {
+            return (0.0, 0.0, 0.0);
+        }
+        let u = (x - self.x_lo) * self.inv_h;
+        let i = u.floor() as usize;
+        if i >= self.coef.len() {
+            return self.eval_direct(x);
+        }
+        let t = u - i as f64;
+        let c = &self.coef[i];
+        let p = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+        let p1 = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
+        let p2 = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]));
+        (p, p1 * self.inv_h, p2 * self.inv_h2)
+    }
+}
+
+impl RandomProfile {
+    /// Whether `other` is tabulated on the same grid and fades in from the same place (its
+    /// table cells then cover the same x; only their coefficients differ).
+    pub(crate) fn same_grid(&self, other: &RandomProfile) -> bool {
+        self.fade_start_m == other.fade_start_m
+            && self.x_lo == other.x_lo
+            && self.inv_h == other.inv_h
+            && self.inv_h2 == other.inv_h2
+            && self.coef.len() == other.coef.len()
+    }
+}
+
+/// The cells of four profiles on one grid ([`RandomProfile::same_grid`]) interleaved: cell i,
+/// coefficient m, lane l at `[i][m][l]` (one contiguous read per cell for the four lanes); a
+/// lane without a profile (None) gets zero cells, i.e. a zero rail.
+pub(crate) fn interleave_cells(p: [Option<&RandomProfile>; 4]) -> Vec<[[f64; 4]; 6]> {
+    let len = p.iter().flatten().map(|q| q.coef.len()).max().unwrap_or(0);
+    (0..len)
+        .map(|i| {
+            std::array::from_fn(|m| std::array::from_fn(|l| p[l].map_or(0.0, |q| q.coef[i][m])))
+        })
+        .collect()
+}
+
+/// [`RandomProfile::eval`] of four profiles on the grid of `p0` at the same x, their cells
+/// interleaved in `cells` ([`interleave_cells`]): each lane the same operations as `eval`.
+/// None past the table (the caller evaluates lane by lane).
+#[inline(always)]
+pub(crate) fn eval_lanes<L: Lanes>(
+    l: L,
+    p0: &RandomProfile,
+    cells: &[[[f64; 4]; 6]],
+    x: f64,
+) -> Option<[L::V; 3]> {
+    if x <= p0.fade_start_m {
+        return Some([l.zero(); 3]);
+    }
+    let u = (x - p0.x_lo) * p0.inv_h;
+    let i = u.floor() as usize;
+    let cell = cells.get(i)?;
+    let t = u - i as f64;
+    // (no closures here: they would not inherit the caller's target features)
+    let mut c = [l.zero(); 6];
+    for (c, v) in c.iter_mut().zip(cell) {
+        *c = l.load(v);
+    }
+    let tv = l.splat(t);
+    // p = c0 + t(c1 + t(c2 + t(c3 + t(c4 + t c5))))
+    let mut pv = l.add(c[4], l.mul(tv, c[5]));
+    pv = l.add(c[3], l.mul(tv, pv));
+    pv = l.add(c[2], l.mul(tv, pv));
+    pv = l.add(c[1], l.mul(tv, pv));
+    pv = l.add(c[0], l.mul(tv, pv));
+    // p1 = c1 + t(2c2 + t(3c3 + t(4c4 + (5t) c5)))
+    let mut p1 = l.add(l.mul(l.splat(4.0), c[4]), l.mul(l.splat(t * 5.0), c[5]));
+    p1 = l.add(l.mul(l.splat(3.0), c[3]), l.mul(tv, p1));
+    p1 = l.add(l.mul(l.splat(2.0), c[2]), l.mul(tv, p1));
+    p1 = l.add(c[1], l.mul(tv, p1));
+    // p2 = 2c2 + t(6c3 + t(12c4 + (20t) c5))
+    let mut p2 = l.add(l.mul(l.splat(12.0), c[4]), l.mul(l.splat(t * 20.0), c[5]));
+    p2 = l.add(l.mul(l.splat(6.0), c[3]), l.mul(tv, p2));
+    p2 = l.add(l.mul(l.splat(2.0), c[2]), l.mul(tv, p2));
+    Some([
+        pv,
+        l.mul(p1, l.splat(p0.inv_h)),
+        l.mul(p2, l.splat(p0.inv_h2)),
+    ])
+}
+
+impl Track {
+    /// Add the defects' (r, r′, r″) at x to the lanes of four whose `mask` is 1 (each such lane
+    /// as [`Track::eval`] adds them: t·1 = t exactly; a lane whose mask is 0 gets a zero added).
+    #[inline(always)]
+    pub(crate) fn add_defects_lanes<L: Lanes>(
+        &self,
+        l: L,
+        x: f64,
+        side: Side,
+        mask: L::V,
+        out: &mut [L::V; 3],
+    ) {
+        for d in &self.defects {
+            if let Some(t) = d.terms(x, side) {
+                for (o, t) in out.iter_mut().zip(t) {
+                    *o = l.add(*o, l.mul(l.splat(t), mask));
+                }
+            }
+        }
+    }
+}
+
+/// The sum (r, r′, r″) of the harmonics at the nodes x_lo + i h into `f`, on the widest lanes
+/// the CPU has (the same bits on every width).
+fn tabulate_fastest(hs: &Harmonics, x_lo: f64, h: f64, f: &mut [[f64; 3]]) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(avx) = crate::numeric::simd::Avx::detect() {
+        // SAFETY: the token proves the CPU has AVX2.
+        return unsafe { tabulate_avx2(avx, hs, x_lo, h, f) };
+    }
+    tabulate(Baseline::default(), hs, x_lo, h, f);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn tabulate_avx2(
+    l: crate::numeric::simd::Avx,
+    hs: &Harmonics,
+    x_lo: f64,
+    h: f64,
+    f: &mut [[f64; 3]],
+) {
+    tabulate(l, hs, x_lo, h, f);
+}
+
+/// [`tabulate_fastest`] on `l`: node by node, the harmonics four at a time, each harmonic's
+/// (sin, cos) advanced by the rotation by w h and re-anchored every 256 nodes to keep the
+/// round-off at machine level. Padding harmonics have zero amplitude.
+#[inline(always)]
+pub(crate) fn tabulate<L: Lanes>(l: L, hs: &Harmonics, x_lo: f64, h: f64, f: &mut [[f64; 3]]) {
+    let nh = hs.amplitude.len();
+    let np = nh.div_ceil(4) * 4;
+    let pad = |v: &dyn Fn(usize) -> f64| -> Vec<f64> {
+        (0..np).map(|k| if k < nh { v(k) } else { 0.0 }).collect()
+    };
+    let (a, w, ph) = (&hs.amplitude, &hs.wavenumber, &hs.phase);
+    let amp = pad(&|k| a[k]);
+    let aw = pad(&|k| a[k] * w[k]);
+    let aw2 = pad(&|k| a[k] * w[k] * w[k]);
+    let (mut ds, mut dc) = (vec![0.0; np], vec![1.0; np]);
+    for k in 0..nh {
+        (ds[k], dc[k]) = libm::sincos(w[k] * h);
+    }
+    let (mut s, mut c) = (vec![0.0; np], vec![0.0; np]);
+    let blocks = |v: &[f64]| -> Vec<[f64; 4]> { v.as_chunks::<4>().0.to_vec() };
+    let (amp, aw, aw2, ds, dc) = (
+        blocks(&amp),
+        blocks(&aw),
+        blocks(&aw2),
+        blocks(&ds),
+        blocks(&dc),
+    );
+    let nb = np / 4;
+    for (i, node) in f.iter_mut().enumerate() {
+        if i % 256 == 0 {
+            let x = x_lo + i as f64 * h;
+            for k in 0..nh {
+                (s[k], c[k]) = libm::sincos(w[k] * x + ph[k]);
+            }
+        }
+        let (sb, cb) = (
+            &mut s.as_chunks_mut::<4>().0[..nb],
+            &mut c.as_chunks_mut::<4>().0[..nb],
+        );
+        let mut acc = [l.zero(); 3];
+        for b in 0..nb {
+            let (sv, cv) = (l.load(&sb[b]), l.load(&cb[b]));
+            acc[0] = l.mul_add(acc[0], l.load(&amp[b]), cv);
+            acc[1] = l.sub(acc[1], l.mul(l.load(&aw[b]), sv));
+            acc[2] = l.sub(acc[2], l.mul(l.load(&aw2[b]), cv));
+            let (dsv, dcv) = (l.load(&ds[b]), l.load(&dc[b]));
+            l.store(l.add(l.mul(sv, dcv), l.mul(cv, dsv)), &mut sb[b]);
+            l.store(l.sub(l.mul(cv, dcv), l.mul(sv, dsv)), &mut cb[b]);
+        }
+        *node = acc.map(|v| l.sum(v));
+    }
+}
+
+impl DefectParams {
+    /// The dip's (r, r′, r″) at x when x is on it (`side` deciding an edge).
+    #[inline]
+    fn terms(&self, x: f64, side: Side) -> Option<[f64; 3]> {
+        inside(x, self.start_m, self.start_m + self.length_m, side).then(|| {
+            let k = 2.0 * std::f64::consts::PI / self.length_m;
+            let (s, c) = libm::sincos(k * (x - self.start_m));
+            let h = 0.5 * self.depth_m;
+            [h * (1.0 - c), h * k * s, h * k * k * c]
+        })
+    }
+
+    #[inline]
+    fn add(&self, x: f64, side: Side, out: &mut (f64, f64, f64)) {
+        if let Some([r, r1, r2]) = self.terms(x, side) {
+            out.0 += r;
+            out.1 += r1;
+            out.2 += r2;
+        }
+    }
+}
+
+/// The rail profile the wheels follow.
+#[derive(Debug, Clone, Default)]
+pub struct Track {
+    pub random: Option<RandomProfile>,
+    pub defects: Vec<DefectParams>,
+}
+
+impl Track {
+    /// Build a track; `fade_start_m` is where the train's front axle starts, `x_hi` the
+    /// largest position any wheel reaches.
+    pub fn new(p: &TrackParams, fade_start_m: f64, x_hi: f64) -> Track {
+        let random = p
+            .roughness
+            .random()
+            .map(|r| RandomProfile::new(Harmonics::new(r), fade_start_m, r.fade_in_m, x_hi));
+        Track {
+            random,
+            defects: p.defects.clone(),
+        }
+    }
+
+    /// (r, r′, r″) at x, on `side` of any defect edge.
+    #[inline(always)]
+    pub fn eval(&self, x: f64, side: Side) -> (f64, f64, f64) {
+        let mut out = match &self.random {
+            Some(p) => p.eval(x),
+            None => (0.0, 0.0, 0.0),
+        };
+        for d in &self.defects {
+            d.add(x, side, &mut out);
+        }
+        out
+    }
+
+    /// Positions where r″ is discontinuous (defect edges).
+    pub fn edges(&self) -> Vec<f64> {
+        self.defects
+            .iter()
+            .flat_map(|d| [d.start_m, d.start_m + d.length_m])
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::numeric::simd::Portable;
+
+    /// The tabulated node sums on every lane width: the same bits, and the direct sum of the
+    /// harmonics to round-off (181 harmonics: a partial last block of four).
+    #[test]
+    fn node_sums_equal_on_every_width_and_match_the_direct_sum() {
+        let spec = crate::input::case::RandomSpec {
+            class: Some(4),
+            harmonics: Some(181),
+            seed: Some(3),
+            ..Default::default()
+        };
+        let track = crate::input::case::TrackSpec {
+            random: Some(spec),
+            ..Default::default()
+        };
+        let p = crate::input::case::Case {
+            track,
+            ..Default::default()
+        }
+        .resolve()
+        .unwrap();
+        let hs = Harmonics::new(p.track.roughness.random().unwrap());
+        let (x_lo, h, nodes) = (-40.0, 0.1, 1300);
+        let mut f = vec![[0.0; 3]; nodes];
+        tabulate(Portable, &hs, x_lo, h, &mut f);
+        // the largest each sum can be: Σ a, Σ a w, Σ a w²
+        let bound = |p: i32| -> f64 {
+            (0..181)
+                .map(|k| hs.amplitude[k] * hs.wavenumber[k].powi(p))
+                .sum()
+        };
+        let bounds = [bound(0), bound(1), bound(2)];
+        let mut worst: f64 = 0.0;
+        for (i, node) in f.iter().enumerate().step_by(7) {
+            let (r, r1, r2) = hs.eval(x_lo + i as f64 * h);
+            for (d, b) in [node[0] - r, node[1] - r1, node[2] - r2].iter().zip(bounds) {
+                worst = worst.max(d.abs() / b);
+            }
+        }
+        println!("tabulated node sums vs direct sum: max error {worst:.2e} of Σ a w^p");
+        // measured 1.4e-15
+        assert!(worst < 2e-14, "tabulated node sums vs direct: {worst:e}");
+        let bits = |v: &[[f64; 3]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+        #[cfg(target_arch = "x86_64")]
+        {
+            let mut g = vec![[0.0; 3]; nodes];
+            tabulate(crate::numeric::simd::Sse2, &hs, x_lo, h, &mut g);
+            assert_eq!(bits(&f), bits(&g));
+            match crate::numeric::simd::Avx::detect() {
+                Some(avx) => {
+                    let mut g = vec![[0.0; 3]; nodes];
+                    tabulate(avx, &hs, x_lo, h, &mut g);
+                    assert_eq!(bits(&f), bits(&g));
+                    let mut g = vec![[0.0; 3]; nodes];
+                    tabulate_fastest(&hs, x_lo, h, &mut g);
+                    assert_eq!(bits(&f), bits(&g));
+                }
+                None => eprintln!("no AVX2 on this CPU: the AVX lanes are not compared"),
+            }
+        }
+        let _ = bits;
+    }
+}

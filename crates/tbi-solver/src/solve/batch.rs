@@ -1,0 +1,1414 @@
+//! Batched integration: several passages that differ only in their random rail irregularity,
+//! integrated in lock-step (`docs/performance.md`, "Batched integration").
+//!
+//! With the wheels always on the rail, the coupled matrices of a step depend on the wheel
+//! positions, the speed, the bridge, the train and the step size — not on the rail, which
+//! enters the right-hand side only. Jobs whose resolved parameters are equal but for the
+//! roughness ([`shared_part`]) have the same model, the same event times and so the same steps:
+//! the mode shapes at the wheels, the vehicle factorisations, the coupling rows, the capacitance
+//! matrix and its LU are computed once per step for all of them.
+//!
+//! The system is linear in the rail, and a class's profile is √A times its unit profile (the
+//! same phases with the spectrum's level A = 1, [`unit_profile`]). A batch integrates one base
+//! passage (static loads, defects, no random roughness) and one passage per distinct unit
+//! profile (the roughness alone); a rough job is base + √A × unit — its contact forces, the state
+//! entries its recorder reads, its modal projections — and a job without roughness is the base
+//! passage. The classes of one sample share one unit passage.
+//!
+//! The passages run four to a vector (AVX2 or SSE2 lanes), each lane doing exactly the IEEE
+//! operations of the unbatched step in the same order (the kernel's four accumulators, its
+//! matrix-vector chains; where the unbatched step skips work on a condition that differs between
+//! lanes, the lanes that skip it keep their values exactly). The jobs are observed four to a
+//! vector too: the combination, the comfort filters and the peaks (compare and blend). A job's
+//! result is therefore a function of its parameters alone, the same bits whatever its batch, its
+//! companions or its lane; a job without roughness equals the unbatched solver bit for bit, a
+//! rough one within rounding (`tests/batch.rs`).
+//!
+//! A passage that fails (a non-finite state, a singular solve of its own right-hand side) fails
+//! the jobs made of it; a job that loses contact when asked to fail on it leaves alone; the
+//! others go on. A shared factorisation that fails fails every job, as it would alone.
+
+use crate::error::SolveError;
+use crate::input::params::{Params, RandomParams, Roughness, Spectrum, TrackParams};
+use crate::model::kinematics::Kinematics;
+use crate::model::track::{eval_lanes, Side, Track};
+use crate::model::Model;
+use crate::numeric::simd::{ldot, Lanes};
+use crate::numeric::small_lu::solve_small;
+use crate::observe::comfort::MeterLanes;
+use crate::observe::response::{PeaksLanes, Recorder, Strided};
+use crate::solve::driver::Outcome;
+use crate::solve::newmark::{Kernel, Schedule, Step};
+use crate::solve::structured::{CapPath, StructuredOn};
+
+/// Jobs per vector.
+pub const LANES: usize = 4;
+
+/// Four lanes of one quantity, lane l for job l of a group.
+type Lv = [f64; LANES];
+
+/// The part of resolved parameters that the jobs of a batch share: all but the random
+/// roughness (its class or spectrum, seed, harmonics, band, amplitude convention and fade-in
+/// enter the rail profile only, i.e. the right-hand side).
+pub fn shared_part(p: &Params) -> Params {
+    let mut q = p.clone();
+    q.track.roughness = Roughness::Smooth;
+    q
+}
+
+/// Why parameters cannot be integrated as one batch.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BatchError {
+    /// Job `index` differs from job 0 in more than the roughness.
+    #[error("job {index} of the batch differs from job 0 in more than the random roughness")]
+    NotShared { index: usize },
+}
+
+/// One integrated passage of a batch: the base passage (static loads, defects, no random
+/// roughness) or the response to one unit random profile alone (no static loads, no defects).
+struct Lane {
+    track: Track,
+    flat: bool,
+    /// The static wheel loads act (the base passage).
+    gravity: bool,
+    error: Option<SolveError>,
+}
+
+/// Where a job's response comes from: the base passage itself (a job without random
+/// roughness), or the base passage plus `scale` times the response to the unit profile
+/// integrated in lane `lane` (a rough job: its profile is `scale` times that unit profile).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Source {
+    Base,
+    Unit { lane: usize, scale: f64 },
+}
+
+/// One job of a batch: its source, its recorder, its fate.
+struct Job {
+    src: Source,
+    rec: Option<Recorder>,
+    error: Option<SolveError>,
+}
+
+/// The state of a group of [`LANES`] integrated passages, one [`Lv`] per quantity.
+struct Group {
+    /// Indices into the lanes of the batch (None: padding).
+    jobs: [Option<usize>; LANES],
+    /// Lanes still integrating.
+    alive: [bool; LANES],
+    /// 1 where the static loads act, 0 where not.
+    gravity: Lv,
+    u: Vec<Lv>,
+    ud: Vec<Lv>,
+    a: Vec<Lv>,
+    ut: Vec<Lv>,
+    vt: Vec<Lv>,
+    b: Vec<Lv>,
+    y: Vec<Lv>,
+    yx: Vec<Lv>,
+    s: Vec<Lv>,
+    n_known: Vec<Lv>,
+    contact: Vec<Lv>,
+    /// (r, r′, r″) under every wheel.
+    rail: Vec<[Lv; 3]>,
+    /// Units at rest in every lane (their rows are zero this step).
+    idle: Vec<bool>,
+    /// When the lanes of the group that have a random profile have it on one grid: the lane
+    /// whose profile each vector lane reads (None: no profile, a zero rail; padding reads the
+    /// first profile), for the rail in vectors, their table cells interleaved lane by lane,
+    /// and 1 where the lane has the defects.
+    grid: Option<[Option<usize>; LANES]>,
+    cells: Vec<[Lv; 6]>,
+    defect_mask: Lv,
+    /// The recorders' modal projections of the current instant.
+    proj: Vec<Lv>,
+}
+
+/// How an observed group's states come from the integrated passages (the same operations in
+/// every case: base, or base + scale × unit, lane by lane).
+#[derive(Debug, Clone, Copy)]
+enum Combine {
+    /// Every lane rough, its unit passage in lane i of integration group k: whole vectors.
+    Aligned(usize),
+    /// Every lane rough (padding reads lane 0's passage): unit values gathered
+    /// (integration group, lane) into a vector.
+    Gather([(usize, usize); LANES]),
+    /// Some lane is the base passage itself: lane by lane.
+    Mixed,
+}
+
+/// Four jobs of a batch observed together: their combined state (only the entries the
+/// recorders read), contact forces, projections and comfort meters.
+struct ObsGroup {
+    /// Indices into the jobs of the batch (None: padding).
+    jobs: [Option<usize>; LANES],
+    alive: [bool; LANES],
+    /// How the lanes' states are combined from the passages.
+    combine: Combine,
+    scale: Lv,
+    u: Vec<Lv>,
+    a: Vec<Lv>,
+    contact: Vec<Lv>,
+    /// The recorders' modal projections of the current instant.
+    proj: Vec<Lv>,
+    /// The comfort meters of every car (Sperling, W_k, unweighted), four jobs each.
+    meters: Vec<[MeterLanes; 3]>,
+    /// The peaks in vectors (one span, no history), else None: each job's recorder.
+    peaks: Option<PeaksLanes>,
+}
+
+impl Group {
+    fn new(model: &Model, jobs: [Option<usize>; LANES]) -> Group {
+        let (nd, n, nw) = (model.dofs(), model.modes(), model.train.wheels.len());
+        let z = [0.0; LANES];
+        Group {
+            jobs,
+            alive: jobs.map(|j| j.is_some()),
+            gravity: z,
+            u: vec![z; nd],
+            ud: vec![z; nd],
+            a: vec![z; nd],
+            ut: vec![z; nd],
+            vt: vec![z; nd],
+            b: vec![z; nd],
+            y: vec![z; n],
+            yx: vec![z; model.train.dofs()],
+            s: vec![z; nw],
+            n_known: vec![z; nw],
+            contact: vec![z; nw],
+            rail: vec![[z; 3]; nw],
+            idle: vec![false; model.train.units.len()],
+            grid: None,
+            cells: Vec::new(),
+            defect_mask: z,
+            proj: Vec::new(),
+        }
+    }
+}
+
+/// A random profile's unit profile (the same phases, band, harmonics, convention and fade-in
+/// with the spectrum's level A set to 1) and the factor √A that scales it to the profile: the
+/// harmonic amplitudes √(c A S₁(n_k) Δn) are √A times those of the unit spectrum S₁.
+pub fn unit_profile(r: &RandomParams) -> (RandomParams, f64) {
+    let mut unit = r.clone();
+    let level = match &mut unit.spectrum {
+        Spectrum::Fryba { a, .. } => std::mem::replace(a, 1.0),
+        Spectrum::FraUs { av_cm2_rad_m } => std::mem::replace(av_cm2_rad_m, 1.0),
+    };
+    (unit, level.sqrt())
+}
+
+/// Integrate passages that differ only in their roughness as one batch (see module docs):
+/// one outcome per job, in order. A job without random roughness equals
+/// [`crate::solve::simulate_with`] on its parameters bit for bit; a rough job is the base passage
+/// plus √A times the response to its unit profile ([`unit_profile`]), which equals
+/// [`crate::solve::simulate_with`] within rounding (≤ 1e-12 relative, `tests/batch.rs`) and does
+/// not depend on the batch. `history[i]` asks for job i's time histories.
+pub fn simulate_batch(
+    params: &[Params],
+    history: &[bool],
+) -> Result<Vec<Result<Outcome, SolveError>>, BatchError> {
+    let Some(first) = params.first() else {
+        return Ok(Vec::new());
+    };
+    let shared = shared_part(first);
+    if let Some(index) = params.iter().position(|p| shared_part(p) != shared) {
+        return Err(BatchError::NotShared { index });
+    }
+    let keep = |i: usize| history.get(i).copied().unwrap_or(false);
+    let model = Model::new(&shared);
+    if model.speed_m_s == 0.0 {
+        // at rest the rail does not enter: each job is the static passage
+        return Ok((0..params.len())
+            .map(|i| {
+                crate::solve::simulate_model(&model, keep(i), crate::solve::Method::Structured)
+            })
+            .collect());
+    }
+    // one lane per distinct unit profile, in order of first use, then the base passage
+    let mut units: Vec<RandomParams> = Vec::new();
+    let mut jobs: Vec<Job> = params
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let src = match p.track.roughness.random() {
+                None => Source::Base,
+                Some(r) => {
+                    let (unit, scale) = unit_profile(r);
+                    let lane = units.iter().position(|u| *u == unit).unwrap_or_else(|| {
+                        units.push(unit);
+                        units.len() - 1
+                    });
+                    Source::Unit { lane, scale }
+                }
+            };
+            Job {
+                src,
+                rec: Some(Recorder::new(&model, keep(i))),
+                error: None,
+            }
+        })
+        .collect();
+    let mut lanes: Vec<Lane> = units
+        .into_iter()
+        .map(|unit| {
+            let track = model.track_of(&TrackParams {
+                roughness: Roughness::Random(unit),
+                defects: Vec::new(),
+                ..shared.track.clone()
+            });
+            Lane {
+                flat: false,
+                track,
+                gravity: false,
+                error: None,
+            }
+        })
+        .collect();
+    let base = model.track_of(&shared.track);
+    lanes.push(Lane {
+        flat: base.defects.is_empty(),
+        track: base,
+        gravity: true,
+        error: None,
+    });
+    let static_max = crate::model::statics::static_max_midspans(&model);
+    let steps = integrate_fastest(&model, &mut lanes, &mut jobs);
+    let base = lanes.len() - 1;
+    Ok(jobs
+        .into_iter()
+        .map(|job| {
+            // the job's own failure, else that of a passage it is made of
+            let lane_error = match job.src {
+                Source::Base => lanes[base].error.clone(),
+                Source::Unit { lane, .. } => lanes[lane]
+                    .error
+                    .clone()
+                    .or_else(|| lanes[base].error.clone()),
+            };
+            match job.error.or(lane_error) {
+                Some(e) => Err(e),
+                None => {
+                    let rec = job.rec.expect("a recorder while no error");
+                    let (summary, history) = rec.finish(&model, &static_max, steps);
+                    Ok(Outcome { summary, history })
+                }
+            }
+        })
+        .collect())
+}
+
+/// The batched step loop on the widest lanes the CPU has (as `crate::solve::driver::integrate_fastest`).
+fn integrate_fastest(model: &Model, lanes: &mut [Lane], jobs: &mut [Job]) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(avx) = crate::numeric::simd::Avx::detect() {
+        // SAFETY: the token proves the CPU has AVX2.
+        return unsafe { integrate_avx2(model, lanes, jobs, avx) };
+    }
+    integrate(
+        model,
+        lanes,
+        jobs,
+        crate::numeric::simd::Baseline::default(),
+    )
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn integrate_avx2(
+    model: &Model,
+    lanes: &mut [Lane],
+    jobs: &mut [Job],
+    avx: crate::numeric::simd::Avx,
+) -> usize {
+    integrate(model, lanes, jobs, avx)
+}
+
+/// The shared state of a batch: the structured kernel's job-independent stages and the
+/// kinematics.
+struct Shared<L: Lanes> {
+    k: StructuredOn<L>,
+    kin: Kinematics,
+}
+
+/// Scratch for one lane's recorder: its contact forces and projections as plain slices.
+struct Scratch {
+    contact: Vec<f64>,
+    proj: Vec<f64>,
+}
+
+/// The time loop of `crate::solve::newmark::integrate_with`, every passage of `lanes` in lock-step,
+/// every job of `jobs` observed from them. Returns the number of steps; each job's recorder
+/// holds its peaks or its error.
+#[inline(always)]
+fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], jobs: &mut [Job], l: L) -> usize {
+    let spec = &model.solver;
+    let (beta, gamma) = (spec.newmark_beta, spec.newmark_gamma);
+    let nd = model.dofs();
+    let mut sh = Shared {
+        k: StructuredOn::with_lanes(model, l),
+        kin: Kinematics::new(model),
+    };
+    let mut groups: Vec<Group> = (0..lanes.len().div_ceil(LANES))
+        .map(|g| {
+            Group::new(
+                model,
+                std::array::from_fn(|i| Some(g * LANES + i).filter(|&j| j < lanes.len())),
+            )
+        })
+        .collect();
+    for g in groups.iter_mut() {
+        for i in 0..LANES {
+            let on = |f: fn(&Lane) -> bool| g.jobs[i].is_some_and(|j| f(&lanes[j]));
+            g.gravity[i] = if on(|x| x.gravity) { 1.0 } else { 0.0 };
+            g.defect_mask[i] = if on(|x| !x.track.defects.is_empty()) {
+                1.0
+            } else {
+                0.0
+            };
+        }
+        let profile = |j: usize| lanes[j].track.random.as_ref();
+        let Some(first) = g
+            .jobs
+            .iter()
+            .flatten()
+            .copied()
+            .find(|&j| profile(j).is_some())
+        else {
+            continue;
+        };
+        let p0 = profile(first).expect("a profile");
+        // the lanes with a profile on one grid (the defects of the lanes that have them are
+        // one list: a batch shares them)
+        let shared = g.jobs.iter().flatten().all(|&j| {
+            profile(j).is_none_or(|p| p.same_grid(p0))
+                && (lanes[j].track.defects.is_empty()
+                    || lanes[j].track.defects == lanes[lanes.len() - 1].track.defects)
+        });
+        if shared {
+            let grid = g.jobs.map(|j| match j {
+                Some(j) => profile(j).is_some().then_some(j),
+                None => Some(first),
+            });
+            g.cells = crate::model::track::interleave_cells(grid.map(|j| j.and_then(profile)));
+            g.grid = Some(grid);
+        }
+    }
+    let rec0 = jobs[0].rec.as_ref().expect("recorders before the run");
+    let np = rec0.projections();
+    for g in groups.iter_mut() {
+        g.proj = vec![[0.0; LANES]; np];
+    }
+    let need = rec0.state_read();
+    // each car's comfort window, bounce DOF and meters (the same for every job)
+    let cars: Vec<((f64, f64), usize)> = rec0.car_meters().map(|(w, d, _)| (w, d)).collect();
+    let meters: Vec<[MeterLanes; 3]> = rec0
+        .car_meters()
+        .map(|(_, _, m)| m.map(MeterLanes::new))
+        .collect();
+    // the jobs observed four at a time: first the fours of one scale (class) whose unit
+    // passages are the four lanes of one integration group, in lane order (combined in whole
+    // vectors), then the others in job order
+    let mut fours: std::collections::BTreeMap<(u64, usize), Vec<Option<usize>>> =
+        Default::default();
+    for (j, job) in jobs.iter().enumerate() {
+        if let Source::Unit { lane, scale } = job.src {
+            let slots = fours
+                .entry((scale.to_bits(), lane / LANES))
+                .or_insert_with(|| vec![None; LANES]);
+            slots[lane % LANES].get_or_insert(j);
+        }
+    }
+    let mut chunks: Vec<Vec<usize>> = Vec::new();
+    let mut placed = vec![false; jobs.len()];
+    for slots in fours.values() {
+        if slots.iter().all(|x| x.is_some()) {
+            let c: Vec<usize> = slots.iter().flatten().copied().collect();
+            c.iter().for_each(|&j| placed[j] = true);
+            chunks.push(c);
+        }
+    }
+    let rest: Vec<usize> = (0..jobs.len()).filter(|&j| !placed[j]).collect();
+    chunks.extend(rest.chunks(LANES).map(|c| c.to_vec()));
+    let z = [0.0; LANES];
+    let mut obs: Vec<ObsGroup> = chunks
+        .iter()
+        .map(|c| {
+            let ids: [Option<usize>; LANES] = std::array::from_fn(|i| c.get(i).copied());
+            let src = |i: usize| ids[i].map(|j| jobs[j].src);
+            let unit = |i: usize| match src(i).or(src(0)) {
+                Some(Source::Unit { lane, .. }) => Some(lane),
+                _ => None,
+            };
+            let combine = match std::array::from_fn::<_, LANES, _>(unit) {
+                u if u.iter().any(|x| x.is_none()) => Combine::Mixed,
+                u => {
+                    let u = u.map(|x| x.expect("a unit lane"));
+                    if u[0] % LANES == 0 && (0..LANES).all(|i| u[i] == u[0] + i) {
+                        Combine::Aligned(u[0] / LANES)
+                    } else {
+                        Combine::Gather(u.map(|x| (x / LANES, x % LANES)))
+                    }
+                }
+            };
+            let scale = std::array::from_fn(|i| match src(i).or(src(0)) {
+                Some(Source::Unit { scale, .. }) => scale,
+                _ => 0.0,
+            });
+            ObsGroup {
+                jobs: ids,
+                alive: ids.map(|j| j.is_some()),
+                combine,
+                scale,
+                u: vec![z; nd],
+                a: vec![z; nd],
+                contact: vec![z; model.train.wheels.len()],
+                proj: vec![z; np],
+                meters: meters.clone(),
+                peaks: None,
+            }
+        })
+        .collect();
+    for g in obs.iter_mut() {
+        let first = g.jobs[0].expect("a group has a first job");
+        let rec = |i: usize| {
+            jobs[g.jobs[i].unwrap_or(first)]
+                .rec
+                .as_ref()
+                .expect("recorders before the run")
+        };
+        let recs = [rec(0), rec(1), rec(2), rec(3)];
+        if recs.iter().all(|r| PeaksLanes::applies(r)) {
+            g.peaks = Some(PeaksLanes::new(recs));
+        }
+    }
+    for job in jobs.iter_mut() {
+        if let Some(r) = job.rec.as_mut() {
+            r.external_meters = true;
+        }
+    }
+    let mut scratch = Scratch {
+        contact: vec![0.0; model.train.wheels.len()],
+        proj: vec![0.0; np],
+    };
+    let mut ob = Observer {
+        obs: &mut obs,
+        jobs,
+        s: &mut scratch,
+        cars: &cars,
+        need: &need,
+    };
+
+    let fail_all = |lanes: &mut [Lane], groups: &mut [Group], e: SolveError| {
+        for g in groups.iter_mut() {
+            for i in 0..LANES {
+                if g.alive[i] {
+                    kill(g, lanes, i, e.clone());
+                }
+            }
+        }
+    };
+
+    if let Err(e) = equilibrate(l, model, &mut sh, &mut groups, lanes, 0.0, 0) {
+        fail_all(lanes, &mut groups, e);
+        return 0;
+    }
+    ob.observe(l, model, &mut groups, lanes, 0.0, true);
+
+    // the one-job loop's schedule: the same steps
+    let mut schedule = Schedule::new();
+    let mut steps = 0;
+    while let Some(step) = schedule.next(model).filter(|_| ob.any_alive()) {
+        let Step {
+            t_next,
+            h,
+            is_event,
+            is_nominal,
+        } = step;
+        let singular = SolveError::Singular {
+            time_s: t_next - model.t_shift_s,
+            step: steps,
+        };
+        if sh
+            .k
+            .set_coefficients(model, gamma * h, beta * h * h)
+            .is_err()
+        {
+            fail_all(lanes, &mut groups, singular);
+            return steps;
+        }
+        let c1 = h * h * (0.5 - beta);
+        let c2 = h * (1.0 - gamma);
+        let (c1v, c2v, hv) = (l.splat(c1), l.splat(c2), l.splat(h));
+        for g in groups.iter_mut() {
+            for i in 0..nd {
+                let (u, ud, a) = (l.load(&g.u[i]), l.load(&g.ud[i]), l.load(&g.a[i]));
+                l.store(l.add(l.add(u, l.mul(hv, ud)), l.mul(c1v, a)), &mut g.ut[i]);
+                l.store(l.add(ud, l.mul(c2v, a)), &mut g.vt[i]);
+            }
+        }
+        update_kinematics(l, model, &mut sh, &mut groups, lanes, t_next, Side::Left);
+        if let Err(e) = solve_all(l, model, &mut sh, &mut groups, lanes, true, singular) {
+            fail_all(lanes, &mut groups, e);
+            return steps;
+        }
+        let (bh2, gh) = (l.splat(beta * h * h), l.splat(gamma * h));
+        steps += 1;
+        let zero = l.zero();
+        for g in groups.iter_mut() {
+            // Σ 0·a is zero where every a is finite, NaN where one is not
+            let mut probe = l.zero();
+            for i in 0..nd {
+                let a = l.load(&g.a[i]);
+                l.store(l.add(l.load(&g.ut[i]), l.mul(bh2, a)), &mut g.u[i]);
+                l.store(l.add(l.load(&g.vt[i]), l.mul(gh, a)), &mut g.ud[i]);
+                probe = l.add(probe, l.mul(zero, a));
+            }
+            let mut finite = [0.0; LANES];
+            l.store(probe, &mut finite);
+            for (i, ok) in finite.map(|p| p == 0.0).into_iter().enumerate() {
+                if g.alive[i] && !ok {
+                    let e = SolveError::NonFinite {
+                        time_s: t_next - model.t_shift_s,
+                        step: steps,
+                    };
+                    kill(g, lanes, i, e);
+                }
+            }
+        }
+        ob.observe(l, model, &mut groups, lanes, t_next, is_nominal);
+        schedule.advance(&step);
+        let t = t_next;
+        if is_event {
+            if let Err(e) = equilibrate(l, model, &mut sh, &mut groups, lanes, t, steps) {
+                fail_all(lanes, &mut groups, e);
+                return steps;
+            }
+            ob.observe(l, model, &mut groups, lanes, t, false);
+        }
+    }
+    // the meters' totals back to each job's recorder
+    for g in ob.obs.iter() {
+        for i in 0..LANES {
+            let (Some(j), true) = (g.jobs[i], g.alive[i]) else {
+                continue;
+            };
+            let rec = ob.jobs[j]
+                .rec
+                .as_mut()
+                .expect("a living job has its recorder");
+            if let Some(p) = &g.peaks {
+                p.store(i, rec);
+            }
+            for (c, m) in g.meters.iter().enumerate() {
+                for (k, m) in m.iter().enumerate() {
+                    rec.set_meter_totals(c, k, m.totals(i));
+                }
+            }
+        }
+    }
+    steps
+}
+
+/// Take lane `i` of group `g` out of the batch with error `e` (the jobs made of it fail with
+/// it): its state is zeroed here; a later stage of the same step may write non-finite values
+/// into it, which no living lane reads.
+fn kill(g: &mut Group, lanes: &mut [Lane], i: usize, e: SolveError) {
+    g.alive[i] = false;
+    if let Some(j) = g.jobs[i] {
+        lanes[j].error.get_or_insert(e);
+    }
+    for v in [&mut g.u, &mut g.ud, &mut g.a] {
+        v.iter_mut().for_each(|x| x[i] = 0.0);
+    }
+}
+
+/// Accelerations from equilibrium at t just after an event (`equilibrate` of the unbatched
+/// loop) for every job.
+#[inline(always)]
+fn equilibrate<L: Lanes>(
+    l: L,
+    model: &Model,
+    sh: &mut Shared<L>,
+    groups: &mut [Group],
+    lanes: &mut [Lane],
+    t: f64,
+    step: usize,
+) -> Result<(), SolveError> {
+    let singular = SolveError::Singular {
+        time_s: t - model.t_shift_s,
+        step,
+    };
+    update_kinematics(l, model, sh, groups, lanes, t, Side::Right);
+    sh.k.set_coefficients(model, 0.0, 0.0)
+        .map_err(|_| singular.clone())?;
+    solve_all(l, model, sh, groups, lanes, false, singular)
+}
+
+/// The shared kinematics at t (positions, which wheels are on the bridge, mode shapes) and
+/// each job's rail under every wheel.
+#[inline(always)]
+fn update_kinematics<L: Lanes>(
+    l: L,
+    model: &Model,
+    sh: &mut Shared<L>,
+    groups: &mut [Group],
+    lanes: &[Lane],
+    t: f64,
+    side: Side,
+) {
+    sh.kin.update_with(l, model, t, side);
+    for g in groups.iter_mut() {
+        if let Some(grid) = g.grid {
+            // one grid: the cell and its local coordinate shared, the polynomials in vectors
+            let p = grid.map(|j| j.and_then(|j| lanes[j].track.random.as_ref()));
+            let p0 = p.iter().flatten().next().expect("a grid has a profile");
+            // the defects are the base passage's (the lanes without them are masked)
+            let track = &lanes[lanes.len() - 1].track;
+            let mask = l.load(&g.defect_mask);
+            for (k, &x) in sh.kin.x.iter().enumerate() {
+                let mut v = match eval_lanes(l, p0, &g.cells, x) {
+                    Some(v) => v,
+                    None => {
+                        let e = p.map(|p| p.map_or((0.0, 0.0, 0.0), |p| p.eval(x)));
+                        [
+                            l.vector([e[0].0, e[1].0, e[2].0, e[3].0]),
+                            l.vector([e[0].1, e[1].1, e[2].1, e[3].1]),
+                            l.vector([e[0].2, e[1].2, e[2].2, e[3].2]),
+                        ]
+                    }
+                };
+                track.add_defects_lanes(l, x, side, mask, &mut v);
+                for (r, v) in g.rail[k].iter_mut().zip(v) {
+                    l.store(v, r);
+                }
+            }
+            continue;
+        }
+        for (i, job) in g.jobs.iter().enumerate() {
+            let Some(j) = job else { continue };
+            let lane = &lanes[*j];
+            if lane.flat {
+                continue;
+            }
+            for (k, &x) in sh.kin.x.iter().enumerate() {
+                let (r, r1, r2) = lane.track.eval(x, side);
+                let rail = &mut g.rail[k];
+                rail[0][i] = r;
+                rail[1][i] = r1;
+                rail[2][i] = r2;
+            }
+        }
+    }
+}
+
+/// Right-hand sides and solves of every job at the current configuration: from the
+/// predictors (`predicted`) or from the state (an equilibrium after an event), then the
+/// contact forces. The shared stages (coupling rows, capacitance matrix) run once.
+#[inline(always)]
+fn solve_all<L: Lanes>(
+    l: L,
+    model: &Model,
+    sh: &mut Shared<L>,
+    groups: &mut [Group],
+    lanes: &mut [Lane],
+    predicted: bool,
+    singular: SolveError,
+) -> Result<(), SolveError> {
+    let (cc, ck) = sh.k.fac[sh.k.cur]
+        .coeffs
+        .expect("coefficients set before solve");
+    // shared: which slot each wheel has, κ, the coupling rows and the capacitance factors
+    sh.k.slot_of.iter_mut().for_each(|s| *s = None);
+    for (i, &k) in sh.kin.on.iter().enumerate() {
+        sh.k.slot_of[k] = Some(i);
+        let wh = &model.train.wheels[k];
+        sh.k.kappa[i] = cc * wh.damping_n_s_m + ck * wh.stiffness_n_m;
+    }
+    sh.k.coupling_rows(model, &sh.kin, cc, ck);
+    sh.k.capacitance(&sh.kin).map_err(|_| singular.clone())?;
+    for g in groups.iter_mut() {
+        if !g.alive.iter().any(|&a| a) {
+            continue;
+        }
+        rhs(l, model, sh, g, predicted);
+        eliminate_vehicles(l, model, sh, g);
+        reduce_bridge_rhs(l, model, sh, g);
+        let failed = woodbury(l, sh, g);
+        for (i, bad) in failed.into_iter().enumerate() {
+            if bad && g.alive[i] {
+                kill(g, lanes, i, singular.clone());
+            }
+        }
+        back_substitute(l, model, sh, g);
+        contact_forces(l, model, sh, g, cc, ck);
+    }
+    Ok(())
+}
+
+/// Which living lanes of `v` are zero: all of them, none, or some (the lanes that are not
+/// living count as either).
+#[derive(Clone, Copy)]
+enum Zeros {
+    All,
+    None,
+    Some([bool; LANES]),
+}
+
+/// Is `v` zero in every living lane?
+#[inline(always)]
+fn zero_where_alive(v: &Lv, alive: &[bool; LANES]) -> bool {
+    // branch-free: four compares and ands
+    ((v[0] == 0.0) | !alive[0])
+        & ((v[1] == 0.0) | !alive[1])
+        & ((v[2] == 0.0) | !alive[2])
+        & ((v[3] == 0.0) | !alive[3])
+}
+
+#[inline(always)]
+fn zeros(v: &Lv, alive: &[bool; LANES]) -> Zeros {
+    let z = [v[0] == 0.0, v[1] == 0.0, v[2] == 0.0, v[3] == 0.0];
+    if (0..LANES).all(|i| z[i] || !alive[i]) {
+        Zeros::All
+    } else if (0..LANES).all(|i| !z[i] || !alive[i]) {
+        Zeros::None
+    } else {
+        Zeros::Some(z)
+    }
+}
+
+/// The five wheel sums of [`crate::model::kinematics`] (φ·q, φ·q̇, φ′·q, φ′·q̇, φ″·q) for every lane,
+/// each with [`ldot`]'s association, in one pass.
+#[inline(always)]
+fn wheel_sums<L: Lanes>(
+    l: L,
+    phi: &[f64],
+    dphi: &[f64],
+    ddphi: &[f64],
+    q: &[Lv],
+    qd: &[Lv],
+) -> [L::V; 5] {
+    let n = phi.len();
+    let (dphi, ddphi, q, qd) = (&dphi[..n], &ddphi[..n], &q[..n], &qd[..n]);
+    let nb = n / 4;
+    // residue by residue (j ≡ r mod 4): five accumulators live at a time, each still the sum
+    // over its residue in index order
+    let mut part = [[l.zero(); 4]; 5];
+    for r in 0..4 {
+        let mut acc = [l.zero(); 5];
+        let mut j = r;
+        while j < nb * 4 {
+            let (x, xd) = (l.load(&q[j]), l.load(&qd[j]));
+            let (p, dp, ddp) = (l.splat(phi[j]), l.splat(dphi[j]), l.splat(ddphi[j]));
+            acc[0] = l.mul_add(acc[0], p, x);
+            acc[1] = l.mul_add(acc[1], p, xd);
+            acc[2] = l.mul_add(acc[2], dp, x);
+            acc[3] = l.mul_add(acc[3], dp, xd);
+            acc[4] = l.mul_add(acc[4], ddp, x);
+            j += 4;
+        }
+        for (p, a) in part.iter_mut().zip(acc) {
+            p[r] = a;
+        }
+    }
+    let mut out = [l.zero(); 5];
+    for (o, a) in out.iter_mut().zip(&part) {
+        *o = l.add(l.add(a[0], a[2]), l.add(a[1], a[3]));
+    }
+    for j in nb * 4..n {
+        let (x, xd) = (l.load(&q[j]), l.load(&qd[j]));
+        out[0] = l.add(out[0], l.mul(l.splat(phi[j]), x));
+        out[1] = l.add(out[1], l.mul(l.splat(phi[j]), xd));
+        out[2] = l.add(out[2], l.mul(l.splat(dphi[j]), x));
+        out[3] = l.add(out[3], l.mul(l.splat(dphi[j]), xd));
+        out[4] = l.add(out[4], l.mul(l.splat(ddphi[j]), x));
+    }
+    out
+}
+
+/// y_j ← y_j + x_j a (a per lane) over `y`, as [`crate::numeric::simd::axpy`] lane by lane; with
+/// `skip_zero` (`alive` given), living lanes whose a is zero are left untouched, as the
+/// unbatched step skips that update.
+#[inline(always)]
+fn laxpy<L: Lanes>(l: L, y: &mut [Lv], a: &Lv, x: &[f64], skip_zero: Option<&[bool; LANES]>) {
+    let z = skip_zero.map_or(Zeros::None, |alive| zeros(a, alive));
+    match z {
+        Zeros::All => {}
+        Zeros::None => {
+            let av = l.load(a);
+            for (yj, &xj) in y.iter_mut().zip(x) {
+                l.store(l.add(l.load(yj), l.mul(l.splat(xj), av)), yj);
+            }
+        }
+        Zeros::Some(z) => {
+            for (yj, &xj) in y.iter_mut().zip(x) {
+                for i in 0..LANES {
+                    if !z[i] {
+                        yj[i] += xj * a[i];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// e_kᵀ x of an attachment for every lane (`crate::model::vehicle::Attach::dot`).
+#[inline(always)]
+fn attach_dot<L: Lanes>(l: L, e: &crate::model::vehicle::Attach, x: &[Lv]) -> L::V {
+    l.add(
+        l.mul(l.splat(e.coef[0]), l.load(&x[e.dof[0]])),
+        l.mul(l.splat(e.coef[1]), l.load(&x[e.dof[1]])),
+    )
+}
+
+/// y = A x for a column-major 6×6 A (a car), every lane, in registers (the chain of
+/// `structured::mv`: from zero, column by column).
+#[inline(always)]
+fn mv6<L: Lanes>(l: L, a: &[f64], x: &[Lv]) -> [L::V; 6] {
+    let mut y = [l.zero(); 6];
+    for (col, xj) in a.as_chunks::<6>().0.iter().zip(x).take(6) {
+        let xv = l.load(xj);
+        for (yi, &aij) in y.iter_mut().zip(col) {
+            *yi = l.add(*yi, l.mul(l.splat(aij), xv));
+        }
+    }
+    y
+}
+
+/// y ← y + A x for a column-major d×d A (d = y.len()), every lane, column by column.
+#[inline(always)]
+fn mv_add<L: Lanes>(l: L, a: &[f64], x: &[Lv], y: &mut [Lv]) {
+    let d = y.len();
+    for (col, xj) in a.chunks_exact(d).zip(x) {
+        let xv = l.load(xj);
+        for (yi, &aij) in y.iter_mut().zip(col) {
+            l.store(l.add(l.load(yi), l.mul(l.splat(aij), xv)), yi);
+        }
+    }
+}
+
+/// The right-hand side of `StructuredOn::rhs` for every lane of `g`, from the predictors
+/// (`predicted`) or the state.
+#[inline(always)]
+fn rhs<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, predicted: bool) {
+    let n = model.modes();
+    let v = model.speed_m_s;
+    let br = &model.bridge;
+    let (u, ud) = if predicted {
+        (&g.ut, &g.vt)
+    } else {
+        (&g.u, &g.ud)
+    };
+    let (q, qd) = (&u[..n], &ud[..n]);
+    for j in 0..n {
+        let w = br.omega[j];
+        let (c1, c2, m) = (2.0 * br.xi[j] * w, w * w, -br.modal_mass_kg[j]);
+        let s = l.add(
+            l.mul(l.splat(c1), l.load(&qd[j])),
+            l.mul(l.splat(c2), l.load(&q[j])),
+        );
+        l.store(l.mul(l.splat(m), s), &mut g.b[j]);
+    }
+    let neg = l.splat(-1.0);
+    let gravity = l.load(&g.gravity);
+    for (ui, unit) in model.train.units.iter().enumerate() {
+        let o = model.unit_offset(ui);
+        let d = unit.dofs;
+        // at rest off the bridge on a zero rail in every lane: zero rows (as the unbatched
+        // step; a lane at rest among moving ones gets the same zeros from the full rows)
+        let alive = &g.alive;
+        g.idle[ui] = unit.wheels.clone().all(|k| {
+            sh.k.slot_of[k].is_none() && g.rail[k].iter().all(|r| zero_where_alive(r, alive))
+        }) && u[o..o + d]
+            .iter()
+            .chain(&ud[o..o + d])
+            .all(|x| zero_where_alive(x, alive));
+        if g.idle[ui] {
+            g.b[o..o + d].iter_mut().for_each(|x| *x = [0.0; LANES]);
+            continue;
+        }
+        let (c, k) = (unit.damping.as_slice(), unit.stiffness.as_slice());
+        if d == 6 {
+            // `damping_stiffness_forces` of a car: −(C ẋ + K x), the two products apart
+            let (cx, kx) = (mv6(l, c, &ud[o..o + d]), mv6(l, k, &u[o..o + d]));
+            for r in 0..d {
+                l.store(l.mul(neg, l.add(cx[r], kx[r])), &mut g.b[o + r]);
+            }
+        } else {
+            // other units: one chain through C ẋ then K x from zero, negated
+            let b = &mut g.b[o..o + d];
+            b.iter_mut().for_each(|x| *x = [0.0; LANES]);
+            mv_add(l, c, &ud[o..o + d], b);
+            mv_add(l, k, &u[o..o + d], b);
+            for x in b.iter_mut() {
+                l.store(l.mul(neg, l.load(x)), x);
+            }
+        }
+    }
+    let (vv, v2) = (l.splat(v), l.splat(v * v));
+    let two_v = l.splat(2.0 * v);
+    for (k, wh) in model.train.wheels.iter().enumerate() {
+        // the static load where it acts (×1 exactly), zero where not
+        let stat = l.mul(l.splat(wh.static_load_n), gravity);
+        if g.idle[wh.unit] {
+            l.store(stat, &mut g.n_known[k]);
+            continue;
+        }
+        let slot = sh.k.slot_of[k];
+        let o = model.unit_offset(wh.unit);
+        let (k1, c1) = (l.splat(wh.stiffness_n_m), l.splat(wh.damping_n_s_m));
+        let e = &wh.attach;
+        let ex = attach_dot(l, e, &u[o..]);
+        let exd = attach_dot(l, e, &ud[o..]);
+        let rail = &g.rail[k];
+        let zero_rail = rail.iter().all(|r| zero_where_alive(r, &g.alive));
+        if slot.is_none() && zero_rail {
+            let nk = l.add(l.add(stat, l.mul(k1, ex)), l.mul(c1, exd));
+            l.store(nk, &mut g.n_known[k]);
+            continue;
+        }
+        let (r, r1, r2) = (l.load(&rail[0]), l.load(&rail[1]), l.load(&rail[2]));
+        let (zw, zwd, zwdd) = match slot {
+            Some(i) => {
+                let win = sh.kin.window(i);
+                let [w, wd, w1, w1d, w2] = wheel_sums(
+                    l,
+                    &sh.kin.phi(i)[win.clone()],
+                    &sh.kin.dphi(i)[win.clone()],
+                    &sh.kin.ddphi(i)[win.clone()],
+                    &q[win.clone()],
+                    &qd[win],
+                );
+                (
+                    l.add(w, r),
+                    l.add(l.add(wd, l.mul(vv, w1)), l.mul(vv, r1)),
+                    l.add(l.add(l.mul(two_v, w1d), l.mul(v2, w2)), l.mul(v2, r2)),
+                )
+            }
+            None => (r, l.mul(vv, r1), l.mul(v2, r2)),
+        };
+        let f = l.add(l.mul(k1, zw), l.mul(c1, zwd));
+        for (d, c) in e.dof.iter().zip(e.coef) {
+            let bi = &mut g.b[o + d];
+            l.store(l.add(l.load(bi), l.mul(l.splat(c), f)), bi);
+        }
+        let nk = l.add(
+            l.add(
+                l.sub(stat, l.mul(l.splat(wh.mass_kg), zwdd)),
+                l.mul(k1, l.sub(ex, zw)),
+            ),
+            l.mul(c1, l.sub(exd, zwd)),
+        );
+        l.store(nk, &mut g.n_known[k]);
+        if let Some(i) = slot {
+            let r = sh.kin.window(i);
+            let nk = g.n_known[k];
+            laxpy(l, &mut g.b[r.clone()], &nk, &sh.kin.phi(i)[r], None);
+        }
+    }
+}
+
+/// Stage 1 for every lane: y_u = A_v,u⁻¹ b_x,u.
+#[inline(always)]
+fn eliminate_vehicles<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group) {
+    let fac = &sh.k.fac[sh.k.cur];
+    let n = model.modes();
+    for (ui, unit) in model.train.units.iter().enumerate() {
+        let d = unit.dofs;
+        let out = &mut g.yx[unit.offset..unit.offset + d];
+        out.iter_mut().for_each(|y| *y = [0.0; LANES]);
+        if g.idle[ui] {
+            continue;
+        }
+        let inv = &fac.ainv[sh.k.mat_at[ui]..sh.k.mat_at[ui] + d * d];
+        let b = &g.b[n + unit.offset..n + unit.offset + d];
+        if d == 6 {
+            for (o, y) in out.iter_mut().zip(mv6(l, inv, b)) {
+                l.store(y, o);
+            }
+        } else {
+            mv_add(l, inv, b, out);
+        }
+    }
+}
+
+/// Stage 2 for every lane: b̂_q = b_q + Σ φ_k κ_k e_kᵀ y_u into `y`.
+#[inline(always)]
+fn reduce_bridge_rhs<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group) {
+    let n = model.modes();
+    let wheels = &model.train.wheels;
+    g.y.copy_from_slice(&g.b[..n]);
+    for (i, &k) in sh.kin.on.iter().enumerate() {
+        let wh = &wheels[k];
+        let kappa = l.splat(sh.k.kappa[i]);
+        let off = model.train.units[wh.unit].offset;
+        let mut f = [0.0; LANES];
+        l.store(
+            l.mul(kappa, attach_dot(l, &wh.attach, &g.yx[off..])),
+            &mut f,
+        );
+        let r = sh.kin.window(i);
+        laxpy(
+            l,
+            &mut g.y[r.clone()],
+            &f,
+            &sh.kin.phi(i)[r],
+            Some(&g.alive),
+        );
+    }
+}
+
+/// Stage 4 for every lane with the shared capacitance factors: y ← D⁻¹ŷ − D⁻¹Φᵀ s,
+/// (I + G D⁻¹Φᵀ) s = G D⁻¹ ŷ. Returns the lanes whose s is not finite.
+#[inline(always)]
+fn woodbury<L: Lanes>(l: L, sh: &Shared<L>, g: &mut Group) -> [bool; LANES] {
+    let k = &sh.k;
+    let n = k.n;
+    let fac = &k.fac[k.cur];
+    let w_on = sh.kin.on.len();
+    for (y, &d) in g.y.iter_mut().zip(&fac.inv_d) {
+        l.store(l.mul(l.load(y), l.splat(d)), y);
+    }
+    let mut bad = [false; LANES];
+    if w_on == 0 {
+        return bad;
+    }
+    for i in 0..w_on {
+        let s = ldot(l, &k.g[i * n..(i + 1) * n], &g.y);
+        l.store(s, &mut g.s[i]);
+    }
+    // each job's capacitance system, as `small_lu::solve_small` solves it alone
+    let (lu, m) = (&k.cap[..w_on * w_on], w_on);
+    let s = &mut g.s[..m];
+    match k.cap_path {
+        CapPath::Shared | CapPath::Large => {
+            let large = k.cap_path == CapPath::Large;
+            for col in 0..m {
+                let p = k.lu_piv[col];
+                if p != col {
+                    s.swap(col, p);
+                }
+                let sc = l.load(&s[col]);
+                for r in col + 1..m {
+                    let f = lu[r * m + col];
+                    if large && f == 0.0 {
+                        continue; // `lu_solve_in_place` skips a zero multiplier
+                    }
+                    let v = l.sub(l.load(&s[r]), l.mul(l.splat(f), sc));
+                    l.store(v, &mut s[r]);
+                }
+            }
+            for r in (0..m).rev() {
+                let mut acc = l.load(&s[r]);
+                for c in r + 1..m {
+                    acc = l.sub(acc, l.mul(l.splat(lu[r * m + c]), l.load(&s[c])));
+                }
+                let x = if large {
+                    l.div(acc, l.splat(lu[r * m + r]))
+                } else {
+                    l.mul(acc, l.splat(k.lu_inv[r]))
+                };
+                l.store(x, &mut s[r]);
+            }
+            // (beyond 8 wheels the one-job solve leaves a non-finite x to the Newmark check)
+            if !large {
+                for x in s.iter() {
+                    for (b, v) in bad.iter_mut().zip(x) {
+                        *b |= !v.is_finite();
+                    }
+                }
+            }
+        }
+        CapPath::PerJob => {
+            let mut a = [0.0; 64];
+            let mut x = [0.0; 8];
+            for lane in 0..LANES {
+                a[..m * m].copy_from_slice(&k.cap0[..m * m]);
+                for (xi, si) in x.iter_mut().zip(s.iter()) {
+                    *xi = si[lane];
+                }
+                bad[lane] = !solve_small(&mut a[..m * m], m, &mut x[..m]);
+                for (xi, si) in x.iter().zip(s.iter_mut()) {
+                    si[lane] = *xi;
+                }
+            }
+        }
+    }
+    let neg = l.splat(-1.0);
+    for (i, si) in s.iter().enumerate() {
+        let r = sh.kin.window(i);
+        let mut a = [0.0; LANES];
+        l.store(l.mul(neg, l.load(si)), &mut a);
+        laxpy(
+            l,
+            &mut g.y[r.clone()],
+            &a,
+            &k.phid[i * n + r.start..i * n + r.end],
+            None,
+        );
+    }
+    bad
+}
+
+/// Stage 5 for every lane: a_q = y, a_x = y_u − Σ_k A_v⁻¹ e_k (χ_k · a_q).
+#[inline(always)]
+fn back_substitute<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group) {
+    let k = &sh.k;
+    let n = k.n;
+    let fac = &k.fac[k.cur];
+    let wheels = &model.train.wheels;
+    g.a[..n].copy_from_slice(&g.y);
+    g.a[n..].copy_from_slice(&g.yx);
+    for (i, &kw) in sh.kin.on.iter().enumerate() {
+        let r = sh.kin.window(i);
+        let chi = &k.chi[i * n..(i + 1) * n];
+        let mut c = [0.0; LANES];
+        l.store(ldot(l, &chi[r.clone()], &g.a[r]), &mut c);
+        let unit = &model.train.units[wheels[kw].unit];
+        let o = n + unit.offset;
+        let ae = &fac.ainv_e[k.vec_at[kw]..k.vec_at[kw] + unit.dofs];
+        match zeros(&c, &g.alive) {
+            Zeros::All => {}
+            Zeros::None => {
+                let cv = l.load(&c);
+                for (x, &e) in g.a[o..o + unit.dofs].iter_mut().zip(ae) {
+                    l.store(l.sub(l.load(x), l.mul(l.splat(e), cv)), x);
+                }
+            }
+            Zeros::Some(z) => {
+                for (x, &e) in g.a[o..o + unit.dofs].iter_mut().zip(ae) {
+                    for lane in 0..LANES {
+                        if !z[lane] {
+                            x[lane] -= e * c[lane];
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Contact forces of every wheel and lane from the solved accelerations
+/// (`StructuredOn::contact_forces`).
+#[inline(always)]
+fn contact_forces<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, cc: f64, ck: f64) {
+    let n = sh.k.n;
+    let mut slot = 0;
+    for (k, wh) in model.train.wheels.iter().enumerate() {
+        let o = model.unit_offset(wh.unit);
+        let kappa = cc * wh.damping_n_s_m + ck * wh.stiffness_n_m;
+        let ex = attach_dot(l, &wh.attach, &g.a[o..]);
+        let mut nk = l.add(l.load(&g.n_known[k]), l.mul(l.splat(kappa), ex));
+        if sh.kin.on.get(slot) == Some(&k) {
+            let r = sh.kin.window(slot);
+            let psi = &sh.k.psi[slot * n..(slot + 1) * n];
+            nk = l.sub(nk, ldot(l, &psi[r.clone()], &g.a[r]));
+            slot += 1;
+        }
+        l.store(nk, &mut g.contact[k]);
+    }
+}
+
+/// The jobs of a batch and what observing them needs.
+struct Observer<'a> {
+    obs: &'a mut [ObsGroup],
+    jobs: &'a mut [Job],
+    s: &'a mut Scratch,
+    /// Each car's comfort window and bounce DOF.
+    cars: &'a [((f64, f64), usize)],
+    /// The state entries the recorders read.
+    need: &'a [usize],
+}
+
+impl Observer<'_> {
+    fn any_alive(&self) -> bool {
+        self.obs.iter().any(|g| g.alive.iter().any(|&a| a))
+    }
+
+    /// Feed every living job its state: a failed passage fails the jobs made of it; each
+    /// job's state is its source combined (the base passage, or base + scale × unit, the same
+    /// operations in vectors and lane by lane); then the modal projections and, at the nominal
+    /// steps, the comfort meters of the cars four jobs at a time, then each job's peaks.
+    #[inline(always)]
+    fn observe<L: Lanes>(
+        &mut self,
+        l: L,
+        model: &Model,
+        groups: &mut [Group],
+        lanes: &[Lane],
+        t: f64,
+        nominal: bool,
+    ) {
+        let n = model.modes();
+        // the modal projections of every passage (linear in the state: a job's are its
+        // source's combined like its state)
+        let Some(rec) = self.jobs.iter().find_map(|j| j.rec.as_ref()) else {
+            return;
+        };
+        for g in groups.iter_mut() {
+            rec.project_lanes(l, &g.u[..n], &g.a[..n], &mut g.proj);
+        }
+        let groups: &[Group] = groups;
+        let base = lanes.len() - 1;
+        let (gb, lb) = (base / LANES, base % LANES);
+        let at = |lane: usize| (&groups[lane / LANES], lane % LANES);
+        for g in self.obs.iter_mut() {
+            for i in 0..LANES {
+                let Some(j) = g.jobs[i].filter(|_| g.alive[i]) else {
+                    continue;
+                };
+                let failed = match self.jobs[j].src {
+                    Source::Base => lanes[base].error.as_ref(),
+                    Source::Unit { lane, .. } => {
+                        lanes[lane].error.as_ref().or(lanes[base].error.as_ref())
+                    }
+                };
+                if let Some(e) = failed {
+                    kill_job(g, self.jobs, i, e.clone());
+                }
+            }
+            if !g.alive.iter().any(|&a| a) {
+                continue;
+            }
+            let bg = &groups[gb];
+            let srcs: [Option<Source>; LANES] = g.jobs.map(|j| j.map(|j| self.jobs[j].src));
+            let sv = l.load(&g.scale);
+            // base + scale × unit of one entry, lane by lane or in vectors
+            macro_rules! combine {
+                ($field:ident, $out:expr, $idx:expr) => {{
+                    let b = bg.$field[$idx][lb];
+                    match g.combine {
+                        Combine::Aligned(k) => {
+                            let x = l.load(&groups[k].$field[$idx]);
+                            l.store(l.add(l.splat(b), l.mul(sv, x)), &mut $out[$idx]);
+                        }
+                        Combine::Gather(at) => {
+                            // (no closures here: they would not inherit the target features)
+                            let x = l.vector([
+                                groups[at[0].0].$field[$idx][at[0].1],
+                                groups[at[1].0].$field[$idx][at[1].1],
+                                groups[at[2].0].$field[$idx][at[2].1],
+                                groups[at[3].0].$field[$idx][at[3].1],
+                            ]);
+                            l.store(l.add(l.splat(b), l.mul(sv, x)), &mut $out[$idx]);
+                        }
+                        Combine::Mixed => {
+                            for (i, src) in srcs.iter().enumerate() {
+                                $out[$idx][i] = match src {
+                                    Some(Source::Unit { lane, scale }) => {
+                                        let (ug, ul) = at(*lane);
+                                        b + scale * ug.$field[$idx][ul]
+                                    }
+                                    _ => b,
+                                };
+                            }
+                        }
+                    }
+                }};
+            }
+            if let Combine::Aligned(k) = g.combine {
+                // whole vectors over runs of entries: the projections, the contacts, each body
+                // DOF
+                let ug = &groups[k];
+                combine_run(l, &mut g.proj, &bg.proj, lb, &ug.proj, sv);
+                combine_run(l, &mut g.contact, &bg.contact, lb, &ug.contact, sv);
+                for &d in self.need {
+                    let r = d..d + 1;
+                    combine_run(
+                        l,
+                        &mut g.u[r.clone()],
+                        &bg.u[r.clone()],
+                        lb,
+                        &ug.u[r.clone()],
+                        sv,
+                    );
+                    combine_run(l, &mut g.a[r.clone()], &bg.a[r.clone()], lb, &ug.a[r], sv);
+                }
+            } else {
+                for k in 0..g.proj.len() {
+                    combine!(proj, g.proj, k);
+                }
+                for &d in self.need {
+                    combine!(u, g.u, d);
+                    combine!(a, g.a, d);
+                }
+                for k in 0..g.contact.len() {
+                    combine!(contact, g.contact, k);
+                }
+            }
+            if nominal {
+                for (m, &((t_in, t_out), bounce)) in g.meters.iter_mut().zip(self.cars) {
+                    if t > t_out + 1e-12 {
+                        continue; // the car's window is over: its meters are final
+                    }
+                    let inside = t >= t_in - 1e-12;
+                    for m in m.iter_mut() {
+                        m.push(l, &g.a[bounce], inside);
+                    }
+                }
+            }
+            let first = (0..LANES).find(|&i| g.alive[i]).expect("a living lane");
+            let j0 = g.jobs[first].expect("a living lane has a job");
+            let rec = self.jobs[j0]
+                .rec
+                .as_ref()
+                .expect("a living job has its recorder");
+            if let Some(peaks) = g.peaks.as_mut() {
+                let t_rep = t - model.t_shift_s;
+                let (u, a, c, p) = (&g.u, &g.a, &g.contact, &g.proj);
+                let failed = peaks.observe(l, rec, t, t_rep, u, a, c, p, g.alive);
+                for (i, e) in failed.into_iter().enumerate() {
+                    if let Some(e) = e {
+                        kill_job(g, self.jobs, i, e);
+                    }
+                }
+                continue;
+            }
+            for i in 0..LANES {
+                let Some(j) = g.jobs[i].filter(|_| g.alive[i]) else {
+                    continue;
+                };
+                for (x, v) in self.s.contact.iter_mut().zip(&g.contact) {
+                    *x = v[i];
+                }
+                for (x, v) in self.s.proj.iter_mut().zip(&g.proj) {
+                    *x = v[i];
+                }
+                let rec = self.jobs[j]
+                    .rec
+                    .as_mut()
+                    .expect("a living job has its recorder");
+                let out = rec.observe_projected(
+                    model,
+                    t,
+                    Strided::lane(&g.u, i),
+                    Strided::lane(&g.a, i),
+                    &self.s.contact,
+                    nominal,
+                    &self.s.proj,
+                );
+                if let Err(e) = out {
+                    kill_job(g, self.jobs, i, e);
+                }
+            }
+        }
+    }
+}
+
+/// out_i ← base_i\[lb\] + s·unit_i over a run of entries, whole vectors (the lane-by-lane
+/// `b + scale * x` of [`Combine::Mixed`] in every lane).
+#[inline(always)]
+fn combine_run<L: Lanes>(l: L, out: &mut [Lv], base: &[Lv], lb: usize, unit: &[Lv], sv: L::V) {
+    for ((o, b), x) in out.iter_mut().zip(base).zip(unit) {
+        l.store(l.add(l.splat(b[lb]), l.mul(sv, l.load(x))), o);
+    }
+}
+
+/// Take job lane `i` of observed group `g` out of the batch with error `e`.
+fn kill_job(g: &mut ObsGroup, jobs: &mut [Job], i: usize, e: SolveError) {
+    g.alive[i] = false;
+    if let Some(j) = g.jobs[i] {
+        jobs[j].error.get_or_insert(e);
+        jobs[j].rec = None;
+    }
+}

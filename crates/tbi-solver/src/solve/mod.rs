@@ -1,0 +1,14 @@
+//! Integration: the Newmark-β step ([`newmark`]) with its linear algebra (structured
+//! elimination [`structured`], dense reference [`monolithic`]), the passage driver
+//! ([`driver`]: one job) and the lock-step batch of lanes ([`batch`]).
+
+pub mod batch;
+pub mod driver;
+pub mod monolithic;
+pub mod newmark;
+pub mod structured;
+
+pub use driver::{
+    critical_speeds_m_s, simulate, simulate_model, simulate_with, uses_avx2, Method, Options,
+    Outcome,
+};

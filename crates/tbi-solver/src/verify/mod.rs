@@ -1,0 +1,5 @@
+//! Known answers: closed forms and benchmarks ([`reference`]) and the suite behind
+//! `tbi validate` ([`verification`]).
+
+pub mod reference;
+pub mod verification;

@@ -1,0 +1,609 @@
+//! Aggregation of job records into per-grid-point statistics (`summary.csv`, `summary.json`).
+//!
+//! For each grid point and metric, over the point's successful jobs (sorted by sample index,
+//! so the numbers do not depend on completion order or thread count): mean, sample standard
+//! deviation (n − 1), min, p05, p50, p95 (linear interpolation between order statistics,
+//! Hyndman–Fan type 7, numpy's default), max, and the 95 % confidence interval of the mean,
+//! mean ± t₀.₉₇₅,ₙ₋₁ · s/√n (Student t). Failed jobs are counted per point.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use serde::Serialize;
+use serde_json::{Map, Value};
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+use tbi_solver::metrics::METRICS;
+
+use crate::files::records::{self, Status};
+use crate::files::results::ResultsDir;
+use crate::io::output::{write_atomic, write_json_atomic};
+use crate::study::{Samples, Study, Target};
+
+/// Statistics of one metric at one grid point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stats {
+    pub n: usize,
+    pub mean: f64,
+    pub std: Option<f64>,
+    pub min: f64,
+    pub p05: f64,
+    pub p50: f64,
+    pub p95: f64,
+    pub max: f64,
+    pub ci95_low: Option<f64>,
+    pub ci95_high: Option<f64>,
+}
+
+pub use crate::analysis::extremes::percentile;
+
+/// Statistics of values given in sample order (None if empty).
+pub fn stats(values: &[f64]) -> Option<Stats> {
+    let n = values.len();
+    if n == 0 {
+        return None;
+    }
+    let mean = values.iter().sum::<f64>() / n as f64;
+    let std = (n > 1)
+        .then(|| (values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt());
+    let mut sorted = values.to_vec();
+    sorted.sort_by(|a, b| a.total_cmp(b));
+    let (lo, hi) = match std {
+        Some(s) => {
+            let t = StudentsT::new(0.0, 1.0, (n - 1) as f64)
+                .map(|d| d.inverse_cdf(0.975))
+                .unwrap_or(f64::NAN);
+            // rounded to 12 significant digits: statrs computes it with the platform's libm,
+            // whose last bits may differ between machines; the rounded value does not
+            let t: f64 = format!("{t:.11e}").parse().unwrap_or(t);
+            let half = t * s / (n as f64).sqrt();
+            (Some(mean - half), Some(mean + half))
+        }
+        None => (None, None),
+    };
+    Some(Stats {
+        n,
+        mean,
+        std,
+        min: sorted[0],
+        p05: percentile(&sorted, 0.05),
+        p50: percentile(&sorted, 0.5),
+        p95: percentile(&sorted, 0.95),
+        max: sorted[n - 1],
+        ci95_low: lo,
+        ci95_high: hi,
+    })
+}
+
+/// The achieved Student-t 95 % half-width of the mean of `values` (None below two values),
+/// the half-width the target asks for in the metric's unit (a relative target times |mean|;
+/// None without values) and whether the first meets the second.
+pub fn target_check(t: &Target, values: &[f64]) -> (Option<f64>, Option<f64>, bool) {
+    let Some(s) = stats(values) else {
+        return (None, None, false);
+    };
+    let asked = match (t.ci95_half_width, t.ci95_half_width_rel) {
+        (Some(h), _) => Some(h),
+        (_, Some(r)) => Some(r * s.mean.abs()),
+        _ => None,
+    };
+    let half = s.ci95_high.map(|high| high - s.mean);
+    let met = matches!((half, asked), (Some(h), Some(a)) if h <= a);
+    (half, asked, met)
+}
+
+/// Aggregate of one grid point.
+#[derive(Debug, Clone, Serialize)]
+pub struct PointSummary {
+    pub index: usize,
+    pub labels: Vec<String>,
+    pub params: Map<String, Value>,
+    pub n_jobs: usize,
+    pub n_ok: usize,
+    pub n_failed: usize,
+    pub n_missing: usize,
+    /// Up to three failure reasons.
+    pub failures: Vec<String>,
+    pub stats: Map<String, Value>,
+    /// Spearman rank correlations, metric → random parameter → ρ (absent without random
+    /// parameters; null below three samples or for a constant metric).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spearman: Option<Map<String, Value>>,
+    /// Under the Saltelli design: metric → random parameter → first-order and total Sobol
+    /// indices with bootstrap intervals ([`crate::analysis::sobol`]; null below three complete rows),
+    /// and `rows`, the complete rows used.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sobol: Option<Map<String, Value>>,
+    /// Adaptive samples: the samples used and the targets reached (absent with a fixed number).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub adaptive: Option<AdaptivePoint>,
+}
+
+/// Where the rounds of an adaptive point ended.
+#[derive(Debug, Clone, Serialize)]
+pub struct AdaptivePoint {
+    /// Samples in the point's rounds (finished or not).
+    pub samples: usize,
+    /// Every target holds.
+    pub target_met: bool,
+    /// `met` (every target holds), `max` (stopped at the most samples without) or `running`
+    /// (a round is not finished).
+    pub state: &'static str,
+    pub targets: Vec<TargetState>,
+}
+
+/// One target at one point.
+#[derive(Debug, Clone, Serialize)]
+pub struct TargetState {
+    pub metric: String,
+    /// The half-width asked for, in the metric's unit (a relative target times |mean|).
+    pub target_half_width: Option<f64>,
+    /// The achieved Student-t 95 % half-width of the mean.
+    pub half_width: Option<f64>,
+    pub met: bool,
+}
+
+/// The aggregate of a study (`summary.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct StudySummary {
+    pub study: String,
+    pub study_hash: String,
+    pub axes: Vec<AxisInfo>,
+    pub metrics: Vec<String>,
+    pub jobs: usize,
+    pub jobs_ok: usize,
+    pub jobs_failed: usize,
+    pub jobs_missing: usize,
+    pub points: Vec<PointSummary>,
+    /// For every metric, the worst value over the whole study and the state it comes with.
+    pub envelope: Vec<EnvelopeEntry>,
+}
+
+/// The worst value of a metric over a study (the largest, or the smallest for a contact
+/// force), with the job it comes from and, within that job, when and where.
+#[derive(Debug, Clone, Serialize)]
+pub struct EnvelopeEntry {
+    pub metric: String,
+    /// `max` or `min`.
+    pub worst: &'static str,
+    pub value: f64,
+    pub key: String,
+    pub point: usize,
+    pub labels: Vec<String>,
+    pub params: Map<String, Value>,
+    pub sample: u64,
+    /// Reported time of the peak in that job \[s\] (t = 0: first axle on the bridge).
+    pub time_s: Option<f64>,
+    /// Where in the structure or the train (a deck point, a car, a wheel).
+    pub place: Option<String>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct AxisInfo {
+    pub name: String,
+    pub paths: Vec<String>,
+    pub labels: Vec<String>,
+}
+
+/// The worst value of a metric so far: (value, job index, time, place).
+type Worst = (f64, usize, Option<f64>, Option<String>);
+
+/// Aggregate the records in `files` (duplicates by key counted once).
+pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary> {
+    let index: HashMap<&str, usize> = study
+        .jobs
+        .iter()
+        .enumerate()
+        .map(|(i, j)| (j.key.as_str(), i))
+        .collect();
+    let np = study.points.len();
+    // per point: (sample, metric values) of ok jobs
+    let mut ok: Vec<Vec<(u64, Vec<f64>)>> = vec![Vec::new(); np];
+    let mut failed: Vec<Vec<(u64, String)>> = vec![Vec::new(); np];
+    let mut seen = vec![false; study.jobs.len()];
+    // per metric: (value, job index, time, place) of the worst so far; ties keep the first job
+    // in job order, so the envelope does not depend on the order of the records
+    let mut env: Vec<Option<Worst>> = vec![None; METRICS.len()];
+    for f in files {
+        records::for_each(f, |r| {
+            let Some(&ji) = index.get(r.key.as_str()) else {
+                return;
+            };
+            if seen[ji] {
+                return;
+            }
+            seen[ji] = true;
+            let job = &study.jobs[ji];
+            match (r.status, r.summary) {
+                (Status::Ok, Some(s)) => {
+                    let vals: Vec<f64> = METRICS.iter().map(|m| (m.get)(&s)).collect();
+                    for ((m, &v), e) in METRICS.iter().zip(&vals).zip(env.iter_mut()) {
+                        if !v.is_finite() {
+                            continue;
+                        }
+                        let better = match e {
+                            None => true,
+                            Some((w, j, _, _)) => {
+                                let strictly = if m.worst_is_min { v < *w } else { v > *w };
+                                strictly || (v == *w && ji < *j)
+                            }
+                        };
+                        if better {
+                            *e = Some((v, ji, m.time.map(|t| t(&s)), m.place.map(|p| p(&s))));
+                        }
+                    }
+                    ok[job.point].push((job.sample, vals));
+                }
+                _ => failed[job.point].push((job.sample, r.error.unwrap_or_default())),
+            }
+        })?;
+    }
+    let mut jobs_per_point = vec![0usize; np];
+    for j in &study.jobs {
+        jobs_per_point[j.point] += 1;
+    }
+    let mut points = Vec::with_capacity(np);
+    for p in 0..np {
+        ok[p].sort_by_key(|(s, _)| *s);
+        failed[p].sort_by_key(|(s, _)| *s);
+        let mut st = Map::new();
+        // the independent samples: under the Saltelli design only the rows of A (the B and
+        // AB rows of a row share its roughness, and parameters, with it)
+        let k = study.jobs_per_sample();
+        let independent: Vec<&(u64, Vec<f64>)> =
+            ok[p].iter().filter(|(smp, _)| smp % k == 0).collect();
+        for (mi, m) in METRICS.iter().enumerate() {
+            let vals: Vec<f64> = independent
+                .iter()
+                .map(|(_, v)| v[mi])
+                .filter(|x| x.is_finite())
+                .collect();
+            st.insert(m.name.to_string(), metric_stats(&vals, m.worst_is_min));
+        }
+        // Spearman rank correlation of every metric with every random parameter
+        let sensitivity = (!study.spec.random_parameters.is_empty()).then(|| {
+            let mut out = Map::new();
+            for (mi, m) in METRICS.iter().enumerate() {
+                let pairs: Vec<(&[f64], f64)> = independent
+                    .iter()
+                    .filter(|(_, v)| v[mi].is_finite())
+                    .map(|(smp, v)| (study.sample_values[*smp as usize].as_slice(), v[mi]))
+                    .collect();
+                let y: Vec<f64> = pairs.iter().map(|x| x.1).collect();
+                let mut per = Map::new();
+                for (k, r) in study.spec.random_parameters.iter().enumerate() {
+                    let x: Vec<f64> = pairs.iter().map(|x| x.0[k]).collect();
+                    per.insert(
+                        r.path.clone(),
+                        crate::analysis::extremes::spearman(&x, &y)
+                            .map_or(Value::Null, Value::from),
+                    );
+                }
+                out.insert(m.name.to_string(), Value::Object(per));
+            }
+            out
+        });
+        let n_ok = ok[p].len();
+        let n_failed = failed[p].len();
+        let adaptive = match &study.spec.samples {
+            Samples::Adaptive(a) if study.point_sampled(p) => {
+                let targets: Vec<TargetState> = a
+                    .until
+                    .iter()
+                    .map(|t| {
+                        let mi = METRICS
+                            .iter()
+                            .position(|m| m.name == t.metric)
+                            .expect("a metric (checked on load)");
+                        let xs: Vec<f64> = ok[p]
+                            .iter()
+                            .map(|(_, v)| v[mi])
+                            .filter(|x| x.is_finite())
+                            .collect();
+                        let (half, asked, met) = target_check(t, &xs);
+                        TargetState {
+                            metric: t.metric.clone(),
+                            target_half_width: asked,
+                            half_width: half,
+                            met,
+                        }
+                    })
+                    .collect();
+                let target_met = targets.iter().all(|t| t.met);
+                let complete = n_ok + n_failed == jobs_per_point[p];
+                Some(AdaptivePoint {
+                    samples: jobs_per_point[p],
+                    target_met,
+                    // a complete point short of max with a target unmet waits for its next
+                    // round (an interrupt between rounds)
+                    state: if target_met && complete {
+                        "met"
+                    } else if complete && jobs_per_point[p] as u64 >= a.max {
+                        "max"
+                    } else {
+                        "running"
+                    },
+                    targets,
+                })
+            }
+            _ => None,
+        };
+        let sobol = (study.spec.design == crate::study::design::Design::Saltelli)
+            .then(|| sobol_of_point(study, &ok[p]));
+        points.push(PointSummary {
+            index: p,
+            labels: study.point_labels(p),
+            params: study.point_params(p),
+            n_jobs: jobs_per_point[p],
+            n_ok,
+            n_failed,
+            n_missing: jobs_per_point[p] - n_ok - n_failed,
+            failures: failed[p]
+                .iter()
+                .take(3)
+                .map(|(s, e)| format!("sample {s}: {e}"))
+                .collect(),
+            stats: st,
+            adaptive,
+            spearman: sensitivity,
+            sobol,
+        });
+    }
+    let jobs_ok = points.iter().map(|p| p.n_ok).sum();
+    let jobs_failed = points.iter().map(|p| p.n_failed).sum();
+    Ok(StudySummary {
+        study: study.spec.name.clone(),
+        study_hash: study.hash.clone(),
+        axes: study
+            .axes
+            .iter()
+            .map(|a| AxisInfo {
+                name: a.name.clone(),
+                paths: a.paths.clone(),
+                labels: a.labels.clone(),
+            })
+            .collect(),
+        metrics: METRICS.iter().map(|m| m.name.to_string()).collect(),
+        jobs: study.jobs.len(),
+        jobs_ok,
+        jobs_failed,
+        jobs_missing: study.jobs.len() - jobs_ok - jobs_failed,
+        points,
+        envelope: METRICS
+            .iter()
+            .zip(env)
+            .filter_map(|(m, e)| {
+                let (value, ji, time_s, place) = e?;
+                let job = &study.jobs[ji];
+                Some(EnvelopeEntry {
+                    metric: m.name.to_string(),
+                    worst: if m.worst_is_min { "min" } else { "max" },
+                    value,
+                    key: job.key.clone(),
+                    point: job.point,
+                    labels: study.point_labels(job.point),
+                    params: study.point_params(job.point),
+                    sample: job.sample,
+                    time_s,
+                    place,
+                })
+            })
+            .collect(),
+    })
+}
+
+/// The Sobol indices of every metric at one point from its successful jobs (sample, values):
+/// the rows of the Saltelli design whose d + 2 jobs all succeeded with finite values.
+fn sobol_of_point(study: &Study, ok: &[(u64, Vec<f64>)]) -> Map<String, Value> {
+    let d = study.spec.random_parameters.len();
+    let k = d + 2;
+    let by_sample: HashMap<u64, &Vec<f64>> = ok.iter().map(|(s, v)| (*s, v)).collect();
+    let rows = ok
+        .iter()
+        .map(|(s, _)| s / k as u64)
+        .max()
+        .map_or(0, |r| r + 1);
+    let mut out = Map::new();
+    for (mi, m) in METRICS.iter().enumerate() {
+        let (mut ya, mut yb) = (Vec::new(), Vec::new());
+        let mut yab: Vec<Vec<f64>> = vec![Vec::new(); d];
+        for r in 0..rows {
+            let vals: Option<Vec<f64>> = (0..k as u64)
+                .map(|role| {
+                    by_sample
+                        .get(&(r * k as u64 + role))
+                        .map(|v| v[mi])
+                        .filter(|x| x.is_finite())
+                })
+                .collect();
+            if let Some(v) = vals {
+                ya.push(v[0]);
+                yb.push(v[1]);
+                for i in 0..d {
+                    yab[i].push(v[2 + i]);
+                }
+            }
+        }
+        let ix = crate::analysis::sobol::sobol_indices(&ya, &yb, &yab, study.spec.seed);
+        let per: Map<String, Value> = study
+            .spec
+            .random_parameters
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let v = ix
+                    .as_ref()
+                    .and_then(|ix| serde_json::to_value(ix[i]).ok())
+                    .unwrap_or(Value::Null);
+                (r.path.clone(), v)
+            })
+            .collect();
+        let mut entry = Map::new();
+        entry.insert("rows".into(), Value::from(ya.len()));
+        entry.insert("indices".into(), Value::Object(per));
+        out.insert(m.name.to_string(), Value::Object(entry));
+    }
+    out
+}
+
+/// The statistics and characteristic values of one metric at one point as a JSON object (null
+/// without values): [`Stats`], the distribution-free 95 %-confidence upper bound of the 95 %
+/// fractile (`p95_upper95`, null below 59 values) and the Gumbel fit (`gumbel_*`, null below
+/// three distinct values), [`crate::analysis::extremes`].
+///
+/// For a metric whose worst value is its minimum (a contact force) the characteristic values
+/// are those of the lower tail: the bound and the fit are those of −x, negated (the lower
+/// 95 %-confidence bound of the 5 % fractile; the 5 % and 1 % fractiles of a Gumbel fit of the
+/// minima; `gumbel_mu` and `gumbel_beta` are those of the fit of −x).
+fn metric_stats(vals: &[f64], worst_is_min: bool) -> Value {
+    let Some(st) = stats(vals) else {
+        return Value::Null;
+    };
+    let mut o = match serde_json::to_value(st) {
+        Ok(Value::Object(o)) => o,
+        _ => return Value::Null,
+    };
+    let sign = if worst_is_min { -1.0 } else { 1.0 };
+    let worst: Vec<f64> = vals.iter().map(|x| sign * x).collect();
+    let mut sorted = worst.clone();
+    sorted.sort_by(f64::total_cmp);
+    let num = |x: Option<f64>| x.filter(|x| x.is_finite()).map_or(Value::Null, Value::from);
+    o.insert(
+        "p95_upper95".into(),
+        num(crate::analysis::extremes::p95_upper95(&sorted).map(|x| sign * x)),
+    );
+    let g = crate::analysis::extremes::gumbel_fit(&worst);
+    o.insert("gumbel_mu".into(), num(g.map(|g| g.mu)));
+    o.insert("gumbel_beta".into(), num(g.map(|g| g.beta)));
+    o.insert("gumbel_p95".into(), num(g.map(|g| sign * g.p95)));
+    o.insert("gumbel_p99".into(), num(g.map(|g| sign * g.p99)));
+    o.insert("gumbel_ks_d".into(), num(g.map(|g| g.ks_d)));
+    o.insert("gumbel_ppcc".into(), num(g.map(|g| g.ppcc)));
+    Value::Object(o)
+}
+
+/// The statistics columns, in order.
+pub const STAT_FIELDS: &[&str] = &[
+    "mean",
+    "std",
+    "min",
+    "p05",
+    "p50",
+    "p95",
+    "max",
+    "ci95_low",
+    "ci95_high",
+    "p95_upper95",
+    "gumbel_p95",
+    "gumbel_p99",
+    "gumbel_ks_d",
+];
+
+fn cell(v: Option<&Value>) -> String {
+    match v.and_then(|v| v.as_f64()) {
+        // shortest round-trip form, always with a decimal point or exponent (5.0, not 5)
+        Some(x) if x.is_finite() => format!("{x:?}"),
+        _ => String::new(),
+    }
+}
+
+/// Write `summary.csv`: one row per grid point, in grid order.
+pub fn write_csv(s: &StudySummary) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut head: Vec<String> = vec!["point".into()];
+    head.extend(s.axes.iter().map(|a| a.name.clone()));
+    head.extend(["n_jobs", "n_ok", "n_failed", "n_missing"].map(String::from));
+    // adaptive samples: where each point's rounds ended and the half-widths reached
+    let targets: Vec<String> = s
+        .points
+        .iter()
+        .find_map(|p| p.adaptive.as_ref())
+        .map(|a| a.targets.iter().map(|t| t.metric.clone()).collect())
+        .unwrap_or_default();
+    if !targets.is_empty() {
+        head.extend(["adaptive_state", "target_met"].map(String::from));
+        for m in &targets {
+            head.push(format!("{m}_ci95_half_width"));
+            head.push(format!("{m}_ci95_half_width_target"));
+        }
+    }
+    for m in &s.metrics {
+        for f in STAT_FIELDS {
+            head.push(format!("{m}_{f}"));
+        }
+    }
+    w.write_record(&head)?;
+    for p in &s.points {
+        let mut row: Vec<String> = vec![p.index.to_string()];
+        row.extend(p.labels.iter().cloned());
+        row.extend([p.n_jobs, p.n_ok, p.n_failed, p.n_missing].map(|x| x.to_string()));
+        if !targets.is_empty() {
+            match &p.adaptive {
+                Some(a) => {
+                    row.push(a.state.to_string());
+                    row.push(a.target_met.to_string());
+                    for t in &a.targets {
+                        row.push(cell(t.half_width.map(Value::from).as_ref()));
+                        row.push(cell(t.target_half_width.map(Value::from).as_ref()));
+                    }
+                }
+                None => row.extend(std::iter::repeat_n(String::new(), 2 + 2 * targets.len())),
+            }
+        }
+        for m in &s.metrics {
+            let st = p.stats.get(m);
+            for f in STAT_FIELDS {
+                row.push(cell(st.and_then(|s| s.get(*f))));
+            }
+        }
+        w.write_record(&row)?;
+    }
+    Ok(w.into_inner()?)
+}
+
+/// Aggregate `files` and write the folder's `summary.csv` and `summary.json`.
+pub fn write_summaries(
+    study: &Study,
+    dir: &ResultsDir,
+    files: &[&Path],
+) -> anyhow::Result<StudySummary> {
+    let s = aggregate(study, files)?;
+    write_atomic(&dir.summary_csv(), &write_csv(&s)?)?;
+    write_json_atomic(&dir.summary_json(), &s)?;
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentiles_interpolate_between_order_statistics() {
+        let v = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(percentile(&v, 0.0), 1.0);
+        assert_eq!(percentile(&v, 0.5), 3.0);
+        assert_eq!(percentile(&v, 1.0), 5.0);
+        // type 7: h = (n − 1) p = 0.2 → 1 + 0.2 (2 − 1)
+        assert!((percentile(&v, 0.05) - 1.2).abs() < 1e-15);
+        assert!((percentile(&v, 0.95) - 4.8).abs() < 1e-15);
+        assert_eq!(percentile(&[7.0], 0.95), 7.0);
+    }
+
+    #[test]
+    fn statistics_with_the_student_t_interval() {
+        assert!(stats(&[]).is_none());
+        let one = stats(&[2.0]).unwrap();
+        assert_eq!(
+            (one.n, one.mean, one.std, one.ci95_low),
+            (1, 2.0, None, None)
+        );
+        // 1, 2, 3, 4, 5: mean 3, s = √2.5; t(0.975, 4) = 2.776445105 (tables)
+        let s = stats(&[5.0, 1.0, 4.0, 2.0, 3.0]).unwrap();
+        assert_eq!(s.mean, 3.0);
+        assert!((s.std.unwrap() - 2.5f64.sqrt()).abs() < 1e-15);
+        let half = 2.776445105 * 2.5f64.sqrt() / 5f64.sqrt();
+        assert!((s.ci95_high.unwrap() - 3.0 - half).abs() < 1e-8);
+        assert!((3.0 - s.ci95_low.unwrap() - half).abs() < 1e-8);
+        assert_eq!((s.min, s.max, s.p50), (1.0, 5.0, 3.0));
+    }
+}

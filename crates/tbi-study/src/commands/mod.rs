@@ -1,0 +1,6 @@
+//! The command line ([`cli`]: parsing and dispatch) and the commands it calls.
+
+pub mod cli;
+mod families;
+
+pub use families::*;

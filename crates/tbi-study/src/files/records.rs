@@ -1,0 +1,202 @@
+//! The records format: `jobs.jsonl` (and the shard files), one JSON object per finished job
+//! and line, appended and flushed as each job ends. A kill mid-write leaves at most a
+//! truncated last line, which [`repair`] drops before a resumed run appends. Once every job of
+//! a file is done the file is rewritten in job order ([`rewrite_in_order`]), so a finished
+//! run's records do not depend on completion order. Records hold no wall-clock data: the time
+//! each job took goes to a separate timings file ([`Timing`]). The fields are documented in
+//! `docs/records.md`.
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, Write};
+use std::path::Path;
+
+use anyhow::Context;
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+/// Status of a finished job.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Ok,
+    Failed,
+}
+
+/// One line of `jobs.jsonl`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobRecord {
+    /// Stable key: a hash of the job's parameters and sample index.
+    pub key: String,
+    /// The grid point's parameters, path → value as written in the study.
+    pub params: Map<String, Value>,
+    /// Sample index at the grid point (0 for a deterministic point).
+    pub sample: u64,
+    /// Roughness seed of the sample (None without random roughness).
+    pub seed: Option<u64>,
+    /// The values of the study's random parameters in this sample, path → value (absent
+    /// without random parameters).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random: Option<Map<String, Value>>,
+    pub status: Status,
+    /// Why the job failed.
+    pub error: Option<String>,
+    /// The passage's summary (None when failed).
+    pub summary: Option<tbi_solver::Summary>,
+}
+
+/// One line of a timings file: the wall time of a job (not part of the results).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Timing {
+    pub key: String,
+    /// Wall time of the job \[s\].
+    pub elapsed_s: f64,
+}
+
+/// Rewrite a records file with its records in the order of `keys` (records of other keys
+/// after them, in file order), atomically.
+pub fn rewrite_in_order(path: &Path, keys: &[&str]) -> anyhow::Result<()> {
+    let rank: std::collections::HashMap<&str, usize> =
+        keys.iter().enumerate().map(|(i, k)| (*k, i)).collect();
+    let mut all = read_all(path)?;
+    all.sort_by_key(|r| rank.get(r.key.as_str()).copied().unwrap_or(usize::MAX));
+    let mut text = String::new();
+    for r in &all {
+        text.push_str(&line(r)?);
+    }
+    crate::io::output::write_atomic(path, text.as_bytes())
+}
+
+/// Drop a truncated last line (no newline) from a records file; returns the bytes dropped.
+pub fn repair(path: &Path) -> anyhow::Result<usize> {
+    if !path.exists() {
+        return Ok(0);
+    }
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let keep = match bytes.iter().rposition(|&b| b == b'\n') {
+        Some(i) => i + 1,
+        None => 0,
+    };
+    let dropped = bytes.len() - keep;
+    if dropped > 0 {
+        let f = OpenOptions::new()
+            .write(true)
+            .open(path)
+            .with_context(|| format!("cannot open {}", path.display()))?;
+        f.set_len(keep as u64)
+            .with_context(|| format!("cannot truncate {}", path.display()))?;
+    }
+    Ok(dropped)
+}
+
+/// Stream the records of a file to `f`, skipping unparsable lines (counted in the return).
+pub fn for_each(path: &Path, mut f: impl FnMut(JobRecord)) -> anyhow::Result<usize> {
+    if !path.exists() {
+        return Ok(0);
+    }
+    let file = File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    let mut bad = 0;
+    for line in BufReader::new(file).lines() {
+        let line = line.with_context(|| format!("cannot read {}", path.display()))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        match serde_json::from_str::<JobRecord>(&line) {
+            Ok(r) => f(r),
+            Err(_) => bad += 1,
+        }
+    }
+    Ok(bad)
+}
+
+/// Every record of a file, in file order.
+pub fn read_all(path: &Path) -> anyhow::Result<Vec<JobRecord>> {
+    let mut out = Vec::new();
+    for_each(path, |r| out.push(r))?;
+    Ok(out)
+}
+
+/// One JSON line of a record.
+pub fn line(r: &JobRecord) -> anyhow::Result<String> {
+    Ok(serde_json::to_string(r)? + "\n")
+}
+
+/// An append-only records file held under an advisory lock for one writer.
+pub struct Appender {
+    file: File,
+    path: std::path::PathBuf,
+}
+
+impl Appender {
+    /// Open (creating) `path` for appending and take its lock; an error if another process
+    /// holds it.
+    pub fn open(path: &Path) -> anyhow::Result<Appender> {
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("cannot create {}", parent.display()))?;
+        }
+        let file = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .with_context(|| format!("cannot open {}", path.display()))?;
+        if let Err(e) = file.try_lock() {
+            return Err(crate::io::input::InputError(format!(
+                "{} is being written by another tbi process ({e}); wait for it or stop it",
+                path.display()
+            ))
+            .into());
+        }
+        Ok(Appender {
+            file,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Append one record and flush it.
+    pub fn append<T: Serialize>(&mut self, r: &T) -> anyhow::Result<()> {
+        let text = serde_json::to_string(r)? + "\n";
+        self.file
+            .write_all(text.as_bytes())
+            .and_then(|_| self.file.flush())
+            .with_context(|| format!("cannot write {}", self.path.display()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(key: &str) -> JobRecord {
+        JobRecord {
+            key: key.into(),
+            params: Map::new(),
+            sample: 0,
+            seed: None,
+            random: None,
+            status: Status::Ok,
+            error: None,
+            summary: None,
+        }
+    }
+
+    #[test]
+    fn repair_drops_only_a_torn_last_line_and_records_round_trip() {
+        let p = std::env::temp_dir().join(format!("tbi-records-{}.jsonl", std::process::id()));
+        let _ = std::fs::remove_file(&p);
+        {
+            let mut a = Appender::open(&p).unwrap();
+            a.append(&record("a")).unwrap();
+            a.append(&record("b")).unwrap();
+        }
+        let whole = std::fs::read(&p).unwrap();
+        assert_eq!(repair(&p).unwrap(), 0);
+        std::fs::write(&p, [&whole[..], b"{\"key\":\"c\",\"par"].concat()).unwrap();
+        assert_eq!(repair(&p).unwrap(), 15);
+        assert_eq!(std::fs::read(&p).unwrap(), whole);
+        let all = read_all(&p).unwrap();
+        assert_eq!(all, vec![record("a"), record("b")]);
+        rewrite_in_order(&p, &["b", "a"]).unwrap();
+        assert_eq!(read_all(&p).unwrap(), vec![record("b"), record("a")]);
+        std::fs::remove_file(&p).unwrap();
+    }
+}
