@@ -166,7 +166,8 @@ fn rough_jobs(base: &Value, n: usize) -> Vec<Params> {
 /// The largest relative difference measured between a rough job of a batch and the unbatched
 /// solver over these tests: 6.4e-13 (the ISO 2631 W_k r.m.s., whose 0.4 Hz high-pass at
 /// Δt = 2.5e-4 s carries rounding noise of that order in either solver; deck accelerations
-/// 1.9e-13, histories below; 2026-12-18). The bound of 1e-12 is kept.
+/// 1.9e-13, histories below; 2026-12-18). The bound 1e-12 is twice the worst: the noise of
+/// a high-pass filter run on sums in another order, not a difference of model.
 const VS_UNBATCHED: f64 = 1e-12;
 
 /// Every job of `jobs` in one batch: a smooth job the unbatched bits, a rough one the unbatched

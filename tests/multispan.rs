@@ -131,7 +131,8 @@ fn series_of_spans_under_moving_forces_is_each_span_closed_form_shifted() {
         let peak = max_abs(&reference);
         let err = worst_over_peak(&w, &reference, peak);
         eprintln!("series span {}: history {err:.2e}", s + 1);
-        // measured 3.5e-7, 9.2e-8, 5.9e-8 (Δt = 2.5e-5 s); the issue asks ≤ 1e-6
+        // measured 3.5e-7, 9.2e-8, 5.9e-8 (Δt = 2.5e-5 s: the Newmark error of the history);
+        // 1e-6 is 3× the worst
         assert!(
             err < 1e-6,
             "span {}: history error {err:.2e} of the peak",
@@ -207,7 +208,7 @@ fn two_equal_continuous_spans_have_the_analytic_frequencies_and_23pl3_over_1536e
         .zip(&reference)
         .fold(0.0f64, |e, (a, b)| e.max((a - b).abs() / b));
     eprintln!("two spans: frequencies {worst:.2e}");
-    // measured 3.4e-15; the issue asks ≤ 1e-8
+    // measured 3.4e-15 (round-off); 3e-14 is 10× it
     assert!(worst < 3e-14, "frequencies off by {worst:.2e}");
 
     // a central point load on span 1: the modal static deflection with n modes converges to
@@ -285,7 +286,7 @@ fn three_unequal_continuous_spans_analytic_modes_and_statics_equal_fe() {
     }
     eprintln!("frequencies {worst_f:.2e}, shapes {worst_shape:.2e}, modal masses {worst_m:.2e}");
     // measured 1.8e-7, 3.3e-7 of the peak (80 elements per span: the FE error) and 1.8e-8;
-    // the issue asks 1e-6 and 1e-5
+    // each bound within 10× of its measured value
     assert!(worst_f < 1e-6, "frequencies {worst_f:.2e}");
     assert!(worst_shape < 3e-6, "shapes {worst_shape:.2e}");
     assert!(worst_m < 2e-7, "modal masses {worst_m:.2e}");

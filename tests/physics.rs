@@ -2410,7 +2410,7 @@ fn articulated_set_crossing_matches_an_independent_dense_assembly() {
     assert_eq!(ha.columns, hb.columns);
     let worst = worst_history_difference(&ha, &hb);
     println!("articulated set: structured vs independent dense assembly {worst:.2e}");
-    // measured 4.8e-15 (the issue asks ≤ 1e-9)
+    // measured 4.8e-15 (round-off of two eliminations of the same equations); 5e-14 is 10× it
     assert!(worst < 5e-14, "{worst:e}");
     // four car bodies (the car and the set's three), the set's excited by the rough track
     assert_eq!(a.summary.cars.len(), 1 + p.n);

@@ -1,4 +1,4 @@
-//! Exact natural frequencies of a beam continuous over pinned supports (issue 14, the analytic
+//! Exact natural frequencies of a beam continuous over pinned supports (the analytic
 //! modes): prismatic Euler–Bernoulli spans, each with its own EI and m, joined by continuity of
 //! deflection (zero at every support), slope and moment.
 //!
@@ -326,7 +326,7 @@ mod tests {
         }
         let sym = (0.5 * (a + b) / l).powi(2) * c;
         let anti = (PI / l).powi(2) * c;
-        // measured 3.7e-16, 1.9e-15, 3.7e-16 (the issue asks ≤ 1e-8)
+        // measured 3.7e-16, 1.9e-15, 3.7e-16: the round-off of the bisection; 2e-14 is 10× the worst
         assert!((w[0] - anti).abs() / anti < 2e-14, "{} vs {anti}", w[0]);
         assert!((w[1] - sym).abs() / sym < 2e-14, "{} vs {sym}", w[1]);
         assert!((w[2] - 4.0 * anti).abs() / (4.0 * anti) < 2e-14);
@@ -354,8 +354,8 @@ mod tests {
             }
             prev = err;
         }
-        // measured 1.7e-5, 1.0e-6, 6.5e-8 at 20, 40, 80 elements per span (the issue asks
-        // ≤ 1e-6 between the two)
+        // measured 1.7e-5, 1.0e-6, 6.5e-8 at 20, 40, 80 elements per span: the FE error, falling
+        // as h⁴; 6e-7 is 10× the finest
         assert!(prev < 6e-7, "{prev:e}");
         // the mode shapes: the analytic deflection at the FE nodes, both scaled to a largest
         // |deflection| of 1 with the same sign
@@ -394,7 +394,7 @@ mod tests {
             worst = worst.max(err);
         }
         println!("mode shapes: analytic vs FE (80 elements per span) {worst:e}");
-        // measured 2.0e-7 (the issue asks ≤ 1e-5)
+        // measured 2.0e-7 (the FE error of the shapes at 80 elements); 2e-6 is 10× it
         assert!(worst < 2e-6, "{worst:e}");
     }
 }

@@ -1,4 +1,4 @@
-//! Finite-element model of a beam over several spans on pinned supports (issue 14, the
+//! Finite-element model of a beam over several spans on pinned supports (the
 //! cross-check of the analytic modes): cubic Hermite Euler–Bernoulli elements with the
 //! consistent mass matrix, DOFs (w, θ = dw/dx) at every node, w = 0 at the supports, the
 //! rotations free. A series of simply supported spans and a continuous beam differ only in
