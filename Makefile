@@ -10,9 +10,9 @@ all: build
 build:
 	$(CARGO) build --release --workspace --bins
 
-## Put `tbi` on PATH (~/.cargo/bin): the same as `cargo install --path crates/tbi-study`.
+## Put `tbi` on PATH (~/.cargo/bin), built with the `dist` profile (thin LTO, one codegen unit).
 install:
-	$(CARGO) install --locked --path crates/tbi-study --bin tbi
+	$(CARGO) install --locked --profile dist --path crates/tbi-study --bin tbi
 
 ## The main job: the paper's reference study (Figs. 6, 9, 10, 12) into results/paper/ with its report.
 run: build
@@ -60,9 +60,10 @@ uncertainty-example: build
 slurm-test: build
 	scripts/slurm-test.sh
 
-## Performance figures of the README (bench binary; prints its figures).
+## Performance figures of the README (bench binary, `dist` profile; prints its figures;
+## BENCH_ARGS="--solver" for the paper-case lines only).
 bench:
-	$(CARGO) run --release -p tbi-study --bin tbi-bench
+	$(CARGO) run --profile dist -p tbi-study --bin tbi-bench -- $(BENCH_ARGS)
 
 lint: fmt-check clippy
 

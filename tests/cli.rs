@@ -255,6 +255,36 @@ fn threads_do_not_change_results_and_added_values_keep_results() {
 }
 
 #[test]
+fn absurd_thread_counts_are_capped_to_the_logical_cpus() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = write(tmp.path(), "s.json", &small_study());
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let run = |dir: &Path, threads: &str| {
+        let a = tbi()
+            .args([
+                "run",
+                study.to_str().unwrap(),
+                "--out",
+                dir.to_str().unwrap(),
+            ])
+            .args(["--threads", threads])
+            .assert()
+            .success();
+        String::from_utf8_lossy(&a.get_output().stderr).to_string()
+    };
+    let (big, all) = (tmp.path().join("big"), tmp.path().join("all"));
+    let err = run(&big, "100000");
+    let note = format!(
+        "--threads 100000 is more than the {cpus} logical CPUs of this machine; running {cpus} threads"
+    );
+    assert!(err.contains(&note), "no cap note: {err}");
+    // 0 means all CPUs, silently
+    assert!(!run(&all, "0").contains("note:"));
+    let read = |d: &Path| std::fs::read(d.join("jobs.jsonl")).unwrap();
+    assert_eq!(read(&big), read(&all));
+}
+
+#[test]
 fn statistics_match_an_independent_computation() {
     let tmp = tempfile::tempdir().unwrap();
     let mut s = small_study();
@@ -497,6 +527,18 @@ fn bad_study_input_exits_2_naming_file_and_path() {
         "negsamples.json",
         r#"{"name":"x","seed":1,"samples":-3}"#,
         &["samples"],
+    );
+    bad(
+        d,
+        "positional.json",
+        r#"["x", 1]"#,
+        &["must be a JSON object", "got an array"],
+    );
+    bad(
+        d,
+        "positional_base.json",
+        r#"{"name":"x","seed":1,"base":[60, {"span_m": 20}]}"#,
+        &["field `base` must be a JSON object"],
     );
     bad(
         d,

@@ -254,6 +254,21 @@ fn malformed_json_is_rejected() {
 }
 
 #[test]
+fn a_case_must_be_a_json_object() {
+    // serde would read a struct from an array of its fields in order: 60 m/s on a 20 m span
+    bad_input(
+        "positional.json",
+        r#"[60, {"span_m": 20}]"#,
+        &["must be a JSON object", "got an array"],
+    );
+    bad_input(
+        "number.json",
+        "60",
+        &["must be a JSON object", "got a number"],
+    );
+}
+
+#[test]
 fn unknown_top_level_field_is_rejected() {
     bad_input(
         "unknown_top.json",
@@ -421,6 +436,21 @@ fn the_train_library_from_the_command_line() {
         assert!(text.contains(&format!("HSLM-A{n} ")), "{text}");
     }
     assert!(text.contains("Shinkansen"));
+    // an aligned table: every row's axle count ends where the header's `axles` ends
+    let header: Vec<char> = text.lines().next().unwrap().chars().collect();
+    let end = (0..header.len())
+        .find(|&i| header[i..].starts_with(&['a', 'x', 'l', 'e', 's']))
+        .unwrap()
+        + 5;
+    for line in text.lines().skip(1) {
+        let c: Vec<char> = line.chars().collect();
+        assert!(
+            (c[end - 1].is_ascii_digit() || c[end - 1] == 'N')
+                && c[end] == ' '
+                && c[end - 7] == ' ',
+            "axle column not aligned:\n{text}"
+        );
+    }
     let out = tbi()
         .args(["trains", "HSLM-A4", "--json"])
         .assert()
@@ -437,8 +467,26 @@ fn the_train_library_from_the_command_line() {
         .iter()
         .all(|p| p.as_f64() == Some(190e3)));
     assert!(v["source"].as_str().unwrap().contains("EN 1991-2"));
+    // `tbi trains NAME` of an unknown name says so, naming what the user wrote (no option)
+    let a = tbi().args(["trains", "nope"]).assert().code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("train `nope` is not in the library") && !err.contains("--train"),
+        "{err}"
+    );
     // unknown train, and a train with other vehicle fields: exit 2 naming the field
     let tmp = tempfile::tempdir().unwrap();
+    let bad = write(
+        tmp.path(),
+        "nob.json",
+        r#"{"vehicle": {"train": "HSLM-B", "hslm_b": {"forces": 10}}}"#,
+    );
+    let a = tbi().arg("simulate").arg(&bad).assert().code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("vehicle.hslm_b.spacing_m: missing") && !err.contains("NaN"),
+        "{err}"
+    );
     let bad = write(
         tmp.path(),
         "bad.json",
@@ -590,4 +638,53 @@ fn bad_bridges_of_several_spans_are_rejected() {
     ] {
         bad_input(name, json, parts);
     }
+}
+
+/// The text summary of a moving-force train over two spans: no car-body figure ("n/a", not a
+/// zero) and the span that governs each peak, checked against the span lines it prints.
+#[test]
+fn the_text_summary_names_the_governing_span_and_says_na_without_car_bodies() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = write(
+        tmp.path(),
+        "two.json",
+        r#"{ "speed_m_s": 40.0, "bridge": { "spans_m": [15.0, 25.0] },
+             "vehicle": { "train": "HSLM-A1" } }"#,
+    );
+    let a = tbi().arg("simulate").arg(&case).assert().success();
+    let text = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+    assert!(
+        text.contains("max car-body acceleration         n/a"),
+        "{text}"
+    );
+    assert!(
+        !text.contains("car-body acceleration         0.0000"),
+        "{text}"
+    );
+    // the span lines: span, start, length, DAF, deflection, deck acceleration
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .filter(|l| l.starts_with("1 ") || l.starts_with("2 "))
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 2, "{text}");
+    let arg_max = |c: usize| if rows[1][c] > rows[0][c] { 2 } else { 1 };
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("governing span"))
+        .unwrap();
+    assert_eq!(
+        line.split_whitespace()
+            .skip(2)
+            .collect::<Vec<_>>()
+            .join(" "),
+        format!(
+            "DAF: span {}, deflection: span {}, deck acceleration: span {}",
+            arg_max(3),
+            arg_max(4),
+            arg_max(5)
+        )
+    );
+    // the longer span deflects more under the same train
+    assert_eq!(arg_max(4), 2);
 }

@@ -204,8 +204,9 @@ def test_trains_and_validate():
     assert "HSLM-A1" in names and "Eurostar" in names
     a1 = tbi.train("HSLM-A1")
     assert len(a1["axles_m"]) == 50 and a1["length_m"] == 397.525
-    with pytest.raises(ValueError, match="not in the library"):
+    with pytest.raises(ValueError, match="not in the library") as e:
         tbi.train("TGV-X")
+    assert "TGV-X" in str(e.value) and "--train" not in str(e.value)
     checks = tbi.validate()
     assert checks and all(c["pass"] for c in checks)
 

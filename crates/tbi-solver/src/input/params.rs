@@ -1161,7 +1161,13 @@ fn resolve_library_train(v: &VehicleSpec, name: &str) -> Result<VehicleParams, P
         if n == 0 || n > 400 {
             return Err(ParamError::range("vehicle.hslm_b.forces", n, "in 1..=400"));
         }
-        let d = positive("vehicle.hslm_b.spacing_m", b.spacing_m.unwrap_or(f64::NAN))?;
+        let d = b.spacing_m.ok_or_else(|| {
+            ParamError::invalid(
+                "vehicle.hslm_b.spacing_m",
+                "missing: HSLM-B needs the spacing d of its forces in m (EN 1991-2 Fig. 6.14 gives it from the span)",
+            )
+        })?;
+        let d = positive("vehicle.hslm_b.spacing_m", d)?;
         let mut others = v.clone();
         (others.train, others.model, others.hslm_b) = (None, None, None);
         if others != VehicleSpec::default()

@@ -55,7 +55,8 @@ pub enum Command {
         /// Results folder.
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
-        /// Worker threads (default: SLURM_CPUS_PER_TASK, else all cores).
+        /// Worker threads (0 or absent: SLURM_CPUS_PER_TASK, else all logical CPUs; more than the
+        /// logical CPUs are capped to them, with a note).
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
         /// No progress bar.
@@ -118,7 +119,8 @@ pub enum Command {
         /// Discard earlier results in the study folders first (recompute everything).
         #[arg(long)]
         fresh: bool,
-        /// Worker threads (default: SLURM_CPUS_PER_TASK, else all cores).
+        /// Worker threads (0 or absent: SLURM_CPUS_PER_TASK, else all logical CPUs; more than the
+        /// logical CPUs are capped to them, with a note).
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
         /// No progress bar.
@@ -174,7 +176,8 @@ pub enum Command {
         /// command again for the sheet).
         #[arg(long)]
         study_only: bool,
-        /// Worker threads (default: SLURM_CPUS_PER_TASK, else all cores).
+        /// Worker threads (0 or absent: SLURM_CPUS_PER_TASK, else all logical CPUs; more than the
+        /// logical CPUs are capped to them, with a note).
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
         /// No progress bar.

@@ -11,8 +11,8 @@ use crate::analysis::stats::write_summaries;
 use crate::files::results::{CaseDir, ResultsDir};
 use crate::io::input::{load_case, InputError};
 use crate::io::output::{print_summary, write_atomic, write_history_csv, write_json_atomic};
-use crate::run::runner::default_threads;
 pub use crate::run::runner::run_loaded;
+use crate::run::runner::worker_threads;
 use crate::study::Study;
 
 pub fn simulate(
@@ -78,6 +78,14 @@ pub fn simulate(
 
 /// `tbi trains [NAME] [--json]`.
 fn resolve_train(n: &str) -> anyhow::Result<tbi_solver::params::VehicleParams> {
+    let known = tbi_solver::trains::names();
+    if !known.iter().any(|k| k.eq_ignore_ascii_case(n)) {
+        return Err(InputError(format!(
+            "train `{n}` is not in the library; it has: {}",
+            known.join(", ")
+        ))
+        .into());
+    }
     let case = tbi_solver::Case {
         vehicle: tbi_solver::case::VehicleSpec {
             train: Some(n.to_string()),
@@ -87,7 +95,7 @@ fn resolve_train(n: &str) -> anyhow::Result<tbi_solver::params::VehicleParams> {
     };
     Ok(case
         .resolve()
-        .map_err(|e| InputError(format!("--train {n}: {e}")))?
+        .map_err(|e| InputError(format!("train `{n}`: {e}")))?
         .vehicle)
 }
 
@@ -134,12 +142,22 @@ pub fn trains(name: Option<&str>, json: bool) -> anyhow::Result<u8> {
     let mut o = std::io::stdout().lock();
     match name {
         None => {
+            let lib = library();
+            // columns as wide as their longest entry
+            let width = |k: &str, head: &str| {
+                lib.iter()
+                    .map(|e| e[k].as_str().unwrap_or("").chars().count())
+                    .chain([head.len()])
+                    .max()
+                    .unwrap_or(0)
+            };
+            let (wn, wm) = (width("name", "name"), width("model", "model"));
             writeln!(
                 o,
-                "{:<12} {:<36} {:>6} {:>10} {:>10}  source",
+                "{:<wn$} {:<wm$} {:>6} {:>10} {:>10}  source",
                 "name", "model", "axles", "length_m", "mass_t"
             )?;
-            for e in library() {
+            for e in lib {
                 let s = |k: &str| e[k].as_str().unwrap_or("").to_string();
                 match (
                     e["axles"].as_u64(),
@@ -148,7 +166,7 @@ pub fn trains(name: Option<&str>, json: bool) -> anyhow::Result<u8> {
                 ) {
                     (Some(n), Some(l), Some(m)) => writeln!(
                         o,
-                        "{:<12} {:<36} {:>6} {:>10.3} {:>10.1}  {}",
+                        "{:<wn$} {:<wm$} {:>6} {:>10.3} {:>10.1}  {}",
                         s("name"),
                         s("model"),
                         n,
@@ -159,7 +177,7 @@ pub fn trains(name: Option<&str>, json: bool) -> anyhow::Result<u8> {
                     // (HSLM-B has no axles until its N and d are given)
                     _ => writeln!(
                         o,
-                        "{:<12} {:<36} {:>6} {:>10} {:>10}  {}",
+                        "{:<wn$} {:<wm$} {:>6} {:>10} {:>10}  {}",
                         s("name"),
                         s("model"),
                         "N",
@@ -271,7 +289,7 @@ pub fn validate(json: bool) -> anyhow::Result<u8> {
 
 pub fn plan(file: &Path, threads: Option<usize>, calibrate: bool) -> anyhow::Result<u8> {
     let study = Study::load(file)?;
-    let threads = threads.unwrap_or_else(default_threads).max(1);
+    let threads = worker_threads(threads, false);
     let mut o = std::io::stdout().lock();
     writeln!(o, "study        {}", study.spec.name)?;
     writeln!(o, "seed         {}", study.spec.seed)?;
@@ -742,7 +760,7 @@ pub fn run_shard(
         &study,
         &dir,
         shard,
-        threads.unwrap_or_else(default_threads),
+        worker_threads(threads, quiet),
         quiet,
         batch,
     )?;

@@ -27,8 +27,39 @@ pub fn read_text(path: &Path) -> Result<String, InputError> {
     std::fs::read_to_string(path).map_err(|e| InputError::at(path, format!("cannot read: {e}")))
 }
 
-/// Deserialize JSON text into `T`, naming the path of a wrong field.
+/// What a JSON value is, in words (for "must be an object, got …").
+fn kind_of(v: &serde_json::Value) -> &'static str {
+    match v {
+        serde_json::Value::Null => "null",
+        serde_json::Value::Bool(_) => "a boolean",
+        serde_json::Value::Number(_) => "a number",
+        serde_json::Value::String(_) => "a string",
+        serde_json::Value::Array(_) => "an array",
+        serde_json::Value::Object(_) => "an object",
+    }
+}
+
+/// The error for a case or study that is not a JSON object. serde reads a struct from an array
+/// of its fields in order, so `[60, {"span_m": 20}]` would otherwise be a case at 60 m/s.
+fn not_an_object(file: &Path, what: &str, v: &serde_json::Value) -> InputError {
+    InputError::at(
+        file,
+        format!(
+            "{what}must be a JSON object ({{\"field\": value, …}}), got {}",
+            kind_of(v)
+        ),
+    )
+}
+
+/// Deserialize JSON text into the struct `T`, naming the path of a wrong field; the text must
+/// be a JSON object.
 pub fn parse_json<T: DeserializeOwned>(file: &Path, text: &str) -> Result<T, InputError> {
+    let head = text.trim_start().chars().next();
+    if head.is_some() && head != Some('{') {
+        if let Ok(v) = serde_json::from_str::<serde_json::Value>(text) {
+            return Err(not_an_object(file, "", &v));
+        }
+    }
     let de = &mut serde_json::Deserializer::from_str(text);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
@@ -41,12 +72,16 @@ pub fn parse_json<T: DeserializeOwned>(file: &Path, text: &str) -> Result<T, Inp
     })
 }
 
-/// Deserialize a JSON value into `T`, naming the path of a wrong field.
+/// Deserialize a JSON value into the struct `T`, naming the path of a wrong field; the value
+/// must be a JSON object.
 pub fn from_value<T: DeserializeOwned>(
     file: &Path,
     what: &str,
     value: serde_json::Value,
 ) -> Result<T, InputError> {
+    if !value.is_object() {
+        return Err(not_an_object(file, what, &value));
+    }
     serde_path_to_error::deserialize(value).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();

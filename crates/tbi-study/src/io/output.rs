@@ -68,16 +68,25 @@ pub fn print_summary(s: &Summary, out: &mut impl Write) -> std::io::Result<()> {
         "max deck acceleration (<= {:.1} Hz) {:.4} m/s2 (all modes {:.4})",
         s.deck_accel_cutoff_hz, s.max_deck_accel_en1990_m_s2, s.max_deck_accel_m_s2
     )?;
-    writeln!(
-        out,
-        "max car-body acceleration         {:.4} m/s2",
-        s.max_car_body_accel_m_s2
-    )?;
-    writeln!(
-        out,
-        "max car-body pitch acceleration   {:.4} rad/s2",
-        s.max_car_body_pitch_accel_rad_s2
-    )?;
+    if s.cars.is_empty() {
+        // moving forces and moving masses carry no car body
+        writeln!(
+            out,
+            "max car-body acceleration         n/a (no car body in this vehicle model)"
+        )?;
+        writeln!(out, "max car-body pitch acceleration   n/a")?;
+    } else {
+        writeln!(
+            out,
+            "max car-body acceleration         {:.4} m/s2",
+            s.max_car_body_accel_m_s2
+        )?;
+        writeln!(
+            out,
+            "max car-body pitch acceleration   {:.4} rad/s2",
+            s.max_car_body_pitch_accel_rad_s2
+        )?;
+    }
     writeln!(
         out,
         "contact force min / max           {:.1} / {:.1} kN{}",
@@ -102,6 +111,47 @@ pub fn print_summary(s: &Summary, out: &mut impl Write) -> std::io::Result<()> {
             v.join(", ")
         )?;
     }
+    if s.spans.len() > 1 {
+        print_spans(s, out)?;
+    }
     writeln!(out, "time steps                        {}", s.steps)?;
     Ok(())
+}
+
+/// The per-span lines of a bridge of several spans, and which span governs each peak.
+fn print_spans(s: &Summary, out: &mut impl Write) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "{:<5} {:>9} {:>9} {:>8} {:>12} {:>14}",
+        "span", "start_m", "length_m", "DAF", "defl_mm", "deck_acc_m_s2"
+    )?;
+    for (k, sp) in s.spans.iter().enumerate() {
+        writeln!(
+            out,
+            "{:<5} {:>9.2} {:>9.2} {:>8.4} {:>12.4} {:>14.4}",
+            k + 1,
+            sp.start_m,
+            sp.length_m,
+            sp.daf,
+            sp.max_midspan_deflection_m * 1e3,
+            sp.max_deck_accel_en1990_m_s2
+        )?;
+    }
+    // the first span of the largest value (ties to the left)
+    let governing = |f: &dyn Fn(&tbi_solver::response::SpanPeaks) -> f64| {
+        (0..s.spans.len()).fold(0, |best, k| {
+            if f(&s.spans[k]) > f(&s.spans[best]) {
+                k
+            } else {
+                best
+            }
+        }) + 1
+    };
+    writeln!(
+        out,
+        "governing span                    DAF: span {}, deflection: span {}, deck acceleration: span {}",
+        governing(&|p| p.daf),
+        governing(&|p| p.max_midspan_deflection_m),
+        governing(&|p| p.max_deck_accel_en1990_m_s2)
+    )
 }

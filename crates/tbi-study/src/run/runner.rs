@@ -91,6 +91,30 @@ pub fn install_interrupt_handler() {
     });
 }
 
+/// The worker threads of a run: `None` or `Some(0)` → [`default_threads`]; a request above the
+/// machine's logical CPUs is capped to them (more workers than CPUs only add contention: the
+/// jobs are CPU-bound), with a one-line note on stderr unless `quiet`.
+pub fn worker_threads(requested: Option<usize>, quiet: bool) -> usize {
+    let cpus = logical_cpus();
+    match requested {
+        None | Some(0) => default_threads(),
+        Some(n) if n > cpus => {
+            if !quiet {
+                eprintln!(
+                    "note: --threads {n} is more than the {cpus} logical CPUs of this machine; running {cpus} threads"
+                );
+            }
+            cpus
+        }
+        Some(n) => n,
+    }
+}
+
+/// The logical CPUs this process may run on (1 when unknown).
+pub fn logical_cpus() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
 /// Default thread count: `SLURM_CPUS_PER_TASK` when set, else all cores.
 pub fn default_threads() -> usize {
     std::env::var("SLURM_CPUS_PER_TASK")
@@ -467,7 +491,7 @@ pub fn run_loaded(
         );
     }
     let opts = RunOptions {
-        threads: threads.unwrap_or_else(default_threads),
+        threads: worker_threads(threads, quiet),
         quiet,
         records: dir.jobs(),
         timings: dir.timings(),
