@@ -1,20 +1,5 @@
-//! Responses of one passage: peaks (the summary) and, on request, time histories.
-//!
-//! * Per span: mid-span deflection w(a + L/2) = Σ φ_j q_j (positive down) and acceleration;
-//!   deck acceleration, max |ẅ| over `deck_points` interior points of the span, with all
-//!   modes and with the modes up to the EN 1990 A2.4.4.2.1 cutoff (max(30 Hz, 1.5 f₁, f₃) by
-//!   default); the rotations at its two supports θ = Σ φ_j′ q_j.
-//! * DAF of a span = max_t of its mid-span deflection / max over train positions of the
-//!   static one under the same axle loads, with the same modes (paper Eq. 25; → 1 as v → 0).
-//!   The top-level DAF, deflection and deck accelerations are the maxima over the spans.
-//! * Per car: body bounce z₀ and pitch θ₀, their accelerations and peaks. The peaks are taken
-//!   over the car's time on the bridge (from its first axle entering the span to its last axle
-//!   leaving it), the window of the comfort r.m.s. values too; the peak acceleration over the
-//!   whole run (approach and tail included) is reported apart (`…_whole_run_…`).
-//! * Contact forces N_k = R_k − m_w z̈_w + k₁(e_kᵀx − z_w) + c₁(e_kᵀẋ − ż_w), their minimum and
-//!   whether any went below zero (the model assumes permanent contact).
-
-use serde::{Deserialize, Serialize};
+//! The one-job recorder: the modal projections of each step, the peaks with their time and
+//! place, the comfort meters and the history rows of one passage.
 
 use crate::error::SolveError;
 use crate::model::kinematics::{dot, wheel_motion, Kinematics};
@@ -22,168 +7,7 @@ use crate::model::Model;
 use crate::numeric::simd::{self, Baseline, Lanes};
 use crate::observe::comfort::{self, ComfortLevels, Meter};
 
-/// Peaks of one car, over its time on the bridge (first axle in → last axle out) unless named
-/// `whole_run`.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct CarPeaks {
-    /// max |z̈₀| on the bridge \[m/s²\].
-    pub max_body_accel_m_s2: f64,
-    /// max |θ̈₀| on the bridge \[rad/s²\].
-    pub max_body_pitch_accel_rad_s2: f64,
-    /// max |z₀| on the bridge \[m\].
-    pub max_body_displacement_m: f64,
-    /// max |θ₀| on the bridge \[rad\].
-    pub max_body_pitch_rad: f64,
-    /// max |z̈₀| over the whole run (approach, bridge, tail) \[m/s²\].
-    pub max_body_accel_whole_run_m_s2: f64,
-    /// max |θ̈₀| over the whole run \[rad/s²\].
-    pub max_body_pitch_accel_whole_run_rad_s2: f64,
-    /// r.m.s. of z̈₀ while the car is on the span \[m/s²\].
-    pub body_accel_rms_m_s2: f64,
-    /// Sperling W_z of z̈₀ while the car is on the span.
-    pub sperling_wz: f64,
-    /// ISO 2631-1 W_k-weighted r.m.s. of z̈₀ while the car is on the span \[m/s²\].
-    pub iso2631_wk_rms_m_s2: f64,
-}
-
-/// Peaks of one span (`spans` in the summary).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct SpanPeaks {
-    /// Left support, from the bridge's left end \[m\].
-    pub start_m: f64,
-    pub length_m: f64,
-    /// max_t of the mid-span deflection \[m\], positive down, and its reported time \[s\].
-    pub max_midspan_deflection_m: f64,
-    pub time_of_max_deflection_s: f64,
-    /// Largest static mid-span deflection under the same axle loads, same modes \[m\].
-    pub static_midspan_deflection_m: f64,
-    /// max / static mid-span deflection.
-    pub daf: f64,
-    /// max |ẅ| at mid-span, all modes \[m/s²\], and its reported time \[s\].
-    pub max_midspan_accel_m_s2: f64,
-    pub time_of_max_midspan_accel_s: f64,
-    /// max over the span's deck points of |ẅ|, all modes \[m/s²\].
-    pub max_deck_accel_m_s2: f64,
-    /// max over the span's deck points of |ẅ|, modes up to `deck_accel_cutoff_hz` \[m/s²\].
-    pub max_deck_accel_en1990_m_s2: f64,
-    pub deck_accel_cutoff_hz: f64,
-    /// Reported time \[s\] and position \[m, from the bridge's left end\] of that maximum.
-    pub time_of_max_deck_accel_en1990_s: f64,
-    pub position_of_max_deck_accel_en1990_m: f64,
-    /// max |rotation| at the left and at the right support of the span \[rad\].
-    pub max_left_end_rotation_rad: f64,
-    pub max_right_end_rotation_rad: f64,
-    /// The larger of the two \[rad\].
-    pub max_end_rotation_rad: f64,
-}
-
-/// The summary of one passage (`summary.json`). Fields added later read as their defaults
-/// from older records.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct Summary {
-    /// Dynamic amplification factor of the mid-span deflection.
-    pub daf: f64,
-    /// max_t w(L/2, t) \[m\], positive down.
-    pub max_midspan_deflection_m: f64,
-    /// Reported time of that maximum \[s\] (t = 0: first axle at the left support).
-    pub time_of_max_deflection_s: f64,
-    /// Largest static mid-span deflection under the same axle loads \[m\].
-    pub static_midspan_deflection_m: f64,
-    /// max |ẅ(L/2)| with all modes \[m/s²\].
-    pub max_midspan_accel_m_s2: f64,
-    /// max over the deck points of |ẅ| with all modes \[m/s²\].
-    pub max_deck_accel_m_s2: f64,
-    /// max over the deck points of |ẅ| with the modes up to `deck_accel_cutoff_hz` \[m/s²\].
-    pub max_deck_accel_en1990_m_s2: f64,
-    /// Cutoff of the EN 1990 deck acceleration \[Hz\].
-    pub deck_accel_cutoff_hz: f64,
-    /// Max over cars of the body's peak |vertical acceleration| while the car is on the bridge
-    /// (for a sprung mass, the mass's) \[m/s²\].
-    pub max_car_body_accel_m_s2: f64,
-    /// Max over cars of the body's peak |pitch acceleration| on the bridge \[rad/s²\].
-    pub max_car_body_pitch_accel_rad_s2: f64,
-    /// Max over cars of the body's peak |vertical acceleration| over the whole run (the rough
-    /// approach and the tail included) \[m/s²\].
-    pub max_car_body_accel_whole_run_m_s2: f64,
-    /// Max over cars of the body's peak |pitch acceleration| over the whole run \[rad/s²\].
-    pub max_car_body_pitch_accel_whole_run_rad_s2: f64,
-    /// Max over cars of the r.m.s. body acceleration on the span \[m/s²\].
-    pub car_body_accel_rms_m_s2: f64,
-    /// Max over cars of the Sperling ride index W_z (r.m.s. form).
-    pub sperling_wz: f64,
-    /// Max over cars of the ISO 2631-1 W_k-weighted r.m.s. body acceleration \[m/s²\].
-    pub iso2631_wk_rms_m_s2: f64,
-    /// Comfort levels these values fall in.
-    pub comfort: ComfortLevels,
-    /// Smallest contact force of any wheel \[N\].
-    pub min_contact_force_n: f64,
-    /// Largest contact force of any wheel \[N\].
-    pub max_contact_force_n: f64,
-    /// Any contact force below zero.
-    pub contact_loss: bool,
-    /// First bending frequency f₁ \[Hz\].
-    pub first_frequency_hz: f64,
-    /// Critical speeds v_cr,k = d f₁/k, k = 1…4 \[m/s\] (empty without a car period).
-    pub critical_speeds_m_s: Vec<f64>,
-    /// Time steps taken (including event sub-steps).
-    pub steps: usize,
-    /// Simulated duration \[s\].
-    pub duration_s: f64,
-    /// Per-car peaks, one per car body front to rear (a 10-DOF car, each body of an
-    /// articulated set, a sprung mass; moving loads have none).
-    pub cars: Vec<CarPeaks>,
-    /// Reported time of the largest |mid-span acceleration| \[s\].
-    pub time_of_max_midspan_accel_s: f64,
-    /// Reported time of the largest EN 1990 deck acceleration \[s\] and the deck point where it
-    /// occurs, from the left support \[m\].
-    pub time_of_max_deck_accel_en1990_s: f64,
-    pub position_of_max_deck_accel_en1990_m: f64,
-    /// Reported time of the largest car-body acceleration on the bridge \[s\] and the car (1 = the
-    /// first) it occurs in.
-    pub time_of_max_car_body_accel_s: f64,
-    pub car_of_max_car_body_accel: usize,
-    /// Reported time of the smallest contact force \[s\] and its wheel (1 = the first axle).
-    pub time_of_min_contact_force_s: f64,
-    pub wheel_of_min_contact_force: usize,
-    /// Axle positions behind the first axle, front to rear \[m\].
-    pub axle_positions_m: Vec<f64>,
-    /// Static load of each axle, front to rear \[N\].
-    pub static_axle_loads_n: Vec<f64>,
-    /// Natural frequency of every mode, in mode order \[Hz\] (a series: span by span).
-    pub modes_hz: Vec<f64>,
-    /// Per span, from the left end.
-    pub spans: Vec<SpanPeaks>,
-    /// The span (1 = the first) of the top-level `daf`, `max_midspan_deflection_m` and
-    /// `max_deck_accel_en1990_m_s2`.
-    pub span_of_max_daf: usize,
-    pub span_of_max_midspan_deflection: usize,
-    pub span_of_max_deck_accel_en1990: usize,
-    /// max |rotation| at any support of any span \[rad\] (EN 1990 A2.4.4.3.2).
-    pub max_end_rotation_rad: f64,
-}
-
-/// Time histories at the nominal steps (`history.csv`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct History {
-    pub columns: Vec<String>,
-    /// Row-major values, `columns.len()` per row.
-    pub data: Vec<f64>,
-}
-
-impl History {
-    pub fn rows(&self) -> usize {
-        self.data.len() / self.columns.len().max(1)
-    }
-    /// Column by name.
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let c = self.columns.iter().position(|x| x == name)?;
-        let w = self.columns.len();
-        Some(self.data.iter().skip(c).step_by(w).copied().collect())
-    }
-}
+use super::summary::{CarPeaks, History, SpanPeaks, Summary};
 
 /// Contact forces N_k = R_k − m_w z̈_w + k₁(e_kᵀx − z_w) + c₁(e_kᵀẋ − ż_w) of every wheel
 /// from the full state (u, u̇, ü) at the configuration `kin`.
@@ -277,7 +101,7 @@ impl<'a> Strided<'a> {
 }
 
 /// What the recorder reads of one span of a bridge of several: rows over the span's modes.
-struct SpanObs {
+pub(super) struct SpanObs {
     modes: std::ops::Range<usize>,
     mid: Vec<f64>,
     /// Per deck point: φ over the span's modes, and the same zeroed outside the EN 1990 band.
@@ -298,25 +122,25 @@ pub struct Recorder {
     /// φ_j(L − x) = (−1)^(j+1) φ_j(x), one pass gives x_r and, when `deck_mirror\[r\]`, the
     /// point L − x_r as well.
     deck_phi: Vec<f64>,
-    deck_mirror: Vec<bool>,
+    pub(super) deck_mirror: Vec<bool>,
     /// Position of each deck row and of its mirror point \[m\].
-    deck_x: Vec<[f64; 2]>,
+    pub(super) deck_x: Vec<[f64; 2]>,
     deck_modes: usize,
     /// One span: φ′_j(0) = jπ/L (the end rotations; φ′_j(L) = (−1)^j φ′_j(0), j = 1, 2, …).
     end_dphi: Vec<f64>,
     /// Several spans: the observation rows of each.
-    spans: Vec<SpanObs>,
+    pub(super) spans: Vec<SpanObs>,
     /// (deflection, acceleration) at each span's middle at the last observed instant.
     span_now: Vec<f64>,
-    has_cars: bool,
-    history: Option<History>,
-    fail_on_contact_loss: bool,
+    pub(super) has_cars: bool,
+    pub(super) history: Option<History>,
+    pub(super) fail_on_contact_loss: bool,
     /// Contact forces of the last observed instant.
     pub contact_n: Vec<f64>,
     /// Per car: (Sperling meter, W_k meter, unweighted meter, window \[t_in, t_out\] in t_sim).
-    meters: Vec<(Meter, Meter, Meter, f64, f64)>,
+    pub(super) meters: Vec<(Meter, Meter, Meter, f64, f64)>,
     /// State indices of each car body's bounce and pitch.
-    body_dofs: Vec<(usize, Option<usize>)>,
+    pub(super) body_dofs: Vec<(usize, Option<usize>)>,
     /// Scratch for the projections of one instant ([`Recorder::project`]).
     proj: Vec<f64>,
     /// The comfort meters are fed by the batched integration (four jobs at a time), which
@@ -997,262 +821,5 @@ impl Recorder {
             iso2631_level: comfort::iso2631_level(s.iso2631_wk_rms_m_s2).to_string(),
         };
         (self.summary, self.history)
-    }
-}
-
-/// Four lanes of one quantity (the batched integration's jobs).
-type Lv = [f64; 4];
-
-/// `raise` lane by lane: where v > peak, peak ← v and time ← t.
-#[inline(always)]
-fn raise_lanes<L: Lanes>(l: L, peak: &mut Lv, time: &mut Lv, v: L::V, t: L::V) {
-    let p = l.load(peak);
-    l.store(l.select_gt(v, p, t, l.load(time)), time);
-    l.store(l.select_gt(v, p, v, p), peak);
-}
-
-/// `raise` with a place, lane by lane: where v > peak, peak ← v, time ← t and place ← x.
-#[inline(always)]
-fn raise_at<L: Lanes>(l: L, [peak, time, place]: [&mut Lv; 3], v: L::V, t: L::V, x: L::V) {
-    let p = l.load(peak);
-    l.store(l.select_gt(v, p, t, l.load(time)), time);
-    l.store(l.select_gt(v, p, x, l.load(place)), place);
-    l.store(l.select_gt(v, p, v, p), peak);
-}
-
-/// The same for a least value: where v < least, least ← v, time ← t and place ← x.
-#[inline(always)]
-fn lower_at<L: Lanes>(l: L, [least, time, place]: [&mut Lv; 3], v: L::V, t: L::V, x: L::V) {
-    let p = l.load(least);
-    l.store(l.select_gt(p, v, t, l.load(time)), time);
-    l.store(l.select_gt(p, v, x, l.load(place)), place);
-    l.store(l.select_gt(p, v, v, p), least);
-}
-
-/// `peak = peak.max(v)` lane by lane.
-#[inline(always)]
-fn max_into<L: Lanes>(l: L, peak: &mut Lv, v: L::V) {
-    l.store(l.max(l.load(peak), v), peak);
-}
-
-/// The peaks [`Recorder::observe_projected`] updates, for four jobs in vectors (lane l for job
-/// l): a single span and no history, the batched integration's common case. Each update is
-/// the scalar one lane by lane (the same comparisons on the same values, a maximum of
-/// non-negative numbers, the first wheel of the least force), so every job's summary gets the
-/// bits the scalar update gives (`tests/batch.rs`).
-#[derive(Debug, Clone)]
-pub(crate) struct PeaksLanes {
-    /// Mid-span deflection and acceleration: (peak, time) each.
-    w: [Lv; 2],
-    am: [Lv; 2],
-    /// Deck, EN 1990 band: (peak, time, place); all modes: peak.
-    band: [Lv; 3],
-    all: Lv,
-    /// End rotations, left and right.
-    rot: [Lv; 2],
-    /// Per car: whole-run acceleration and pitch acceleration, then on the bridge
-    /// displacement, pitch, acceleration, pitch acceleration.
-    cars: Vec<[Lv; 6]>,
-    /// The train: whole-run acceleration and pitch acceleration, on the bridge acceleration,
-    /// its time, its car (1-based), pitch acceleration.
-    train: [Lv; 6],
-    /// Contact: least force, its time, its wheel (1-based), largest force.
-    contact: [Lv; 4],
-    loss: [bool; 4],
-}
-
-impl PeaksLanes {
-    /// Whether a recorder's peaks can be kept in lanes: one span, no history.
-    pub(crate) fn applies(rec: &Recorder) -> bool {
-        rec.spans.is_empty() && rec.history.is_none()
-    }
-
-    /// The peaks so far of four recorders (of one model).
-    pub(crate) fn new(recs: [&Recorder; 4]) -> PeaksLanes {
-        let s = recs.map(|r| &r.summary);
-        let lanes = |f: &dyn Fn(&Summary) -> f64| [f(s[0]), f(s[1]), f(s[2]), f(s[3])];
-        let nc = s[0].cars.len();
-        PeaksLanes {
-            w: [
-                lanes(&|s| s.max_midspan_deflection_m),
-                lanes(&|s| s.time_of_max_deflection_s),
-            ],
-            am: [
-                lanes(&|s| s.max_midspan_accel_m_s2),
-                lanes(&|s| s.time_of_max_midspan_accel_s),
-            ],
-            band: [
-                lanes(&|s| s.max_deck_accel_en1990_m_s2),
-                lanes(&|s| s.time_of_max_deck_accel_en1990_s),
-                lanes(&|s| s.position_of_max_deck_accel_en1990_m),
-            ],
-            all: lanes(&|s| s.max_deck_accel_m_s2),
-            rot: [
-                lanes(&|s| s.spans[0].max_left_end_rotation_rad),
-                lanes(&|s| s.spans[0].max_right_end_rotation_rad),
-            ],
-            cars: (0..nc)
-                .map(|c| {
-                    [
-                        lanes(&|s| s.cars[c].max_body_accel_whole_run_m_s2),
-                        lanes(&|s| s.cars[c].max_body_pitch_accel_whole_run_rad_s2),
-                        lanes(&|s| s.cars[c].max_body_displacement_m),
-                        lanes(&|s| s.cars[c].max_body_pitch_rad),
-                        lanes(&|s| s.cars[c].max_body_accel_m_s2),
-                        lanes(&|s| s.cars[c].max_body_pitch_accel_rad_s2),
-                    ]
-                })
-                .collect(),
-            train: [
-                lanes(&|s| s.max_car_body_accel_whole_run_m_s2),
-                lanes(&|s| s.max_car_body_pitch_accel_whole_run_rad_s2),
-                lanes(&|s| s.max_car_body_accel_m_s2),
-                lanes(&|s| s.time_of_max_car_body_accel_s),
-                lanes(&|s| s.car_of_max_car_body_accel as f64),
-                lanes(&|s| s.max_car_body_pitch_accel_rad_s2),
-            ],
-            contact: [
-                lanes(&|s| s.min_contact_force_n),
-                lanes(&|s| s.time_of_min_contact_force_s),
-                lanes(&|s| s.wheel_of_min_contact_force as f64),
-                lanes(&|s| s.max_contact_force_n),
-            ],
-            loss: s.map(|s| s.contact_loss),
-        }
-    }
-
-    /// Lane `i`'s peaks into `rec`'s summary.
-    pub(crate) fn store(&self, i: usize, rec: &mut Recorder) {
-        let s = &mut rec.summary;
-        (s.max_midspan_deflection_m, s.time_of_max_deflection_s) = (self.w[0][i], self.w[1][i]);
-        (s.max_midspan_accel_m_s2, s.time_of_max_midspan_accel_s) = (self.am[0][i], self.am[1][i]);
-        s.max_deck_accel_en1990_m_s2 = self.band[0][i];
-        s.time_of_max_deck_accel_en1990_s = self.band[1][i];
-        s.position_of_max_deck_accel_en1990_m = self.band[2][i];
-        s.max_deck_accel_m_s2 = self.all[i];
-        s.spans[0].max_left_end_rotation_rad = self.rot[0][i];
-        s.spans[0].max_right_end_rotation_rad = self.rot[1][i];
-        for (p, c) in s.cars.iter_mut().zip(&self.cars) {
-            p.max_body_accel_whole_run_m_s2 = c[0][i];
-            p.max_body_pitch_accel_whole_run_rad_s2 = c[1][i];
-            p.max_body_displacement_m = c[2][i];
-            p.max_body_pitch_rad = c[3][i];
-            p.max_body_accel_m_s2 = c[4][i];
-            p.max_body_pitch_accel_rad_s2 = c[5][i];
-        }
-        s.max_car_body_accel_whole_run_m_s2 = self.train[0][i];
-        s.max_car_body_pitch_accel_whole_run_rad_s2 = self.train[1][i];
-        s.max_car_body_accel_m_s2 = self.train[2][i];
-        s.time_of_max_car_body_accel_s = self.train[3][i];
-        s.car_of_max_car_body_accel = self.train[4][i] as usize;
-        s.max_car_body_pitch_accel_rad_s2 = self.train[5][i];
-        s.min_contact_force_n = self.contact[0][i];
-        s.time_of_min_contact_force_s = self.contact[1][i];
-        s.wheel_of_min_contact_force = self.contact[2][i] as usize;
-        s.max_contact_force_n = self.contact[3][i];
-        s.contact_loss = self.loss[i];
-    }
-
-    /// [`Recorder::observe_projected`] of four jobs (`rec`: any of their recorders, for the
-    /// model's layout): `u`, `a` the states, `contact` the forces, `proj` the projections, lane
-    /// l for job l. Returns each living lane's failure (contact loss when asked to fail on it).
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    pub(crate) fn observe<L: Lanes>(
-        &mut self,
-        l: L,
-        rec: &Recorder,
-        t_sim: f64,
-        t_rep: f64,
-        u: &[Lv],
-        a: &[Lv],
-        contact: &[Lv],
-        proj: &[Lv],
-        alive: [bool; 4],
-    ) -> [Option<SolveError>; 4] {
-        let t = l.splat(t_rep);
-        let [w, wt] = &mut self.w;
-        raise_lanes(l, w, wt, l.load(&proj[0]), t);
-        let [am, amt] = &mut self.am;
-        raise_lanes(l, am, amt, l.abs(l.load(&proj[1])), t);
-        // the deck rows: this instant's largest band value (the first place that has it) and
-        // all-modes value
-        let mut at = 2;
-        let (mut bmax, mut bat, mut amax) = (l.zero(), l.zero(), l.zero());
-        for (&paired, xs) in rec.deck_mirror.iter().zip(&rec.deck_x) {
-            let k = if paired { 2 } else { 1 };
-            for r in 0..k {
-                let b = l.abs(l.load(&proj[at + r]));
-                let x = l.abs(l.load(&proj[at + 2 + r]));
-                bat = l.select_gt(b, bmax, l.splat(xs[r]), bat);
-                bmax = l.select_gt(b, bmax, b, bmax);
-                amax = l.max(amax, x);
-            }
-            at += 4;
-        }
-        let [peak, time, place] = &mut self.band;
-        raise_at(l, [peak, time, place], bmax, t, bat);
-        max_into(l, &mut self.all, amax);
-        max_into(l, &mut self.rot[0], l.abs(l.load(&proj[at])));
-        max_into(l, &mut self.rot[1], l.abs(l.load(&proj[at + 1])));
-        if rec.has_cars {
-            for (c, peaks) in self.cars.iter_mut().enumerate() {
-                let (o, op) = rec.body_dofs[c];
-                let acc = l.abs(l.load(&a[o]));
-                let pitch_acc = match op {
-                    Some(p) => l.abs(l.load(&a[p])),
-                    None => l.zero(),
-                };
-                max_into(l, &mut peaks[0], acc);
-                max_into(l, &mut peaks[1], pitch_acc);
-                max_into(l, &mut self.train[0], acc);
-                max_into(l, &mut self.train[1], pitch_acc);
-                let (t_in, t_out) = (rec.meters[c].3, rec.meters[c].4);
-                if t_sim < t_in - 1e-12 || t_sim > t_out + 1e-12 {
-                    continue;
-                }
-                max_into(l, &mut peaks[2], l.abs(l.load(&u[o])));
-                let pitch = match op {
-                    Some(p) => l.abs(l.load(&u[p])),
-                    None => l.zero(),
-                };
-                max_into(l, &mut peaks[3], pitch);
-                max_into(l, &mut peaks[4], acc);
-                max_into(l, &mut peaks[5], pitch_acc);
-                let [_, _, peak, time, car, _] = &mut self.train;
-                raise_at(l, [peak, time, car], acc, t, l.splat((c + 1) as f64));
-                max_into(l, &mut self.train[5], pitch_acc);
-            }
-        }
-        // contact forces: the least (its first wheel) and the largest
-        let (mut lo, mut hi) = (l.splat(f64::INFINITY), l.splat(f64::NEG_INFINITY));
-        let mut wheel = l.zero();
-        for (k, f) in contact.iter().enumerate() {
-            let f = l.load(f);
-            wheel = l.select_gt(lo, f, l.splat((k + 1) as f64), wheel);
-            lo = l.min(lo, f);
-            hi = l.max(hi, f);
-        }
-        let [least, time, place, _] = &mut self.contact;
-        lower_at(l, [least, time, place], lo, t, wheel);
-        max_into(l, &mut self.contact[3], hi);
-        let mut out = [None, None, None, None];
-        let lo = l.to_array(lo);
-        for i in 0..4 {
-            if !alive[i] || lo[i] >= 0.0 {
-                continue;
-            }
-            if !self.loss[i] && rec.fail_on_contact_loss {
-                let k = contact.iter().position(|f| f[i] < 0.0).unwrap_or(0);
-                out[i] = Some(SolveError::ContactLoss {
-                    wheel: k + 1,
-                    force_n: contact[k][i],
-                    time_s: t_rep,
-                });
-                continue;
-            }
-            self.loss[i] = true;
-        }
-        out
     }
 }

@@ -1,347 +1,43 @@
-//! Batched integration: several passages that differ only in their random rail irregularity,
-//! integrated in lock-step (`docs/performance.md`, "Batched integration").
-//!
-//! With the wheels always on the rail, the coupled matrices of a step depend on the wheel
-//! positions, the speed, the bridge, the train and the step size — not on the rail, which
-//! enters the right-hand side only. Jobs whose resolved parameters are equal but for the
-//! roughness ([`shared_part`]) have the same model, the same event times and so the same steps:
-//! the mode shapes at the wheels, the vehicle factorisations, the coupling rows, the capacitance
-//! matrix and its LU are computed once per step for all of them.
-//!
-//! The system is linear in the rail, and a class's profile is √A times its unit profile (the
-//! same phases with the spectrum's level A = 1, [`unit_profile`]). A batch integrates one base
-//! passage (static loads, defects, no random roughness) and one passage per distinct unit
-//! profile (the roughness alone); a rough job is base + √A × unit — its contact forces, the state
-//! entries its recorder reads, its modal projections — and a job without roughness is the base
-//! passage. The classes of one sample share one unit passage.
-//!
-//! The passages run four to a vector (AVX2 or SSE2 lanes), each lane doing exactly the IEEE
-//! operations of the unbatched step in the same order (the kernel's four accumulators, its
-//! matrix-vector chains; where the unbatched step skips work on a condition that differs between
-//! lanes, the lanes that skip it keep their values exactly). The jobs are observed four to a
-//! vector too: the combination, the comfort filters and the peaks (compare and blend). A job's
-//! result is therefore a function of its parameters alone, the same bits whatever its batch, its
-//! companions or its lane; a job without roughness equals the unbatched solver bit for bit, a
-//! rough one within rounding (`tests/batch.rs`).
-//!
-//! A passage that fails (a non-finite state, a singular solve of its own right-hand side) fails
-//! the jobs made of it; a job that loses contact when asked to fail on it leaves alone; the
-//! others go on. A shared factorisation that fails fails every job, as it would alone.
+//! The batched step loop: the Newmark step of every lane in lock-step (the stages of
+//! [`crate::solve::newmark`] and [`crate::solve::structured`], lane by lane).
 
 use crate::error::SolveError;
-use crate::input::params::{Params, RandomParams, Roughness, Spectrum, TrackParams};
 use crate::model::kinematics::Kinematics;
-use crate::model::track::{eval_lanes, Side, Track};
+use crate::model::track::{eval_lanes, Side};
 use crate::model::Model;
 use crate::numeric::simd::{ldot, Lanes};
 use crate::numeric::small_lu::solve_small;
 use crate::observe::comfort::MeterLanes;
-use crate::observe::response::{PeaksLanes, Recorder, Strided};
-use crate::solve::driver::Outcome;
+use crate::observe::response::PeaksLanes;
 use crate::solve::newmark::{Kernel, Schedule, Step};
 use crate::solve::structured::{CapPath, StructuredOn};
 
-/// Jobs per vector.
-pub const LANES: usize = 4;
-
-/// Four lanes of one quantity, lane l for job l of a group.
-type Lv = [f64; LANES];
-
-/// The part of resolved parameters that the jobs of a batch share: all but the random
-/// roughness (its class or spectrum, seed, harmonics, band, amplitude convention and fade-in
-/// enter the rail profile only, i.e. the right-hand side).
-pub fn shared_part(p: &Params) -> Params {
-    let mut q = p.clone();
-    q.track.roughness = Roughness::Smooth;
-    q
-}
-
-/// Why parameters cannot be integrated as one batch.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum BatchError {
-    /// Job `index` differs from job 0 in more than the roughness.
-    #[error("job {index} of the batch differs from job 0 in more than the random roughness")]
-    NotShared { index: usize },
-}
-
-/// One integrated passage of a batch: the base passage (static loads, defects, no random
-/// roughness) or the response to one unit random profile alone (no static loads, no defects).
-struct Lane {
-    track: Track,
-    flat: bool,
-    /// The static wheel loads act (the base passage).
-    gravity: bool,
-    error: Option<SolveError>,
-}
-
-/// Where a job's response comes from: the base passage itself (a job without random
-/// roughness), or the base passage plus `scale` times the response to the unit profile
-/// integrated in lane `lane` (a rough job: its profile is `scale` times that unit profile).
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Source {
-    Base,
-    Unit { lane: usize, scale: f64 },
-}
-
-/// One job of a batch: its source, its recorder, its fate.
-struct Job {
-    src: Source,
-    rec: Option<Recorder>,
-    error: Option<SolveError>,
-}
-
-/// The state of a group of [`LANES`] integrated passages, one [`Lv`] per quantity.
-struct Group {
-    /// Indices into the lanes of the batch (None: padding).
-    jobs: [Option<usize>; LANES],
-    /// Lanes still integrating.
-    alive: [bool; LANES],
-    /// 1 where the static loads act, 0 where not.
-    gravity: Lv,
-    u: Vec<Lv>,
-    ud: Vec<Lv>,
-    a: Vec<Lv>,
-    ut: Vec<Lv>,
-    vt: Vec<Lv>,
-    b: Vec<Lv>,
-    y: Vec<Lv>,
-    yx: Vec<Lv>,
-    s: Vec<Lv>,
-    n_known: Vec<Lv>,
-    contact: Vec<Lv>,
-    /// (r, r′, r″) under every wheel.
-    rail: Vec<[Lv; 3]>,
-    /// Units at rest in every lane (their rows are zero this step).
-    idle: Vec<bool>,
-    /// When the lanes of the group that have a random profile have it on one grid: the lane
-    /// whose profile each vector lane reads (None: no profile, a zero rail; padding reads the
-    /// first profile), for the rail in vectors, their table cells interleaved lane by lane,
-    /// and 1 where the lane has the defects.
-    grid: Option<[Option<usize>; LANES]>,
-    cells: Vec<[Lv; 6]>,
-    defect_mask: Lv,
-    /// The recorders' modal projections of the current instant.
-    proj: Vec<Lv>,
-}
-
-/// How an observed group's states come from the integrated passages (the same operations in
-/// every case: base, or base + scale × unit, lane by lane).
-#[derive(Debug, Clone, Copy)]
-enum Combine {
-    /// Every lane rough, its unit passage in lane i of integration group k: whole vectors.
-    Aligned(usize),
-    /// Every lane rough (padding reads lane 0's passage): unit values gathered
-    /// (integration group, lane) into a vector.
-    Gather([(usize, usize); LANES]),
-    /// Some lane is the base passage itself: lane by lane.
-    Mixed,
-}
-
-/// Four jobs of a batch observed together: their combined state (only the entries the
-/// recorders read), contact forces, projections and comfort meters.
-struct ObsGroup {
-    /// Indices into the jobs of the batch (None: padding).
-    jobs: [Option<usize>; LANES],
-    alive: [bool; LANES],
-    /// How the lanes' states are combined from the passages.
-    combine: Combine,
-    scale: Lv,
-    u: Vec<Lv>,
-    a: Vec<Lv>,
-    contact: Vec<Lv>,
-    /// The recorders' modal projections of the current instant.
-    proj: Vec<Lv>,
-    /// The comfort meters of every car (Sperling, W_k, unweighted), four jobs each.
-    meters: Vec<[MeterLanes; 3]>,
-    /// The peaks in vectors (one span, no history), else None: each job's recorder.
-    peaks: Option<PeaksLanes>,
-}
-
-impl Group {
-    fn new(model: &Model, jobs: [Option<usize>; LANES]) -> Group {
-        let (nd, n, nw) = (model.dofs(), model.modes(), model.train.wheels.len());
-        let z = [0.0; LANES];
-        Group {
-            jobs,
-            alive: jobs.map(|j| j.is_some()),
-            gravity: z,
-            u: vec![z; nd],
-            ud: vec![z; nd],
-            a: vec![z; nd],
-            ut: vec![z; nd],
-            vt: vec![z; nd],
-            b: vec![z; nd],
-            y: vec![z; n],
-            yx: vec![z; model.train.dofs()],
-            s: vec![z; nw],
-            n_known: vec![z; nw],
-            contact: vec![z; nw],
-            rail: vec![[z; 3]; nw],
-            idle: vec![false; model.train.units.len()],
-            grid: None,
-            cells: Vec::new(),
-            defect_mask: z,
-            proj: Vec::new(),
-        }
-    }
-}
-
-/// A random profile's unit profile (the same phases, band, harmonics, convention and fade-in
-/// with the spectrum's level A set to 1) and the factor √A that scales it to the profile: the
-/// harmonic amplitudes √(c A S₁(n_k) Δn) are √A times those of the unit spectrum S₁.
-pub fn unit_profile(r: &RandomParams) -> (RandomParams, f64) {
-    let mut unit = r.clone();
-    let level = match &mut unit.spectrum {
-        Spectrum::Fryba { a, .. } => std::mem::replace(a, 1.0),
-        Spectrum::FraUs { av_cm2_rad_m } => std::mem::replace(av_cm2_rad_m, 1.0),
-    };
-    (unit, level.sqrt())
-}
-
-/// Integrate passages that differ only in their roughness as one batch (see module docs):
-/// one outcome per job, in order. A job without random roughness equals
-/// [`crate::solve::simulate_with`] on its parameters bit for bit; a rough job is the base passage
-/// plus √A times the response to its unit profile ([`unit_profile`]), which equals
-/// [`crate::solve::simulate_with`] within rounding (≤ 1e-12 relative, `tests/batch.rs`) and does
-/// not depend on the batch. `history[i]` asks for job i's time histories.
-pub fn simulate_batch(
-    params: &[Params],
-    history: &[bool],
-) -> Result<Vec<Result<Outcome, SolveError>>, BatchError> {
-    let Some(first) = params.first() else {
-        return Ok(Vec::new());
-    };
-    let shared = shared_part(first);
-    if let Some(index) = params.iter().position(|p| shared_part(p) != shared) {
-        return Err(BatchError::NotShared { index });
-    }
-    let keep = |i: usize| history.get(i).copied().unwrap_or(false);
-    let model = Model::new(&shared);
-    if model.speed_m_s == 0.0 {
-        // at rest the rail does not enter: each job is the static passage
-        return Ok((0..params.len())
-            .map(|i| {
-                crate::solve::simulate_model(&model, keep(i), crate::solve::Method::Structured)
-            })
-            .collect());
-    }
-    // one lane per distinct unit profile, in order of first use, then the base passage
-    let mut units: Vec<RandomParams> = Vec::new();
-    let mut jobs: Vec<Job> = params
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let src = match p.track.roughness.random() {
-                None => Source::Base,
-                Some(r) => {
-                    let (unit, scale) = unit_profile(r);
-                    let lane = units.iter().position(|u| *u == unit).unwrap_or_else(|| {
-                        units.push(unit);
-                        units.len() - 1
-                    });
-                    Source::Unit { lane, scale }
-                }
-            };
-            Job {
-                src,
-                rec: Some(Recorder::new(&model, keep(i))),
-                error: None,
-            }
-        })
-        .collect();
-    let mut lanes: Vec<Lane> = units
-        .into_iter()
-        .map(|unit| {
-            let track = model.track_of(&TrackParams {
-                roughness: Roughness::Random(unit),
-                defects: Vec::new(),
-                ..shared.track.clone()
-            });
-            Lane {
-                flat: false,
-                track,
-                gravity: false,
-                error: None,
-            }
-        })
-        .collect();
-    let base = model.track_of(&shared.track);
-    lanes.push(Lane {
-        flat: base.defects.is_empty(),
-        track: base,
-        gravity: true,
-        error: None,
-    });
-    let static_max = crate::model::statics::static_max_midspans(&model);
-    let steps = integrate_fastest(&model, &mut lanes, &mut jobs);
-    let base = lanes.len() - 1;
-    Ok(jobs
-        .into_iter()
-        .map(|job| {
-            // the job's own failure, else that of a passage it is made of
-            let lane_error = match job.src {
-                Source::Base => lanes[base].error.clone(),
-                Source::Unit { lane, .. } => lanes[lane]
-                    .error
-                    .clone()
-                    .or_else(|| lanes[base].error.clone()),
-            };
-            match job.error.or(lane_error) {
-                Some(e) => Err(e),
-                None => {
-                    let rec = job.rec.expect("a recorder while no error");
-                    let (summary, history) = rec.finish(&model, &static_max, steps);
-                    Ok(Outcome { summary, history })
-                }
-            }
-        })
-        .collect())
-}
-
-/// The batched step loop on the widest lanes the CPU has (as `crate::solve::driver::integrate_fastest`).
-fn integrate_fastest(model: &Model, lanes: &mut [Lane], jobs: &mut [Job]) -> usize {
-    #[cfg(target_arch = "x86_64")]
-    if let Some(avx) = crate::numeric::simd::Avx::detect() {
-        // SAFETY: the token proves the CPU has AVX2.
-        return unsafe { integrate_avx2(model, lanes, jobs, avx) };
-    }
-    integrate(
-        model,
-        lanes,
-        jobs,
-        crate::numeric::simd::Baseline::default(),
-    )
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn integrate_avx2(
-    model: &Model,
-    lanes: &mut [Lane],
-    jobs: &mut [Job],
-    avx: crate::numeric::simd::Avx,
-) -> usize {
-    integrate(model, lanes, jobs, avx)
-}
+use super::observe::*;
+use super::*;
 
 /// The shared state of a batch: the structured kernel's job-independent stages and the
 /// kinematics.
-struct Shared<L: Lanes> {
-    k: StructuredOn<L>,
-    kin: Kinematics,
+pub(super) struct Shared<L: Lanes> {
+    pub(super) k: StructuredOn<L>,
+    pub(super) kin: Kinematics,
 }
 
 /// Scratch for one lane's recorder: its contact forces and projections as plain slices.
-struct Scratch {
-    contact: Vec<f64>,
-    proj: Vec<f64>,
+pub(super) struct Scratch {
+    pub(super) contact: Vec<f64>,
+    pub(super) proj: Vec<f64>,
 }
 
 /// The time loop of `crate::solve::newmark::integrate_with`, every passage of `lanes` in lock-step,
 /// every job of `jobs` observed from them. Returns the number of steps; each job's recorder
 /// holds its peaks or its error.
 #[inline(always)]
-fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], jobs: &mut [Job], l: L) -> usize {
+pub(super) fn integrate<L: Lanes>(
+    model: &Model,
+    lanes: &mut [Lane],
+    jobs: &mut [Job],
+    l: L,
+) -> usize {
     let spec = &model.solver;
     let (beta, gamma) = (spec.newmark_beta, spec.newmark_gamma);
     let nd = model.dofs();
@@ -613,7 +309,7 @@ fn integrate<L: Lanes>(model: &Model, lanes: &mut [Lane], jobs: &mut [Job], l: L
 /// Take lane `i` of group `g` out of the batch with error `e` (the jobs made of it fail with
 /// it): its state is zeroed here; a later stage of the same step may write non-finite values
 /// into it, which no living lane reads.
-fn kill(g: &mut Group, lanes: &mut [Lane], i: usize, e: SolveError) {
+pub(super) fn kill(g: &mut Group, lanes: &mut [Lane], i: usize, e: SolveError) {
     g.alive[i] = false;
     if let Some(j) = g.jobs[i] {
         lanes[j].error.get_or_insert(e);
@@ -626,7 +322,7 @@ fn kill(g: &mut Group, lanes: &mut [Lane], i: usize, e: SolveError) {
 /// Accelerations from equilibrium at t just after an event (`equilibrate` of the unbatched
 /// loop) for every job.
 #[inline(always)]
-fn equilibrate<L: Lanes>(
+pub(super) fn equilibrate<L: Lanes>(
     l: L,
     model: &Model,
     sh: &mut Shared<L>,
@@ -648,7 +344,7 @@ fn equilibrate<L: Lanes>(
 /// The shared kinematics at t (positions, which wheels are on the bridge, mode shapes) and
 /// each job's rail under every wheel.
 #[inline(always)]
-fn update_kinematics<L: Lanes>(
+pub(super) fn update_kinematics<L: Lanes>(
     l: L,
     model: &Model,
     sh: &mut Shared<L>,
@@ -706,7 +402,7 @@ fn update_kinematics<L: Lanes>(
 /// predictors (`predicted`) or from the state (an equilibrium after an event), then the
 /// contact forces. The shared stages (coupling rows, capacitance matrix) run once.
 #[inline(always)]
-fn solve_all<L: Lanes>(
+pub(super) fn solve_all<L: Lanes>(
     l: L,
     model: &Model,
     sh: &mut Shared<L>,
@@ -749,7 +445,7 @@ fn solve_all<L: Lanes>(
 /// Which living lanes of `v` are zero: all of them, none, or some (the lanes that are not
 /// living count as either).
 #[derive(Clone, Copy)]
-enum Zeros {
+pub(super) enum Zeros {
     All,
     None,
     Some([bool; LANES]),
@@ -757,7 +453,7 @@ enum Zeros {
 
 /// Is `v` zero in every living lane?
 #[inline(always)]
-fn zero_where_alive(v: &Lv, alive: &[bool; LANES]) -> bool {
+pub(super) fn zero_where_alive(v: &Lv, alive: &[bool; LANES]) -> bool {
     // branch-free: four compares and ands
     ((v[0] == 0.0) | !alive[0])
         & ((v[1] == 0.0) | !alive[1])
@@ -766,7 +462,7 @@ fn zero_where_alive(v: &Lv, alive: &[bool; LANES]) -> bool {
 }
 
 #[inline(always)]
-fn zeros(v: &Lv, alive: &[bool; LANES]) -> Zeros {
+pub(super) fn zeros(v: &Lv, alive: &[bool; LANES]) -> Zeros {
     let z = [v[0] == 0.0, v[1] == 0.0, v[2] == 0.0, v[3] == 0.0];
     if (0..LANES).all(|i| z[i] || !alive[i]) {
         Zeros::All
@@ -780,7 +476,7 @@ fn zeros(v: &Lv, alive: &[bool; LANES]) -> Zeros {
 /// The five wheel sums of [`crate::model::kinematics`] (φ·q, φ·q̇, φ′·q, φ′·q̇, φ″·q) for every lane,
 /// each with [`ldot`]'s association, in one pass.
 #[inline(always)]
-fn wheel_sums<L: Lanes>(
+pub(super) fn wheel_sums<L: Lanes>(
     l: L,
     phi: &[f64],
     dphi: &[f64],
@@ -830,7 +526,13 @@ fn wheel_sums<L: Lanes>(
 /// `skip_zero` (`alive` given), living lanes whose a is zero are left untouched, as the
 /// unbatched step skips that update.
 #[inline(always)]
-fn laxpy<L: Lanes>(l: L, y: &mut [Lv], a: &Lv, x: &[f64], skip_zero: Option<&[bool; LANES]>) {
+pub(super) fn laxpy<L: Lanes>(
+    l: L,
+    y: &mut [Lv],
+    a: &Lv,
+    x: &[f64],
+    skip_zero: Option<&[bool; LANES]>,
+) {
     let z = skip_zero.map_or(Zeros::None, |alive| zeros(a, alive));
     match z {
         Zeros::All => {}
@@ -854,7 +556,7 @@ fn laxpy<L: Lanes>(l: L, y: &mut [Lv], a: &Lv, x: &[f64], skip_zero: Option<&[bo
 
 /// e_kᵀ x of an attachment for every lane (`crate::model::vehicle::Attach::dot`).
 #[inline(always)]
-fn attach_dot<L: Lanes>(l: L, e: &crate::model::vehicle::Attach, x: &[Lv]) -> L::V {
+pub(super) fn attach_dot<L: Lanes>(l: L, e: &crate::model::vehicle::Attach, x: &[Lv]) -> L::V {
     l.add(
         l.mul(l.splat(e.coef[0]), l.load(&x[e.dof[0]])),
         l.mul(l.splat(e.coef[1]), l.load(&x[e.dof[1]])),
@@ -864,7 +566,7 @@ fn attach_dot<L: Lanes>(l: L, e: &crate::model::vehicle::Attach, x: &[Lv]) -> L:
 /// y = A x for a column-major 6×6 A (a car), every lane, in registers (the chain of
 /// `structured::mv`: from zero, column by column).
 #[inline(always)]
-fn mv6<L: Lanes>(l: L, a: &[f64], x: &[Lv]) -> [L::V; 6] {
+pub(super) fn mv6<L: Lanes>(l: L, a: &[f64], x: &[Lv]) -> [L::V; 6] {
     let mut y = [l.zero(); 6];
     for (col, xj) in a.as_chunks::<6>().0.iter().zip(x).take(6) {
         let xv = l.load(xj);
@@ -877,7 +579,7 @@ fn mv6<L: Lanes>(l: L, a: &[f64], x: &[Lv]) -> [L::V; 6] {
 
 /// y ← y + A x for a column-major d×d A (d = y.len()), every lane, column by column.
 #[inline(always)]
-fn mv_add<L: Lanes>(l: L, a: &[f64], x: &[Lv], y: &mut [Lv]) {
+pub(super) fn mv_add<L: Lanes>(l: L, a: &[f64], x: &[Lv], y: &mut [Lv]) {
     let d = y.len();
     for (col, xj) in a.chunks_exact(d).zip(x) {
         let xv = l.load(xj);
@@ -890,7 +592,7 @@ fn mv_add<L: Lanes>(l: L, a: &[f64], x: &[Lv], y: &mut [Lv]) {
 /// The right-hand side of `StructuredOn::rhs` for every lane of `g`, from the predictors
 /// (`predicted`) or the state.
 #[inline(always)]
-fn rhs<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, predicted: bool) {
+pub(super) fn rhs<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, predicted: bool) {
     let n = model.modes();
     let v = model.speed_m_s;
     let br = &model.bridge;
@@ -1010,7 +712,7 @@ fn rhs<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, predicted: 
 
 /// Stage 1 for every lane: y_u = A_v,u⁻¹ b_x,u.
 #[inline(always)]
-fn eliminate_vehicles<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group) {
+pub(super) fn eliminate_vehicles<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group) {
     let fac = &sh.k.fac[sh.k.cur];
     let n = model.modes();
     for (ui, unit) in model.train.units.iter().enumerate() {
@@ -1034,7 +736,7 @@ fn eliminate_vehicles<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Gro
 
 /// Stage 2 for every lane: b̂_q = b_q + Σ φ_k κ_k e_kᵀ y_u into `y`.
 #[inline(always)]
-fn reduce_bridge_rhs<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group) {
+pub(super) fn reduce_bridge_rhs<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group) {
     let n = model.modes();
     let wheels = &model.train.wheels;
     g.y.copy_from_slice(&g.b[..n]);
@@ -1061,7 +763,7 @@ fn reduce_bridge_rhs<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Grou
 /// Stage 4 for every lane with the shared capacitance factors: y ← D⁻¹ŷ − D⁻¹Φᵀ s,
 /// (I + G D⁻¹Φᵀ) s = G D⁻¹ ŷ. Returns the lanes whose s is not finite.
 #[inline(always)]
-fn woodbury<L: Lanes>(l: L, sh: &Shared<L>, g: &mut Group) -> [bool; LANES] {
+pub(super) fn woodbury<L: Lanes>(l: L, sh: &Shared<L>, g: &mut Group) -> [bool; LANES] {
     let k = &sh.k;
     let n = k.n;
     let fac = &k.fac[k.cur];
@@ -1152,7 +854,7 @@ fn woodbury<L: Lanes>(l: L, sh: &Shared<L>, g: &mut Group) -> [bool; LANES] {
 
 /// Stage 5 for every lane: a_q = y, a_x = y_u − Σ_k A_v⁻¹ e_k (χ_k · a_q).
 #[inline(always)]
-fn back_substitute<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group) {
+pub(super) fn back_substitute<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group) {
     let k = &sh.k;
     let n = k.n;
     let fac = &k.fac[k.cur];
@@ -1191,7 +893,14 @@ fn back_substitute<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group)
 /// Contact forces of every wheel and lane from the solved accelerations
 /// (`StructuredOn::contact_forces`).
 #[inline(always)]
-fn contact_forces<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, cc: f64, ck: f64) {
+pub(super) fn contact_forces<L: Lanes>(
+    l: L,
+    model: &Model,
+    sh: &Shared<L>,
+    g: &mut Group,
+    cc: f64,
+    ck: f64,
+) {
     let n = sh.k.n;
     let mut slot = 0;
     for (k, wh) in model.train.wheels.iter().enumerate() {
@@ -1206,209 +915,5 @@ fn contact_forces<L: Lanes>(l: L, model: &Model, sh: &Shared<L>, g: &mut Group, 
             slot += 1;
         }
         l.store(nk, &mut g.contact[k]);
-    }
-}
-
-/// The jobs of a batch and what observing them needs.
-struct Observer<'a> {
-    obs: &'a mut [ObsGroup],
-    jobs: &'a mut [Job],
-    s: &'a mut Scratch,
-    /// Each car's comfort window and bounce DOF.
-    cars: &'a [((f64, f64), usize)],
-    /// The state entries the recorders read.
-    need: &'a [usize],
-}
-
-impl Observer<'_> {
-    fn any_alive(&self) -> bool {
-        self.obs.iter().any(|g| g.alive.iter().any(|&a| a))
-    }
-
-    /// Feed every living job its state: a failed passage fails the jobs made of it; each
-    /// job's state is its source combined (the base passage, or base + scale × unit, the same
-    /// operations in vectors and lane by lane); then the modal projections and, at the nominal
-    /// steps, the comfort meters of the cars four jobs at a time, then each job's peaks.
-    #[inline(always)]
-    fn observe<L: Lanes>(
-        &mut self,
-        l: L,
-        model: &Model,
-        groups: &mut [Group],
-        lanes: &[Lane],
-        t: f64,
-        nominal: bool,
-    ) {
-        let n = model.modes();
-        // the modal projections of every passage (linear in the state: a job's are its
-        // source's combined like its state)
-        let Some(rec) = self.jobs.iter().find_map(|j| j.rec.as_ref()) else {
-            return;
-        };
-        for g in groups.iter_mut() {
-            rec.project_lanes(l, &g.u[..n], &g.a[..n], &mut g.proj);
-        }
-        let groups: &[Group] = groups;
-        let base = lanes.len() - 1;
-        let (gb, lb) = (base / LANES, base % LANES);
-        let at = |lane: usize| (&groups[lane / LANES], lane % LANES);
-        for g in self.obs.iter_mut() {
-            for i in 0..LANES {
-                let Some(j) = g.jobs[i].filter(|_| g.alive[i]) else {
-                    continue;
-                };
-                let failed = match self.jobs[j].src {
-                    Source::Base => lanes[base].error.as_ref(),
-                    Source::Unit { lane, .. } => {
-                        lanes[lane].error.as_ref().or(lanes[base].error.as_ref())
-                    }
-                };
-                if let Some(e) = failed {
-                    kill_job(g, self.jobs, i, e.clone());
-                }
-            }
-            if !g.alive.iter().any(|&a| a) {
-                continue;
-            }
-            let bg = &groups[gb];
-            let srcs: [Option<Source>; LANES] = g.jobs.map(|j| j.map(|j| self.jobs[j].src));
-            let sv = l.load(&g.scale);
-            // base + scale × unit of one entry, lane by lane or in vectors
-            macro_rules! combine {
-                ($field:ident, $out:expr, $idx:expr) => {{
-                    let b = bg.$field[$idx][lb];
-                    match g.combine {
-                        Combine::Aligned(k) => {
-                            let x = l.load(&groups[k].$field[$idx]);
-                            l.store(l.add(l.splat(b), l.mul(sv, x)), &mut $out[$idx]);
-                        }
-                        Combine::Gather(at) => {
-                            // (no closures here: they would not inherit the target features)
-                            let x = l.vector([
-                                groups[at[0].0].$field[$idx][at[0].1],
-                                groups[at[1].0].$field[$idx][at[1].1],
-                                groups[at[2].0].$field[$idx][at[2].1],
-                                groups[at[3].0].$field[$idx][at[3].1],
-                            ]);
-                            l.store(l.add(l.splat(b), l.mul(sv, x)), &mut $out[$idx]);
-                        }
-                        Combine::Mixed => {
-                            for (i, src) in srcs.iter().enumerate() {
-                                $out[$idx][i] = match src {
-                                    Some(Source::Unit { lane, scale }) => {
-                                        let (ug, ul) = at(*lane);
-                                        b + scale * ug.$field[$idx][ul]
-                                    }
-                                    _ => b,
-                                };
-                            }
-                        }
-                    }
-                }};
-            }
-            if let Combine::Aligned(k) = g.combine {
-                // whole vectors over runs of entries: the projections, the contacts, each body
-                // DOF
-                let ug = &groups[k];
-                combine_run(l, &mut g.proj, &bg.proj, lb, &ug.proj, sv);
-                combine_run(l, &mut g.contact, &bg.contact, lb, &ug.contact, sv);
-                for &d in self.need {
-                    let r = d..d + 1;
-                    combine_run(
-                        l,
-                        &mut g.u[r.clone()],
-                        &bg.u[r.clone()],
-                        lb,
-                        &ug.u[r.clone()],
-                        sv,
-                    );
-                    combine_run(l, &mut g.a[r.clone()], &bg.a[r.clone()], lb, &ug.a[r], sv);
-                }
-            } else {
-                for k in 0..g.proj.len() {
-                    combine!(proj, g.proj, k);
-                }
-                for &d in self.need {
-                    combine!(u, g.u, d);
-                    combine!(a, g.a, d);
-                }
-                for k in 0..g.contact.len() {
-                    combine!(contact, g.contact, k);
-                }
-            }
-            if nominal {
-                for (m, &((t_in, t_out), bounce)) in g.meters.iter_mut().zip(self.cars) {
-                    if t > t_out + 1e-12 {
-                        continue; // the car's window is over: its meters are final
-                    }
-                    let inside = t >= t_in - 1e-12;
-                    for m in m.iter_mut() {
-                        m.push(l, &g.a[bounce], inside);
-                    }
-                }
-            }
-            let first = (0..LANES).find(|&i| g.alive[i]).expect("a living lane");
-            let j0 = g.jobs[first].expect("a living lane has a job");
-            let rec = self.jobs[j0]
-                .rec
-                .as_ref()
-                .expect("a living job has its recorder");
-            if let Some(peaks) = g.peaks.as_mut() {
-                let t_rep = t - model.t_shift_s;
-                let (u, a, c, p) = (&g.u, &g.a, &g.contact, &g.proj);
-                let failed = peaks.observe(l, rec, t, t_rep, u, a, c, p, g.alive);
-                for (i, e) in failed.into_iter().enumerate() {
-                    if let Some(e) = e {
-                        kill_job(g, self.jobs, i, e);
-                    }
-                }
-                continue;
-            }
-            for i in 0..LANES {
-                let Some(j) = g.jobs[i].filter(|_| g.alive[i]) else {
-                    continue;
-                };
-                for (x, v) in self.s.contact.iter_mut().zip(&g.contact) {
-                    *x = v[i];
-                }
-                for (x, v) in self.s.proj.iter_mut().zip(&g.proj) {
-                    *x = v[i];
-                }
-                let rec = self.jobs[j]
-                    .rec
-                    .as_mut()
-                    .expect("a living job has its recorder");
-                let out = rec.observe_projected(
-                    model,
-                    t,
-                    Strided::lane(&g.u, i),
-                    Strided::lane(&g.a, i),
-                    &self.s.contact,
-                    nominal,
-                    &self.s.proj,
-                );
-                if let Err(e) = out {
-                    kill_job(g, self.jobs, i, e);
-                }
-            }
-        }
-    }
-}
-
-/// out_i ← base_i\[lb\] + s·unit_i over a run of entries, whole vectors (the lane-by-lane
-/// `b + scale * x` of [`Combine::Mixed`] in every lane).
-#[inline(always)]
-fn combine_run<L: Lanes>(l: L, out: &mut [Lv], base: &[Lv], lb: usize, unit: &[Lv], sv: L::V) {
-    for ((o, b), x) in out.iter_mut().zip(base).zip(unit) {
-        l.store(l.add(l.splat(b[lb]), l.mul(sv, l.load(x))), o);
-    }
-}
-
-/// Take job lane `i` of observed group `g` out of the batch with error `e`.
-fn kill_job(g: &mut ObsGroup, jobs: &mut [Job], i: usize, e: SolveError) {
-    g.alive[i] = false;
-    if let Some(j) = g.jobs[i] {
-        jobs[j].error.get_or_insert(e);
-        jobs[j].rec = None;
     }
 }

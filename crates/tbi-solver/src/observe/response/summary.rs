@@ -1,0 +1,169 @@
+//! What a passage reports: the summary (peaks with their time and place, per span and per
+//! car, comfort levels) and, on request, time histories.
+
+use serde::{Deserialize, Serialize};
+
+use crate::observe::comfort::ComfortLevels;
+
+/// Peaks of one car, over its time on the bridge (first axle in → last axle out) unless named
+/// `whole_run`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CarPeaks {
+    /// max |z̈₀| on the bridge \[m/s²\].
+    pub max_body_accel_m_s2: f64,
+    /// max |θ̈₀| on the bridge \[rad/s²\].
+    pub max_body_pitch_accel_rad_s2: f64,
+    /// max |z₀| on the bridge \[m\].
+    pub max_body_displacement_m: f64,
+    /// max |θ₀| on the bridge \[rad\].
+    pub max_body_pitch_rad: f64,
+    /// max |z̈₀| over the whole run (approach, bridge, tail) \[m/s²\].
+    pub max_body_accel_whole_run_m_s2: f64,
+    /// max |θ̈₀| over the whole run \[rad/s²\].
+    pub max_body_pitch_accel_whole_run_rad_s2: f64,
+    /// r.m.s. of z̈₀ while the car is on the span \[m/s²\].
+    pub body_accel_rms_m_s2: f64,
+    /// Sperling W_z of z̈₀ while the car is on the span.
+    pub sperling_wz: f64,
+    /// ISO 2631-1 W_k-weighted r.m.s. of z̈₀ while the car is on the span \[m/s²\].
+    pub iso2631_wk_rms_m_s2: f64,
+}
+
+/// Peaks of one span (`spans` in the summary).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SpanPeaks {
+    /// Left support, from the bridge's left end \[m\].
+    pub start_m: f64,
+    pub length_m: f64,
+    /// max_t of the mid-span deflection \[m\], positive down, and its reported time \[s\].
+    pub max_midspan_deflection_m: f64,
+    pub time_of_max_deflection_s: f64,
+    /// Largest static mid-span deflection under the same axle loads, same modes \[m\].
+    pub static_midspan_deflection_m: f64,
+    /// max / static mid-span deflection.
+    pub daf: f64,
+    /// max |ẅ| at mid-span, all modes \[m/s²\], and its reported time \[s\].
+    pub max_midspan_accel_m_s2: f64,
+    pub time_of_max_midspan_accel_s: f64,
+    /// max over the span's deck points of |ẅ|, all modes \[m/s²\].
+    pub max_deck_accel_m_s2: f64,
+    /// max over the span's deck points of |ẅ|, modes up to `deck_accel_cutoff_hz` \[m/s²\].
+    pub max_deck_accel_en1990_m_s2: f64,
+    pub deck_accel_cutoff_hz: f64,
+    /// Reported time \[s\] and position \[m, from the bridge's left end\] of that maximum.
+    pub time_of_max_deck_accel_en1990_s: f64,
+    pub position_of_max_deck_accel_en1990_m: f64,
+    /// max |rotation| at the left and at the right support of the span \[rad\].
+    pub max_left_end_rotation_rad: f64,
+    pub max_right_end_rotation_rad: f64,
+    /// The larger of the two \[rad\].
+    pub max_end_rotation_rad: f64,
+}
+
+/// The summary of one passage (`summary.json`). Fields added later read as their defaults
+/// from older records.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Summary {
+    /// Dynamic amplification factor of the mid-span deflection.
+    pub daf: f64,
+    /// max_t w(L/2, t) \[m\], positive down.
+    pub max_midspan_deflection_m: f64,
+    /// Reported time of that maximum \[s\] (t = 0: first axle at the left support).
+    pub time_of_max_deflection_s: f64,
+    /// Largest static mid-span deflection under the same axle loads \[m\].
+    pub static_midspan_deflection_m: f64,
+    /// max |ẅ(L/2)| with all modes \[m/s²\].
+    pub max_midspan_accel_m_s2: f64,
+    /// max over the deck points of |ẅ| with all modes \[m/s²\].
+    pub max_deck_accel_m_s2: f64,
+    /// max over the deck points of |ẅ| with the modes up to `deck_accel_cutoff_hz` \[m/s²\].
+    pub max_deck_accel_en1990_m_s2: f64,
+    /// Cutoff of the EN 1990 deck acceleration \[Hz\].
+    pub deck_accel_cutoff_hz: f64,
+    /// Max over cars of the body's peak |vertical acceleration| while the car is on the bridge
+    /// (for a sprung mass, the mass's) \[m/s²\].
+    pub max_car_body_accel_m_s2: f64,
+    /// Max over cars of the body's peak |pitch acceleration| on the bridge \[rad/s²\].
+    pub max_car_body_pitch_accel_rad_s2: f64,
+    /// Max over cars of the body's peak |vertical acceleration| over the whole run (the rough
+    /// approach and the tail included) \[m/s²\].
+    pub max_car_body_accel_whole_run_m_s2: f64,
+    /// Max over cars of the body's peak |pitch acceleration| over the whole run \[rad/s²\].
+    pub max_car_body_pitch_accel_whole_run_rad_s2: f64,
+    /// Max over cars of the r.m.s. body acceleration on the span \[m/s²\].
+    pub car_body_accel_rms_m_s2: f64,
+    /// Max over cars of the Sperling ride index W_z (r.m.s. form).
+    pub sperling_wz: f64,
+    /// Max over cars of the ISO 2631-1 W_k-weighted r.m.s. body acceleration \[m/s²\].
+    pub iso2631_wk_rms_m_s2: f64,
+    /// Comfort levels these values fall in.
+    pub comfort: ComfortLevels,
+    /// Smallest contact force of any wheel \[N\].
+    pub min_contact_force_n: f64,
+    /// Largest contact force of any wheel \[N\].
+    pub max_contact_force_n: f64,
+    /// Any contact force below zero.
+    pub contact_loss: bool,
+    /// First bending frequency f₁ \[Hz\].
+    pub first_frequency_hz: f64,
+    /// Critical speeds v_cr,k = d f₁/k, k = 1…4 \[m/s\] (empty without a car period).
+    pub critical_speeds_m_s: Vec<f64>,
+    /// Time steps taken (including event sub-steps).
+    pub steps: usize,
+    /// Simulated duration \[s\].
+    pub duration_s: f64,
+    /// Per-car peaks, one per car body front to rear (a 10-DOF car, each body of an
+    /// articulated set, a sprung mass; moving loads have none).
+    pub cars: Vec<CarPeaks>,
+    /// Reported time of the largest |mid-span acceleration| \[s\].
+    pub time_of_max_midspan_accel_s: f64,
+    /// Reported time of the largest EN 1990 deck acceleration \[s\] and the deck point where it
+    /// occurs, from the left support \[m\].
+    pub time_of_max_deck_accel_en1990_s: f64,
+    pub position_of_max_deck_accel_en1990_m: f64,
+    /// Reported time of the largest car-body acceleration on the bridge \[s\] and the car (1 = the
+    /// first) it occurs in.
+    pub time_of_max_car_body_accel_s: f64,
+    pub car_of_max_car_body_accel: usize,
+    /// Reported time of the smallest contact force \[s\] and its wheel (1 = the first axle).
+    pub time_of_min_contact_force_s: f64,
+    pub wheel_of_min_contact_force: usize,
+    /// Axle positions behind the first axle, front to rear \[m\].
+    pub axle_positions_m: Vec<f64>,
+    /// Static load of each axle, front to rear \[N\].
+    pub static_axle_loads_n: Vec<f64>,
+    /// Natural frequency of every mode, in mode order \[Hz\] (a series: span by span).
+    pub modes_hz: Vec<f64>,
+    /// Per span, from the left end.
+    pub spans: Vec<SpanPeaks>,
+    /// The span (1 = the first) of the top-level `daf`, `max_midspan_deflection_m` and
+    /// `max_deck_accel_en1990_m_s2`.
+    pub span_of_max_daf: usize,
+    pub span_of_max_midspan_deflection: usize,
+    pub span_of_max_deck_accel_en1990: usize,
+    /// max |rotation| at any support of any span \[rad\] (EN 1990 A2.4.4.3.2).
+    pub max_end_rotation_rad: f64,
+}
+
+/// Time histories at the nominal steps (`history.csv`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct History {
+    pub columns: Vec<String>,
+    /// Row-major values, `columns.len()` per row.
+    pub data: Vec<f64>,
+}
+
+impl History {
+    pub fn rows(&self) -> usize {
+        self.data.len() / self.columns.len().max(1)
+    }
+    /// Column by name.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let c = self.columns.iter().position(|x| x == name)?;
+        let w = self.columns.len();
+        Some(self.data.iter().skip(c).step_by(w).copied().collect())
+    }
+}
