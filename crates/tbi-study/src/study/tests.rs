@@ -1,7 +1,7 @@
 //! Unit tests of the study's pure functions.
 
 use super::*;
-use serde_json::json;
+use serde_json::{json, Map, Value};
 
 #[test]
 fn ranges_are_exact_in_decimal_and_inclusive() {
