@@ -1,0 +1,244 @@
+//! The sheet's report section: tables and plots of the checks.
+
+use serde_json::Value;
+
+use crate::files::results::ResultsDir;
+use crate::report::doc::{Document, Table};
+use crate::report::{plot_svg, sig4, Series};
+use crate::study::Study;
+
+use super::*;
+
+/// The report: the verification sheet and per-train table, the deck acceleration and φ'dyn
+/// against speed (one curve per train and mass variant), then the study's own report.
+pub(crate) fn write_report(
+    study: &Study,
+    setup: &Setup,
+    sheet: &Sheet,
+    dir: &ResultsDir,
+    records: &[crate::files::records::JobRecord],
+) -> anyhow::Result<()> {
+    let summary = crate::analysis::stats::write_summaries(study, dir, &[&dir.jobs()])?;
+    let generic = crate::report::build_report(study, &summary, dir, &[&dir.jobs()])?;
+    let mut doc = Document::new("EN 1991-2 dynamic analysis");
+    doc.text(format!(
+        "{} · line speed {} km/h, maximum design speed {:.2} m/s · span {} m · f₀ {} · damping: {} · deck {} (limit {} m/s²) · {} speeds × {} trains, {} jobs ({} failed) · wall time {:.1} s (jobs {:.1} s on one thread)",
+        sheet.standard,
+        sig4(sheet.line_speed_km_h),
+        sheet.max_design_speed_m_s,
+        sig4(sheet.span_m),
+        setup
+            .first_frequency_hz
+            .iter()
+            .map(|(l, f)| format!("{} Hz ({l})", sig4(*f)))
+            .collect::<Vec<_>>()
+            .join(", "),
+        sheet.damping,
+        sheet.deck,
+        sig4(sheet.deck_accel_limit_m_s2),
+        sheet.speeds,
+        sheet.trains.len(),
+        sheet.jobs,
+        sheet.jobs_failed,
+        sheet.wall_time_s,
+        sheet.job_time_s
+    ));
+    doc.heading(format!(
+        "Verification sheet: {}",
+        if sheet.pass {
+            "all checks pass"
+        } else {
+            "NOT VERIFIED"
+        }
+    ));
+    doc.table(Table {
+        title: "Checks".into(),
+        note: "Governing train, speed and time (t = 0 when the first axle reaches the bridge)."
+            .into(),
+        head: [
+            "check",
+            "clause",
+            "value",
+            "limit",
+            "result",
+            "train",
+            "speed [m/s]",
+            "speed [km/h]",
+            "mass",
+            "time [s]",
+            "at x [m]",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect(),
+        rows: sheet
+            .checks
+            .iter()
+            .map(|c| {
+                vec![
+                    c.check.clone(),
+                    c.clause.clone(),
+                    format!("{} {}", sig4(c.value), c.unit),
+                    c.limit
+                        .map_or("–".into(), |l| format!("{} {}", sig4(l), c.unit)),
+                    match c.pass {
+                        Some(true) => "pass".into(),
+                        Some(false) => "FAIL".into(),
+                        None => "(design value)".into(),
+                    },
+                    c.train.clone(),
+                    format!("{:.2}", c.speed_m_s),
+                    format!("{:.1}", c.speed_km_h),
+                    c.mass.clone().unwrap_or_else(|| "nominal".into()),
+                    format!("{:.3}", c.time_s),
+                    c.position_m.map_or("–".into(), |x| format!("{x:.2}")),
+                ]
+            })
+            .collect(),
+        left_cols: 2,
+    });
+    doc.table(Table {
+        title: "Per train".into(),
+        note: "ζ includes Δζ for moving-force models. A real train that HSLM does not cover (EN 1991-2 §6.4.6.1.1(6)) needs its own analysis: it is one of the rows here.".into(),
+        head: [
+            "train",
+            "model",
+            "ζ",
+            "max deck accel [m/s²]",
+            "at v [m/s]",
+            "φ'dyn",
+            "at v [m/s]",
+            "failed jobs",
+            "covered by HSLM (Annex E.1)",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect(),
+        rows: sheet
+            .per_train
+            .iter()
+            .zip(&sheet.trains)
+            .map(|(r, t)| {
+                vec![
+                    r.train.clone(),
+                    if t.moving_forces {
+                        "moving forces"
+                    } else {
+                        "interaction"
+                    }
+                    .into(),
+                    format!("{:.5}", r.damping_ratio),
+                    sig4(r.max_deck_accel_m_s2),
+                    format!("{:.2}", r.speed_of_max_deck_accel_m_s),
+                    sig4(r.phi_dyn),
+                    format!("{:.2}", r.speed_of_phi_dyn_m_s),
+                    r.jobs_failed.to_string(),
+                    match t.covered_by_hslm {
+                        _ if t.name.starts_with("HSLM-A") => "–".to_string(),
+                        Some(true) => "yes".into(),
+                        Some(false) => format!("no: {}", t.hslm_limits_exceeded.join("; ")),
+                        None => "not determined".into(),
+                    },
+                ]
+            })
+            .collect(),
+        left_cols: 2,
+    });
+    // curves against speed, one per train and mass variant
+    // (train rank, curve name) → (speed [km/h], deck acceleration, φ'dyn)
+    type Curves = std::collections::BTreeMap<(usize, String), Vec<(f64, f64, f64)>>;
+    let mut curves = Curves::new();
+    for r in records {
+        let Some(s) = &r.summary else { continue };
+        let train = r
+            .params
+            .get("vehicle.train")
+            .and_then(Value::as_str)
+            .unwrap_or("?");
+        let rank = sheet
+            .trains
+            .iter()
+            .position(|t| t.name == train)
+            .unwrap_or(usize::MAX);
+        let m = r
+            .params
+            .get("bridge.mass_per_length_kg_m")
+            .map(|v| format!(" · m = {} kg/m", v))
+            .unwrap_or_default();
+        let v = r
+            .params
+            .get("speed_m_s")
+            .and_then(Value::as_f64)
+            .unwrap_or(f64::NAN);
+        curves
+            .entry((rank, format!("{train}{m}")))
+            .or_default()
+            .push((v * 3.6, s.max_deck_accel_en1990_m_s2, s.daf - 1.0));
+    }
+    let series = |pick: fn(&(f64, f64, f64)) -> f64| -> Vec<Series> {
+        curves
+            .iter()
+            .map(|((_, name), pts)| {
+                let mut pts = pts.clone();
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                Series {
+                    name: name.clone(),
+                    x: pts.iter().map(|p| p.0).collect(),
+                    y: pts.iter().map(pick).collect(),
+                    lo: None,
+                    hi: None,
+                }
+            })
+            .collect()
+    };
+    let acc = plot_svg(
+        "Deck acceleration (EN 1990 A2.4.4.2.1)",
+        "train speed v [km/h]",
+        "max deck acceleration [m/s²]",
+        &series(|p| p.1),
+        &[(
+            sheet.deck_accel_limit_m_s2,
+            format!(
+                "{} m/s² ({})",
+                sig4(sheet.deck_accel_limit_m_s2),
+                sheet.deck
+            ),
+        )],
+        &[(sheet.line_speed_km_h * 1.2, "1.2 V".into())],
+    )?;
+    doc.figure(
+        "Deck acceleration against speed",
+        dir.plot_relative("en1991_deck_accel"),
+        acc,
+    );
+    let phi = plot_svg(
+        "φ'dyn = max y_dyn/y_stat − 1",
+        "train speed v [km/h]",
+        "φ'dyn [-]",
+        &series(|p| p.2),
+        &[],
+        &[(sheet.line_speed_km_h * 1.2, "1.2 V".into())],
+    )?;
+    doc.figure(
+        "φ'dyn against speed",
+        dir.plot_relative("en1991_phi_dyn"),
+        phi,
+    );
+    doc.heading("The study");
+    doc.blocks.extend(generic.blocks);
+    std::fs::create_dir_all(dir.plots())?;
+    for b in &doc.blocks {
+        if let crate::report::doc::Block::Figure { file, svg, .. } = b {
+            crate::io::output::write_atomic(&dir.root().join(file), svg.as_bytes())?;
+        }
+    }
+    crate::io::output::write_atomic(
+        &dir.report_md(),
+        crate::report::doc::to_markdown(&doc).as_bytes(),
+    )?;
+    crate::io::output::write_atomic(
+        &dir.report_html(),
+        crate::report::doc::to_xhtml(&doc).as_bytes(),
+    )?;
+    Ok(())
+}

@@ -1,0 +1,442 @@
+//! The set-up of the analysis: the deck type and its damping, the trains, the speeds and mass
+//! variants of EN 1991-2 §6.4.6 for a case, as a study.
+
+use std::path::Path;
+
+use serde::Serialize;
+use serde_json::{json, Value};
+use tbi_solver::en1991::{additional_damping, table_6_6_damping, BridgeType};
+use tbi_solver::params::{UnitModel, VehicleParams};
+
+use crate::io::input::InputError;
+use crate::report::sig4;
+use crate::study::{AxisSpec, StudySpec};
+
+/// Deck acceleration limit of EN 1990 A2.4.4.2.1(4)P.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Deck {
+    /// Ballasted track: 3.5 m/s².
+    Ballasted,
+    /// Direct fastening (ballastless): 5 m/s².
+    Ballastless,
+}
+
+impl Deck {
+    pub fn limit_m_s2(self) -> f64 {
+        match self {
+            Deck::Ballasted => 3.5,
+            Deck::Ballastless => 5.0,
+        }
+    }
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Deck::Ballasted => "ballasted",
+            Deck::Ballastless => "ballastless (direct fastening)",
+        }
+    }
+}
+
+/// The bridge types of EN 1991-2 Table 6.6.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Kind {
+    /// Steel and composite.
+    SteelComposite,
+    /// Prestressed concrete.
+    PrestressedConcrete,
+    /// Filler beam and reinforced concrete.
+    ReinforcedConcrete,
+}
+
+impl Kind {
+    pub(crate) fn table(self) -> BridgeType {
+        match self {
+            Kind::SteelComposite => BridgeType::SteelComposite,
+            Kind::PrestressedConcrete => BridgeType::PrestressedConcrete,
+            Kind::ReinforcedConcrete => BridgeType::ReinforcedConcrete,
+        }
+    }
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Kind::SteelComposite => "steel and composite",
+            Kind::PrestressedConcrete => "prestressed concrete",
+            Kind::ReinforcedConcrete => "filler beam and reinforced concrete",
+        }
+    }
+}
+
+/// The options of `tbi en1991`.
+#[derive(Debug, Clone)]
+pub struct Options {
+    pub line_speed_km_h: f64,
+    pub bridge_type: Option<Kind>,
+    pub deck: Deck,
+    pub mass_kg_m: Option<(f64, f64)>,
+    pub trains: Vec<String>,
+    pub step_km_h: f64,
+    /// Write the study (DIR/en1991_study.json) and stop: for `tbi slurm`.
+    pub study_only: bool,
+}
+
+/// The lowest speed of the series \[m/s\] (§6.4.6.2(3): dynamic analyses from 40 m/s).
+pub const V_MIN_M_S: f64 = 40.0;
+
+/// One train of the analysis.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrainSetup {
+    pub name: String,
+    /// Whether its model is moving forces (Δζ applies).
+    pub moving_forces: bool,
+    /// ζ of Table 6.6 (or of the case) \[-\].
+    pub damping_ratio: f64,
+    /// Δζ of Eq. (6.13) added \[-\] (0 for interaction models).
+    pub additional_damping_ratio: f64,
+    /// The regular load spacing D \[m\] its resonances are refined at (None: not regular).
+    pub load_spacing_m: Option<f64>,
+    /// For a train other than HSLM-A: whether the HSLM covers it by the limits of EN 1991-2
+    /// Annex E.1 (`Some(false)`: a limit exceeded; None: not determinable from its model,
+    /// or an HSLM train itself), with the limits exceeded.
+    pub covered_by_hslm: Option<bool>,
+    pub hslm_limits_exceeded: Vec<String>,
+}
+
+/// The study of the analysis and what went into it.
+pub struct Setup {
+    pub spec: StudySpec,
+    pub trains: Vec<TrainSetup>,
+    pub speeds_m_s: Vec<f64>,
+    pub first_frequency_hz: Vec<(String, f64)>,
+    pub span_m: f64,
+    pub damping_source: String,
+}
+
+pub(crate) fn bad(file: &Path, msg: impl std::fmt::Display) -> InputError {
+    InputError::at(file, msg)
+}
+
+/// The regular load spacing of a train for its resonances: HSLM-A's coach length D, the car
+/// period of identical cars, the pivot spacing of an articulated set, else none.
+pub(crate) fn load_spacing(name: &str, v: &VehicleParams) -> Option<f64> {
+    if let Some(t) = tbi_solver::trains::HSLM_A
+        .iter()
+        .find(|t| t.0.eq_ignore_ascii_case(name))
+    {
+        return Some(t.2);
+    }
+    if let Some(d) = tbi_solver::vehicle::Train::new(v).period_m {
+        return Some(d);
+    }
+    let VehicleParams::Train(t) = v else {
+        return None;
+    };
+    if let Some(d) = t.units.iter().find_map(|u| match &u.model {
+        UnitModel::Articulated(a) => Some(a.pivot_spacing_m),
+        _ => None,
+    }) {
+        return Some(d);
+    }
+    // cars of one length (their masses may differ): the car period
+    let periods: Vec<f64> = t.units[..t.units.len() - 1]
+        .iter()
+        .filter(|u| matches!(u.model, UnitModel::Car10(_)))
+        .map(|u| u.model.axle_span_m() + u.gap_m)
+        .collect();
+    (!periods.is_empty() && periods.iter().all(|d| (d - periods[0]).abs() < 1e-9))
+        .then(|| periods[0])
+}
+
+pub(crate) fn is_moving_forces(v: &VehicleParams) -> bool {
+    match v {
+        VehicleParams::MovingForce(_) => true,
+        VehicleParams::Train(t) => t
+            .units
+            .iter()
+            .all(|u| matches!(u.model, UnitModel::Axles(_))),
+        _ => false,
+    }
+}
+
+pub(crate) fn round4(v: f64) -> f64 {
+    (v * 1e4).round() / 1e4
+}
+
+/// Build the study of the analysis of `case` (the JSON of a case file).
+pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError> {
+    let Value::Object(case_map) = case else {
+        return Err(bad(file, "a case must be a JSON object"));
+    };
+    for key in ["speed_m_s", "vehicle"] {
+        if case_map.contains_key(key) {
+            return Err(bad(
+                file,
+                format!("`{key}` is set by tbi en1991 (the HSLM trains and --train, speeds to 1.2 × --line-speed-km-h); remove it"),
+            ));
+        }
+    }
+    let v = o.line_speed_km_h;
+    if !(v.is_finite() && v > 0.0 && v <= 600.0) {
+        return Err(InputError(format!(
+            "--line-speed-km-h: {v} is out of range (0, 600] km/h"
+        )));
+    }
+    let v_max = 1.2 * v / 3.6;
+    if v_max <= V_MIN_M_S {
+        return Err(InputError(format!(
+            "--line-speed-km-h: 1.2 × {v} km/h = {:.1} m/s is not above the 40 m/s where the speed series starts (EN 1991-2 §6.4.6.2(3))",
+            v_max
+        )));
+    }
+    if !(o.step_km_h > 0.0 && o.step_km_h <= 5.0) {
+        return Err(InputError(format!(
+            "--speed-step-km-h: {} is out of range (0, 5] km/h",
+            o.step_km_h
+        )));
+    }
+    if let Some((lo, hi)) = o.mass_kg_m {
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
+            return Err(InputError(format!(
+                "--mass-kg-m: {lo:?},{hi:?} must be LOW,HIGH with 0 < LOW ≤ HIGH [kg/m]"
+            )));
+        }
+    }
+    // the bridge as resolved with a stand-in train
+    let mut base = case.clone();
+    let with_train = |b: &Value, train: &str| -> Value {
+        let mut c = b.clone();
+        c["vehicle"] = json!({ "train": train });
+        c
+    };
+    let resolve = |c: &Value, what: &str| -> Result<tbi_solver::Params, InputError> {
+        let case: tbi_solver::Case =
+            serde_json::from_value(c.clone()).map_err(|e| bad(file, format!("{what}: {e}")))?;
+        case.resolve()
+            .map_err(|e| bad(file, format!("{what}: {e}")))
+    };
+    let p0 = resolve(&with_train(&base, "HSLM-A1"), "with HSLM-A1")?;
+    let Some(&span0) = p0.bridge.single_span() else {
+        return Err(bad(
+            file,
+            format!(
+                "bridge.spans_m: tbi en1991 checks one simply supported span today; the case has {} spans (run a study over the HSLM trains instead)",
+                p0.bridge.spans.len()
+            ),
+        ));
+    };
+    let span = span0.length_m;
+    let bridge = tbi_solver::bridge::Bridge::new(&p0.bridge);
+    // the modes must reach the deck-acceleration cut-off max(30 Hz, 1.5 f₁, f₃)
+    let n = bridge.modes();
+    let f_top = bridge.omega[n - 1] / (2.0 * std::f64::consts::PI);
+    let cutoff = bridge.deck_cutoff_hz;
+    if f_top < cutoff * (1.0 - 1e-12) {
+        let f1 = bridge.first_frequency_hz();
+        let need = (cutoff / f1).sqrt().ceil() as usize;
+        return Err(bad(
+            file,
+            format!(
+                "bridge.modes: {n} modes reach {f_top:.1} Hz; the deck acceleration needs the modes up to max(30 Hz, 1.5 f₁, f₃) = {cutoff:.1} Hz (EN 1991-2 §6.4.6.3.3(3)): give at least {need}"
+            ),
+        ));
+    }
+    // damping: Table 6.6 for the bridge type, or one value the case gives
+    let user_damping = case.pointer("/bridge/damping_ratio").cloned();
+    let (zeta, damping_source) = match (o.bridge_type, &user_damping) {
+        (Some(_), Some(_)) => {
+            return Err(bad(
+                file,
+                "bridge.damping_ratio and --bridge-type both give the damping; give one (--bridge-type takes EN 1991-2 Table 6.6)",
+            ))
+        }
+        (None, None) => {
+            return Err(InputError(
+                "--bridge-type is required (EN 1991-2 Table 6.6 damping), unless the case gives bridge.damping_ratio".into(),
+            ))
+        }
+        (Some(k), None) => (
+            table_6_6_damping(k.table(), span),
+            format!(
+                "EN 1991-2 Table 6.6, {} bridge, L = {} m",
+                k.name(),
+                sig4(span)
+            ),
+        ),
+        (None, Some(d)) => match d.as_f64() {
+            Some(z) => (z, "bridge.damping_ratio of the case".to_string()),
+            None => {
+                return Err(bad(
+                    file,
+                    "bridge.damping_ratio: give one value for tbi en1991 (Δζ is added to it for moving forces), or --bridge-type",
+                ))
+            }
+        },
+    };
+    // mass variants keep the stiffness: a bridge given by f₁ gets its EI at the nominal mass
+    let mut masses: Vec<(String, f64)> = Vec::new();
+    if let Some((lo, hi)) = o.mass_kg_m {
+        if let Some(b) = base.get_mut("bridge").and_then(Value::as_object_mut) {
+            if b.remove("first_frequency_hz").is_some() {
+                b.insert(
+                    "youngs_modulus_pa".into(),
+                    json!(span0.flexural_rigidity_n_m2),
+                );
+                b.insert("second_moment_m4".into(), json!(1.0));
+            }
+        }
+        masses.push(("lower-bound mass".into(), lo));
+        masses.push(("upper-bound mass".into(), hi));
+    }
+    let ei = span0.flexural_rigidity_n_m2;
+    let f_of = |m: f64| std::f64::consts::PI / (2.0 * span * span) * (ei / m).sqrt();
+    let f0s: Vec<(String, f64)> = if masses.is_empty() {
+        vec![("nominal mass".into(), bridge.first_frequency_hz())]
+    } else {
+        masses.iter().map(|(l, m)| (l.clone(), f_of(*m))).collect()
+    };
+    // trains
+    let mut names: Vec<String> = tbi_solver::trains::HSLM_A
+        .iter()
+        .map(|t| t.0.to_string())
+        .collect();
+    for t in &o.trains {
+        let canonical = tbi_solver::trains::names()
+            .into_iter()
+            .find(|n| n.eq_ignore_ascii_case(t))
+            .ok_or_else(|| {
+                InputError(format!(
+                    "--train: `{t}` is not in the library; it has {}",
+                    tbi_solver::trains::names().join(", ")
+                ))
+            })?
+            .to_string();
+        if !names.contains(&canonical) {
+            names.push(canonical);
+        }
+    }
+    let mut trains = Vec::new();
+    for name in &names {
+        let p = resolve(&with_train(&base, name), &format!("--train {name}"))?;
+        let mf = is_moving_forces(&p.vehicle);
+        let (covered, exceeded) = if name.starts_with("HSLM-A") {
+            (None, Vec::new())
+        } else {
+            let checks = tbi_solver::en1991::annex_e_checks(&p.vehicle);
+            let exceeded: Vec<String> = checks
+                .iter()
+                .filter(|c| c.covered == Some(false))
+                .map(|c| c.name.to_string())
+                .collect();
+            let all_known = checks
+                .iter()
+                .all(|c| c.covered.is_some() || c.limit == "not an integer");
+            let covered = if !exceeded.is_empty() {
+                Some(false)
+            } else {
+                all_known.then_some(true)
+            };
+            (covered, exceeded)
+        };
+        trains.push(TrainSetup {
+            name: name.clone(),
+            moving_forces: mf,
+            damping_ratio: zeta,
+            additional_damping_ratio: if mf { additional_damping(span) } else { 0.0 },
+            load_spacing_m: load_spacing(name, &p.vehicle),
+            covered_by_hslm: covered,
+            hslm_limits_exceeded: exceeded,
+        });
+    }
+    // speeds: the equal series and the refinements at every train's resonances
+    let step = o.step_km_h / 3.6;
+    let cells = ((v_max - V_MIN_M_S) / step - 1e-9).ceil() as usize;
+    let mut speeds: Vec<f64> = (0..=cells)
+        .map(|i| round4(V_MIN_M_S + (v_max - V_MIN_M_S) * i as f64 / cells as f64))
+        .collect();
+    let h = 0.5 * (v_max - V_MIN_M_S) / cells as f64;
+    for t in &trains {
+        let Some(d) = t.load_spacing_m else { continue };
+        for (_, f0) in &f0s {
+            for k in 1..=6 {
+                let vr = f0 * d / k as f64;
+                for x in [vr - h, vr, vr + h] {
+                    if (V_MIN_M_S..=v_max).contains(&x) {
+                        speeds.push(round4(x));
+                    }
+                }
+            }
+        }
+    }
+    speeds.sort_by(f64::total_cmp);
+    speeds.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+    // the study
+    base.as_object_mut()
+        .expect("an object")
+        .entry("bridge")
+        .or_insert_with(|| json!({}));
+    let mut grid = vec![AxisSpec {
+        name: Some("train".into()),
+        labels: Some(names.clone()),
+        zip: Some(vec![
+            AxisSpec {
+                path: Some("vehicle.train".into()),
+                values: Some(names.iter().map(|n| json!(n)).collect()),
+                ..Default::default()
+            },
+            AxisSpec {
+                path: Some("bridge.damping_ratio".into()),
+                values: Some(
+                    trains
+                        .iter()
+                        .map(|t| json!(t.damping_ratio + t.additional_damping_ratio))
+                        .collect(),
+                ),
+                ..Default::default()
+            },
+        ]),
+        ..Default::default()
+    }];
+    grid.push(AxisSpec {
+        path: Some("speed_m_s".into()),
+        values: Some(speeds.iter().map(|v| json!(v)).collect()),
+        ..Default::default()
+    });
+    if !masses.is_empty() {
+        grid.push(AxisSpec {
+            path: Some("bridge.mass_per_length_kg_m".into()),
+            values: Some(masses.iter().map(|m| json!(m.1)).collect()),
+            labels: Some(masses.iter().map(|m| m.0.clone()).collect()),
+            ..Default::default()
+        });
+    }
+    let spec = StudySpec {
+        name: "en1991".into(),
+        description: format!(
+            "EN 1991-2:2003 §6.4.6 dynamic analysis: line speed {} km/h, speeds {:.1}…{:.1} m/s ({} speeds), {} trains, {} deck",
+            sig4(v),
+            V_MIN_M_S,
+            v_max,
+            speeds.len(),
+            names.len(),
+            o.deck.name()
+        ),
+        assumptions: vec![
+            format!("damping ζ: {damping_source}; plus Δζ of EN 1991-2 Eq. (6.13) for moving-force models only (recalled from the standard, not read verbatim)"),
+            "deck acceleration: the modes up to max(30 Hz, 1.5 f₁, f₃) (EN 1991-2 §6.4.6.3.3(3)), limit EN 1990 A2.4.4.2.1(4)P".into(),
+            "φ'dyn = max y_dyn / y_stat − 1 at mid-span, same train (EN 1991-2 Eq. 6.14)".into(),
+            "speeds: 40 m/s to 1.2 × line speed (§6.4.6.2), refined at v = f₀ D / k for each train".into(),
+        ],
+        seed: 1,
+        samples: crate::study::Samples::Fixed(1),
+        random_parameters: Vec::new(),
+        design: Default::default(),
+        base,
+        grid,
+        keep_history: Vec::new(),
+    };
+    Ok(Setup {
+        spec,
+        trains,
+        speeds_m_s: speeds,
+        first_frequency_hz: f0s,
+        span_m: span,
+        damping_source,
+    })
+}
