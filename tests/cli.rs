@@ -447,10 +447,17 @@ fn a_failing_job_is_recorded_and_the_study_goes_on() {
         .unwrap()
         .contains("contact loss"));
     assert_eq!(failed[0]["params"]["speed_m_s"], json!(90.0));
+    // the failure typed next to its message; a job that succeeded has no kind
+    assert_eq!(failed[0]["error_kind"], "contact_loss");
+    assert!(recs
+        .values()
+        .filter(|r| r["status"] == "ok")
+        .all(|r| r.get("error_kind").is_none()));
     let summary: Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["jobs_failed"], 1);
     assert_eq!(summary["jobs_ok"], 3);
+    assert_eq!(summary["failures_by_kind"], json!({"contact_loss": 1}));
 }
 
 fn bad(dir: &Path, name: &str, text: &str, needles: &[&str]) {

@@ -66,6 +66,19 @@ def test_simulate_equals_the_cli_bit_for_bit(tmp_path, name):
     assert list(df.columns) == head and len(df) == len(rows)
 
 
+def test_a_failed_integration_raises_solve_error_with_its_kind():
+    # a 3 cm dip over 1 m at 90 m/s lifts the wheels; the case asks to fail on it
+    case = {
+        "speed_m_s": 90.0,
+        "vehicle": {"cars": 1},
+        "solver": {"fail_on_contact_loss": True},
+        "track": {"defects": {"depth_m": 0.03, "length_m": 1.0, "first_m": 10.0}},
+    }
+    with pytest.raises(tbi.SolveError, match="contact loss") as e:
+        tbi.simulate(case)
+    assert e.value.kind == "contact_loss" and isinstance(e.value, RuntimeError)
+
+
 def test_bad_input_is_a_value_error_naming_the_field():
     with pytest.raises(ValueError, match="bridge.span_m"):
         tbi.simulate({"bridge": {"span_m": -3.0}})

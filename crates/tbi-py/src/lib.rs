@@ -11,6 +11,10 @@ use pyo3::prelude::*;
 
 use tbi_study::input::InputError;
 
+// A failed integration, raised with (message, kind): the Python layer turns it into
+// `tbi.SolveError`, a RuntimeError with the kind (`non_finite`, `singular`, `contact_loss`).
+pyo3::create_exception!(_tbi, SolveFailure, PyRuntimeError);
+
 /// Bad input (a `ParamError` or `InputError` anywhere in the chain) → ValueError, else
 /// RuntimeError; the message as the CLI prints it.
 fn py_err(e: anyhow::Error) -> PyErr {
@@ -55,7 +59,7 @@ fn simulate(
     };
     let out = py
         .detach(|| tbi_solver::simulate_with(&params, &opts))
-        .map_err(|e| PyRuntimeError::new_err(format!("solve failed: {e}")))?;
+        .map_err(|e| SolveFailure::new_err((format!("solve failed: {e}"), e.kind())))?;
     let summary =
         serde_json::to_string(&out.summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let (cols, data) = match out.history {
@@ -181,5 +185,6 @@ fn _tbi(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(train, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
+    m.add("SolveFailure", m.py().get_type::<SolveFailure>())?;
     Ok(())
 }

@@ -31,6 +31,10 @@ impl ParamError {
             message: message.into(),
         }
     }
+    /// The kind of failure, as job records and summaries name it: always `"param"`.
+    pub fn kind(&self) -> &'static str {
+        "param"
+    }
     /// The dotted path of the offending field.
     pub fn field(&self) -> &str {
         match self {
@@ -58,6 +62,18 @@ pub enum SolveError {
     },
 }
 
+impl SolveError {
+    /// The kind of failure, as job records and summaries name it: `"non_finite"`,
+    /// `"singular"` or `"contact_loss"`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            SolveError::NonFinite { .. } => "non_finite",
+            SolveError::Singular { .. } => "singular",
+            SolveError::ContactLoss { .. } => "contact_loss",
+        }
+    }
+}
+
 /// Why a case could not be simulated: bad parameters (nothing ran) or a failed integration.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -68,4 +84,14 @@ pub enum Error {
     /// The integration failed.
     #[error(transparent)]
     Solve(#[from] SolveError),
+}
+
+impl Error {
+    /// The kind of failure ([`ParamError::kind`], [`SolveError::kind`]).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Error::Param(e) => e.kind(),
+            Error::Solve(e) => e.kind(),
+        }
+    }
 }

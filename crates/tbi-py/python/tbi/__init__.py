@@ -5,7 +5,8 @@ passage (the keys and numbers of ``tbi simulate``'s ``summary.json``, bit for bi
 :func:`run` runs a study into a results folder exactly as ``tbi run`` does (resumable, the
 same files), :func:`load` and :func:`summary` read a results folder as pandas DataFrames with
 typed columns, :func:`trains` lists the train library and :func:`validate` runs the built-in
-reference checks. Bad input raises ``ValueError`` with the message the command prints.
+reference checks. Bad input raises ``ValueError`` with the message the command prints; a
+failed integration raises :class:`SolveError` (a ``RuntimeError``) with its ``kind``.
 """
 
 from __future__ import annotations
@@ -17,10 +18,21 @@ from typing import Any, Dict, List, Optional, Union
 
 from . import _tbi
 
-__all__ = ["simulate", "run", "load", "summary", "trains", "train", "validate", "__version__"]
+__all__ = ["SolveError", "simulate", "run", "load", "summary", "trains", "train", "validate", "__version__"]
 __version__ = _tbi.version()
 
 PathLike = Union[str, "os.PathLike[str]"]
+
+
+class SolveError(RuntimeError):
+    """The integration of a passage failed. ``kind`` says how, as the ``error_kind`` of a job
+    record does: ``"non_finite"`` (the state became NaN or infinite), ``"singular"`` (the
+    effective matrix could not be factorised) or ``"contact_loss"`` (a wheel lifted and the
+    case asked to treat that as failure); the message says when."""
+
+    def __init__(self, message: str, kind: str):
+        super().__init__(message)
+        self.kind = kind
 
 
 def _source(x: Any, what: str):
@@ -47,7 +59,10 @@ def simulate(
     ``history.csv`` (or a pandas DataFrame with ``dataframe=True``).
     """
     text, label = _source({} if case is None else case, "case")
-    summary_json, columns, data = _tbi.simulate(text, label, history)
+    try:
+        summary_json, columns, data = _tbi.simulate(text, label, history)
+    except _tbi.SolveFailure as e:
+        raise SolveError(*e.args) from None
     out = json.loads(summary_json)
     if history:
         import numpy as np

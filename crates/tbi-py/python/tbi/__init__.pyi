@@ -4,6 +4,10 @@ from typing import Any, Dict, List, Optional, Union
 PathLike = Union[str, os.PathLike[str]]
 __version__: str
 
+class SolveError(RuntimeError):
+    kind: str
+    def __init__(self, message: str, kind: str) -> None: ...
+
 def simulate(
     case: Union[Dict[str, Any], PathLike, None] = ..., history: bool = ..., dataframe: bool = ...
 ) -> Dict[str, Any]: ...

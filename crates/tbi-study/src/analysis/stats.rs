@@ -6,7 +6,7 @@
 //! Hyndman–Fan type 7, numpy's default), max, and the 95 % confidence interval of the mean,
 //! mean ± t₀.₉₇₅,ₙ₋₁ · s/√n (Student t). Failed jobs are counted per point.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use serde::Serialize;
@@ -153,6 +153,10 @@ pub struct StudySummary {
     pub jobs: usize,
     pub jobs_ok: usize,
     pub jobs_failed: usize,
+    /// The failed jobs counted by kind (`param`, `non_finite`, `singular`, `contact_loss`,
+    /// `panic`; `unknown` for records without a kind); absent when no job failed.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub failures_by_kind: BTreeMap<String, usize>,
     pub jobs_missing: usize,
     pub points: Vec<PointSummary>,
     /// For every metric, the worst value over the whole study and the state it comes with.
@@ -200,6 +204,7 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
     // per point: (sample, metric values) of ok jobs
     let mut ok: Vec<Vec<(u64, Vec<f64>)>> = vec![Vec::new(); np];
     let mut failed: Vec<Vec<(u64, String)>> = vec![Vec::new(); np];
+    let mut failures_by_kind: BTreeMap<String, usize> = BTreeMap::new();
     let mut seen = vec![false; study.jobs.len()];
     // per metric: (value, job index, time, place) of the worst so far; ties keep the first job
     // in job order, so the envelope does not depend on the order of the records
@@ -234,7 +239,11 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
                     }
                     ok[job.point].push((job.sample, vals));
                 }
-                _ => failed[job.point].push((job.sample, r.error.unwrap_or_default())),
+                _ => {
+                    let kind = r.error_kind.map_or("unknown", |k| k.name());
+                    *failures_by_kind.entry(kind.to_string()).or_default() += 1;
+                    failed[job.point].push((job.sample, r.error.unwrap_or_default()))
+                }
             }
         })?;
     }
@@ -367,6 +376,7 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
         jobs: study.jobs.len(),
         jobs_ok,
         jobs_failed,
+        failures_by_kind,
         jobs_missing: study.jobs.len() - jobs_ok - jobs_failed,
         points,
         envelope: METRICS

@@ -2,7 +2,7 @@
 //! typed columnar tables (`docs/records.md`, "Columnar exports").
 //!
 //! * `jobs.parquet` / `jobs.csv`: one row per job record in job order: `key`, `status`,
-//!   `sample`, `seed`, `error`, then every grid parameter as `param.<path>`, every random
+//!   `sample`, `seed`, `error`, `error_kind`, then every grid parameter as `param.<path>`, every random
 //!   design parameter as `random.<path>` and every summary
 //!   field, nested objects flattened with dotted names (`cars.0.max_body_accel_m_s2`), lists of
 //!   numbers as list columns (Parquet) or JSON text (CSV).
@@ -84,18 +84,18 @@ pub fn jobs_table(dir: &ResultsDir) -> anyhow::Result<Table> {
     let mut t = Table {
         empty_as: |c| match c {
             "seed" | "sample" => Kind::Int,
-            "error" | "key" | "status" => Kind::Text,
+            "error" | "error_kind" | "key" | "status" => Kind::Text,
             _ => Kind::Float,
         },
         ..Default::default()
     };
-    for c in ["key", "status", "sample", "seed", "error"] {
+    for c in ["key", "status", "sample", "seed", "error", "error_kind"] {
         t.push_col(c);
     }
     for r in &records {
         let mut row = BTreeMap::new();
         let v = serde_json::to_value(r)?;
-        for c in ["key", "status", "sample", "seed", "error"] {
+        for c in ["key", "status", "sample", "seed", "error", "error_kind"] {
             row.insert(c.to_string(), v[c].clone());
         }
         for (k, x) in &r.params {

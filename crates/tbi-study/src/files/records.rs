@@ -40,8 +40,46 @@ pub struct JobRecord {
     pub status: Status,
     /// Why the job failed.
     pub error: Option<String>,
+    /// What kind of failure that was (absent for a job that succeeded, and in records written
+    /// before the kinds were recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_kind: Option<ErrorKind>,
     /// The passage's summary (None when failed).
     pub summary: Option<tbi_solver::Summary>,
+}
+
+/// The kind of a job's failure: bad parameters (nothing ran), a non-finite state, a singular
+/// solve, a contact loss the case asked to treat as failure, or a panic of the engine (a bug).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ErrorKind {
+    Param,
+    NonFinite,
+    Singular,
+    ContactLoss,
+    Panic,
+}
+
+impl ErrorKind {
+    /// The name in records, summaries and exports (`non_finite`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            ErrorKind::Param => "param",
+            ErrorKind::NonFinite => "non_finite",
+            ErrorKind::Singular => "singular",
+            ErrorKind::ContactLoss => "contact_loss",
+            ErrorKind::Panic => "panic",
+        }
+    }
+
+    /// The kind of a solver error.
+    pub fn of_solve(e: &tbi_solver::SolveError) -> ErrorKind {
+        match e.kind() {
+            "non_finite" => ErrorKind::NonFinite,
+            "singular" => ErrorKind::Singular,
+            _ => ErrorKind::ContactLoss,
+        }
+    }
 }
 
 /// One line of a timings file: the wall time of a job (not part of the results).
@@ -175,6 +213,7 @@ mod tests {
             random: None,
             status: Status::Ok,
             error: None,
+            error_kind: None,
             summary: None,
         }
     }

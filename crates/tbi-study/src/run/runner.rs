@@ -21,7 +21,7 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::files::records::{self, Appender, JobRecord, Status, Timing};
+use crate::files::records::{self, Appender, ErrorKind, JobRecord, Status, Timing};
 use crate::files::results::ResultsDir;
 use crate::io::output::{write_atomic, write_history_csv};
 use crate::study::{Job, Study};
@@ -145,8 +145,8 @@ fn execute_with(
 ) -> (JobRecord, Option<tbi_solver::History>, f64) {
     let t0 = Instant::now();
     let result = catch_unwind(AssertUnwindSafe(
-        || -> Result<tbi_solver::Outcome, String> {
-            let params = study.job_params(job).map_err(|e| e.0)?;
+        || -> Result<tbi_solver::Outcome, Failure> {
+            let params = study.job_params(job).map_err(Failure::param)?;
             // a job without random roughness is the batched engine's base passage: the
             // unbatched solver's bits, at the unbatched cost
             if unbatched || params.track.roughness.random().is_none() {
@@ -154,39 +154,68 @@ fn execute_with(
                     history: job.keep_history,
                     ..Default::default()
                 };
-                return tbi_solver::simulate_with(&params, &opts).map_err(|e| e.to_string());
+                return tbi_solver::simulate_with(&params, &opts).map_err(Failure::solve);
             }
             // the batched engine on a batch of one: the bits the job has in any batch
             let out =
                 tbi_solver::simulate_batch(std::slice::from_ref(&params), &[job.keep_history])
-                    .map_err(|e| e.to_string())?;
+                    .map_err(|e| Failure {
+                        kind: ErrorKind::Param,
+                        message: e.to_string(),
+                    })?;
             out.into_iter()
                 .next()
                 .expect("one outcome")
-                .map_err(|e| e.to_string())
+                .map_err(Failure::solve)
         },
     ));
-    let outcome = result.unwrap_or_else(|p| {
+    let outcome = result.unwrap_or_else(|p| Err(Failure::panic(p)));
+    let (rec, history) = record(study, job, outcome);
+    (rec, history, t0.elapsed().as_secs_f64())
+}
+
+/// Why a job failed: its kind and the message recorded for it.
+#[derive(Debug, Clone)]
+struct Failure {
+    kind: ErrorKind,
+    message: String,
+}
+
+impl Failure {
+    fn param(e: crate::io::input::InputError) -> Failure {
+        Failure {
+            kind: ErrorKind::Param,
+            message: e.0,
+        }
+    }
+    fn solve(e: tbi_solver::SolveError) -> Failure {
+        Failure {
+            kind: ErrorKind::of_solve(&e),
+            message: e.to_string(),
+        }
+    }
+    fn panic(p: Box<dyn std::any::Any + Send>) -> Failure {
         let msg = p
             .downcast_ref::<&str>()
             .map(|s| s.to_string())
             .or_else(|| p.downcast_ref::<String>().cloned())
             .unwrap_or_else(|| "unknown panic".into());
-        Err(format!("panic: {msg}"))
-    });
-    let (rec, history) = record(study, job, outcome);
-    (rec, history, t0.elapsed().as_secs_f64())
+        Failure {
+            kind: ErrorKind::Panic,
+            message: format!("panic: {msg}"),
+        }
+    }
 }
 
 /// A job's record (and history) from its outcome or the reason it failed.
 fn record(
     study: &Study,
     job: &Job,
-    outcome: Result<tbi_solver::Outcome, String>,
+    outcome: Result<tbi_solver::Outcome, Failure>,
 ) -> (JobRecord, Option<tbi_solver::History>) {
-    let (status, error, summary, history) = match outcome {
-        Ok(o) => (Status::Ok, None, Some(o.summary), o.history),
-        Err(e) => (Status::Failed, Some(e), None, None),
+    let (status, error, error_kind, summary, history) = match outcome {
+        Ok(o) => (Status::Ok, None, None, Some(o.summary), o.history),
+        Err(e) => (Status::Failed, Some(e.message), Some(e.kind), None, None),
     };
     (
         JobRecord {
@@ -197,6 +226,7 @@ fn record(
             random: (!job.random.is_empty()).then(|| study.random_map(&job.random)),
             status,
             error,
+            error_kind,
             summary,
         },
         history,
@@ -217,9 +247,9 @@ pub fn execute_batch(
     let t0 = Instant::now();
     // everything that could panic inside the guard: resolving and integrating
     let result = catch_unwind(AssertUnwindSafe(|| {
-        let params: Vec<Result<tbi_solver::Params, String>> = jobs
+        let params: Vec<Result<tbi_solver::Params, Failure>> = jobs
             .iter()
-            .map(|j| study.job_params(j).map_err(|e| e.0))
+            .map(|j| study.job_params(j).map_err(Failure::param))
             .collect();
         let ok: Vec<usize> = (0..jobs.len()).filter(|&i| params[i].is_ok()).collect();
         if ok.len() <= 1 {
@@ -247,7 +277,7 @@ pub fn execute_batch(
                 Ok(_) => outcomes
                     .next()
                     .expect("one outcome per resolved job")
-                    .map_err(|e| e.to_string()),
+                    .map_err(Failure::solve),
             };
             let elapsed_s = if p.is_ok() { share } else { 0.0 };
             let (rec, history) = record(study, job, outcome);
