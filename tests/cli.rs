@@ -666,6 +666,41 @@ fn shards_merge_to_the_local_results_and_missing_shards_are_named() {
     );
 }
 
+/// A folder sharded by another version of the shard rule (or by a tbi that did not record
+/// it) is refused by name, for a shard run and a merge alike, and nothing is written.
+#[test]
+fn shards_split_by_another_rule_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = write(tmp.path(), "s.json", &small_study());
+    let d = tmp.path().join("sharded");
+    let ds = d.to_str().unwrap();
+    let shard = |i: &str| {
+        let mut c = tbi();
+        c.args(["run", study.to_str().unwrap(), "--out", ds, "--shard", i, "-q"]);
+        c
+    };
+    shard("0/2").assert().success();
+    let meta_path = d.join("shards/meta.json");
+    let meta: Value = serde_json::from_str(&std::fs::read_to_string(&meta_path).unwrap()).unwrap();
+    assert_eq!(meta["shard_rule"], 1);
+    for (rule, says) in [(None, "an unrecorded rule"), (Some(99), "rule 99")] {
+        let mut m = meta.clone();
+        match rule {
+            None => {
+                m.as_object_mut().unwrap().remove("shard_rule");
+            }
+            Some(r) => m["shard_rule"] = json!(r),
+        }
+        std::fs::write(&meta_path, m.to_string()).unwrap();
+        for a in [shard("1/2").assert(), tbi().args(["merge", ds]).assert()] {
+            let a = a.code(2);
+            let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+            assert!(err.contains(says) && err.contains("this tbi splits by rule 1"), "{err}");
+        }
+        assert!(!d.join("shards/1.jsonl").exists() && !d.join("jobs.jsonl").exists());
+    }
+}
+
 #[test]
 fn shards_are_balanced_and_cover_every_job_once() {
     let s = Study::from_spec(

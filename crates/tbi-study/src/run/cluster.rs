@@ -27,13 +27,35 @@ use crate::files::results::ResultsDir;
 use crate::io::input::InputError;
 use crate::io::output::{write_atomic, write_json_atomic};
 use crate::run::runner::RunOptions;
-use crate::study::{ShardSpec, Study};
+use crate::study::{ShardSpec, Study, SHARD_RULE_VERSION};
 
 /// `DIR/shards/meta.json`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct ShardMeta {
     pub shards: usize,
     pub study_hash: String,
+    /// The version of the rule that split the jobs into shards ([`SHARD_RULE_VERSION`]); 0 in
+    /// folders sharded before it was recorded.
+    #[serde(default)]
+    pub shard_rule: u32,
+}
+
+/// The folder's shards must have been cut by this tbi's rule: a shard run or a merge with
+/// another rule would put jobs in other shards and report them missing.
+fn check_rule(dir: &ResultsDir, have: &ShardMeta) -> anyhow::Result<()> {
+    if have.shard_rule == SHARD_RULE_VERSION {
+        return Ok(());
+    }
+    let theirs = if have.shard_rule == 0 {
+        "an unrecorded rule (an older tbi)".to_string()
+    } else {
+        format!("rule {}", have.shard_rule)
+    };
+    Err(InputError(format!(
+        "{}: its shards were split by {theirs}, this tbi splits by rule {SHARD_RULE_VERSION}; finish the run (every shard and the merge) with the tbi that started it, or run the study again into a new folder",
+        dir.root().display()
+    ))
+    .into())
 }
 
 /// Fix the shard count of a folder (or check it).
@@ -44,10 +66,12 @@ pub fn prepare_shards(study: &Study, dir: &ResultsDir, count: usize) -> anyhow::
     let want = ShardMeta {
         shards: count,
         study_hash: study.hash.clone(),
+        shard_rule: SHARD_RULE_VERSION,
     };
     if meta_path.exists() {
         let have: ShardMeta = serde_json::from_str(&std::fs::read_to_string(&meta_path)?)
             .with_context(|| format!("{} is not a shard header", meta_path.display()))?;
+        check_rule(dir, &have)?;
         if have.study_hash != study.hash {
             return Err(InputError(format!(
                 "{}: its shards were cut for another study (hash {}…; the folder was extended since, or holds another study); run the extended study unsharded, or into another folder",
@@ -141,6 +165,7 @@ pub fn merge(study: &Study, dir: &ResultsDir) -> anyhow::Result<MergeCheck> {
             ))
         })?)
         .with_context(|| format!("{} is not a shard header", meta_path.display()))?;
+    check_rule(dir, &meta)?;
     if meta.study_hash != study.hash {
         return Err(InputError(format!(
             "{}: the shards belong to another study",

@@ -6,6 +6,11 @@ use tbi_solver::Params;
 
 use super::*;
 
+/// The version of the rule that assigns jobs to shards ([`Study::shards`] with the batches of
+/// [`Study::batches`]), recorded in `shards/meta.json`. Bump it whenever a change of either
+/// moves a job to another shard: a folder half run on each rule is then refused by name.
+pub const SHARD_RULE_VERSION: u32 = 1;
+
 /// Estimated relative cost of one job: its nominal steps (the passage over the whole bridge)
 /// times the per-step work, which grows with the vehicle units and with the modes times the
 /// wheels on the bridge at a time (measured with tbi-bench: a 20-mode span under 5 cars ≈ 60
