@@ -458,6 +458,43 @@ fn a_failing_job_is_recorded_and_the_study_goes_on() {
     assert_eq!(summary["jobs_failed"], 1);
     assert_eq!(summary["jobs_ok"], 3);
     assert_eq!(summary["failures_by_kind"], json!({"contact_loss": 1}));
+    // the export marks which records the statistics count: not the failed one, nor a record
+    // of a job outside the study (appended by hand here)
+    let mut text = std::fs::read_to_string(d.join("jobs.jsonl")).unwrap();
+    let mut stray: Value = serde_json::from_str(text.lines().next().unwrap()).unwrap();
+    stray["key"] = json!("0123456789abcdef");
+    text.push_str(&format!("{stray}\n"));
+    std::fs::write(d.join("jobs.jsonl"), text).unwrap();
+    tbi()
+        .args(["export", d.to_str().unwrap(), "--format", "csv"])
+        .assert()
+        .success();
+    let rows = common::csv_rows(&d.join("jobs.csv"));
+    assert_eq!(rows.len(), 5);
+    for row in &rows {
+        let counted = row["status"] == "ok" && row["key"] != "0123456789abcdef";
+        assert_eq!(row["in_statistics"], counted.to_string(), "{row:?}");
+        assert_eq!(
+            row["error_kind"],
+            if row["status"] == "ok" {
+                ""
+            } else {
+                "contact_loss"
+            }
+        );
+    }
+    // a folder without its summary: the Parquet export says what it left out
+    std::fs::remove_file(d.join("summary.csv")).unwrap();
+    let a = tbi()
+        .args(["export", d.to_str().unwrap(), "--format", "parquet"])
+        .assert()
+        .success();
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("note: no summary.parquet") && err.contains("tbi summarize"),
+        "{err}"
+    );
+    assert!(d.join("jobs.parquet").exists() && !d.join("summary.parquet").exists());
 }
 
 fn bad(dir: &Path, name: &str, text: &str, needles: &[&str]) {
@@ -676,7 +713,15 @@ fn shards_split_by_another_rule_are_refused() {
     let ds = d.to_str().unwrap();
     let shard = |i: &str| {
         let mut c = tbi();
-        c.args(["run", study.to_str().unwrap(), "--out", ds, "--shard", i, "-q"]);
+        c.args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            ds,
+            "--shard",
+            i,
+            "-q",
+        ]);
         c
     };
     shard("0/2").assert().success();
@@ -695,7 +740,10 @@ fn shards_split_by_another_rule_are_refused() {
         for a in [shard("1/2").assert(), tbi().args(["merge", ds]).assert()] {
             let a = a.code(2);
             let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
-            assert!(err.contains(says) && err.contains("this tbi splits by rule 1"), "{err}");
+            assert!(
+                err.contains(says) && err.contains("this tbi splits by rule 1"),
+                "{err}"
+            );
         }
         assert!(!d.join("shards/1.jsonl").exists() && !d.join("jobs.jsonl").exists());
     }

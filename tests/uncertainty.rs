@@ -13,7 +13,7 @@ use statrs::distribution::{ContinuousCDF, StudentsT};
 use tbi_study::design::Distribution;
 
 mod common;
-use common::{records_by_key, tbi, write_json as write};
+use common::{csv_rows, records_by_key, tbi, write_json as write};
 
 fn run(study: &Path, out: &Path, extra: &[&str]) {
     let mut args = vec![
@@ -25,19 +25,6 @@ fn run(study: &Path, out: &Path, extra: &[&str]) {
     ];
     args.extend_from_slice(extra);
     tbi().args(args).assert().success();
-}
-
-fn csv_rows(path: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
-    let mut r = csv::Reader::from_path(path).unwrap();
-    let head: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
-    r.records()
-        .map(|row| {
-            head.iter()
-                .cloned()
-                .zip(row.unwrap().iter().map(String::from))
-                .collect()
-        })
-        .collect()
 }
 
 /// Five speeds, class 4, rounds of 4 after 8, at most 24, until the mean DAF is known to

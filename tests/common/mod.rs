@@ -57,3 +57,17 @@ pub fn run_study(dir: &Path, name: &str, v: &Value, out: &Path) -> assert_cmd::a
         ])
         .assert()
 }
+
+/// The rows of a CSV file as column → cell.
+pub fn csv_rows(path: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let head: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    r.records()
+        .map(|row| {
+            head.iter()
+                .cloned()
+                .zip(row.unwrap().iter().map(String::from))
+                .collect()
+        })
+        .collect()
+}

@@ -136,7 +136,8 @@ fn export_parquet(dir: PathBuf, jobs: PathBuf, summary: Option<PathBuf>) -> PyRe
             dir.display()
         )));
     }
-    tbi_study::export::write_jobs_parquet(&dir, &jobs).map_err(py_err)?;
+    let counted = tbi_study::commands::counted_keys(&dir).map_err(py_err)?;
+    tbi_study::export::write_jobs_parquet(&dir, &jobs, &counted).map_err(py_err)?;
     if let Some(s) = summary {
         if !rd.summary_csv().exists() {
             return Err(PyValueError::new_err(format!(

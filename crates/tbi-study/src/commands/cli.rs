@@ -239,12 +239,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
         Command::Simulate { case, out, speed } => commands::simulate(case, out, speed),
         Command::Validate { json } => commands::validate(json),
-        Command::Export { dir, format } => {
-            for p in crate::files::export::export(&dir, format)? {
-                eprintln!("wrote {}", p.display());
-            }
-            Ok(0)
-        }
+        Command::Export { dir, format } => commands::export(&dir, format),
         Command::En1991 {
             case,
             line_speed_km_h,

@@ -2,6 +2,7 @@
 
 pub mod cli;
 mod cluster;
+mod export;
 mod plan;
 mod results;
 mod simulate;
@@ -13,6 +14,7 @@ mod validate;
 // bad input or I/O)
 pub use crate::run::runner::run_loaded;
 pub use cluster::{merge, run_shard, slurm};
+pub use export::{counted_keys, export};
 pub use plan::plan;
 pub use results::{paper, report, run_study, summarize, PAPER_STUDIES};
 pub use simulate::simulate;

@@ -13,7 +13,7 @@
 //! booleans Boolean, anything else Utf8 (objects and mixed values as JSON text). Missing values
 //! are nulls.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -25,7 +25,7 @@ use arrow_array::{
 use arrow_schema::{DataType, Field, Schema};
 use serde_json::Value;
 
-use crate::files::records::read_all;
+use crate::files::records::{read_all, Status};
 use crate::files::results::ResultsDir;
 use crate::io::input::InputError;
 
@@ -78,8 +78,11 @@ fn flatten(prefix: &str, v: &Value, out: &mut Vec<(String, Value)>) {
     }
 }
 
-/// The job records of `dir` as a flat table.
-pub fn jobs_table(dir: &ResultsDir) -> anyhow::Result<Table> {
+/// The job records of `dir` as a flat table. `counted`: the keys of the jobs of the folder's
+/// (settled) study; a record is `in_statistics` when it is the first record of such a key and
+/// succeeded — the records `summary.json` is computed from. The others (a failed job, a record
+/// a narrower extension of the study left outside it, a duplicate) are kept and marked false.
+pub fn jobs_table(dir: &ResultsDir, counted: &HashSet<String>) -> anyhow::Result<Table> {
     let records = read_all(&dir.jobs())?;
     let mut t = Table {
         empty_as: |c| match c {
@@ -89,15 +92,20 @@ pub fn jobs_table(dir: &ResultsDir) -> anyhow::Result<Table> {
         },
         ..Default::default()
     };
-    for c in ["key", "status", "sample", "seed", "error", "error_kind"] {
+    const HEAD: [&str; 6] = ["key", "status", "sample", "seed", "error", "error_kind"];
+    for c in HEAD.iter().chain(&["in_statistics"]) {
         t.push_col(c);
     }
+    let mut seen: HashSet<&str> = HashSet::new();
     for r in &records {
         let mut row = BTreeMap::new();
         let v = serde_json::to_value(r)?;
-        for c in ["key", "status", "sample", "seed", "error", "error_kind"] {
+        for c in HEAD {
             row.insert(c.to_string(), v[c].clone());
         }
+        let first = seen.insert(r.key.as_str());
+        let counts = first && r.status == Status::Ok && counted.contains(&r.key);
+        row.insert("in_statistics".to_string(), Value::Bool(counts));
         for (k, x) in &r.params {
             let name = format!("param.{k}");
             t.push_col(&name);
@@ -340,9 +348,20 @@ fn write_csv(path: &Path, t: &Table) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Write the job records of `dir` to the Parquet file `path`.
-pub fn write_jobs_parquet(dir: &Path, path: &Path) -> anyhow::Result<()> {
-    write_parquet(path, &jobs_table(&ResultsDir::new(dir))?)
+/// Write the job records of `dir` to the Parquet file `path` (`counted`: [`jobs_table`]).
+pub fn write_jobs_parquet(
+    dir: &Path,
+    path: &Path,
+    counted: &HashSet<String>,
+) -> anyhow::Result<()> {
+    write_parquet(path, &jobs_table(&ResultsDir::new(dir), counted)?)
+}
+
+/// What an export wrote, and what it left out and why.
+#[derive(Debug, Default)]
+pub struct Exported {
+    pub written: Vec<PathBuf>,
+    pub notes: Vec<String>,
 }
 
 /// Write the summary of `dir` (its summary.csv) to the Parquet file `path`.
@@ -350,8 +369,9 @@ pub fn write_summary_parquet(dir: &Path, path: &Path) -> anyhow::Result<()> {
     write_parquet(path, &summary_table(&ResultsDir::new(dir))?)
 }
 
-/// Export the results of `dir`; the files written.
-pub fn export(dir: &Path, format: Format) -> anyhow::Result<Vec<PathBuf>> {
+/// Export the results of `dir` (`counted`: [`jobs_table`]); the files written and notes on
+/// what was left out.
+pub fn export(dir: &Path, format: Format, counted: &HashSet<String>) -> anyhow::Result<Exported> {
     let rd = ResultsDir::new(dir);
     if !rd.jobs().exists() {
         return Err(InputError(format!(
@@ -360,8 +380,9 @@ pub fn export(dir: &Path, format: Format) -> anyhow::Result<Vec<PathBuf>> {
         ))
         .into());
     }
-    let jobs = jobs_table(&rd)?;
+    let jobs = jobs_table(&rd, counted)?;
     let mut written = Vec::new();
+    let mut notes = Vec::new();
     match format {
         Format::Parquet => {
             let p = dir.join("jobs.parquet");
@@ -371,6 +392,12 @@ pub fn export(dir: &Path, format: Format) -> anyhow::Result<Vec<PathBuf>> {
                 let p = dir.join("summary.parquet");
                 write_parquet(&p, &summary_table(&rd)?)?;
                 written.push(p);
+            } else {
+                notes.push(format!(
+                    "no summary.parquet: {} has no summary.csv yet (a partial run); `tbi summarize {}` writes it",
+                    dir.display(),
+                    dir.display()
+                ));
             }
             // the kept time histories, one file each beside its CSV (every column float64)
             if let Ok(entries) = std::fs::read_dir(rd.histories()) {
@@ -392,5 +419,5 @@ pub fn export(dir: &Path, format: Format) -> anyhow::Result<Vec<PathBuf>> {
             written.push(p);
         }
     }
-    Ok(written)
+    Ok(Exported { written, notes })
 }
