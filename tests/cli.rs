@@ -301,6 +301,9 @@ fn statistics_match_an_independent_computation() {
         ])
         .assert()
         .success();
+    // samples at the rough points: the report says its plots show their band
+    let report = std::fs::read_to_string(d.join("report.md")).unwrap();
+    assert!(report.contains("mean over the Monte Carlo samples with the p05–p95 band"));
     let recs = records(&d);
     let summary: Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();

@@ -505,7 +505,27 @@ fn the_train_library_from_the_command_line() {
     );
     let a = tbi().arg("simulate").arg(&bad).assert().code(2);
     let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
-    assert!(err.contains("with `train`"), "{err}");
+    assert!(
+        err.contains("with `train`") && err.contains("also given: cars"),
+        "{err}"
+    );
+    // the same from a study: a base `vehicle.cars` next to a `vehicle.train` axis is named
+    let study = write(
+        tmp.path(),
+        "study.json",
+        r#"{"name": "t", "seed": 1, "base": {"vehicle": {"cars": 3}},
+            "grid": [{"path": "vehicle.train", "values": ["HSLM-A1"]}]}"#,
+    );
+    let a = tbi()
+        .args(["plan", study.to_str().unwrap(), "--no-calibrate"])
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("vehicle.train=HSLM-A1") || err.contains("HSLM-A1"),
+        "{err}"
+    );
+    assert!(err.contains("also given: cars"), "{err}");
     // the paper's train through the library is the default vehicle, bit for bit
     let lib = write(
         tmp.path(),

@@ -64,7 +64,12 @@ pub fn build_report(
             Inline::Text(format!("/k (k = 1…4): {} m/s.", v.join(", "))),
         ]);
     }
-    doc.text("Plots show the mean over the Monte Carlo samples with the p05–p95 band; comfort limits dashed.");
+    // a band only where a grid point has more than one sample to spread
+    if summary.points.iter().any(|p| p.n_ok > 1) {
+        doc.text("Plots show the mean over the Monte Carlo samples with the p05–p95 band; comfort limits dashed.");
+    } else {
+        doc.text("Plots show the one passage of each grid point (no Monte Carlo samples, so no band); comfort limits dashed.");
+    }
 
     let mut figures = metric_figures(study, summary, &lay, &xlabel, &vlines)?;
     figures.extend(span_daf_figure(study, &lay, records, &xlabel, &vlines)?);

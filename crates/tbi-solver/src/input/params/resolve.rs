@@ -711,7 +711,10 @@ fn resolve_library_train(v: &VehicleSpec, name: &str) -> Result<VehicleParams, P
     if others != VehicleSpec::default() {
         return Err(ParamError::invalid(
             "vehicle",
-            "with `train`, give at most `model` (\"moving_force\" for the static axle loads as forces)",
+            format!(
+                "with `train`, give at most `model` (\"moving_force\" for the static axle loads as forces); also given: {}",
+                given_fields(&format!("{others:?}")).join(", ")
+            ),
         ));
     }
     let natural = resolve_vehicle(&spec)?;
@@ -1023,4 +1026,50 @@ fn defect_starts(
         None => ((span_m - first_m) / pitch + 1e-12).floor() as usize + 1,
     };
     (0..n).map(|k| first_m + k as f64 * pitch).collect()
+}
+
+/// The fields set (`Some`) in the derived `Debug` text of a schema struct whose fields are all
+/// options (`VehicleSpec { model: None, cars: Some(3), … }` → `["cars"]`): names what the user
+/// wrote without spelling the schema's fields once more.
+fn given_fields(debug: &str) -> Vec<String> {
+    let Some(inner) = debug.find('{').map(|i| &debug[i + 1..]) else {
+        return Vec::new();
+    };
+    let (mut depth, mut out, mut start) = (0usize, Vec::new(), 0usize);
+    let bytes = inner.as_bytes();
+    for (i, &b) in bytes.iter().enumerate() {
+        match b {
+            b'{' | b'(' | b'[' => depth += 1,
+            b'}' | b')' | b']' if depth > 0 => depth -= 1,
+            b',' if depth == 0 => start = i + 1,
+            b':' if depth == 0 => {
+                let name = inner[start..i].trim();
+                if inner[i + 1..].trim_start().starts_with("Some(") {
+                    out.push(name.to_string());
+                }
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn given_fields_names_the_set_options_at_the_top_level_only() {
+        let v = VehicleSpec {
+            cars: Some(3),
+            gap_m: Some(1.5),
+            axles_m: Some(vec![0.0, 2.5]),
+            ..Default::default()
+        };
+        assert_eq!(
+            given_fields(&format!("{v:?}")),
+            ["axles_m", "cars", "gap_m"]
+        );
+        assert!(given_fields(&format!("{:?}", VehicleSpec::default())).is_empty());
+    }
 }
