@@ -84,6 +84,8 @@ pub fn plot_svg(
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 20))
             .margin(12)
+            // room for half of the last x tick label, which is centred on the right edge
+            .margin_right(36)
             .x_label_area_size(45)
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
@@ -298,4 +300,49 @@ pub fn bars_svg(
         root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
     }
     Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every centred text of `svg` (tick labels) lies within the picture, its width estimated
+    /// at 0.6 em per character (a generous sans-serif average for digits).
+    fn centred_texts_fit(svg: &str, width: f64) -> Vec<String> {
+        let mut out = Vec::new();
+        for t in svg.split("<text").skip(1) {
+            let head = &t[..t.find('>').unwrap()];
+            if !head.contains("text-anchor=\"middle\"") {
+                continue;
+            }
+            let attr = |k: &str| -> f64 {
+                let i = head.find(&format!("{k}=\"")).unwrap() + k.len() + 2;
+                head[i..i + head[i..].find('"').unwrap()].parse().unwrap()
+            };
+            let text = t[t.find('>').unwrap() + 1..t.find("</text>").unwrap()].trim();
+            let half = 0.3 * attr("font-size") * text.chars().count() as f64;
+            let x = attr("x");
+            if x - half < 0.0 || x + half > width {
+                out.push(format!("{text:?} at x = {x} (half width {half})"));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_last_x_tick_label_is_not_clipped() {
+        // a viaduct's speed axis: 40 … 120 m/s, the last tick on the right edge
+        for x1 in [120.0, 1200.0, 100000.0] {
+            let series = [Series {
+                name: "s".into(),
+                x: vec![40.0, x1],
+                y: vec![0.1, 0.2],
+                lo: None,
+                hi: None,
+            }];
+            let svg = plot_svg("t", "v [m/s]", "a", &series, &[], &[]).unwrap();
+            let bad = centred_texts_fit(&svg, 860.0);
+            assert!(bad.is_empty(), "x1 = {x1}: labels outside: {bad:?}");
+        }
+    }
 }
