@@ -349,7 +349,7 @@ pub fn run(study: &Study, dir: &ResultsDir, opts: &RunOptions) -> anyhow::Result
     let cost = |i: usize| study.point_cost[study.jobs[i].point].round().max(1.0) as u64;
     let bar = progress_bar(pending.iter().map(|&i| cost(i)).sum(), opts.quiet);
     let total = pending.len();
-    bar.set_message(format!("0/{total} jobs"));
+    bar.set_message(progress_message(0, total, 0, 0.0, 0.0));
     if report.already_done > 0 && !opts.quiet {
         bar.println(format!(
             "resuming: {} of {} jobs already done",
@@ -419,13 +419,14 @@ pub fn run(study: &Study, dir: &ResultsDir, opts: &RunOptions) -> anyhow::Result
                     ));
                 }
             }
-            let nf = failed.load(Ordering::SeqCst);
-            bar.set_message(if nf > 0 {
-                format!("{done}/{total} jobs, {nf} failed")
-            } else {
-                format!("{done}/{total} jobs")
-            });
             bar.inc(cost(i));
+            bar.set_message(progress_message(
+                done,
+                total,
+                failed.load(Ordering::SeqCst),
+                bar.position() as f64 / bar.length().unwrap_or(1).max(1) as f64,
+                bar.elapsed().as_secs_f64(),
+            ));
         }
     };
     pool.scope(|sc| {
@@ -486,6 +487,42 @@ pub fn run_rounds(
     }
 }
 
+/// The progress bar's message: jobs done (and failed), the rate, and the time left, estimated
+/// from the share of the estimated cost done so far. No estimate before 2 % of the cost or 2 s:
+/// the first jobs to finish say little (the pool starts, the longest batches run first).
+pub fn progress_message(
+    done: usize,
+    total: usize,
+    failed: usize,
+    share: f64,
+    elapsed_s: f64,
+) -> String {
+    let mut m = format!("{done}/{total} jobs");
+    if failed > 0 {
+        m += &format!(", {failed} failed");
+    }
+    if elapsed_s > 0.0 {
+        m += &format!(", {:.1} jobs/s", done as f64 / elapsed_s);
+    }
+    if share >= 0.02 && elapsed_s >= 2.0 && share < 1.0 {
+        let left = elapsed_s * (1.0 - share) / share;
+        m += &format!(", ETA {}", short_duration(left));
+    } else if share < 1.0 {
+        m += ", ETA estimating…";
+    }
+    m
+}
+
+/// A duration as `1h02m`, `3m05s` or `42s`.
+fn short_duration(s: f64) -> String {
+    let s = s.max(0.0).round() as u64;
+    match (s / 3600, s / 60 % 60, s % 60) {
+        (0, 0, sec) => format!("{sec}s"),
+        (0, min, sec) => format!("{min}m{sec:02}s"),
+        (h, min, _) => format!("{h}h{min:02}m"),
+    }
+}
+
 /// A progress bar on stderr over `len` units of estimated cost, hidden when stderr is not a
 /// terminal or when quiet.
 pub fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
@@ -498,7 +535,7 @@ pub fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
         },
     );
     bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {msg}  ETA {eta}")
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {msg}")
             .expect("template")
             .progress_chars("=> "),
     );
@@ -558,4 +595,29 @@ pub fn run_loaded(
         return Ok(130);
     }
     Ok(if rep.failed_total > 0 { 1 } else { 0 })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_progress_message_gives_a_rate_and_an_eta_only_once_it_means_something() {
+        assert_eq!(
+            progress_message(0, 40, 0, 0.0, 0.0),
+            "0/40 jobs, ETA estimating…"
+        );
+        // 1 % of the cost after 1 s: no estimate yet
+        assert_eq!(
+            progress_message(1, 40, 0, 0.01, 1.0),
+            "1/40 jobs, 1.0 jobs/s, ETA estimating…"
+        );
+        // a quarter of the cost in 30 s: 90 s left
+        assert_eq!(
+            progress_message(10, 40, 1, 0.25, 30.0),
+            "10/40 jobs, 1 failed, 0.3 jobs/s, ETA 1m30s"
+        );
+        assert_eq!(short_duration(3725.0), "1h02m");
+        assert_eq!(short_duration(42.4), "42s");
+    }
 }
