@@ -6,7 +6,7 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 CARGO=${CARGO:-cargo}
 if CHROMIUM=$(scripts/install-chromium.sh); then
-    TBI_CHROMIUM="$CHROMIUM" $CARGO test --release --workspace --test browser -- --ignored --nocapture
+    TBI_CHROMIUM="$CHROMIUM" $CARGO test --release --workspace --test study browser:: -- --ignored --nocapture
 else
     echo "SKIPPED: the report's browser test: Chromium could not be installed here"
     echo "browser: 0 passed, 0 failed, 1 skipped"

@@ -25,7 +25,7 @@ if [ $rc -eq 0 ]; then
     trap 'scripts/slurm-stop.sh "$STATE"' EXIT
     # the cluster of slurm-local.sh, never a site configuration
     export SLURM_CONF="$STATE/etc/slurm.conf"
-    TBI_SLURM=1 $CARGO test --release --workspace --test slurm -- --ignored --nocapture --test-threads=1
+    TBI_SLURM=1 $CARGO test --release --workspace --test study slurm:: -- --ignored --nocapture --test-threads=1
 else
     echo "SKIPPED: the Slurm integration test: Slurm could not be installed or started here (slurm-local.sh exit $rc)"
     echo "slurm integration: 0 passed, 0 failed, 1 skipped"

@@ -5,7 +5,7 @@
 //! 0 success, 1 some jobs (or validation checks) failed, 2 bad input or I/O, 130 interrupted
 //! (Ctrl-C; finished jobs kept, a re-run resumes).
 
-// Layers, bottom to top (`ARCHITECTURE.md`; `tests/repo.rs` holds every module to them).
+// Layers, bottom to top (`ARCHITECTURE.md`; `tests/study/repo.rs` holds every module to them).
 pub mod analysis;
 pub mod commands;
 pub mod en1991;

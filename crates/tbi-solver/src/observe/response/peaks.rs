@@ -47,7 +47,7 @@ fn max_into<L: Lanes>(l: L, peak: &mut Lv, v: L::V) {
 /// l): a single span and no history, the batched integration's common case. Each update is
 /// the scalar one lane by lane (the same comparisons on the same values, a maximum of
 /// non-negative numbers, the first wheel of the least force), so every job's summary gets the
-/// bits the scalar update gives (`tests/batch.rs`).
+/// bits the scalar update gives (`tests/solver/batch.rs`).
 #[derive(Debug, Clone)]
 pub(crate) struct PeaksLanes {
     /// Mid-span deflection and acceleration: (peak, time) each.

@@ -22,7 +22,7 @@
 //! vector too: the combination, the comfort filters and the peaks (compare and blend). A job's
 //! result is therefore a function of its parameters alone, the same bits whatever its batch, its
 //! companions or its lane; a job without roughness equals the unbatched solver bit for bit, a
-//! rough one within rounding (`tests/batch.rs`).
+//! rough one within rounding (`tests/solver/batch.rs`).
 //!
 //! A passage that fails (a non-finite state, a singular solve of its own right-hand side) fails
 //! the jobs made of it; a job that loses contact when asked to fail on it leaves alone; the
@@ -206,7 +206,7 @@ pub fn unit_profile(r: &RandomParams) -> (RandomParams, f64) {
 /// one outcome per job, in order. A job without random roughness equals
 /// [`crate::solve::simulate_with`] on its parameters bit for bit; a rough job is the base passage
 /// plus √A times the response to its unit profile ([`unit_profile`]), which equals
-/// [`crate::solve::simulate_with`] within rounding (≤ 1e-12 relative, `tests/batch.rs`) and does
+/// [`crate::solve::simulate_with`] within rounding (≤ 1e-12 relative, `tests/solver/batch.rs`) and does
 /// not depend on the batch. `history[i]` asks for job i's time histories.
 pub fn simulate_batch(
     params: &[Params],

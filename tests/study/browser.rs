@@ -8,7 +8,7 @@ use std::process::Command as StdCommand;
 
 use serde_json::{json, Value};
 
-mod common;
+use crate::common;
 use common::run_study;
 
 /// Run Chromium headless on `page` and return the DOM after its scripts ran.

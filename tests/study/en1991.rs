@@ -1,7 +1,7 @@
 //! `tbi en1991` end to end on a small speed range: the study it writes and runs, the
 //! verification sheet, resuming, and bad input.
 
-mod common;
+use crate::common;
 
 use common::{tbi, write_json};
 use serde_json::{json, Value};

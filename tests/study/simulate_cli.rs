@@ -34,7 +34,7 @@ const HISTORY_COLUMNS: [&str; 7] = [
 /// A small smooth-track case: two cars at 70 m/s on the paper's bridge.
 const SMOOTH_CASE: &str = r#"{ "speed_m_s": 70.0, "vehicle": { "model": "car10", "cars": 2 } }"#;
 
-mod common;
+use crate::common;
 use common::{tbi, write_text as write};
 
 fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {

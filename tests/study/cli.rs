@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use serde_json::{json, Value};
 use tbi_study::study::{sample_seed, Study, StudySpec};
 
-mod common;
+use crate::common;
 use common::{records_by_key, run_study, tbi, write_json as write};
 
 fn spec(v: Value) -> StudySpec {

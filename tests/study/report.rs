@@ -7,7 +7,7 @@ use serde_json::{json, Value};
 use tbi_study::report::sig4;
 use tbi_study::study::Study;
 
-mod common;
+use crate::common;
 use common::tbi;
 
 fn run_small(dir: &Path) {

@@ -12,7 +12,7 @@ use serde_json::{json, Value};
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use tbi_study::design::Distribution;
 
-mod common;
+use crate::common;
 use common::{csv_rows, records_by_key, tbi, write_json as write};
 
 fn run(study: &Path, out: &Path, extra: &[&str]) {

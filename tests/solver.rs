@@ -1,0 +1,13 @@
+//! The solver's integration tests, one binary (the allocation-counting test is apart: it
+//! installs a counting global allocator).
+//!
+//! * `physics` — the model against closed forms, influence lines, FE modes, convergence, limits
+//! * `multispan` — series of spans and continuous decks
+//! * `batch` — the lane engine against the one-job engine
+
+#[path = "solver/batch.rs"]
+mod batch;
+#[path = "solver/multispan.rs"]
+mod multispan;
+#[path = "solver/physics.rs"]
+mod physics;
