@@ -97,4 +97,30 @@ window.addEventListener('load', function () {
     for line in log.lines().filter(|l| l.contains(":CONSOLE")) {
         assert!(!line.to_lowercase().contains("error"), "console: {line}");
     }
+    // printed: the print rules are in the page, tables carry their head for repetition, and
+    // Chromium's A4 PDF has at least a page per two figures (each capped at 120 mm, kept whole)
+    for rule in [
+        "figure,tr{page-break-inside:avoid;break-inside:avoid}",
+        "thead{display:table-header-group}",
+        "h2{page-break-before:always;break-before:page}",
+    ] {
+        assert!(report.contains(rule), "no print rule {rule}");
+    }
+    assert_eq!(
+        report.matches("<table>").count(),
+        report.matches("<thead>").count()
+    );
+    common::tbi()
+        .env("TBI_CHROMIUM", &chromium)
+        .args(["report", out.to_str().unwrap(), "--pdf"])
+        .assert()
+        .success();
+    let pdf = std::fs::read(out.join("report.pdf")).unwrap();
+    assert!(pdf.starts_with(b"%PDF"));
+    let pages = tbi_study::report::pdf_pages(&pdf);
+    println!("report.pdf: {pages} pages for {figures} figures");
+    assert!(
+        pages >= figures.div_ceil(2) && pages <= figures + 8,
+        "{pages} pages"
+    );
 }

@@ -248,3 +248,29 @@ fn markdown_report_of_a_small_study_matches_its_snapshot() {
         );
     }
 }
+
+/// `tbi report DIR --pdf` without a Chromium to print with: a clear error that says what to
+/// install, exit 2, and the HTML report written all the same.
+#[test]
+fn a_pdf_without_chromium_says_what_to_install() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = serde_json::json!({"name": "pdf", "seed": 1,
+        "base": {"vehicle": {"cars": 1}, "bridge": {"modes": 4}, "solver": {"dt_s": 2e-3}},
+        "grid": [{"path": "speed_m_s", "values": [40.0, 60.0]}]});
+    let out = tmp.path().join("out");
+    common::run_study(tmp.path(), "s.json", &s, &out).success();
+    let empty = tmp.path().join("no-browsers");
+    std::fs::create_dir(&empty).unwrap();
+    let a = common::tbi()
+        .env("TBI_CHROMIUM", "")
+        .env("PATH", &empty)
+        .args(["report", out.to_str().unwrap(), "--pdf"])
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("needs headless Chromium") && err.contains("chromium"),
+        "{err}"
+    );
+    assert!(out.join("report.html").exists() && !out.join("report.pdf").exists());
+}

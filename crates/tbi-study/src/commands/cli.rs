@@ -131,6 +131,10 @@ pub enum Command {
     Report {
         /// Results folder.
         dir: PathBuf,
+        /// Also print report.html to DIR/report.pdf (A4) with headless Chromium (`chromium` on
+        /// PATH or the TBI_CHROMIUM variable).
+        #[arg(long)]
+        pdf: bool,
     },
     /// List the train library (name, model, axles, length, mass, source), or print one train
     Trains {
@@ -314,7 +318,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             },
         ),
         Command::Summarize { dir } => commands::summarize(&dir),
-        Command::Report { dir } => commands::report(&dir),
+        Command::Report { dir, pdf } => commands::report(&dir, pdf),
         Command::Paper {
             out,
             all,

@@ -61,12 +61,17 @@ pub fn summarize(dir: &Path) -> anyhow::Result<u8> {
     Ok(0)
 }
 
-pub fn report(dir: &Path) -> anyhow::Result<u8> {
+pub fn report(dir: &Path, pdf: bool) -> anyhow::Result<u8> {
     let rd = ResultsDir::new(dir);
     let study = finished_study(&rd)?;
     let s = write_summaries(&study, &rd, &[&rd.jobs()])?;
     crate::report::write_report(&study, &s, &rd, &[&rd.jobs()])?;
     eprintln!("wrote {}/report.html and report.md", dir.display());
+    if pdf {
+        let out = dir.join("report.pdf");
+        crate::report::print_pdf(&dir.join("report.html"), &out)?;
+        eprintln!("wrote {}", out.display());
+    }
     Ok(0)
 }
 

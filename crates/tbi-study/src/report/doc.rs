@@ -164,9 +164,16 @@ table{border-collapse:collapse;margin:1em 0;font-size:0.9em}
 th,td{border:1px solid #bbb;padding:3px 8px;text-align:right}
 th{background:#eee}
 td.l,th.l{text-align:left}
-figure{margin:1.5em 0;page-break-inside:avoid}
+figure{margin:1.5em 0;page-break-inside:avoid;break-inside:avoid}
 svg{max-width:100%;height:auto}
-@media print{body{max-width:none}}";
+@page{size:A4;margin:14mm 12mm}
+@media print{body{max-width:none;margin:0;font-size:10pt}
+h2{page-break-before:always;break-before:page}
+h2:first-of-type{page-break-before:auto;break-before:auto}
+h2,h3,figcaption{page-break-after:avoid;break-after:avoid}
+figure,tr{page-break-inside:avoid;break-inside:avoid}
+thead{display:table-header-group}
+svg{max-height:120mm;width:auto}}";
 
 /// The document as one self-contained XHTML page (inline SVG, no external reference).
 pub fn to_xhtml(doc: &Document) -> String {
@@ -215,11 +222,12 @@ pub fn to_xhtml(doc: &Document) -> String {
                     let _ = writeln!(h, "<p>{}</p>", esc(&t.note));
                 }
                 let class = |i: usize| if i < t.left_cols { " class=\"l\"" } else { "" };
-                h.push_str("<table>\n<tr>");
+                // the head in <thead>, so that a printed table repeats it on every page
+                h.push_str("<table>\n<thead><tr>");
                 for (i, c) in t.head.iter().enumerate() {
                     let _ = write!(h, "<th{}>{}</th>", class(i), esc(c));
                 }
-                h.push_str("</tr>\n");
+                h.push_str("</tr></thead>\n<tbody>\n");
                 for r in &t.rows {
                     h.push_str("<tr>");
                     for (i, c) in r.iter().enumerate() {
@@ -227,7 +235,7 @@ pub fn to_xhtml(doc: &Document) -> String {
                     }
                     h.push_str("</tr>\n");
                 }
-                h.push_str("</table>\n");
+                h.push_str("</tbody>\n</table>\n");
             }
         }
     }

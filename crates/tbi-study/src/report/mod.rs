@@ -13,6 +13,7 @@ mod assemble;
 pub mod doc;
 mod figures;
 mod layout;
+pub mod pdf;
 pub mod plot;
 mod tables;
 
@@ -20,6 +21,7 @@ pub use assemble::*;
 #[allow(unused_imports)]
 use figures::*;
 pub use layout::*;
+pub use pdf::{pdf_pages, print_pdf};
 pub use plot::{plot_svg, Series};
 #[allow(unused_imports)]
 use tables::*;
