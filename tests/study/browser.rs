@@ -102,7 +102,7 @@ window.addEventListener('load', function () {
     for rule in [
         "figure,tr{page-break-inside:avoid;break-inside:avoid}",
         "thead{display:table-header-group}",
-        "h2{page-break-before:always;break-before:page}",
+        "figure+h2{page-break-before:always;break-before:page}",
     ] {
         assert!(report.contains(rule), "no print rule {rule}");
     }

@@ -180,6 +180,9 @@ pub enum Command {
         /// command again for the sheet).
         #[arg(long)]
         study_only: bool,
+        /// Also print the sheet's report to DIR/report.pdf (A4) with headless Chromium.
+        #[arg(long)]
+        pdf: bool,
         /// Worker threads (0 or absent: SLURM_CPUS_PER_TASK, else all logical CPUs; more than the
         /// logical CPUs are capped to them, with a note).
         #[arg(long, value_name = "N")]
@@ -254,6 +257,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             trains,
             speed_step_km_h,
             study_only,
+            pdf,
             threads,
             quiet,
         } => {
@@ -268,7 +272,16 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
                 step_km_h: speed_step_km_h,
                 study_only,
             };
-            crate::en1991::run(&case, &value, &out, &o, threads, quiet)
+            let code = crate::en1991::run(&case, &value, &out, &o, threads, quiet)?;
+            // the sheet is written whatever its verdict (exit 1 is a failed check)
+            if pdf && !study_only && out.join("report.html").exists() {
+                let p = out.join("report.pdf");
+                crate::report::print_pdf(&out.join("report.html"), &p)?;
+                if !quiet {
+                    eprintln!("wrote {}", p.display());
+                }
+            }
+            Ok(code)
         }
         Command::Trains {
             check: Some(case), ..

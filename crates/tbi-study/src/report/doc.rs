@@ -168,8 +168,7 @@ figure{margin:1.5em 0;page-break-inside:avoid;break-inside:avoid}
 svg{max-width:100%;height:auto}
 @page{size:A4;margin:14mm 12mm}
 @media print{body{max-width:none;margin:0;font-size:10pt}
-h2{page-break-before:always;break-before:page}
-h2:first-of-type{page-break-before:auto;break-before:auto}
+figure+h2{page-break-before:always;break-before:page}
 h2,h3,figcaption{page-break-after:avoid;break-after:avoid}
 figure,tr{page-break-inside:avoid;break-inside:avoid}
 thead{display:table-header-group}
