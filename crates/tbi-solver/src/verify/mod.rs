@@ -1,4 +1,4 @@
-//! Known answers: closed forms and benchmarks ([`reference`]) and the suite behind
+//! Known answers: closed forms and benchmarks ([`reference`](mod@reference)) and the suite behind
 //! `tbi validate` ([`verification`]).
 
 pub mod reference;

@@ -19,7 +19,7 @@
 //! * φ'dyn = max y_dyn / y_stat − 1 per train and speed (§6.4.6.5(3), Eq. 6.14), with y_stat
 //!   the maximum static mid-span deflection of the same train.
 //!
-//! [`setup`]: the analysis as a study; [`sheet`]: running it and the checks; [`report`]: the
+//! [`setup`]: the analysis as a study; `sheet`: running it and the checks; `report`: the
 //! sheet's report section.
 
 mod report;

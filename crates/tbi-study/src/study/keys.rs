@@ -20,7 +20,7 @@ pub fn job_key(params: &Map<String, Value>, sample: u64) -> String {
 }
 
 /// Stable key of a job with random design parameters, given what fixes their values
-/// ([`Study::random_identity`]): without any, the same as [`job_key`]; with them, a changed
+/// (`Study::random_identity`): without any, the same as [`job_key`]; with them, a changed
 /// distribution, design or hypercube gives new jobs.
 pub fn job_key_random(
     params: &Map<String, Value>,

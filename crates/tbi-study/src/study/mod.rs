@@ -1,6 +1,6 @@
-//! Study files and their expansion into jobs: the file as written ([`spec`]), its axes
-//! ([`axes`]), the resolved study ([`resolved`]), job keys and seeds ([`keys`]), extension in
-//! place ([`extension`]), the schedule ([`schedule`]) and the designs of the random
+//! Study files and their expansion into jobs: the file as written (`spec`), its axes
+//! (`axes`), the resolved study (`resolved`), job keys and seeds (`keys`), extension in
+//! place (`extension`), the schedule (`schedule`) and the designs of the random
 //! parameters ([`design`]); everything re-exported here.
 //!
 //! Parsed in two stages (like Dakota's study blocks): [`StudySpec`] is what the user wrote

@@ -1,5 +1,5 @@
-//! Resolved parameters: what a [`Case`] means once every field is checked and every default
-//! filled ([`Case::resolve`]). Plain data, no `Option`: each field states its unit, its
+//! Resolved parameters: what a [`Case`](crate::input::case::Case) means once every field is checked and every default
+//! filled ([`Case::resolve`](crate::input::case::Case::resolve)). Plain data, no `Option`: each field states its unit, its
 //! accepted range and where its default comes from. The physics constructors
 //! ([`crate::model::Model::new`], and through it the bridge, the train and the track) take these,
 //! never the schema.

@@ -30,7 +30,7 @@
 
 //!
 //! The plan (this file: the lanes, passages, groups and their set-up), the step loop
-//! ([`step`]) and the observation of the jobs ([`observe`]).
+//! (`step`) and the observation of the jobs (`observe`).
 
 mod observe;
 mod step;
