@@ -115,6 +115,16 @@ fn array_equals_local(study_json: serde_json::Value, shards: usize) -> usize {
         if String::from_utf8_lossy(&q.stdout).trim().is_empty() {
             break;
         }
+        // a node Slurm drained or took down (it could not bind the CPU set, a job failed to
+        // launch) never runs the rest: fail now, with Slurm's reason, not after the timeout
+        if let Some(why) = node_unusable() {
+            let reasons = StdCommand::new("squeue")
+                .args(["-h", "-j", &ids.join(","), "-o", "%i %T %r"])
+                .output()
+                .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+                .unwrap_or_default();
+            panic!("Slurm cannot place the jobs: {why}; the queue: {reasons}");
+        }
         assert!(
             t0.elapsed() < Duration::from_secs(600),
             "the array did not finish in 10 min"
@@ -144,4 +154,21 @@ fn array_equals_local(study_json: serde_json::Value, shards: usize) -> usize {
     );
     assert!(dir.join("report.html").exists());
     a.len()
+}
+
+/// The node's state and Slurm's reason when it can run no job (drained, draining, down,
+/// failed), else `None`.
+fn node_unusable() -> Option<String> {
+    let out = StdCommand::new("sinfo")
+        .args(["-h", "-N", "-o", "%N|%T|%E"])
+        .output()
+        .ok()?;
+    String::from_utf8_lossy(&out.stdout).lines().find_map(|l| {
+        let f: Vec<&str> = l.split('|').collect();
+        let state = f.get(1)?.to_lowercase();
+        ["drain", "down", "fail", "not_responding"]
+            .iter()
+            .any(|b| state.contains(b))
+            .then(|| format!("node {} is {} ({})", f[0], f[1], f.get(2).unwrap_or(&"")))
+    })
 }
