@@ -252,13 +252,15 @@ fn estimate_wall_time(study: &Study, threads: usize) -> Option<Estimate> {
         .filter(|b| b.len() > 1 && study.point_steps[study.jobs[b[0]].point] > 0)
         .min_by(|a, b| cost(&study.jobs[a[0]]).total_cmp(&cost(&study.jobs[b[0]])))
     {
-        // up to 8 jobs, within about a second of their single-job estimate (at least 2, and
-        // none when two would take more than 3 s: the factor then stays 1, an upper bound)
+        // the whole batch, as the runner would run it (what a job saves depends on how many
+        // of its companions share its unit passage: a part of a batch saves less), within
+        // about 3 s of its single-job estimate (at least 2 jobs, and none when two would take
+        // more than 3 s: the factor then stays 1, an upper bound)
         let mut jobs: Vec<&crate::study::Job> = Vec::new();
         let mut predicted = 0.0;
-        for &i in b.iter().take(8) {
+        for &i in b.iter() {
             let t = single(&study.jobs[i]);
-            if jobs.len() >= 2 && predicted + t > 1.0 {
+            if jobs.len() >= 2 && predicted + t > 3.0 {
                 break;
             }
             jobs.push(&study.jobs[i]);
