@@ -192,8 +192,20 @@ pub struct AxisInfo {
 /// The worst value of a metric so far: (value, job index, time, place).
 type Worst = (f64, usize, Option<f64>, Option<String>);
 
-/// Aggregate the records in `files` (duplicates by key counted once).
-pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary> {
+/// The records of `files` that belong to the study's jobs (the first record of a key counts),
+/// gathered per grid point, with the failures counted by kind and each metric's worst value.
+struct Collected {
+    /// Per point: (sample, metric values in registry order) of the successful jobs.
+    ok: Vec<Vec<(u64, Vec<f64>)>>,
+    /// Per point: (sample, message) of the failed jobs.
+    failed: Vec<Vec<(u64, String)>>,
+    failures_by_kind: BTreeMap<String, usize>,
+    /// Per metric: the worst value so far with its job, time and place.
+    env: Vec<Option<Worst>>,
+}
+
+/// Stage 1 of [`aggregate`]: read the records.
+fn collect(study: &Study, files: &[&Path]) -> anyhow::Result<Collected> {
     let index: HashMap<&str, usize> = study
         .jobs
         .iter()
@@ -247,117 +259,167 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
             }
         })?;
     }
-    let mut jobs_per_point = vec![0usize; np];
+    Ok(Collected {
+        ok,
+        failed,
+        failures_by_kind,
+        env,
+    })
+}
+
+/// Stage 2 of [`aggregate`]: one grid point's statistics, sensitivities, adaptive state and
+/// Sobol indices from its jobs (`n_jobs` of them in the study).
+fn point_summary(
+    study: &Study,
+    p: usize,
+    ok: &mut [(u64, Vec<f64>)],
+    failed: &mut [(u64, String)],
+    n_jobs: usize,
+) -> PointSummary {
+    ok.sort_by_key(|(s, _)| *s);
+    failed.sort_by_key(|(s, _)| *s);
+    let mut st = Map::new();
+    // the independent samples: under the Saltelli design only the rows of A (the B and
+    // AB rows of a row share its roughness, and parameters, with it)
+    let k = study.jobs_per_sample();
+    let independent: Vec<&(u64, Vec<f64>)> = ok.iter().filter(|(smp, _)| smp % k == 0).collect();
+    for (mi, m) in METRICS.iter().enumerate() {
+        let vals: Vec<f64> = independent
+            .iter()
+            .map(|(_, v)| v[mi])
+            .filter(|x| x.is_finite())
+            .collect();
+        st.insert(m.name.to_string(), metric_stats(&vals, m.worst_is_min));
+    }
+    // Spearman rank correlation of every metric with every random parameter
+    let sensitivity = (!study.spec.random_parameters.is_empty()).then(|| {
+        let mut out = Map::new();
+        for (mi, m) in METRICS.iter().enumerate() {
+            let pairs: Vec<(&[f64], f64)> = independent
+                .iter()
+                .filter(|(_, v)| v[mi].is_finite())
+                .map(|(smp, v)| (study.sample_values[*smp as usize].as_slice(), v[mi]))
+                .collect();
+            let y: Vec<f64> = pairs.iter().map(|x| x.1).collect();
+            let mut per = Map::new();
+            for (k, r) in study.spec.random_parameters.iter().enumerate() {
+                let x: Vec<f64> = pairs.iter().map(|x| x.0[k]).collect();
+                per.insert(
+                    r.path.clone(),
+                    crate::analysis::extremes::spearman(&x, &y).map_or(Value::Null, Value::from),
+                );
+            }
+            out.insert(m.name.to_string(), Value::Object(per));
+        }
+        out
+    });
+    let n_ok = ok.len();
+    let n_failed = failed.len();
+    let adaptive = match &study.spec.samples {
+        Samples::Adaptive(a) if study.point_sampled(p) => {
+            let targets: Vec<TargetState> = a
+                .until
+                .iter()
+                .map(|t| {
+                    let mi = METRICS
+                        .iter()
+                        .position(|m| m.name == t.metric)
+                        .expect("a metric (checked on load)");
+                    let xs: Vec<f64> = ok
+                        .iter()
+                        .map(|(_, v)| v[mi])
+                        .filter(|x| x.is_finite())
+                        .collect();
+                    let (half, asked, met) = target_check(t, &xs);
+                    TargetState {
+                        metric: t.metric.clone(),
+                        target_half_width: asked,
+                        half_width: half,
+                        met,
+                    }
+                })
+                .collect();
+            let target_met = targets.iter().all(|t| t.met);
+            let complete = n_ok + n_failed == n_jobs;
+            Some(AdaptivePoint {
+                samples: n_jobs,
+                target_met,
+                // a complete point short of max with a target unmet waits for its next
+                // round (an interrupt between rounds)
+                state: if target_met && complete {
+                    "met"
+                } else if complete && n_jobs as u64 >= a.max {
+                    "max"
+                } else {
+                    "running"
+                },
+                targets,
+            })
+        }
+        _ => None,
+    };
+    let sobol = (study.spec.design == crate::study::design::Design::Saltelli)
+        .then(|| sobol_of_point(study, ok));
+    PointSummary {
+        index: p,
+        labels: study.point_labels(p),
+        params: study.point_params(p),
+        n_jobs,
+        n_ok,
+        n_failed,
+        n_missing: n_jobs - n_ok - n_failed,
+        failures: failed
+            .iter()
+            .take(3)
+            .map(|(s, e)| format!("sample {s}: {e}"))
+            .collect(),
+        stats: st,
+        adaptive,
+        spearman: sensitivity,
+        sobol,
+    }
+}
+
+/// Stage 3 of [`aggregate`]: every metric's worst value over the study, with its job.
+fn envelope(study: &Study, env: Vec<Option<Worst>>) -> Vec<EnvelopeEntry> {
+    METRICS
+        .iter()
+        .zip(env)
+        .filter_map(|(m, e)| {
+            let (value, ji, time_s, place) = e?;
+            let job = &study.jobs[ji];
+            Some(EnvelopeEntry {
+                metric: m.name.to_string(),
+                worst: if m.worst_is_min { "min" } else { "max" },
+                value,
+                key: job.key.clone(),
+                point: job.point,
+                labels: study.point_labels(job.point),
+                params: study.point_params(job.point),
+                sample: job.sample,
+                time_s,
+                place,
+            })
+        })
+        .collect()
+}
+
+/// Aggregate the records in `files` (duplicates by key counted once): read them, then each
+/// grid point's summary, then the study's envelope.
+pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary> {
+    let Collected {
+        mut ok,
+        mut failed,
+        failures_by_kind,
+        env,
+    } = collect(study, files)?;
+    let mut jobs_per_point = vec![0usize; study.points.len()];
     for j in &study.jobs {
         jobs_per_point[j.point] += 1;
     }
-    let mut points = Vec::with_capacity(np);
-    for p in 0..np {
-        ok[p].sort_by_key(|(s, _)| *s);
-        failed[p].sort_by_key(|(s, _)| *s);
-        let mut st = Map::new();
-        // the independent samples: under the Saltelli design only the rows of A (the B and
-        // AB rows of a row share its roughness, and parameters, with it)
-        let k = study.jobs_per_sample();
-        let independent: Vec<&(u64, Vec<f64>)> =
-            ok[p].iter().filter(|(smp, _)| smp % k == 0).collect();
-        for (mi, m) in METRICS.iter().enumerate() {
-            let vals: Vec<f64> = independent
-                .iter()
-                .map(|(_, v)| v[mi])
-                .filter(|x| x.is_finite())
-                .collect();
-            st.insert(m.name.to_string(), metric_stats(&vals, m.worst_is_min));
-        }
-        // Spearman rank correlation of every metric with every random parameter
-        let sensitivity = (!study.spec.random_parameters.is_empty()).then(|| {
-            let mut out = Map::new();
-            for (mi, m) in METRICS.iter().enumerate() {
-                let pairs: Vec<(&[f64], f64)> = independent
-                    .iter()
-                    .filter(|(_, v)| v[mi].is_finite())
-                    .map(|(smp, v)| (study.sample_values[*smp as usize].as_slice(), v[mi]))
-                    .collect();
-                let y: Vec<f64> = pairs.iter().map(|x| x.1).collect();
-                let mut per = Map::new();
-                for (k, r) in study.spec.random_parameters.iter().enumerate() {
-                    let x: Vec<f64> = pairs.iter().map(|x| x.0[k]).collect();
-                    per.insert(
-                        r.path.clone(),
-                        crate::analysis::extremes::spearman(&x, &y)
-                            .map_or(Value::Null, Value::from),
-                    );
-                }
-                out.insert(m.name.to_string(), Value::Object(per));
-            }
-            out
-        });
-        let n_ok = ok[p].len();
-        let n_failed = failed[p].len();
-        let adaptive = match &study.spec.samples {
-            Samples::Adaptive(a) if study.point_sampled(p) => {
-                let targets: Vec<TargetState> = a
-                    .until
-                    .iter()
-                    .map(|t| {
-                        let mi = METRICS
-                            .iter()
-                            .position(|m| m.name == t.metric)
-                            .expect("a metric (checked on load)");
-                        let xs: Vec<f64> = ok[p]
-                            .iter()
-                            .map(|(_, v)| v[mi])
-                            .filter(|x| x.is_finite())
-                            .collect();
-                        let (half, asked, met) = target_check(t, &xs);
-                        TargetState {
-                            metric: t.metric.clone(),
-                            target_half_width: asked,
-                            half_width: half,
-                            met,
-                        }
-                    })
-                    .collect();
-                let target_met = targets.iter().all(|t| t.met);
-                let complete = n_ok + n_failed == jobs_per_point[p];
-                Some(AdaptivePoint {
-                    samples: jobs_per_point[p],
-                    target_met,
-                    // a complete point short of max with a target unmet waits for its next
-                    // round (an interrupt between rounds)
-                    state: if target_met && complete {
-                        "met"
-                    } else if complete && jobs_per_point[p] as u64 >= a.max {
-                        "max"
-                    } else {
-                        "running"
-                    },
-                    targets,
-                })
-            }
-            _ => None,
-        };
-        let sobol = (study.spec.design == crate::study::design::Design::Saltelli)
-            .then(|| sobol_of_point(study, &ok[p]));
-        points.push(PointSummary {
-            index: p,
-            labels: study.point_labels(p),
-            params: study.point_params(p),
-            n_jobs: jobs_per_point[p],
-            n_ok,
-            n_failed,
-            n_missing: jobs_per_point[p] - n_ok - n_failed,
-            failures: failed[p]
-                .iter()
-                .take(3)
-                .map(|(s, e)| format!("sample {s}: {e}"))
-                .collect(),
-            stats: st,
-            adaptive,
-            spearman: sensitivity,
-            sobol,
-        });
-    }
+    let points: Vec<PointSummary> = (0..study.points.len())
+        .map(|p| point_summary(study, p, &mut ok[p], &mut failed[p], jobs_per_point[p]))
+        .collect();
     let jobs_ok = points.iter().map(|p| p.n_ok).sum();
     let jobs_failed = points.iter().map(|p| p.n_failed).sum();
     Ok(StudySummary {
@@ -379,26 +441,7 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
         failures_by_kind,
         jobs_missing: study.jobs.len() - jobs_ok - jobs_failed,
         points,
-        envelope: METRICS
-            .iter()
-            .zip(env)
-            .filter_map(|(m, e)| {
-                let (value, ji, time_s, place) = e?;
-                let job = &study.jobs[ji];
-                Some(EnvelopeEntry {
-                    metric: m.name.to_string(),
-                    worst: if m.worst_is_min { "min" } else { "max" },
-                    value,
-                    key: job.key.clone(),
-                    point: job.point,
-                    labels: study.point_labels(job.point),
-                    params: study.point_params(job.point),
-                    sample: job.sample,
-                    time_s,
-                    place,
-                })
-            })
-            .collect(),
+        envelope: envelope(study, env),
     })
 }
 
