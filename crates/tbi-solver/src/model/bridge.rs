@@ -167,170 +167,219 @@ pub(crate) fn quintic_hermite(t: f64) -> [[f64; 6]; 3] {
     ]
 }
 
-impl Bridge {
-    /// Build from resolved parameters.
-    pub fn new(p: &BridgeParams) -> Bridge {
-        let starts = p.span_starts_m();
-        let length_m = p.length_m();
-        let continuous = p.spans.len() > 1 && p.continuity == Continuity::Continuous;
-        let span_xi = |s: usize| match &p.damping {
-            BridgeDamping::PerSpan(v) => v[s],
-            BridgeDamping::PerMode(_) => unreachable!("per-mode damping has one span"),
-        };
-        let mut spans: Vec<BridgeSpan> = p
-            .spans
-            .iter()
-            .zip(&starts)
-            .map(|(s, &a)| BridgeSpan {
-                start_m: a,
-                length_m: s.length_m,
-                ei_n_m2: s.flexural_rigidity_n_m2,
-                mass_per_length_kg_m: s.mass_per_length_kg_m,
-                modes: 0..0,
-                deck_points_m: (1..=p.deck_points)
-                    .map(|i| a + s.length_m * i as f64 / (p.deck_points + 1) as f64)
-                    .collect(),
-                deck_cutoff_hz: 0.0,
-            })
-            .collect();
-        let n = p.modes();
-        let (mut omega, mut xi, mut mm, mut band, mut wavenumber) = (
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-        );
-        let shapes = if !continuous {
-            for (s, (span, bs)) in p.spans.iter().zip(spans.iter_mut()).enumerate() {
-                let cutoff = p.deck_accel_cutoff_hz.unwrap_or_else(|| {
-                    default_cutoff(sine_frequency_hz(span, 1), sine_frequency_hz(span, 3))
-                });
-                bs.deck_cutoff_hz = cutoff;
-                let first = omega.len();
-                for j in 1..=p.mode_counts[s] {
-                    let w = sine_omega(span, j);
-                    let f = w / (2.0 * std::f64::consts::PI);
-                    omega.push(w);
-                    xi.push(match &p.damping {
-                        BridgeDamping::PerMode(v) => v[j - 1],
-                        BridgeDamping::PerSpan(v) => v[s],
-                    });
-                    mm.push(0.5 * span.mass_per_length_kg_m * span.length_m);
-                    band.push(f <= cutoff * (1.0 + 1e-12));
-                    wavenumber.push(j as f64 * std::f64::consts::PI / span.length_m);
-                }
-                bs.modes = first..omega.len();
-            }
-            Shapes::Sines
-        } else {
-            let (w, coefs) =
-                exact_modes(&p.spans, n).expect("continuous modes checked when resolving");
-            let cutoff = p.deck_accel_cutoff_hz.unwrap_or_else(|| {
-                let f3 = if n >= 3 {
-                    w[2]
-                } else {
-                    ContinuousBeam {
-                        spans: p.spans.clone(),
-                    }
-                    .frequencies(3)[2]
-                };
-                default_cutoff(
-                    w[0] / (2.0 * std::f64::consts::PI),
-                    f3 / (2.0 * std::f64::consts::PI),
-                )
+/// Stage 1 of [`Bridge::new`]: the spans end to end with their deck points (modes and cutoff
+/// set by the next stage).
+fn span_layout(p: &BridgeParams) -> Vec<BridgeSpan> {
+    let starts = p.span_starts_m();
+    p.spans
+        .iter()
+        .zip(&starts)
+        .map(|(s, &a)| BridgeSpan {
+            start_m: a,
+            length_m: s.length_m,
+            ei_n_m2: s.flexural_rigidity_n_m2,
+            mass_per_length_kg_m: s.mass_per_length_kg_m,
+            modes: 0..0,
+            deck_points_m: (1..=p.deck_points)
+                .map(|i| a + s.length_m * i as f64 / (p.deck_points + 1) as f64)
+                .collect(),
+            deck_cutoff_hz: 0.0,
+        })
+        .collect()
+}
+
+/// Stage 2 of [`Bridge::new`] for one span or a series: the sine modes of each span, its
+/// deck-band cutoff, and the range of modes it owns.
+fn series_modes(p: &BridgeParams, spans: &mut [BridgeSpan]) -> ModeSet {
+    let n = p.modes();
+    let (mut omega, mut xi, mut mm, mut band, mut wavenumber) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    for (s, (span, bs)) in p.spans.iter().zip(spans.iter_mut()).enumerate() {
+        let cutoff = p.deck_accel_cutoff_hz.unwrap_or_else(|| {
+            default_cutoff(sine_frequency_hz(span, 1), sine_frequency_hz(span, 3))
+        });
+        bs.deck_cutoff_hz = cutoff;
+        let first = omega.len();
+        for j in 1..=p.mode_counts[s] {
+            let w = sine_omega(span, j);
+            let f = w / (2.0 * std::f64::consts::PI);
+            omega.push(w);
+            xi.push(match &p.damping {
+                BridgeDamping::PerMode(v) => v[j - 1],
+                BridgeDamping::PerSpan(v) => v[s],
             });
-            for bs in spans.iter_mut() {
-                bs.modes = 0..n;
-                bs.deck_cutoff_hz = cutoff;
+            mm.push(0.5 * span.mass_per_length_kg_m * span.length_m);
+            band.push(f <= cutoff * (1.0 + 1e-12));
+            wavenumber.push(j as f64 * std::f64::consts::PI / span.length_m);
+        }
+        bs.modes = first..omega.len();
+    }
+    ModeSet {
+        omega,
+        xi,
+        modal_mass_kg: mm,
+        in_band: band,
+        wavenumber,
+    }
+}
+
+/// Stage 2 of [`Bridge::new`] for a continuous beam: the exact modes, scaled to a largest |φ| of
+/// 1, their modal masses and strain-energy-weighted damping, and the table of their shapes.
+fn continuous_modes(p: &BridgeParams, spans: &mut [BridgeSpan]) -> (ModeSet, Shapes) {
+    let n = p.modes();
+    let span_xi = |s: usize| match &p.damping {
+        BridgeDamping::PerSpan(v) => v[s],
+        BridgeDamping::PerMode(_) => unreachable!("per-mode damping has one span"),
+    };
+    let (mut omega, mut xi, mut mm, mut band, mut wavenumber) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    let (w, coefs) = exact_modes(&p.spans, n).expect("continuous modes checked when resolving");
+    let cutoff = p.deck_accel_cutoff_hz.unwrap_or_else(|| {
+        let f3 = if n >= 3 {
+            w[2]
+        } else {
+            ContinuousBeam {
+                spans: p.spans.clone(),
             }
-            // knots: λ_max h ≤ KNOT_STEP in every span, at least 8 cells
-            let w_max = w[n - 1];
-            let mut layout = Vec::with_capacity(p.spans.len());
-            let mut knots = 0;
-            for span in &p.spans {
-                let cells = table_cells(span, w_max);
-                layout.push((knots, cells, span.length_m / cells as f64));
-                knots += cells + 1;
-            }
-            let mut data = vec![0.0; knots * 3 * n];
-            let mut scales = Vec::with_capacity(n);
-            for (j, (&wj, c)) in w.iter().zip(&coefs).enumerate() {
-                // exact values at the knots; scale to a largest |φ| of 1, positive
-                let (mut peak, mut signed) = (0.0f64, 1.0);
-                for (s, span) in p.spans.iter().enumerate() {
-                    let (k0, cells, h) = layout[s];
-                    let lam = lambda(span, wj);
-                    for i in 0..=cells {
-                        let v = basis_eval(&c[s], lam, span.length_m, i as f64 * h);
-                        for (d, v) in v.iter().enumerate() {
-                            data[((k0 + i) * 3 + d) * n + j] = *v;
-                        }
-                        if v[0].abs() > peak {
-                            peak = v[0].abs();
-                            signed = v[0];
-                        }
-                    }
-                }
-                let scale = 1.0 / signed;
-                scales.push(scale);
-                for k in 0..knots {
-                    for d in 0..3 {
-                        data[(k * 3 + d) * n + j] *= scale;
-                    }
-                }
-                // modal mass and strain energy per span by 5-point Gauss on every cell
-                let (mut mass, mut energy) = (0.0, vec![0.0; p.spans.len()]);
-                for (s, span) in p.spans.iter().enumerate() {
-                    let (_, cells, h) = layout[s];
-                    let lam = lambda(span, wj);
-                    for i in 0..cells {
-                        for (t, g) in GAUSS5 {
-                            let v = basis_eval(&c[s], lam, span.length_m, (i as f64 + t) * h);
-                            mass += span.mass_per_length_kg_m * g * h * (v[0] * scale).powi(2);
-                            energy[s] +=
-                                span.flexural_rigidity_n_m2 * g * h * (v[2] * scale).powi(2);
-                        }
-                    }
-                }
-                let total: f64 = energy.iter().sum();
-                omega.push(wj);
-                mm.push(mass);
-                xi.push(
-                    energy
-                        .iter()
-                        .enumerate()
-                        .map(|(s, e)| span_xi(s) * e)
-                        .sum::<f64>()
-                        / total,
-                );
-                band.push(wj / (2.0 * std::f64::consts::PI) <= cutoff * (1.0 + 1e-12));
-                wavenumber.push(0.0);
-            }
-            Shapes::Table(ShapeTable {
-                n,
-                spans: layout,
-                data,
-                scale: scales,
-            })
+            .frequencies(3)[2]
         };
-        let deck_modes = band.iter().take_while(|b| **b).count();
+        default_cutoff(
+            w[0] / (2.0 * std::f64::consts::PI),
+            f3 / (2.0 * std::f64::consts::PI),
+        )
+    });
+    for bs in spans.iter_mut() {
+        bs.modes = 0..n;
+        bs.deck_cutoff_hz = cutoff;
+    }
+    // knots: λ_max h ≤ KNOT_STEP in every span, at least 8 cells
+    let w_max = w[n - 1];
+    let mut layout = Vec::with_capacity(p.spans.len());
+    let mut knots = 0;
+    for span in &p.spans {
+        let cells = table_cells(span, w_max);
+        layout.push((knots, cells, span.length_m / cells as f64));
+        knots += cells + 1;
+    }
+    let mut data = vec![0.0; knots * 3 * n];
+    let mut scales = Vec::with_capacity(n);
+    for (j, (&wj, c)) in w.iter().zip(&coefs).enumerate() {
+        // exact values at the knots; scale to a largest |φ| of 1, positive
+        let (mut peak, mut signed) = (0.0f64, 1.0);
+        for (s, span) in p.spans.iter().enumerate() {
+            let (k0, cells, h) = layout[s];
+            let lam = lambda(span, wj);
+            for i in 0..=cells {
+                let v = basis_eval(&c[s], lam, span.length_m, i as f64 * h);
+                for (d, v) in v.iter().enumerate() {
+                    data[((k0 + i) * 3 + d) * n + j] = *v;
+                }
+                if v[0].abs() > peak {
+                    peak = v[0].abs();
+                    signed = v[0];
+                }
+            }
+        }
+        let scale = 1.0 / signed;
+        scales.push(scale);
+        for k in 0..knots {
+            for d in 0..3 {
+                data[(k * 3 + d) * n + j] *= scale;
+            }
+        }
+        // modal mass and strain energy per span by 5-point Gauss on every cell
+        let (mut mass, mut energy) = (0.0, vec![0.0; p.spans.len()]);
+        for (s, span) in p.spans.iter().enumerate() {
+            let (_, cells, h) = layout[s];
+            let lam = lambda(span, wj);
+            for i in 0..cells {
+                for (t, g) in GAUSS5 {
+                    let v = basis_eval(&c[s], lam, span.length_m, (i as f64 + t) * h);
+                    mass += span.mass_per_length_kg_m * g * h * (v[0] * scale).powi(2);
+                    energy[s] += span.flexural_rigidity_n_m2 * g * h * (v[2] * scale).powi(2);
+                }
+            }
+        }
+        let total: f64 = energy.iter().sum();
+        omega.push(wj);
+        mm.push(mass);
+        xi.push(
+            energy
+                .iter()
+                .enumerate()
+                .map(|(s, e)| span_xi(s) * e)
+                .sum::<f64>()
+                / total,
+        );
+        band.push(wj / (2.0 * std::f64::consts::PI) <= cutoff * (1.0 + 1e-12));
+        wavenumber.push(0.0);
+    }
+    let modes = ModeSet {
+        omega,
+        xi,
+        modal_mass_kg: mm,
+        in_band: band,
+        wavenumber,
+    };
+    let shapes = Shapes::Table(ShapeTable {
+        n,
+        spans: layout,
+        data,
+        scale: scales,
+    });
+    (modes, shapes)
+}
+
+/// The modal properties of a bridge's modes, in mode order, as the stages of [`Bridge::new`]
+/// build them.
+#[derive(Default)]
+struct ModeSet {
+    omega: Vec<f64>,
+    xi: Vec<f64>,
+    modal_mass_kg: Vec<f64>,
+    in_band: Vec<bool>,
+    wavenumber: Vec<f64>,
+}
+
+impl Bridge {
+    /// Build from resolved parameters: the spans and their deck points, then the modes (the
+    /// sines of each span of a series, or the exact modes of a continuous beam with their shape
+    /// table), then the bridge.
+    pub fn new(p: &BridgeParams) -> Bridge {
+        let continuous = p.spans.len() > 1 && p.continuity == Continuity::Continuous;
+        let mut spans = span_layout(p);
+        let (modes, shapes) = if continuous {
+            continuous_modes(p, &mut spans)
+        } else {
+            (series_modes(p, &mut spans), Shapes::Sines)
+        };
+        let deck_modes = modes.in_band.iter().take_while(|b| **b).count();
         let deck_cutoff_hz = spans.iter().map(|s| s.deck_cutoff_hz).fold(0.0, f64::max);
         Bridge {
             spans,
-            length_m,
+            length_m: p.length_m(),
             continuity: if continuous {
                 Continuity::Continuous
             } else {
                 Continuity::SimplySupported
             },
-            modal_mass_kg: mm,
-            omega,
-            xi,
-            in_deck_band: band,
+            modal_mass_kg: modes.modal_mass_kg,
+            omega: modes.omega,
+            xi: modes.xi,
+            in_deck_band: modes.in_band,
             deck_modes,
             deck_cutoff_hz,
-            wavenumber,
+            wavenumber: modes.wavenumber,
             shapes,
         }
     }
