@@ -137,21 +137,12 @@ fn print_spans(s: &Summary, out: &mut impl Write) -> std::io::Result<()> {
             sp.max_deck_accel_en1990_m_s2
         )?;
     }
-    // the first span of the largest value (ties to the left)
-    let governing = |f: &dyn Fn(&tbi_solver::response::SpanPeaks) -> f64| {
-        (0..s.spans.len()).fold(0, |best, k| {
-            if f(&s.spans[k]) > f(&s.spans[best]) {
-                k
-            } else {
-                best
-            }
-        }) + 1
-    };
+    // the spans the recorder chose for the top-level peaks (1-based)
     writeln!(
         out,
         "governing span                    DAF: span {}, deflection: span {}, deck acceleration: span {}",
-        governing(&|p| p.daf),
-        governing(&|p| p.max_midspan_deflection_m),
-        governing(&|p| p.max_deck_accel_en1990_m_s2)
+        s.span_of_max_daf,
+        s.span_of_max_midspan_deflection,
+        s.span_of_max_deck_accel_en1990
     )
 }
