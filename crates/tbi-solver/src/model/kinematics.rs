@@ -280,7 +280,11 @@ fn wheel_sums<L: Lanes>(
         acc[3] = l.mul_add(acc[3], dp, xd);
         acc[4] = l.mul_add(acc[4], l.load(cj), x);
     }
-    let mut out = acc.map(|a| l.sum(a));
+    // a loop, not `acc.map`: the array map is not inlined into the step
+    let mut out = [0.0; 5];
+    for (o, a) in out.iter_mut().zip(acc) {
+        *o = l.sum(a);
+    }
     for j in n / 4 * 4..n {
         out[0] += phi[j] * q[j];
         out[1] += phi[j] * qd[j];

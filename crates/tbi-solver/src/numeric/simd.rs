@@ -306,7 +306,11 @@ pub fn dots<L: Lanes, const M: usize>(l: L, a: &[f64], b: [&[f64]; M]) -> [f64; 
     let n = b.iter().fold(a.len(), |n, x| n.min(x.len()));
     let (a, nb) = (&a[..n], n / 4);
     let ab = &a.as_chunks::<4>().0[..nb];
-    let bb = b.map(|x| &x[..n].as_chunks::<4>().0[..nb]);
+    // loops, not `b.map` / `acc.map`: the array maps are not inlined into the step
+    let mut bb: [&[[f64; 4]]; M] = [&[]; M];
+    for (r, x) in bb.iter_mut().zip(b) {
+        *r = &x[..n].as_chunks::<4>().0[..nb];
+    }
     let mut acc = [l.zero(); M];
     for k in 0..nb {
         let xv = l.load(&ab[k]);
@@ -314,7 +318,10 @@ pub fn dots<L: Lanes, const M: usize>(l: L, a: &[f64], b: [&[f64]; M]) -> [f64; 
             acc[m] = l.mul_add(acc[m], xv, l.load(&bb[m][k]));
         }
     }
-    let mut out = acc.map(|v| l.sum(v));
+    let mut out = [0.0; M];
+    for (o, v) in out.iter_mut().zip(acc) {
+        *o = l.sum(v);
+    }
     for j in nb * 4..n {
         for m in 0..M {
             out[m] += a[j] * b[m][j];

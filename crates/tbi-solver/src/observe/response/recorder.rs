@@ -282,10 +282,8 @@ impl Recorder {
         let dt = model.solver.dt_s;
         let sperling = comfort::sperling_sections();
         let wk = comfort::iso_wk_sections();
-        let unit = [comfort::Analog {
-            num: vec![1.0],
-            den: vec![1.0],
-        }];
+        // the unweighted meter runs no section (a unit section would return its input)
+        let unit: [comfort::Analog; 0] = [];
         let v = model.speed_m_s.max(f64::MIN_POSITIVE);
         let meters = (0..nc)
             .map(|c| {
