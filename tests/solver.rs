@@ -4,9 +4,12 @@
 //! * `physics` — the model against closed forms, influence lines, FE modes, convergence, limits
 //! * `multispan` — series of spans and continuous decks
 //! * `batch` — the lane engine against the one-job engine
+//! * `exact_modal` — the exact solver of moving forces against closed forms and Newmark
 
 #[path = "solver/batch.rs"]
 mod batch;
+#[path = "solver/exact_modal.rs"]
+mod exact_modal;
 #[path = "solver/multispan.rs"]
 mod multispan;
 #[path = "solver/physics.rs"]

@@ -98,7 +98,7 @@ fn series_of_spans_under_moving_forces_is_each_span_closed_form_shifted() {
                    "mass_per_length_kg_m": m, "damping_ratio": xi, "modes": modes},
         "vehicle": {"model": "moving_force", "force_n": p, "axles_m": axles},
         "track": {"lead_in_m": 0.0},
-        "solver": {"dt_s": 2.5e-5, "tail_s": 0.3},
+        "solver": {"method": "newmark", "dt_s": 2.5e-5, "tail_s": 0.3},
     }));
     let out = run(&prm, Method::Structured);
     let h = out.history.expect("history");
@@ -378,7 +378,7 @@ fn moving_force_on_two_continuous_spans_matches_an_independent_fe_modal_solution
                    "modes": n},
         "vehicle": {"model": "moving_force", "force_n": p, "axles_m": [0.0]},
         "track": {"lead_in_m": 0.0},
-        "solver": {"dt_s": 5e-5, "tail_s": 0.2},
+        "solver": {"method": "newmark", "dt_s": 5e-5, "tail_s": 0.2},
     }));
     let out = run(&prm, Method::Structured);
     let h = out.history.expect("history");

@@ -14,8 +14,8 @@ use std::f64::consts::PI;
 use proptest::prelude::*;
 use tbi_solver::bridge::{exact_influence, Bridge};
 use tbi_solver::case::{
-    AmplitudeConvention, BridgeSpec, Case, Damping, DefectSpec, RandomSpec, SolverSpec,
-    SpectrumKind, TrackSpec, VehicleModel, VehicleSpec,
+    AmplitudeConvention, BridgeSpec, Case, Damping, DefectSpec, RandomSpec, SolverMethod,
+    SolverSpec, SpectrumKind, TrackSpec, VehicleModel, VehicleSpec,
 };
 use tbi_solver::kinematics::Kinematics;
 use tbi_solver::monolithic::{static_solution, Monolithic};
@@ -1905,6 +1905,8 @@ fn hslm_a1_from_the_library_matches_the_closed_form() {
                 ..Default::default()
             },
             solver: SolverSpec {
+                // the Newmark path against the closed form (the exact one: `exact_modal`)
+                method: Some(SolverMethod::Newmark),
                 dt_s: Some(2.5e-5),
                 ..Default::default()
             },
@@ -2524,7 +2526,7 @@ fn ice2_as_moving_forces_matches_the_closed_form() {
         "speed_m_s": v,
         "vehicle": {"train": "ICE-2", "model": "moving_force"},
         "bridge": {"modes": 8},
-        "solver": {"dt_s": 1.25e-5}
+        "solver": {"method": "newmark", "dt_s": 1.25e-5}
     }))
     .unwrap();
     let out = sim(&case, true).unwrap();

@@ -513,6 +513,28 @@ pub struct SolverSpec {
     /// Treat a negative contact force as a failed solve.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fail_on_contact_loss: Option<bool>,
+    /// How a passage is integrated: `auto` (the exact modal solver for moving forces unless a
+    /// Newmark setting is given, else Newmark), `newmark`, or `exact_modal`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub method: Option<SolverMethod>,
+    /// The exact modal solver's static (mode-acceleration) correction of the deflections and
+    /// end rotations. Default true.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub static_correction: Option<bool>,
+}
+
+/// The integration of a passage as written (`solver.method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverMethod {
+    /// The exact modal solver where it applies (moving forces, no Newmark setting given),
+    /// else Newmark.
+    #[default]
+    Auto,
+    /// Newmark-β on the coupled system (every vehicle model).
+    Newmark,
+    /// Each mode advanced exactly between the steps (moving forces only).
+    ExactModal,
 }
 
 impl Case {

@@ -8,8 +8,24 @@
 //! continuous beam lifts the span, a concave kink), so a scan at ≤ 0.25 m brackets the
 //! maximum and golden-section refinement finds it.
 
+use nalgebra::DVector;
+
+use crate::beam::fe_beam::BeamFe;
+use crate::beam::span::Span;
+use crate::model::bridge::Bridge;
 use crate::model::kinematics::dot;
 use crate::model::Model;
+
+/// A displacement output whose exact static value [`InfluenceLines`] give.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StaticOutput {
+    /// The deflection at the middle of span `span`.
+    Deflection { span: usize },
+    /// The rotation over the span's left support.
+    LeftRotation { span: usize },
+    /// The rotation over the span's right support.
+    RightRotation { span: usize },
+}
 
 /// Static deflection \[m\] at the point of `coef` (φ_j(a)/(M_j ω_j²)) with the front axle at
 /// `x_front_m`, using `buf` (3n) as scratch.
@@ -56,13 +72,19 @@ pub fn static_max_midspan_of(model: &Model, s: usize) -> (f64, f64) {
         *c /= br.modal_mass_kg[j] * br.omega[j] * br.omega[j];
     }
     let mut buf = vec![0.0; 3 * n];
-    let total = br.length_m + model.train.length_m();
+    max_over_positions(model, |x| static_midspan(model, x, &coef, &mut buf))
+}
+
+/// (max of `w` over the front-axle positions from the bridge's start to the last axle's
+/// leaving it, the position) \[m\]: a scan at ≤ 0.25 m, then golden-section refinement.
+fn max_over_positions(model: &Model, mut w: impl FnMut(f64) -> f64) -> (f64, f64) {
+    let total = model.bridge.length_m + model.train.length_m();
     let cells = ((total / 0.25).ceil() as usize).max(8);
     let h = total / cells as f64;
     let mut best = (f64::NEG_INFINITY, 0.0);
     for i in 0..=cells {
         let x = i as f64 * h;
-        let w = static_midspan(model, x, &coef, &mut buf);
+        let w = w(x);
         if w > best.0 {
             best = (w, x);
         }
@@ -72,28 +94,119 @@ pub fn static_max_midspan_of(model: &Model, s: usize) -> (f64, f64) {
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let mut c = b - g * (b - a);
     let mut d = a + g * (b - a);
-    let mut fc = static_midspan(model, c, &coef, &mut buf);
-    let mut fd = static_midspan(model, d, &coef, &mut buf);
+    let mut fc = w(c);
+    let mut fd = w(d);
     for _ in 0..60 {
         if fc > fd {
             b = d;
             d = c;
             fd = fc;
             c = b - g * (b - a);
-            fc = static_midspan(model, c, &coef, &mut buf);
+            fc = w(c);
         } else {
             a = c;
             c = d;
             fc = fd;
             d = a + g * (b - a);
-            fd = static_midspan(model, d, &coef, &mut buf);
+            fd = w(d);
         }
     }
     let xm = 0.5 * (a + b);
-    let wm = static_midspan(model, xm, &coef, &mut buf);
+    let wm = w(xm);
     if wm > best.0 {
         (wm, xm)
     } else {
         best
     }
+}
+
+/// Exact Euler–Bernoulli influence lines of displacement outputs (mid-span deflections, end
+/// rotations) of any bridge: for each output, the nodal vector of the beam's static response
+/// to the output's dual load (a unit force at the point, a unit moment at the support), read
+/// at the load's position (Maxwell–Betti).
+pub struct InfluenceLines {
+    beam: BeamFe,
+    lines: Vec<DVector<f64>>,
+}
+
+impl InfluenceLines {
+    /// The influence lines of `outputs` on `br`.
+    pub fn new(br: &Bridge, outputs: &[StaticOutput]) -> InfluenceLines {
+        let spans: Vec<Span> = br
+            .spans
+            .iter()
+            .map(|s| Span {
+                length_m: s.length_m,
+                flexural_rigidity_n_m2: s.ei_n_m2,
+                mass_per_length_kg_m: s.mass_per_length_kg_m,
+            })
+            .collect();
+        // two elements per span: the mid-span a node; Hermite elements are nodally exact for
+        // nodal loads and exact between the nodes for an unloaded element (a cubic)
+        let per_span = 2;
+        let beam = BeamFe::new(&spans, br.continuity, per_span);
+        let k = beam
+            .stiffness
+            .clone()
+            .cholesky()
+            .expect("a supported beam is stiff");
+        let lines = outputs
+            .iter()
+            .map(|o| {
+                let mut f = DVector::zeros(beam.dofs());
+                let dof = match *o {
+                    StaticOutput::Deflection { span } => beam.element_dofs[span * per_span][2],
+                    StaticOutput::LeftRotation { span } => beam.element_dofs[span * per_span][1],
+                    StaticOutput::RightRotation { span } => {
+                        beam.element_dofs[(span + 1) * per_span - 1][3]
+                    }
+                };
+                f[dof.expect("a free DOF at every output")] = 1.0;
+                k.solve(&f)
+            })
+            .collect();
+        InfluenceLines { beam, lines }
+    }
+
+    /// The exact static value of every output under the loads (position, force) on the bridge.
+    pub fn eval(&self, loads: &[(f64, f64)], out: &mut [f64]) {
+        for (o, line) in out.iter_mut().zip(&self.lines) {
+            *o = loads
+                .iter()
+                .map(|&(x, p)| p * self.beam.deflection_at(line, x))
+                .sum();
+        }
+    }
+
+    /// Output `i`'s influence ordinate at `x` \[m/N or rad/N\] (zero off the bridge).
+    pub fn at(&self, i: usize, x: f64) -> f64 {
+        if !(0.0..=*self.beam.x_m.last().unwrap_or(&0.0)).contains(&x) {
+            return 0.0;
+        }
+        self.beam.deflection_at(&self.lines[i], x)
+    }
+}
+
+/// The largest exact static mid-span deflection of each span under the train's axle loads
+/// over all train positions (the DAF reference of the statically corrected exact modal
+/// solver) \[m\].
+pub fn exact_static_max_midspans(model: &Model) -> Vec<f64> {
+    let spans = model.bridge.spans.len();
+    let outputs: Vec<StaticOutput> = (0..spans)
+        .map(|span| StaticOutput::Deflection { span })
+        .collect();
+    let lines = InfluenceLines::new(&model.bridge, &outputs);
+    (0..spans)
+        .map(|s| {
+            max_over_positions(model, |x_front| {
+                model
+                    .train
+                    .wheels
+                    .iter()
+                    .map(|w| w.static_load_n * lines.at(s, x_front - w.offset_m))
+                    .sum()
+            })
+            .0
+        })
+        .collect()
 }

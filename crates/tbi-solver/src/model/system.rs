@@ -44,24 +44,14 @@ impl Model {
         let t_end = p.passage_duration_s();
         let t_shift = if v > 0.0 { lead / v } else { 0.0 };
         let track = Track::new(&p.track, x0, track_end_m(x0, v, t_end));
-        let mut events = Vec::new();
-        if v > 0.0 && p.solver.split_events {
+        let events = if v > 0.0 && p.solver.split_events {
             // every support: a wheel's φ′ (a series) or φ‴ (continuous) jumps there
-            let mut positions: Vec<f64> = std::iter::once(0.0)
-                .chain(bridge.spans.iter().map(|s| s.end_m()))
-                .collect();
+            let mut positions = support_positions(&bridge);
             positions.extend(track.edges());
-            for w in &train.wheels {
-                for p in &positions {
-                    let t = (p - x0 + w.offset_m) / v;
-                    if t > 0.0 && t < t_end {
-                        events.push(t);
-                    }
-                }
-            }
-            events.sort_by(|a, b| a.partial_cmp(b).unwrap());
-            events.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
-        }
+            crossing_times(&train, &positions, x0, v, t_end)
+        } else {
+            Vec::new()
+        };
         Model {
             speed_m_s: v,
             bridge,
@@ -83,6 +73,21 @@ impl Model {
             p,
             self.x_front0_m,
             track_end_m(self.x_front0_m, self.speed_m_s, self.t_end_s),
+        )
+    }
+
+    /// The times t_sim where a wheel crosses a support, sorted (whether or not the steps are
+    /// split at events).
+    pub fn support_events_s(&self) -> Vec<f64> {
+        if self.speed_m_s <= 0.0 {
+            return Vec::new();
+        }
+        crossing_times(
+            &self.train,
+            &support_positions(&self.bridge),
+            self.x_front0_m,
+            self.speed_m_s,
+            self.t_end_s,
         )
     }
 
@@ -117,6 +122,30 @@ impl Model {
     pub fn critical_speeds_m_s(&self) -> Vec<f64> {
         critical_speeds(&self.bridge, &self.train)
     }
+}
+
+/// Every support's position \[m\].
+fn support_positions(bridge: &Bridge) -> Vec<f64> {
+    std::iter::once(0.0)
+        .chain(bridge.spans.iter().map(|s| s.end_m()))
+        .collect()
+}
+
+/// The times in (0, t_end) where a wheel of `train` is at one of `positions`, sorted, the
+/// coincident ones (within 1e-12 s) once.
+fn crossing_times(train: &Train, positions: &[f64], x0: f64, v: f64, t_end: f64) -> Vec<f64> {
+    let mut events = Vec::new();
+    for w in &train.wheels {
+        for p in positions {
+            let t = (p - x0 + w.offset_m) / v;
+            if t > 0.0 && t < t_end {
+                events.push(t);
+            }
+        }
+    }
+    events.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    events.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+    events
 }
 
 /// The largest position a wheel reaches in a passage from x0 at v for t_end, with a margin.

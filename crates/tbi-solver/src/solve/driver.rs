@@ -4,11 +4,12 @@
 
 use crate::error::SolveError;
 use crate::input::case::Case;
+use crate::input::params::Integrator;
 use crate::input::params::Params;
 use crate::model::{self as model_layer, bridge, statics, vehicle, Model};
 use crate::numeric::simd;
 use crate::observe::response::{self, History, Summary};
-use crate::solve::{monolithic, newmark, structured};
+use crate::solve::{exact_modal, monolithic, newmark, structured};
 use crate::Error;
 
 /// The result of one passage.
@@ -19,7 +20,8 @@ pub struct Outcome {
     pub history: Option<History>,
 }
 
-/// Which linear algebra to use for the steps.
+/// Which linear algebra to use for the Newmark steps (a passage that resolved to the exact
+/// modal solver, `solver.method`, runs that whatever the method).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[non_exhaustive]
 pub enum Method {
@@ -110,6 +112,16 @@ pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Ou
             summary,
             history: hist,
         });
+    }
+    if model.solver.integrator == Integrator::ExactModal {
+        let steps = exact_modal::integrate(model, &mut rec)?;
+        let static_max = if model.solver.static_correction {
+            statics::exact_static_max_midspans(model)
+        } else {
+            static_max
+        };
+        let (summary, history) = rec.finish(model, &static_max, steps);
+        return Ok(Outcome { summary, history });
     }
     let steps = match method {
         Method::Structured => integrate_fastest(model, &mut rec)?,

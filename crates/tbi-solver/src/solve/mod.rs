@@ -1,9 +1,11 @@
 //! Integration: the Newmark-β step ([`newmark`]) with its linear algebra (structured
-//! elimination [`structured`], dense reference [`monolithic`]), the passage driver
-//! ([`driver`]: one job) and the lock-step batch of lanes ([`batch`]).
+//! elimination [`structured`], dense reference [`monolithic`]), the exact modal solver of
+//! moving forces ([`exact_modal`]), the passage driver ([`driver`]: one job) and the lock-step
+//! batch of lanes ([`batch`]).
 
 pub mod batch;
 pub mod driver;
+pub mod exact_modal;
 pub mod monolithic;
 pub mod newmark;
 pub mod structured;

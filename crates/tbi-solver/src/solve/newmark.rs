@@ -126,16 +126,21 @@ impl Schedule {
     /// The next step, or None at the end of the passage.
     #[inline(always)]
     pub(crate) fn next(&mut self, model: &Model) -> Option<Step> {
-        let (dt, t_end) = (model.solver.dt_s, model.t_end_s);
+        self.next_in(model.solver.dt_s, model.t_end_s, &model.events_s)
+    }
+
+    /// The next step of nominal steps `dt` to `t_end`, split at the sorted `events`.
+    #[inline(always)]
+    pub(crate) fn next_in(&mut self, dt: f64, t_end: f64, events: &[f64]) -> Option<Step> {
         let snap = 1e-6 * dt;
         if self.t >= t_end - snap {
             return None;
         }
-        while self.ev < model.events_s.len() && model.events_s[self.ev] <= self.t + snap {
+        while self.ev < events.len() && events[self.ev] <= self.t + snap {
             self.ev += 1;
         }
         let t_nom = (((self.k_nom + 1) as f64) * dt).min(t_end);
-        let (t_next, is_event, is_nominal) = match model.events_s.get(self.ev) {
+        let (t_next, is_event, is_nominal) = match events.get(self.ev) {
             Some(&te) if te < t_nom - snap => (te, true, false),
             Some(&te) if te <= t_nom + snap => (t_nom, true, true),
             _ => (t_nom, false, true),

@@ -113,6 +113,21 @@ pub enum VehicleParams {
     Train(TrainParams),
 }
 
+impl VehicleParams {
+    /// Every axle a force without inertia (moving forces, or a train of axle-load units):
+    /// the passages the exact modal solver integrates.
+    pub fn is_moving_forces(&self) -> bool {
+        match self {
+            VehicleParams::MovingForce(_) => true,
+            VehicleParams::MovingMass(_) | VehicleParams::SprungMass(_) => false,
+            VehicleParams::Train(t) => t
+                .units
+                .iter()
+                .all(|u| matches!(u.model, UnitModel::Axles(_))),
+        }
+    }
+}
+
 /// Moving forces.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AxleLoads {
@@ -380,6 +395,19 @@ pub struct SolverParams {
     pub split_events: bool,
     /// Treat a negative contact force as a failed solve. Default false (flag only).
     pub fail_on_contact_loss: bool,
+    /// The integration the passage runs (`solver.method` resolved).
+    pub integrator: Integrator,
+    /// The exact modal solver corrects the displacement outputs statically. Default true.
+    pub static_correction: bool,
+}
+
+/// The integration a passage runs, as resolved from `solver.method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Integrator {
+    /// Newmark-β on the coupled bridge–vehicle system.
+    Newmark,
+    /// The modes advanced exactly step by step under moving forces.
+    ExactModal,
 }
 
 impl Params {

@@ -87,6 +87,7 @@ pub const UNSPRUNG_MASS_KG: f64 = 0.0;
 /// Free-vibration tail \[s\], event splitting, contact loss as a failure.
 pub const TAIL_S: f64 = 0.0;
 pub const SPLIT_EVENTS: bool = true;
+pub const STATIC_CORRECTION: bool = true;
 pub const FAIL_ON_CONTACT_LOSS: bool = false;
 
 /// Defect depth ζ \[m\] (paper: 5 mm).

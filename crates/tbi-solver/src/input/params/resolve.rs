@@ -6,8 +6,8 @@ use super::defaults;
 use crate::error::ParamError;
 use crate::input::case::{
     AmplitudeConvention, ArticulatedUnitSpec, AxlesUnitSpec, BridgeSpec, Car10Fields, Case,
-    Damping, DefectSpec, PerSpan, RandomSpec, SolverSpec, SpectrumKind, TrackSpec, UnitSpec,
-    VehicleModel, VehicleSpec,
+    Damping, DefectSpec, PerSpan, RandomSpec, SolverMethod, SolverSpec, SpectrumKind, TrackSpec,
+    UnitSpec, VehicleModel, VehicleSpec,
 };
 
 fn positive(field: &str, v: f64) -> Result<f64, ParamError> {
@@ -59,7 +59,7 @@ pub(super) fn resolve(case: &Case) -> Result<Params, ParamError> {
     let bridge = resolve_bridge(&case.bridge)?;
     let vehicle = resolve_vehicle(&case.vehicle)?;
     let track = resolve_track(&case.track, bridge.length_m())?;
-    let solver = resolve_solver(&case.solver)?;
+    let solver = resolve_solver(&case.solver, &vehicle)?;
     Ok(Params {
         speed_m_s: speed,
         bridge,
@@ -977,7 +977,52 @@ fn resolve_defects(d: &DefectSpec, span_m: f64) -> Result<Vec<DefectParams>, Par
         .collect())
 }
 
-fn resolve_solver(s: &SolverSpec) -> Result<SolverParams, ParamError> {
+/// Which integration `solver.method` asks for: `auto` takes the exact modal solver for moving
+/// forces unless a Newmark setting is written; a setting of the other method is refused.
+fn resolve_integrator(s: &SolverSpec, vehicle: &VehicleParams) -> Result<Integrator, ParamError> {
+    let newmark_set: Vec<&str> = [
+        ("newmark_beta", s.newmark_beta.is_some()),
+        ("newmark_gamma", s.newmark_gamma.is_some()),
+        ("split_events", s.split_events.is_some()),
+    ]
+    .into_iter()
+    .filter_map(|(name, given)| given.then_some(name))
+    .collect();
+    let forces = vehicle.is_moving_forces();
+    let integrator = match s.method.unwrap_or_default() {
+        SolverMethod::Newmark => Integrator::Newmark,
+        SolverMethod::Auto if !forces || !newmark_set.is_empty() => Integrator::Newmark,
+        SolverMethod::Auto => Integrator::ExactModal,
+        SolverMethod::ExactModal => {
+            if !forces {
+                return Err(ParamError::invalid(
+                    "solver.method",
+                    "\"exact_modal\" needs moving forces (vehicle model \"moving_force\", an HSLM \
+                     train or a train of axle loads); this vehicle has inertia: use \"newmark\" \
+                     or \"auto\"",
+                ));
+            }
+            if let Some(name) = newmark_set.first() {
+                return Err(ParamError::invalid(
+                    &format!("solver.{name}"),
+                    "a Newmark setting, but solver.method is \"exact_modal\" (which steps \
+                     exactly to every support crossing): remove it or use \"newmark\"",
+                ));
+            }
+            Integrator::ExactModal
+        }
+    };
+    if integrator == Integrator::Newmark && s.static_correction.is_some() {
+        return Err(ParamError::invalid(
+            "solver.static_correction",
+            "applies to the exact modal solver only (moving forces, solver.method \"auto\" \
+             or \"exact_modal\"); this passage runs Newmark",
+        ));
+    }
+    Ok(integrator)
+}
+
+fn resolve_solver(s: &SolverSpec, vehicle: &VehicleParams) -> Result<SolverParams, ParamError> {
     let dt = s.dt_s.unwrap_or(defaults::DT_S);
     if !(dt.is_finite() && dt > 0.0 && dt <= 0.1) {
         return Err(ParamError::range("solver.dt_s", dt, "in (0, 0.1] s"));
@@ -1008,6 +1053,8 @@ fn resolve_solver(s: &SolverSpec) -> Result<SolverParams, ParamError> {
         fail_on_contact_loss: s
             .fail_on_contact_loss
             .unwrap_or(defaults::FAIL_ON_CONTACT_LOSS),
+        integrator: resolve_integrator(s, vehicle)?,
+        static_correction: s.static_correction.unwrap_or(defaults::STATIC_CORRECTION),
     })
 }
 

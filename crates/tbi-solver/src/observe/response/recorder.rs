@@ -100,6 +100,10 @@ impl<'a> Strided<'a> {
     }
 }
 
+/// A displacement output of the recorder: what the static correction of the exact modal
+/// solver corrects.
+pub(crate) use crate::model::statics::StaticOutput as Displacement;
+
 /// What the recorder reads of one span of a bridge of several: rows over the span's modes.
 pub(super) struct SpanObs {
     modes: std::ops::Range<usize>,
@@ -372,6 +376,76 @@ impl Recorder {
         );
         self.proj = proj;
         out
+    }
+
+    /// [`Recorder::observe`] with `corr[i]` added to the i-th displacement output of
+    /// [`Recorder::displacement_slots`] (the exact modal solver's static correction).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn observe_corrected(
+        &mut self,
+        model: &Model,
+        t_sim: f64,
+        u: &[f64],
+        a: &[f64],
+        contact: &[f64],
+        nominal: bool,
+        corr: &[f64],
+    ) -> Result<(), SolveError> {
+        let n = self.n;
+        let mut proj = std::mem::take(&mut self.proj);
+        self.project(Baseline::default(), &u[..n], &a[..n], &mut proj);
+        for ((slot, _), c) in self.displacement_slots().zip(corr) {
+            proj[slot] += c;
+        }
+        let out = self.observe_projected(
+            model,
+            t_sim,
+            Strided::plain(u),
+            Strided::plain(a),
+            contact,
+            nominal,
+            &proj,
+        );
+        self.proj = proj;
+        out
+    }
+
+    /// The projections that are displacements, with what each is: the mid-span deflection of
+    /// the first span (the top-level one), then per span (one span: the bridge) its mid-span
+    /// deflection (several spans) and its left and right end rotations.
+    pub(crate) fn displacement_slots(&self) -> impl Iterator<Item = (usize, Displacement)> + '_ {
+        let mut slots = vec![(0, Displacement::Deflection { span: 0 })];
+        if self.spans.is_empty() {
+            let at = 2 + 4 * self.deck_mirror.len();
+            slots.push((at, Displacement::LeftRotation { span: 0 }));
+            slots.push((at + 1, Displacement::RightRotation { span: 0 }));
+        } else {
+            let mut at = 2;
+            for (span, ob) in self.spans.iter().enumerate() {
+                slots.push((at, Displacement::Deflection { span }));
+                at += 2 + 2 * ob.deck_x.len();
+                slots.push((at, Displacement::LeftRotation { span }));
+                slots.push((at + 1, Displacement::RightRotation { span }));
+                at += 2;
+            }
+        }
+        slots.into_iter()
+    }
+
+    /// The displacement outputs, in the order of [`Recorder::displacement_slots`].
+    pub(crate) fn displacement_outputs(&self) -> Vec<Displacement> {
+        self.displacement_slots().map(|(_, d)| d).collect()
+    }
+
+    /// The displacement outputs of modal coordinates `q` (same order).
+    pub(crate) fn displacements(&mut self, q: &[f64], out: &mut [f64]) {
+        let n = self.n;
+        let mut proj = std::mem::take(&mut self.proj);
+        self.project(Baseline::default(), &q[..n], &q[..n], &mut proj);
+        for ((slot, _), o) in self.displacement_slots().zip(out.iter_mut()) {
+            *o = proj[slot];
+        }
+        self.proj = proj;
     }
 
     /// Per car: its comfort window [t_in, t_out] (simulation time), the state index of its

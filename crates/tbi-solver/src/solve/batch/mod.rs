@@ -38,7 +38,7 @@ mod step;
 use step::integrate;
 
 use crate::error::SolveError;
-use crate::input::params::{Params, RandomParams, Roughness, Spectrum, TrackParams};
+use crate::input::params::{Integrator, Params, RandomParams, Roughness, Spectrum, TrackParams};
 use crate::model::track::Track;
 use crate::model::Model;
 use crate::observe::comfort::MeterLanes;
@@ -220,6 +220,16 @@ pub fn simulate_batch(
         return Err(BatchError::NotShared { index });
     }
     let keep = |i: usize| history.get(i).copied().unwrap_or(false);
+    if shared.solver.integrator == Integrator::ExactModal {
+        // moving forces: no rail enters, and each passage is cheap alone
+        let options = |i| crate::solve::Options {
+            history: keep(i),
+            ..Default::default()
+        };
+        return Ok((0..params.len())
+            .map(|i| crate::solve::simulate_with(&params[i], &options(i)))
+            .collect());
+    }
     let model = Model::new(&shared);
     if model.speed_m_s == 0.0 {
         // at rest the rail does not enter: each job is the static passage

@@ -1,0 +1,352 @@
+//! The exact modal solver of moving forces against references written here: the closed-form
+//! modal response of a simply supported span to moving constant forces (Duhamel's integral in
+//! closed form, superposed axle by axle), the Newmark path as Δt → 0 on one span, a series of
+//! spans and a continuous deck, and the static correction against many modes.
+//!
+//! `cargo test --release -p tbi-solver --test solver exact_modal -- --nocapture` prints the
+//! measured numbers.
+
+use serde_json::{json, Value};
+use tbi_solver::{simulate_with, Case, Options, Outcome, Params};
+
+fn params(v: Value) -> Params {
+    let case: Case = serde_json::from_value(v).expect("a valid case");
+    case.resolve().expect("valid parameters")
+}
+
+fn run(v: Value, history: bool) -> Outcome {
+    simulate_with(
+        &params(v),
+        &Options {
+            history,
+            ..Default::default()
+        },
+    )
+    .expect("the passage runs")
+}
+
+/// The closed-form mid-span deflection and acceleration of a simply supported span
+/// (φ_j = sin jπx/L, M_j = mL/2, ω_j = (jπ/L)²√(EI/m), ζ) under constant forces P_k at
+/// offsets d_k behind the first axle moving at v, the first axle on the left support at t = 0.
+struct ClosedForm {
+    span_m: f64,
+    mass_per_m: f64,
+    omega: Vec<f64>,
+    zeta: f64,
+    speed_m_s: f64,
+    axles: Vec<(f64, f64)>,
+}
+
+impl ClosedForm {
+    /// (q_j, q̇_j, q̈_j) of mode j (1-based) at t for one unit force entering at t = 0:
+    /// q̈ + 2ζω q̇ + ω² q = sin(Ω t)/M on [0, T], T = L/v, zero before; free motion after T.
+    fn unit_mode(&self, j: usize, t: f64) -> (f64, f64, f64) {
+        if t <= 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        let m = 0.5 * self.mass_per_m * self.span_m;
+        let w = self.omega[j - 1];
+        let z = self.zeta;
+        let wd = w * (1.0 - z * z).sqrt();
+        let big = j as f64 * std::f64::consts::PI * self.speed_m_s / self.span_m;
+        let den = (w * w - big * big).powi(2) + (2.0 * z * w * big).powi(2);
+        // the steady harmonic part a sin Ωt + b cos Ωt
+        let a = (w * w - big * big) / (m * den);
+        let b = -2.0 * z * w * big / (m * den);
+        // free part e^{−ζωt}(c cos ω_d t + s sin ω_d t) from q(0) = q̇(0) = 0
+        let c = -b;
+        let s = -(a * big - z * w * c) / wd;
+        let forced = |t: f64| {
+            let (sn, cs) = (big * t).sin_cos();
+            let e = (-z * w * t).exp();
+            let (sd, cd) = (wd * t).sin_cos();
+            let q = a * sn + b * cs + e * (c * cd + s * sd);
+            let qd = big * (a * cs - b * sn)
+                + e * (-z * w * (c * cd + s * sd) + wd * (-c * sd + s * cd));
+            (q, qd)
+        };
+        let t_exit = self.span_m / self.speed_m_s;
+        let (q, qd) = if t <= t_exit {
+            forced(t)
+        } else {
+            // free motion from the state at exit
+            let (q0, v0) = forced(t_exit);
+            let tau = t - t_exit;
+            let e = (-z * w * tau).exp();
+            let (sd, cd) = (wd * tau).sin_cos();
+            let q = e * (q0 * cd + (v0 + z * w * q0) / wd * sd);
+            let qd = e * (v0 * cd - (w * q0 + z * v0) * w / wd * sd);
+            (q, qd)
+        };
+        let force = if t <= t_exit {
+            (big * t).sin() / m
+        } else {
+            0.0
+        };
+        (q, qd, force - 2.0 * z * w * qd - w * w * q)
+    }
+
+    /// (deflection, acceleration) at mid-span at t.
+    fn midspan(&self, t: f64) -> (f64, f64) {
+        let (mut w, mut a) = (0.0, 0.0);
+        for j in 1..=self.omega.len() {
+            let phi = (j as f64 * std::f64::consts::FRAC_PI_2).sin();
+            for &(d, p) in &self.axles {
+                let (q, _, qdd) = self.unit_mode(j, t - d / self.speed_m_s);
+                w += p * phi * q;
+                a += p * phi * qdd;
+            }
+        }
+        (w, a)
+    }
+}
+
+const SPAN: f64 = 20.0;
+const F1_HZ: f64 = 5.0;
+const MASS: f64 = 15_000.0;
+const ZETA: f64 = 0.01;
+
+fn span_case(speed: f64, train: &str, modes: usize, solver: Value) -> Value {
+    json!({
+        "speed_m_s": speed,
+        "bridge": {"span_m": SPAN, "first_frequency_hz": F1_HZ, "mass_per_length_kg_m": MASS,
+                   "damping_ratio": ZETA, "modes": modes},
+        "vehicle": {"train": train},
+        "solver": solver,
+    })
+}
+
+/// Column `name` of a history.
+fn column(o: &Outcome, name: &str) -> Vec<f64> {
+    let h = o.history.as_ref().expect("history recorded");
+    let c = h.columns.iter().position(|c| c == name).expect("column");
+    h.data.chunks(h.columns.len()).map(|r| r[c]).collect()
+}
+
+#[test]
+fn hslm_a1_on_a_span_matches_the_closed_form_at_resonance_cancellation_and_between() {
+    // HSLM-A1: d = 18 m; on 20 m at f₁ = 5 Hz resonance at v = d f₁ = 90 m/s (and 45 m/s for
+    // k = 2), the first mode cancelled at v = 2 f₁ L/3 = 66.7 m/s; 73 m/s in between
+    for speed in [45.0, 66.666_666_666_666_67, 73.0, 90.0] {
+        let out = run(
+            span_case(
+                speed,
+                "HSLM-A1",
+                3,
+                json!({"method": "exact_modal", "static_correction": false, "dt_s": 1e-3}),
+            ),
+            true,
+        );
+        let s = &out.summary;
+        let ei = (F1_HZ * 2.0 * SPAN * SPAN / std::f64::consts::PI).powi(2) * MASS;
+        let cf = ClosedForm {
+            span_m: SPAN,
+            mass_per_m: MASS,
+            omega: (1..=3)
+                .map(|j| (j as f64 * std::f64::consts::PI / SPAN).powi(2) * (ei / MASS).sqrt())
+                .collect(),
+            zeta: ZETA,
+            speed_m_s: speed,
+            axles: s
+                .axle_positions_m
+                .iter()
+                .copied()
+                .zip(s.static_axle_loads_n.iter().copied())
+                .collect(),
+        };
+        let (t, w, a) = (
+            column(&out, "t_s"),
+            column(&out, "midspan_deflection_m"),
+            column(&out, "midspan_accel_m_s2"),
+        );
+        let (mut ew, mut ea, mut wmax, mut amax) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for i in 0..t.len() {
+            let (wc, ac) = cf.midspan(t[i]);
+            ew = ew.max((w[i] - wc).abs());
+            ea = ea.max((a[i] - ac).abs());
+            wmax = wmax.max(wc.abs());
+            amax = amax.max(ac.abs());
+        }
+        // the peaks where the solver found them, against the closed form there
+        let (wc, _) = cf.midspan(s.time_of_max_deflection_s);
+        let (_, ac) = cf.midspan(s.time_of_max_midspan_accel_s);
+        let pw = (s.max_midspan_deflection_m - wc).abs() / wc.abs();
+        let pa = (s.max_midspan_accel_m_s2 - ac.abs()).abs() / ac.abs();
+        println!(
+            "v = {speed:.2} m/s: {} rows, history error {:.2e} (w), {:.2e} (a) of the peak; \
+             peaks {pw:.2e}, {pa:.2e}",
+            t.len(),
+            ew / wmax,
+            ea / amax
+        );
+        // measured: histories ≤ 6e-13 of the peak, peaks ≤ 4e-13 (round-off of the sums over
+        // about 50 axles and of the modal steps); exact to round-off whatever Δt (here 1 ms)
+        assert!(
+            ew / wmax < 1e-10 && ea / amax < 1e-10,
+            "history off at v = {speed}"
+        );
+        assert!(pw < 1e-9 && pa < 1e-9, "peaks off at v = {speed}");
+    }
+}
+
+/// Relative difference.
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn newmark_converges_to_the_exact_solver_at_second_order_on_a_span() {
+    let exact = |dt: f64| {
+        run(
+            span_case(
+                73.0,
+                "HSLM-A1",
+                3,
+                json!({"method": "exact_modal", "static_correction": false, "dt_s": dt}),
+            ),
+            false,
+        )
+        .summary
+    };
+    let newmark = |dt: f64| {
+        run(
+            span_case(73.0, "HSLM-A1", 3, json!({"method": "newmark", "dt_s": dt})),
+            false,
+        )
+        .summary
+    };
+    let mut errs = Vec::new();
+    for dt in [4e-4, 2e-4, 1e-4] {
+        let (e, n) = (exact(dt), newmark(dt));
+        let ew = rel(n.max_midspan_deflection_m, e.max_midspan_deflection_m);
+        let ea = rel(n.max_midspan_accel_m_s2, e.max_midspan_accel_m_s2);
+        println!("dt = {dt:e}: Newmark vs exact, deflection {ew:.3e}, acceleration {ea:.3e}");
+        errs.push((ew, ea));
+    }
+    // the same sampling instants on both sides: the gap is Newmark's own error, ∝ Δt²
+    for w in errs.windows(2) {
+        let ratio = w[0].1 / w[1].1;
+        // measured ratios 3.9-4.0 for the acceleration
+        assert!(
+            (3.5..4.5).contains(&ratio),
+            "acceleration error ratio {ratio}"
+        );
+    }
+    // measured at 1e-4 s: acceleration 1.6e-4, deflection 4e-6
+    assert!(errs[2].1 < 1e-3 && errs[2].0 < 1e-4);
+}
+
+fn deck_case(continuity: &str, solver: Value) -> Value {
+    // a short train of moving forces keeps the fine-Δt Newmark runs short
+    json!({
+        "speed_m_s": 62.0,
+        "bridge": {"spans_m": [15.0, 20.0, 15.0], "continuity": continuity, "modes": 6,
+                   "damping_ratio": 0.015},
+        "vehicle": {"model": "moving_force", "axles_m": [0.0, 3.0, 16.0, 19.0, 26.0, 29.0],
+                    "force_n": 170e3},
+        "solver": solver,
+    })
+}
+
+#[test]
+fn a_series_and_a_continuous_deck_agree_with_newmark_at_fine_steps() {
+    // Newmark at Δt and Δt/2, Richardson-extrapolated at the common instants ((4 N(Δt/2) −
+    // N(Δt))/3, fourth order), against the exact solver's history at Δt
+    for continuity in ["simply_supported", "continuous"] {
+        let dt = 1e-5;
+        let hist = |solver: Value| run(deck_case(continuity, solver), true);
+        let e = hist(json!({"method": "exact_modal", "static_correction": false, "dt_s": dt}));
+        let n1 = hist(json!({"method": "newmark", "dt_s": dt}));
+        let n2 = hist(json!({"method": "newmark", "dt_s": dt / 2.0}));
+        let mut worst = 0.0f64;
+        for span in 1..=3 {
+            for q in ["deflection_m", "accel_m_s2"] {
+                let name = format!("span{span}_midspan_{q}");
+                let (ce, c1, c2) = (column(&e, &name), column(&n1, &name), column(&n2, &name));
+                let peak = ce.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                let (mut plain, mut extrapolated) = (0.0f64, 0.0f64);
+                // rows at nΔt (the last, at the end of the passage, off the grid, left out)
+                for (i, x) in ce.iter().enumerate().take(ce.len() - 1).skip(1) {
+                    let (a, b) = (c1[i], c2[2 * i]);
+                    plain = plain.max((a - x).abs());
+                    extrapolated = extrapolated.max(((4.0 * b - a) / 3.0 - x).abs());
+                }
+                println!(
+                    "{continuity}, {name}: Newmark {:.2e}, extrapolated {:.2e} of the peak",
+                    plain / peak,
+                    extrapolated / peak
+                );
+                worst = worst.max(extrapolated / peak);
+            }
+        }
+        // measured: the extrapolated Newmark histories within 5.3e-8 (series) and 2.6e-8
+        // (continuous) of the peak, plain Newmark at Δt = 1e-5 s within 1.6e-4 / 7e-6
+        assert!(worst < 5e-7, "{continuity}: {worst:e}");
+    }
+}
+
+#[test]
+fn the_static_correction_converges_with_few_modes() {
+    // a slow passage: the deflection is mostly static, where modal truncation shows
+    let deflection = |modes: usize, correction: bool, continuity: &str| {
+        let mut c = deck_case(
+            continuity,
+            json!({"method": "exact_modal", "static_correction": correction, "dt_s": 5e-4}),
+        );
+        c["speed_m_s"] = json!(20.0);
+        c["bridge"]["modes"] = json!(modes);
+        run(c, false).summary.spans[1].max_midspan_deflection_m
+    };
+    for continuity in ["simply_supported", "continuous"] {
+        let converged = deflection(60, true, continuity);
+        let converged_plain = deflection(60, false, continuity);
+        // with 60 modes both agree (the missing static part is below 1e-6)
+        assert!(rel(converged_plain, converged) < 1e-5);
+        for modes in [1, 2, 3] {
+            // modes counts per span of a series, of the whole beam when continuous
+            let plain = rel(deflection(modes, false, continuity), converged);
+            let corrected = rel(deflection(modes, true, continuity), converged);
+            println!(
+                "{continuity}, {modes} modes: error {plain:.2e} plain, {corrected:.2e} corrected"
+            );
+            assert!(
+                corrected < plain / 10.0,
+                "{continuity} {modes}: {corrected} vs {plain}"
+            );
+        }
+    }
+}
+
+#[test]
+fn auto_takes_the_exact_solver_for_moving_forces_only() {
+    let base = span_case(73.0, "HSLM-A2", 4, json!({}));
+    let auto = run(base.clone(), false).summary;
+    let mut c = base.clone();
+    c["solver"] = json!({"method": "exact_modal"});
+    let exact = run(c, false).summary;
+    assert_eq!(auto, exact);
+    // a Newmark setting written keeps Newmark
+    let mut c = base.clone();
+    c["solver"] = json!({"newmark_beta": 0.25});
+    let mut n = base;
+    n["solver"] = json!({"method": "newmark"});
+    assert_eq!(run(c, false).summary, run(n, false).summary);
+}
+
+#[test]
+fn exact_modal_settings_that_cannot_apply_are_refused() {
+    let err = |v: Value| {
+        let case: Case = serde_json::from_value(v).unwrap();
+        case.resolve().unwrap_err().to_string()
+    };
+    let msg = err(json!({"solver": {"method": "exact_modal"}}));
+    assert!(
+        msg.contains("solver.method") && msg.contains("moving forces"),
+        "{msg}"
+    );
+    let msg = err(json!({"vehicle": {"train": "HSLM-A1"},
+                          "solver": {"method": "exact_modal", "newmark_beta": 0.25}}));
+    assert!(msg.contains("solver.newmark_beta"), "{msg}");
+    let msg = err(json!({"solver": {"static_correction": true}}));
+    assert!(msg.contains("solver.static_correction"), "{msg}");
+}
