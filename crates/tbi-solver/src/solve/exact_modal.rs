@@ -187,7 +187,20 @@ pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, Solv
     let mut on_loads: Vec<(f64, f64)> = Vec::new();
     let mut exact = vec![0.0; outputs.len()];
     let mut corr = vec![0.0; outputs.len()];
-    let mut q_static = vec![0.0; n];
+    // the outputs' modal rows c_ij (output i of a unit mode j), divided by M_j ω_j²: the kept
+    // modes' static value of output i is Σ_j rows[i][j] F_j
+    let mut rows = vec![vec![0.0; n]; outputs.len()];
+    if statics.is_some() {
+        let (mut unit, mut col) = (vec![0.0; n], vec![0.0; outputs.len()]);
+        for j in 0..n {
+            unit.fill(0.0);
+            unit[j] = 1.0;
+            rec.displacements(&unit, &mut col);
+            for (row, c) in rows.iter_mut().zip(&col) {
+                row[j] = c / (mass[j] * omega[j] * omega[j]);
+            }
+        }
+    }
 
     // the modal forces (f, g) of the axles on the bridge at t on `side`
     let forces = |kin: &mut Kinematics, t: f64, side: Side, f: &mut [f64], g: &mut [f64]| {
@@ -224,12 +237,8 @@ pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, Solv
             on_loads.clear();
             on_loads.extend(kin.on.iter().map(|&k| (kin.x[k], loads[k])));
             st.eval(&on_loads, &mut exact);
-            for j in 0..n {
-                q_static[j] = fe[j] / (mass[j] * omega[j] * omega[j]);
-            }
-            rec.displacements(&q_static, &mut corr);
-            for (c, e) in corr.iter_mut().zip(&exact) {
-                *c = e - *c;
+            for ((c, e), row) in corr.iter_mut().zip(&exact).zip(&rows) {
+                *c = e - row.iter().zip(fe).map(|(r, f)| r * f).sum::<f64>();
             }
             rec.observe_corrected(model, t, q, qdd, &contact, nominal, &corr)
         } else {
@@ -242,9 +251,14 @@ pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, Solv
     let mut schedule = Schedule::new();
     let mut steps = 0;
     let mut t = 0.0;
+    // the forces at the step's start are those at the last step's end unless an axle crossed
+    // a support there (then the configuration after it)
+    let mut fresh = true;
     while let Some(step) = schedule.next_in(dt, model.t_end_s, &events) {
         let h = step.h;
-        forces(&mut kin, t, Side::Right, &mut f, &mut g);
+        if !fresh {
+            forces(&mut kin, t, Side::Right, &mut f, &mut g);
+        }
         match &stepping {
             ModeStepping::Harmonic(nominal) => {
                 for j in 0..n {
@@ -266,8 +280,9 @@ pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, Solv
                     };
                     (q[j], qd[j], f_end[j]) = (z[0], z[1], fe);
                 }
-                // the configuration at the step's end (for the static correction)
-                kin.update(model, step.t_next, Side::Left);
+                // the configuration at the step's end: the static correction's loads, and
+                // the next step's forces
+                forces(&mut kin, step.t_next, Side::Left, &mut f, &mut g);
             }
             ModeStepping::Linear { max_advance_m } => {
                 let parts = ((v * h / max_advance_m).ceil() as usize).max(1);
@@ -314,6 +329,7 @@ pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, Solv
         )?;
         schedule.advance(&step);
         t = step.t_next;
+        fresh = !step.is_event;
     }
     Ok(steps)
 }

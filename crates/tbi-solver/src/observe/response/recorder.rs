@@ -147,6 +147,8 @@ pub struct Recorder {
     pub(super) body_dofs: Vec<(usize, Option<usize>)>,
     /// Scratch for the projections of one instant ([`Recorder::project`]).
     proj: Vec<f64>,
+    /// The projections that are displacements ([`Recorder::displacement_slots`]).
+    displacement_slots: Vec<(usize, Displacement)>,
     /// The comfort meters are fed by the batched integration (four jobs at a time), which
     /// hands their totals back before `finish`.
     pub(crate) external_meters: bool,
@@ -314,6 +316,7 @@ impl Recorder {
             .collect();
         let mut rec = Recorder {
             proj: Vec::new(),
+            displacement_slots: Vec::new(),
             external_meters: false,
             meters,
             body_dofs,
@@ -333,6 +336,7 @@ impl Recorder {
             summary,
         };
         rec.proj = vec![0.0; rec.projections()];
+        rec.displacement_slots = rec.find_displacement_slots();
         rec
     }
 
@@ -414,6 +418,11 @@ impl Recorder {
     /// the first span (the top-level one), then per span (one span: the bridge) its mid-span
     /// deflection (several spans) and its left and right end rotations.
     pub(crate) fn displacement_slots(&self) -> impl Iterator<Item = (usize, Displacement)> + '_ {
+        self.displacement_slots.iter().copied()
+    }
+
+    /// [`Recorder::displacement_slots`], built once.
+    fn find_displacement_slots(&self) -> Vec<(usize, Displacement)> {
         let mut slots = vec![(0, Displacement::Deflection { span: 0 })];
         if self.spans.is_empty() {
             let at = 2 + 4 * self.deck_mirror.len();
@@ -429,7 +438,7 @@ impl Recorder {
                 at += 2;
             }
         }
-        slots.into_iter()
+        slots
     }
 
     /// The displacement outputs, in the order of [`Recorder::displacement_slots`].
