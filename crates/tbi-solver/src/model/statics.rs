@@ -125,8 +125,11 @@ fn max_over_positions(model: &Model, mut w: impl FnMut(f64) -> f64) -> (f64, f64
 /// to the output's dual load (a unit force at the point, a unit moment at the support), read
 /// at the load's position (Maxwell–Betti).
 pub struct InfluenceLines {
-    beam: BeamFe,
-    lines: Vec<DVector<f64>>,
+    /// The element ends \[m\] (the nodes of the beam).
+    nodes_m: Vec<f64>,
+    /// Per output, per element: the cubic c₀ + c₁ξ + c₂ξ² + c₃ξ³ in ξ = x − x_e (the Hermite
+    /// interpolation of the output's nodal vector, expanded once).
+    cubics: Vec<Vec<[f64; 4]>>,
 }
 
 impl InfluenceLines {
@@ -162,28 +165,61 @@ impl InfluenceLines {
                     }
                 };
                 f[dof.expect("a free DOF at every output")] = 1.0;
-                k.solve(&f)
+                let u = k.solve(&f);
+                let value = |d: Option<usize>| d.map_or(0.0, |i| u[i]);
+                beam.element_dofs
+                    .iter()
+                    .zip(&beam.element_length_m)
+                    .map(|(dofs, &h)| {
+                        let [w1, t1, w2, t2] = dofs.map(value);
+                        [
+                            w1,
+                            t1,
+                            (-3.0 * w1 - 2.0 * h * t1 + 3.0 * w2 - h * t2) / (h * h),
+                            (2.0 * w1 + h * t1 - 2.0 * w2 + h * t2) / (h * h * h),
+                        ]
+                    })
+                    .collect()
             })
             .collect();
-        InfluenceLines { beam, lines }
+        InfluenceLines {
+            nodes_m: beam.x_m,
+            cubics: lines,
+        }
+    }
+
+    /// The element holding x (on a node, the left one) and ξ = x − x_e, or None off the beam.
+    #[inline]
+    fn locate(&self, x: f64) -> Option<(usize, f64)> {
+        let last = *self.nodes_m.last()?;
+        if !(0.0..=last).contains(&x) {
+            return None;
+        }
+        let e = self.nodes_m.partition_point(|&n| n < x).saturating_sub(1);
+        let e = e.min(self.nodes_m.len() - 2);
+        Some((e, x - self.nodes_m[e]))
     }
 
     /// The exact static value of every output under the loads (position, force) on the bridge.
     pub fn eval(&self, loads: &[(f64, f64)], out: &mut [f64]) {
-        for (o, line) in out.iter_mut().zip(&self.lines) {
-            *o = loads
-                .iter()
-                .map(|&(x, p)| p * self.beam.deflection_at(line, x))
-                .sum();
+        out.fill(0.0);
+        for &(x, p) in loads {
+            let Some((e, xi)) = self.locate(x) else {
+                continue;
+            };
+            for (o, cubic) in out.iter_mut().zip(&self.cubics) {
+                let c = &cubic[e];
+                *o += p * (c[0] + xi * (c[1] + xi * (c[2] + xi * c[3])));
+            }
         }
     }
 
     /// Output `i`'s influence ordinate at `x` \[m/N or rad/N\] (zero off the bridge).
     pub fn at(&self, i: usize, x: f64) -> f64 {
-        if !(0.0..=*self.beam.x_m.last().unwrap_or(&0.0)).contains(&x) {
-            return 0.0;
-        }
-        self.beam.deflection_at(&self.lines[i], x)
+        self.locate(x).map_or(0.0, |(e, xi)| {
+            let c = &self.cubics[i][e];
+            c[0] + xi * (c[1] + xi * (c[2] + xi * c[3]))
+        })
     }
 }
 
@@ -209,4 +245,66 @@ pub fn exact_static_max_midspans(model: &Model) -> Vec<f64> {
             .0
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::case::Case;
+
+    fn bridge(json: &str) -> Bridge {
+        let case: Case = serde_json::from_str(json).unwrap();
+        Bridge::new(&case.resolve().unwrap().bridge)
+    }
+
+    #[test]
+    fn influence_lines_of_a_simply_supported_span_are_the_textbook_ones() {
+        // the closed forms written here: a unit load at x on a span L (b = L − x),
+        // w(L/2) = x(3L² − 4x²)/(48 EI) for x ≤ L/2, θ(0) = b(L² − b²)/(6 EI L),
+        // θ(L) = −x(L² − x²)/(6 EI L)
+        let br = bridge(r#"{"bridge": {"span_m": 24.0}}"#);
+        let (l, ei) = (br.spans[0].length_m, br.spans[0].ei_n_m2);
+        let outputs = [
+            StaticOutput::Deflection { span: 0 },
+            StaticOutput::LeftRotation { span: 0 },
+            StaticOutput::RightRotation { span: 0 },
+        ];
+        let lines = InfluenceLines::new(&br, &outputs);
+        let mut worst = 0.0f64;
+        for i in 0..=48 {
+            let x = l * i as f64 / 48.0;
+            let xm = x.min(l - x);
+            let b = l - x;
+            let refs = [
+                xm * (3.0 * l * l - 4.0 * xm * xm) / (48.0 * ei),
+                b * (l * l - b * b) / (6.0 * ei * l),
+                -x * (l * l - x * x) / (6.0 * ei * l),
+            ];
+            let scale = [
+                l.powi(3) / (48.0 * ei),
+                l * l / (16.0 * ei),
+                l * l / (16.0 * ei),
+            ];
+            for (k, r) in refs.iter().enumerate() {
+                worst = worst.max((lines.at(k, x) - r).abs() / scale[k]);
+            }
+        }
+        // measured 4e-16 of the largest ordinate: round-off (cubic Hermite elements are exact)
+        assert!(worst < 1e-13, "{worst:e}");
+        assert_eq!(lines.at(0, -0.1), 0.0);
+        assert_eq!(lines.at(0, l + 0.1), 0.0);
+    }
+
+    #[test]
+    fn a_continuous_two_span_beam_has_the_textbook_mid_span_deflection() {
+        // two equal continuous spans, a unit load at the middle of the first:
+        // w = 23 L³/(1536 EI) there (three-moment equation)
+        let br = bridge(r#"{"bridge": {"spans_m": [20.0, 20.0], "continuity": "continuous"}}"#);
+        let (l, ei) = (20.0, br.spans[0].ei_n_m2);
+        let lines = InfluenceLines::new(&br, &[StaticOutput::Deflection { span: 0 }]);
+        let w = lines.at(0, 0.5 * l);
+        let r = 23.0 * l.powi(3) / (1536.0 * ei);
+        // measured 1e-15 relative
+        assert!((w - r).abs() / r < 1e-12, "{w} vs {r}");
+    }
 }

@@ -83,7 +83,16 @@ pub fn uses_avx2() -> bool {
 /// Simulate a built model.
 #[doc(hidden)]
 pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Outcome, SolveError> {
-    let static_max = statics::static_max_midspans(model);
+    let exact_static = model.solver.integrator == Integrator::ExactModal
+        && model.solver.static_correction
+        && model.speed_m_s > 0.0;
+    // the DAF's reference: the exact static maximum when the displacements are corrected,
+    // else the same modes' (paper Eq. 25)
+    let static_max = if exact_static {
+        statics::exact_static_max_midspans(model)
+    } else {
+        statics::static_max_midspans(model)
+    };
     let mut rec = response::Recorder::new(model, history);
     if model.speed_m_s == 0.0 {
         // static passage: the dynamic response equals the static one
@@ -115,11 +124,6 @@ pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Ou
     }
     if model.solver.integrator == Integrator::ExactModal {
         let steps = exact_modal::integrate(model, &mut rec)?;
-        let static_max = if model.solver.static_correction {
-            statics::exact_static_max_midspans(model)
-        } else {
-            static_max
-        };
         let (summary, history) = rec.finish(model, &static_max, steps);
         return Ok(Outcome { summary, history });
     }

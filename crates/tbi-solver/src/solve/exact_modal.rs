@@ -31,7 +31,7 @@ use nalgebra::Complex;
 use crate::error::SolveError;
 use crate::model::kinematics::Kinematics;
 use crate::model::statics::InfluenceLines;
-use crate::model::track::Side;
+use crate::model::track::{inside, Side};
 use crate::model::Model;
 use crate::observe::response::Recorder;
 use crate::solve::newmark::Schedule;
@@ -147,8 +147,287 @@ enum ModeStepping {
     Linear { max_advance_m: f64 },
 }
 
+/// The static correction of the displacement outputs (or none), and the observation through it.
+struct Correction {
+    lines: Option<InfluenceLines>,
+    /// Output i's modal row over M_j ω_j²: the kept modes' static value is Σ_j rows[i][j] F_j.
+    rows: Vec<Vec<f64>>,
+    exact: Vec<f64>,
+    corr: Vec<f64>,
+    contact: Vec<f64>,
+}
+
+impl Correction {
+    fn new(model: &Model, rec: &mut Recorder) -> Correction {
+        let br = &model.bridge;
+        let n = model.modes();
+        let outputs = rec.displacement_outputs();
+        let lines = model
+            .solver
+            .static_correction
+            .then(|| InfluenceLines::new(br, &outputs));
+        let mut rows = vec![vec![0.0; n]; outputs.len()];
+        if lines.is_some() {
+            let (mut unit, mut col) = (vec![0.0; n], vec![0.0; outputs.len()]);
+            for j in 0..n {
+                unit.fill(0.0);
+                unit[j] = 1.0;
+                rec.displacements(&unit, &mut col);
+                for (row, c) in rows.iter_mut().zip(&col) {
+                    row[j] = c / (br.modal_mass_kg[j] * br.omega[j] * br.omega[j]);
+                }
+            }
+        }
+        Correction {
+            lines,
+            rows,
+            exact: vec![0.0; outputs.len()],
+            corr: vec![0.0; outputs.len()],
+            contact: model.train.wheels.iter().map(|w| w.static_load_n).collect(),
+        }
+    }
+
+    /// Observe (q, q̈) at t, the modal forces `fe` of the `loads` (position, force) on the
+    /// bridge.
+    #[allow(clippy::too_many_arguments)]
+    fn observe(
+        &mut self,
+        model: &Model,
+        rec: &mut Recorder,
+        t: f64,
+        q: &[f64],
+        qdd: &[f64],
+        fe: &[f64],
+        loads: &[(f64, f64)],
+        nominal: bool,
+    ) -> Result<(), SolveError> {
+        let Some(lines) = &self.lines else {
+            return rec.observe(model, t, q, qdd, &self.contact, nominal);
+        };
+        lines.eval(loads, &mut self.exact);
+        for ((c, e), row) in self.corr.iter_mut().zip(&self.exact).zip(&self.rows) {
+            *c = e - row.iter().zip(fe).map(|(r, f)| r * f).sum::<f64>();
+        }
+        rec.observe_corrected(model, t, q, qdd, &self.contact, nominal, &self.corr)
+    }
+}
+
 /// Integrate a passage of moving forces exactly, feeding every step to `rec`.
 pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, SolveError> {
+    rec.set_contact_constant();
+    if model.bridge.has_sine_modes() {
+        if let Some(steps) = integrate_sines(model, rec)? {
+            return Ok(steps);
+        }
+    }
+    integrate_steps(model, rec)
+}
+
+/// One sine mode's motion between two events in closed form: q = Im P + Re H with
+/// P = X e^{iΩt} the harmonic part (X = c/(M(ω² − Ω² + 2iζωΩ)), F = Im(c e^{iΩt})) and
+/// H = Z e^{λτ} the free part since the interval's start (λ = −ζω + iω_d); both phasors are
+/// carried from sample to sample by their step factors.
+#[derive(Debug, Clone, Copy)]
+struct SineMode {
+    zeta_omega: f64,
+    wd: f64,
+    /// Ω = k v.
+    big: f64,
+    lambda: Complex<f64>,
+    lambda2: Complex<f64>,
+    /// 1/(M(ω² − Ω² + 2iζωΩ)).
+    gain: Complex<f64>,
+    inv_gain: Complex<f64>,
+    /// e^{iΩΔt}, e^{λΔt} of the nominal step.
+    step_p: Complex<f64>,
+    step_h: Complex<f64>,
+    p: Complex<f64>,
+    h: Complex<f64>,
+}
+
+impl SineMode {
+    /// None for an undamped mode in exact resonance (no harmonic particular solution).
+    fn new(omega: f64, zeta: f64, mass: f64, big: f64, dt: f64) -> Option<SineMode> {
+        let d = Complex::new(omega * omega - big * big, 2.0 * zeta * omega * big) * mass;
+        if d.norm() <= 1e-12 * mass * omega * omega {
+            return None;
+        }
+        let wd = omega * (1.0 - zeta * zeta).sqrt();
+        let lambda = Complex::new(-zeta * omega, wd);
+        Some(SineMode {
+            zeta_omega: zeta * omega,
+            wd,
+            big,
+            lambda,
+            lambda2: lambda * lambda,
+            gain: Complex::new(1.0, 0.0) / d,
+            inv_gain: d,
+            step_p: Complex::new(0.0, big * dt).exp(),
+            step_h: (lambda * dt).exp(),
+            p: Complex::new(0.0, 0.0),
+            h: Complex::new(0.0, 0.0),
+        })
+    }
+
+    /// A new interval at t, where the force becomes Im(c e^{iΩt}), from the state (q, q̇).
+    fn restart(&mut self, t: f64, c: Complex<f64>, q: f64, qd: f64) {
+        self.p = c * self.gain * Complex::new(0.0, self.big * t).exp();
+        let a = q - self.p.im;
+        let b = (qd - self.big * self.p.re + self.zeta_omega * a) / self.wd;
+        self.h = Complex::new(a, -b);
+    }
+
+    /// Advance by h (the nominal step when `nominal`).
+    #[inline]
+    fn advance(&mut self, h: f64, nominal: bool) {
+        if nominal {
+            self.p *= self.step_p;
+            self.h *= self.step_h;
+        } else {
+            self.p *= Complex::new(0.0, self.big * h).exp();
+            self.h *= (self.lambda * h).exp();
+        }
+    }
+
+    /// (q, q̇, q̈, F).
+    #[inline]
+    fn state(&self) -> (f64, f64, f64, f64) {
+        let lh = self.lambda * self.h;
+        let l2h = self.lambda2 * self.h;
+        (
+            self.p.im + self.h.re,
+            self.big * self.p.re + lh.re,
+            -self.big * self.big * self.p.im + l2h.re,
+            (self.p * self.inv_gain).im,
+        )
+    }
+}
+
+/// [`integrate`] on sine modes: each mode in closed form between the support crossings,
+/// sampled at the nominal instants and at every crossing. None when a mode has no harmonic
+/// particular solution (undamped, in exact resonance).
+fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, SolveError> {
+    let br = &model.bridge;
+    let n = model.modes();
+    let v = model.speed_m_s;
+    let dt = model.solver.dt_s;
+    let span_of: Vec<usize> = (0..n)
+        .map(|j| {
+            br.spans
+                .iter()
+                .position(|s| s.modes.contains(&j))
+                .unwrap_or(0)
+        })
+        .collect();
+    let Some(mut modes) = (0..n)
+        .map(|j| {
+            SineMode::new(
+                br.omega[j],
+                br.xi[j],
+                br.modal_mass_kg[j],
+                br.wavenumber[j] * v,
+                dt,
+            )
+        })
+        .collect::<Option<Vec<SineMode>>>()
+    else {
+        return Ok(None);
+    };
+    let wheels = &model.train.wheels;
+    let events = model.support_events_s();
+    let mut correction = Correction::new(model, rec);
+    let (mut q, mut qd, mut qdd, mut fe) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    // the wheels on the bridge in the current interval, with their span
+    let mut on: Vec<(usize, usize)> = Vec::new();
+    let mut loads: Vec<(f64, f64)> = Vec::new();
+    let mut coef = vec![Complex::new(0.0, 0.0); n];
+
+    // a new interval at t: the wheels on each span just after t, each mode's force coefficient
+    // c_j = Σ P_k e^{iθ_kj}, θ_kj = k_j (x₀ − d_k − x_s), and the modes restarted from (q, q̇)
+    let restart = |t: f64,
+                   on: &mut Vec<(usize, usize)>,
+                   coef: &mut [Complex<f64>],
+                   modes: &mut [SineMode],
+                   q: &[f64],
+                   qd: &[f64]| {
+        on.clear();
+        for k in 0..wheels.len() {
+            let x = model.wheel_x(k, t);
+            if let Some(s) = br
+                .spans
+                .iter()
+                .position(|sp| inside(x, sp.start_m, sp.end_m(), Side::Right))
+            {
+                on.push((k, s));
+            }
+        }
+        for (j, c) in coef.iter_mut().enumerate() {
+            let sp = &br.spans[span_of[j]];
+            *c = Complex::new(0.0, 0.0);
+            for &(k, s) in on.iter() {
+                if s == span_of[j] {
+                    let theta =
+                        br.wavenumber[j] * (model.x_front0_m - wheels[k].offset_m - sp.start_m);
+                    *c += Complex::new(0.0, theta).exp() * wheels[k].static_load_n;
+                }
+            }
+        }
+        for (j, m) in modes.iter_mut().enumerate() {
+            m.restart(t, coef[j], q[j], qd[j]);
+        }
+    };
+    let sample = |t: f64,
+                  on: &[(usize, usize)],
+                  modes: &[SineMode],
+                  q: &mut [f64],
+                  qd: &mut [f64],
+                  qdd: &mut [f64],
+                  fe: &mut [f64],
+                  loads: &mut Vec<(f64, f64)>| {
+        for (j, m) in modes.iter().enumerate() {
+            (q[j], qd[j], qdd[j], fe[j]) = m.state();
+        }
+        loads.clear();
+        loads.extend(
+            on.iter()
+                .map(|&(k, _)| (model.wheel_x(k, t), wheels[k].static_load_n)),
+        );
+    };
+
+    restart(0.0, &mut on, &mut coef, &mut modes, &q, &qd);
+    sample(
+        0.0, &on, &modes, &mut q, &mut qd, &mut qdd, &mut fe, &mut loads,
+    );
+    correction.observe(model, rec, 0.0, &q, &qdd, &fe, &loads, true)?;
+    let mut schedule = Schedule::new();
+    let mut steps = 0;
+    while let Some(step) = schedule.next_in(dt, model.t_end_s, &events) {
+        let nominal_h = step.h == dt;
+        for m in modes.iter_mut() {
+            m.advance(step.h, nominal_h);
+        }
+        let t = step.t_next;
+        sample(
+            t, &on, &modes, &mut q, &mut qd, &mut qdd, &mut fe, &mut loads,
+        );
+        steps += 1;
+        if !q.iter().chain(&qdd).all(|x| x.is_finite()) {
+            return Err(SolveError::NonFinite {
+                time_s: t - model.t_shift_s,
+                step: steps,
+            });
+        }
+        correction.observe(model, rec, t, &q, &qdd, &fe, &loads, step.is_nominal)?;
+        schedule.advance(&step);
+        if step.is_event {
+            restart(t, &mut on, &mut coef, &mut modes, &q, &qd);
+        }
+    }
+    Ok(Some(steps))
+}
+
+/// [`integrate`] step by step (continuous decks; an undamped mode in exact resonance).
+fn integrate_steps(model: &Model, rec: &mut Recorder) -> Result<usize, SolveError> {
     let br = &model.bridge;
     let n = model.modes();
     let v = model.speed_m_s;
@@ -172,12 +451,8 @@ pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, Solv
             max_advance_m: (8.0 * FORCE_TOLERANCE).sqrt() / beta,
         }
     };
-    let outputs = rec.displacement_outputs();
-    let statics = model
-        .solver
-        .static_correction
-        .then(|| InfluenceLines::new(&model.bridge, &outputs));
     let events = model.support_events_s();
+    let mut correction = Correction::new(model, rec);
 
     let mut q = vec![0.0; n];
     let mut qd = vec![0.0; n];
@@ -185,22 +460,6 @@ pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, Solv
     let (mut f, mut g, mut f_end) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut kin = Kinematics::new(model);
     let mut on_loads: Vec<(f64, f64)> = Vec::new();
-    let mut exact = vec![0.0; outputs.len()];
-    let mut corr = vec![0.0; outputs.len()];
-    // the outputs' modal rows c_ij (output i of a unit mode j), divided by M_j ω_j²: the kept
-    // modes' static value of output i is Σ_j rows[i][j] F_j
-    let mut rows = vec![vec![0.0; n]; outputs.len()];
-    if statics.is_some() {
-        let (mut unit, mut col) = (vec![0.0; n], vec![0.0; outputs.len()]);
-        for j in 0..n {
-            unit.fill(0.0);
-            unit[j] = 1.0;
-            rec.displacements(&unit, &mut col);
-            for (row, c) in rows.iter_mut().zip(&col) {
-                row[j] = c / (mass[j] * omega[j] * omega[j]);
-            }
-        }
-    }
 
     // the modal forces (f, g) of the axles on the bridge at t on `side`
     let forces = |kin: &mut Kinematics, t: f64, side: Side, f: &mut [f64], g: &mut [f64]| {
@@ -219,7 +478,6 @@ pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, Solv
         }
     };
     // the observation at t of (q, q̇) under the modal force `fe` of the axles on the bridge
-    let contact = loads.clone();
     let mut observe = |rec: &mut Recorder,
                        kin: &Kinematics,
                        t: f64,
@@ -233,17 +491,9 @@ pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, Solv
             qdd[j] =
                 fe[j] / mass[j] - 2.0 * zeta[j] * omega[j] * qd[j] - omega[j] * omega[j] * q[j];
         }
-        if let Some(st) = &statics {
-            on_loads.clear();
-            on_loads.extend(kin.on.iter().map(|&k| (kin.x[k], loads[k])));
-            st.eval(&on_loads, &mut exact);
-            for ((c, e), row) in corr.iter_mut().zip(&exact).zip(&rows) {
-                *c = e - row.iter().zip(fe).map(|(r, f)| r * f).sum::<f64>();
-            }
-            rec.observe_corrected(model, t, q, qdd, &contact, nominal, &corr)
-        } else {
-            rec.observe(model, t, q, qdd, &contact, nominal)
-        }
+        on_loads.clear();
+        on_loads.extend(kin.on.iter().map(|&k| (kin.x[k], loads[k])));
+        correction.observe(model, rec, t, q, qdd, fe, &on_loads, nominal)
     };
 
     forces(&mut kin, 0.0, Side::Right, &mut f, &mut g);

@@ -149,6 +149,8 @@ pub struct Recorder {
     proj: Vec<f64>,
     /// The projections that are displacements ([`Recorder::displacement_slots`]).
     displacement_slots: Vec<(usize, Displacement)>,
+    /// The contact forces are the same at every instant ([`Recorder::set_contact_constant`]).
+    contact_constant: bool,
     /// The comfort meters are fed by the batched integration (four jobs at a time), which
     /// hands their totals back before `finish`.
     pub(crate) external_meters: bool,
@@ -317,6 +319,7 @@ impl Recorder {
         let mut rec = Recorder {
             proj: Vec::new(),
             displacement_slots: Vec::new(),
+            contact_constant: false,
             external_meters: false,
             meters,
             body_dofs,
@@ -752,7 +755,18 @@ impl Recorder {
                     s.max_car_body_pitch_accel_rad_s2.max(pitch_acc);
             }
         }
-        // contact forces (computed by the kernel)
+        // contact forces (computed by the kernel; constant ones once, at the first instant)
+        if !(self.contact_constant && s.min_contact_force_n.is_finite()) {
+            self.observe_contact(contact, t_rep)?;
+        }
+        self.record(model, t_sim, t_rep, u, a, nominal, (w_mid, a_mid));
+        Ok(())
+    }
+
+    /// The contact forces of an instant: their extremes, and a loss of contact.
+    #[inline(always)]
+    fn observe_contact(&mut self, contact: &[f64], t_rep: f64) -> Result<(), SolveError> {
+        let s = &mut self.summary;
         self.contact_n.copy_from_slice(contact);
         let (lo, hi) = contact
             .iter()
@@ -776,6 +790,22 @@ impl Recorder {
             }
             s.contact_loss = true;
         }
+        Ok(())
+    }
+
+    /// The meters and the history row of an instant.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn record(
+        &mut self,
+        model: &Model,
+        t_sim: f64,
+        t_rep: f64,
+        u: Strided,
+        a: Strided,
+        nominal: bool,
+        (w_mid, a_mid): (f64, f64),
+    ) {
         if nominal {
             for (c, m) in self.meters.iter_mut().enumerate() {
                 if self.external_meters || t_sim > m.4 + 1e-12 {
@@ -799,7 +829,12 @@ impl Recorder {
                 }
             }
         }
-        Ok(())
+    }
+
+    /// The contact forces will be the same at every instant (moving forces): the recorder
+    /// takes their extremes at the first and skips them after.
+    pub(crate) fn set_contact_constant(&mut self) {
+        self.contact_constant = true;
     }
 
     /// Finish: DAF and bookkeeping.
