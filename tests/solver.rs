@@ -5,6 +5,7 @@
 //! * `multispan` — series of spans and continuous decks
 //! * `batch` — the lane engine against the one-job engine
 //! * `exact_modal` — the exact solver of moving forces against closed forms and Newmark
+//! * `signature` — train signatures and the DER estimate against exact passages
 
 #[path = "solver/batch.rs"]
 mod batch;
@@ -14,3 +15,5 @@ mod exact_modal;
 mod multispan;
 #[path = "solver/physics.rs"]
 mod physics;
+#[path = "solver/signature.rs"]
+mod signature;

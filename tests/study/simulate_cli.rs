@@ -708,3 +708,78 @@ fn the_text_summary_names_the_governing_span_and_says_na_without_car_bodies() {
     // the longer span deflects more under the same train
     assert_eq!(arg_max(4), 2);
 }
+
+#[test]
+fn trains_signature_table_json_plot_and_bridge_estimate() {
+    let tmp = tempfile::tempdir().unwrap();
+    // HSLM-A1: 18 coaches of d = 18 m: the undamped signature peaks at λ = d/k (all the
+    // coach bogies in phase), far above its value between
+    let out = tbi()
+        .args(["trains", "HSLM-A1", "--signature", "--json"])
+        .assert()
+        .success();
+    let v: Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let lambda: Vec<f64> = v["wavelength_m"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let g0 = v["signature_undamped_n"].as_array().unwrap();
+    let at = |l: f64| {
+        let i = lambda.iter().position(|&x| (x - l).abs() < 1e-9).unwrap();
+        g0[i].as_f64().unwrap()
+    };
+    assert!(at(18.0) > 3.0 * at(13.5), "{} vs {}", at(18.0), at(13.5));
+    assert!(at(9.0) > 3.0 * at(13.5));
+    assert_eq!(v["damping_ratio"].as_f64(), Some(0.01));
+    // with a bridge: the estimate and its speed, inside 40 m/s … 1.2 V
+    let bridge = write(
+        tmp.path(),
+        "b.json",
+        r#"{"bridge": {"span_m": 20.0, "first_frequency_hz": 4.0, "damping_ratio": 0.015}}"#,
+    );
+    let svg = tmp.path().join("sig.svg");
+    let out = tbi()
+        .args([
+            "trains",
+            "HSLM-A1",
+            "--signature",
+            "--json",
+            "--line-speed-km-h",
+            "250",
+        ])
+        .arg("--bridge")
+        .arg(&bridge)
+        .arg("--plot")
+        .arg(&svg)
+        .assert()
+        .success();
+    let v: Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let est = &v["bridge_estimate"];
+    let speed = est["speed_m_s"].as_f64().unwrap();
+    assert!(
+        (40.0..=250.0 * 1.2 / 3.6 + 1e-9).contains(&speed),
+        "{speed}"
+    );
+    assert!(est["max_midspan_accel_m_s2"].as_f64().unwrap() > 0.0);
+    assert_eq!(est["damping_ratio"].as_f64(), Some(0.015));
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+    // bad input: exit 2, the option named
+    let a = tbi()
+        .args(["trains", "HSLM-A1", "--signature", "--damping-ratio", "1.5"])
+        .assert()
+        .code(2);
+    assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("--damping-ratio"));
+    let series = write(
+        tmp.path(),
+        "s.json",
+        r#"{"bridge": {"spans_m": [20.0, 20.0]}}"#,
+    );
+    let a = tbi()
+        .args(["trains", "HSLM-A1", "--signature", "--bridge"])
+        .arg(&series)
+        .assert()
+        .code(2);
+    assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("one simply supported span"));
+}

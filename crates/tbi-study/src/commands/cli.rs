@@ -147,6 +147,29 @@ pub enum Command {
         /// (exit 1 when HSLM does not cover it).
         #[arg(long, value_name = "CASE.json", conflicts_with_all = ["name", "json"])]
         check: Option<PathBuf>,
+        /// The train's signature G(λ) for wavelengths 4–30 m (the DER decomposition of ERRI
+        /// D214): a table, or with --json the arrays.
+        #[arg(long, requires = "name")]
+        signature: bool,
+        /// Damping ratio of the damped signature column and of the bridge estimate (default:
+        /// the bridge's with --bridge, else 0.01).
+        #[arg(long, value_name = "ZETA", requires = "signature")]
+        damping_ratio: Option<f64>,
+        /// Also draw the signature as an SVG plot into FILE.
+        #[arg(long, value_name = "FILE.svg", requires = "signature")]
+        plot: Option<PathBuf>,
+        /// The DER estimate of the largest mid-span acceleration of this case's simply supported
+        /// span under the train, and the speed where it occurs (40 m/s to 1.2 × the line speed).
+        #[arg(long, value_name = "CASE.json", requires = "signature")]
+        bridge: Option<PathBuf>,
+        /// Line speed for --bridge [km/h].
+        #[arg(
+            long,
+            value_name = "KM_H",
+            default_value_t = 300.0,
+            requires = "bridge"
+        )]
+        line_speed_km_h: f64,
     },
     /// The EN 1991-2 §6.4.6 dynamic analysis of a case's bridge: HSLM-A1…A10 (and --train)
     /// from 40 m/s to 1.2 × the line speed, written and run as a study into DIR, with the
@@ -286,6 +309,23 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Trains {
             check: Some(case), ..
         } => commands::trains_check(&case),
+        Command::Trains {
+            name: Some(name),
+            json,
+            signature: true,
+            damping_ratio,
+            plot,
+            bridge,
+            line_speed_km_h,
+            ..
+        } => commands::trains_signature(
+            &name,
+            json,
+            damping_ratio,
+            plot.as_deref(),
+            bridge.as_ref(),
+            line_speed_km_h,
+        ),
         Command::Trains { name, json, .. } => commands::trains(name.as_deref(), json),
         Command::Plan {
             study,

@@ -18,5 +18,5 @@ pub use export::{counted_keys, export};
 pub use plan::plan;
 pub use results::{paper, report, run_study, summarize, PAPER_STUDIES};
 pub use simulate::simulate;
-pub use trains::{library, library_train, trains, trains_check};
+pub use trains::{library, library_train, trains, trains_check, trains_signature};
 pub use validate::validate;
