@@ -3,7 +3,7 @@ CARGO ?= cargo
 TBI    = target/release/tbi
 
 
-.PHONY: all build install run paper bless test slurm-test python python-test en1991-example uncertainty-example bench lint fmt fmt-check clippy doc validate
+.PHONY: all build install run paper bless test slurm-test python python-test en1991-example screen-example uncertainty-example bench lint fmt fmt-check clippy doc validate
 
 all: build
 
@@ -49,6 +49,14 @@ en1991-example: build
 	    --bridge-type prestressed-concrete --mass-kg-m 13500,16500 \
 	    --train Eurostar --train AVE-S103 --out results/en1991_psc20 --quiet || [ $$? -eq 1 ]
 	printf 'jobs.jsonl\ntimings.jsonl\nsummary.json\nsummary.csv\n' > results/en1991_psc20/.gitignore
+
+## The committed network screen (docs/screen.md): 30 bridges × 20 generated formations and
+## the library trains at 250 km/h (some pairs fail, exit 1: that is the example's result).
+screen-example: build
+	rm -rf examples/screen/results
+	$(TBI) screen --bridges examples/screen/bridges.csv --trains examples/screen/trains.csv \
+	    $(foreach t,HSLM-A1 HSLM-A2 HSLM-A3 HSLM-A4 HSLM-A5 HSLM-A6 HSLM-A7 HSLM-A8 HSLM-A9 HSLM-A10 ICE-2 Talgo-350 AVE-S103 Eurostar Shinkansen,--train $(t)) \
+	    --line-speed-km-h 250 --out examples/screen/results -q || [ $$? -eq 1 ]
 
 ## The committed adaptive Monte Carlo example (docs/uncertainty.md): the paper's bridge on a
 ## class-4 track at 60 and 80 m/s with its mass and damping uncertain, to a stated confidence.

@@ -3,6 +3,7 @@
 //! * `cli`, `simulate_cli` — exit codes, messages naming the field, resume, determinism
 //! * `uncertainty` — random parameters, adaptive rounds, Sobol indices
 //! * `en1991` — the EN 1991-2 study and sheet
+//! * `screen` — the two-stage network screen and its catalogues
 //! * `report`, `browser` — the report's document and its rendering in headless Chromium
 //! * `slurm` — shards on a real single-node Slurm cluster (`scripts/slurm-test.sh`)
 //! * `repo` — the layering of the crates, no import cycle, no path outside the repository
@@ -20,6 +21,8 @@ mod en1991;
 mod repo;
 #[path = "study/report.rs"]
 mod report;
+#[path = "study/screen.rs"]
+mod screen;
 #[path = "study/simulate_cli.rs"]
 mod simulate_cli;
 #[path = "study/slurm.rs"]

@@ -214,6 +214,44 @@ pub enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Screen every train of a catalogue on every bridge of a catalogue: the signature
+    /// estimate first, exact modal passages where it does not clear the deck limit by the
+    /// margin; writes DIR/screen.csv, screen.json, screen_heatmap.svg and report.md (exit 1 when
+    /// a pair fails).
+    Screen {
+        /// Bridge catalogue (CSV: id, span_m, mass_per_length_kg_m, first_frequency_hz,
+        /// damping_ratio; one simply supported span per row).
+        #[arg(long, value_name = "BRIDGES.csv")]
+        bridges: PathBuf,
+        /// Train formations: a CSV with columns formation, position_m, load_n, or a folder of
+        /// CSV files (position_m, load_n), one formation each.
+        #[arg(long, value_name = "FILE|DIR")]
+        trains: Option<PathBuf>,
+        /// A train of the library to screen too, as its static axle loads (repeatable).
+        #[arg(long = "train", value_name = "NAME")]
+        library_trains: Vec<String>,
+        /// Line speed [km/h]; speeds run from 40 m/s to 1.2 × it.
+        #[arg(long, value_name = "V")]
+        line_speed_km_h: f64,
+        /// Track on the decks: the deck-acceleration limit (3.5 or 5 m/s²).
+        #[arg(long, value_enum, default_value = "ballasted")]
+        deck: crate::en1991::Deck,
+        /// A pair is cleared by its estimate when estimate × margin ≤ limit.
+        #[arg(long, default_value_t = commands::DEFAULT_MARGIN)]
+        margin: f64,
+        /// Run exact passages for every pair (to check what the estimate cleared).
+        #[arg(long)]
+        all_exact: bool,
+        /// Results folder.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Worker threads (0 or absent: SLURM_CPUS_PER_TASK, else all logical CPUs).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// No summary line.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Write DIR's job records (and summary) as typed columnar files: jobs.parquet and
     /// summary.parquet, or jobs.csv.
     Export {
@@ -306,6 +344,29 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             }
             Ok(code)
         }
+        Command::Screen {
+            bridges,
+            trains,
+            library_trains,
+            line_speed_km_h,
+            deck,
+            margin,
+            all_exact,
+            out,
+            threads,
+            quiet,
+        } => commands::screen_command(&commands::ScreenArgs {
+            bridges,
+            trains,
+            library_trains,
+            line_speed_km_h,
+            deck,
+            margin,
+            all_exact,
+            out,
+            threads,
+            quiet,
+        }),
         Command::Trains {
             check: Some(case), ..
         } => commands::trains_check(&case),

@@ -1,7 +1,8 @@
 //! Study files and their expansion into jobs: the file as written (`spec`), its axes
 //! (`axes`), the resolved study (`resolved`), job keys and seeds (`keys`), extension in
-//! place (`extension`), the schedule (`schedule`) and the designs of the random
-//! parameters ([`design`]); everything re-exported here.
+//! place (`extension`), the schedule (`schedule`), the designs of the random parameters
+//! ([`design`]) and the bridge and train catalogues of a screen ([`catalogue`]); everything
+//! else re-exported here.
 //!
 //! Parsed in two stages (like Dakota's study blocks): [`StudySpec`] is what the user wrote
 //! (unknown fields rejected, with their path); [`Study`] is resolved: axes with their values,
@@ -20,6 +21,7 @@
 //!   position: adding a grid value leaves the other jobs' keys, seeds and results unchanged.
 
 mod axes;
+pub mod catalogue;
 pub mod design;
 mod extension;
 mod keys;
