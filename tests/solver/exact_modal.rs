@@ -350,3 +350,69 @@ fn exact_modal_settings_that_cannot_apply_are_refused() {
     let msg = err(json!({"solver": {"static_correction": true}}));
     assert!(msg.contains("solver.static_correction"), "{msg}");
 }
+
+#[test]
+fn three_and_five_point_load_distribution() {
+    // one axle of 200 kN on a 20 m span; EI from f₁ = 5 Hz and 15 t/m
+    let case = |track: Value| {
+        json!({
+            "speed_m_s": 10.0,
+            "bridge": {"span_m": SPAN, "first_frequency_hz": F1_HZ, "mass_per_length_kg_m": MASS,
+                       "damping_ratio": ZETA, "modes": 4},
+            "vehicle": {"model": "moving_force", "axles_m": [0.0], "force_n": 200e3},
+            "track": track,
+        })
+    };
+    let ei = (F1_HZ * 2.0 * SPAN * SPAN / std::f64::consts::PI).powi(2) * MASS;
+    // a load at x ≤ L/2 deflects the middle by x(3L² − 4x²)/(48 EI)
+    let mid = |x: f64| {
+        let x = x.min(SPAN - x);
+        x * (3.0 * SPAN * SPAN - 4.0 * x * x) / (48.0 * ei)
+    };
+    let p = 200e3;
+    let s = run(case(json!({"load_distribution": "three_point"})), false).summary;
+    assert_eq!(s.static_axle_loads_n, vec![0.25 * p, 0.5 * p, 0.25 * p]);
+    assert_eq!(s.axle_positions_m, vec![0.0, 0.6, 1.2]);
+    // the exact static maximum: the middle point at mid-span (the sum is symmetric there)
+    let a = 0.6;
+    let expect = p * (0.5 * mid(SPAN / 2.0) + 0.25 * (mid(SPAN / 2.0 - a) + mid(SPAN / 2.0 + a)));
+    let got = s.static_midspan_deflection_m;
+    // measured 2e-16 relative (golden-section to the symmetric maximum)
+    assert!(rel(got, expect) < 1e-9, "{got} vs {expect}");
+    // five points: the reactions of a rail on a Winkler foundation, w ∝ e^{−β|x|}(cos βx +
+    // sin β|x|), β = (k/(4EI))^¼, k = seat stiffness / spacing, normalised over the five
+    let (ei_r, seat, a): (f64, f64, f64) = (6.4e6, 80e6, 0.65);
+    let s = run(
+        case(
+            json!({"load_distribution": "five_point", "sleeper_spacing_m": a,
+                    "rail_bending_stiffness_n_m2": ei_r, "rail_seat_stiffness_n_m": seat}),
+        ),
+        false,
+    )
+    .summary;
+    let beta = (seat / a / (4.0 * ei_r)).powf(0.25);
+    let w: Vec<f64> = (-2..=2)
+        .map(|i| {
+            let x = (i as f64 * a * beta).abs();
+            (-x).exp() * (x.cos() + x.sin())
+        })
+        .collect();
+    let total: f64 = w.iter().sum();
+    for (k, (load, wi)) in s.static_axle_loads_n.iter().zip(&w).enumerate() {
+        assert!(rel(*load, p * wi / total) < 1e-12, "point {k}: {load}");
+    }
+    assert!(rel(s.static_axle_loads_n.iter().sum::<f64>(), p) < 1e-12);
+    // settings that cannot apply are refused, naming the field
+    let err = |v: Value| {
+        let case: Case = serde_json::from_value(v).unwrap();
+        case.resolve().unwrap_err().to_string()
+    };
+    let msg = err(json!({"track": {"load_distribution": "three_point"}}));
+    assert!(msg.contains("track.load_distribution"), "{msg}");
+    let msg = err(case(
+        json!({"load_distribution": "three_point", "rail_seat_stiffness_n_m": 1e8}),
+    ));
+    assert!(msg.contains("track.rail_seat_stiffness_n_m"), "{msg}");
+    let msg = err(case(json!({"sleeper_spacing_m": 0.6})));
+    assert!(msg.contains("track.sleeper_spacing_m"), "{msg}");
+}

@@ -408,6 +408,31 @@ pub struct TrackSpec {
     /// x = −lead_in_m at the start).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lead_in_m: Option<f64>,
+    /// How each axle load reaches the deck through rails, sleepers and ballast (moving
+    /// forces): `none` (default, a point load), `three_point` (EN 1991-2 §6.4.6.4: 25 / 50 / 25 %
+    /// at −a, 0, +a), `five_point` (the five sleeper reactions of a rail on a Winkler
+    /// foundation).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub load_distribution: Option<LoadDistribution>,
+    /// Sleeper spacing a \[m\] of the distribution. Default 0.6 m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sleeper_spacing_m: Option<f64>,
+    /// Bending stiffness EI of one rail \[N·m²\] (five_point). Default 210 GPa × 30.38e-6 m⁴
+    /// (a 60E1 rail).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rail_bending_stiffness_n_m2: Option<f64>,
+    /// Stiffness of one rail seat (pad, sleeper, ballast) \[N/m\] (five_point). Default 100e6.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rail_seat_stiffness_n_m: Option<f64>,
+}
+
+/// How an axle load reaches the deck (`track.load_distribution`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LoadDistribution {
+    None,
+    ThreePoint,
+    FivePoint,
 }
 
 /// Spectrum family of the random roughness.

@@ -37,7 +37,7 @@ impl Model {
     /// Build the model of resolved parameters.
     pub fn new(p: &Params) -> Model {
         let bridge = Bridge::new(&p.bridge);
-        let train = Train::new(&p.vehicle);
+        let train = Train::new(&p.vehicle).distributed(&p.track.load_points);
         let v = p.speed_m_s;
         let lead = p.track.lead_in_m;
         let x0 = -lead;

@@ -152,6 +152,34 @@ impl Train {
         Self::assemble(&[(0.0, body)], None)
     }
 
+    /// Every wheel's load spread over `points` (position relative to the wheel, positive
+    /// behind it \[m\]; fraction of the load): one force per point, the train shifted so that
+    /// the first point is at offset 0 (it reaches the bridge first). Only for wheels without
+    /// inertia (moving forces); unchanged without points.
+    pub fn distributed(mut self, points: &[(f64, f64)]) -> Train {
+        if points.is_empty() {
+            return self;
+        }
+        let shift = -points.iter().map(|p| p.0).fold(0.0, f64::min);
+        let mut wheels = Vec::with_capacity(self.wheels.len() * points.len());
+        for unit in &mut self.units {
+            let first = wheels.len();
+            for w in &self.wheels[unit.wheels.clone()] {
+                debug_assert!(w.mass_kg == 0.0 && w.stiffness_n_m == 0.0);
+                for &(dx, f) in points {
+                    wheels.push(Wheel {
+                        offset_m: w.offset_m + dx + shift,
+                        static_load_n: w.static_load_n * f,
+                        ..w.clone()
+                    });
+                }
+            }
+            unit.wheels = first..wheels.len();
+        }
+        self.wheels = wheels;
+        self
+    }
+
     /// A train of units front to rear, each unit's front axle `gap_m` behind the rear axle of
     /// the unit before it.
     fn units(t: &TrainParams) -> Train {

@@ -322,6 +322,9 @@ pub struct TrackParams {
     pub roughness: Roughness,
     /// Cosine dips after the paper's Eqs. (29)–(32), start positions resolved. Default none.
     pub defects: Vec<DefectParams>,
+    /// The points each axle load is spread over: (position relative to the axle, positive
+    /// behind it \[m\], fraction of the load), fractions summing to 1. Empty: a point load.
+    pub load_points: Vec<(f64, f64)>,
 }
 
 /// Random roughness, or none.

@@ -105,3 +105,10 @@ pub const DT_S: f64 = 2.5e-4;
 pub const NEWMARK_BETA: f64 = 0.25;
 /// Newmark γ (paper: 1/2).
 pub const NEWMARK_GAMMA: f64 = 0.5;
+
+/// Sleeper spacing of the axle-load distribution \[m\].
+pub const SLEEPER_SPACING_M: f64 = 0.6;
+/// Bending stiffness of one 60E1 rail: 210 GPa × 30.38e-6 m⁴ \[N·m²\].
+pub const RAIL_BENDING_STIFFNESS_N_M2: f64 = 210e9 * 30.38e-6;
+/// Stiffness of one rail seat (pad, sleeper and ballast in series) \[N/m\].
+pub const RAIL_SEAT_STIFFNESS_N_M: f64 = 100e6;

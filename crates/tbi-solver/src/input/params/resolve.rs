@@ -6,8 +6,8 @@ use super::defaults;
 use crate::error::ParamError;
 use crate::input::case::{
     AmplitudeConvention, ArticulatedUnitSpec, AxlesUnitSpec, BridgeSpec, Car10Fields, Case,
-    Damping, DefectSpec, PerSpan, RandomSpec, SolverMethod, SolverSpec, SpectrumKind, TrackSpec,
-    UnitSpec, VehicleModel, VehicleSpec,
+    Damping, DefectSpec, LoadDistribution, PerSpan, RandomSpec, SolverMethod, SolverSpec,
+    SpectrumKind, TrackSpec, UnitSpec, VehicleModel, VehicleSpec,
 };
 
 fn positive(field: &str, v: f64) -> Result<f64, ParamError> {
@@ -60,6 +60,13 @@ pub(super) fn resolve(case: &Case) -> Result<Params, ParamError> {
     let vehicle = resolve_vehicle(&case.vehicle)?;
     let track = resolve_track(&case.track, bridge.length_m())?;
     let solver = resolve_solver(&case.solver, &vehicle)?;
+    if !track.load_points.is_empty() && !vehicle.is_moving_forces() {
+        return Err(ParamError::invalid(
+            "track.load_distribution",
+            "spreads moving forces (vehicle model \"moving_force\", an HSLM train or a train of \
+             axle loads); this vehicle has inertia, whose wheels meet the rail at one point",
+        ));
+    }
     Ok(Params {
         speed_m_s: speed,
         bridge,
@@ -828,6 +835,71 @@ fn resolve_track(t: &TrackSpec, span_m: f64) -> Result<TrackParams, ParamError> 
         lead_in_m: lead,
         roughness,
         defects,
+        load_points: resolve_load_points(t)?,
+    })
+}
+
+/// The load points of `track.load_distribution`: three (25 / 50 / 25 % at −a, 0, +a) or the
+/// five sleeper reactions of a rail on a Winkler foundation, w ∝ e^{−β|x|}(cos βx + sin β|x|)
+/// with β = (k/(4 EI))^¼, k = seat stiffness / a, at x = 0, ±a, ±2a, normalised to sum 1.
+fn resolve_load_points(t: &TrackSpec) -> Result<Vec<(f64, f64)>, ParamError> {
+    let kind = t.load_distribution.unwrap_or(LoadDistribution::None);
+    let a = t.sleeper_spacing_m.unwrap_or(defaults::SLEEPER_SPACING_M);
+    if !(a.is_finite() && a > 0.0 && a <= 2.0) {
+        return Err(ParamError::range(
+            "track.sleeper_spacing_m",
+            a,
+            "in (0, 2] m",
+        ));
+    }
+    let five_only = [
+        (
+            "track.rail_bending_stiffness_n_m2",
+            t.rail_bending_stiffness_n_m2.is_some(),
+        ),
+        (
+            "track.rail_seat_stiffness_n_m",
+            t.rail_seat_stiffness_n_m.is_some(),
+        ),
+    ];
+    if kind != LoadDistribution::FivePoint {
+        if let Some((f, _)) = five_only.iter().find(|f| f.1) {
+            return Err(ParamError::invalid(
+                f,
+                "applies to track.load_distribution \"five_point\" only",
+            ));
+        }
+    }
+    if kind == LoadDistribution::None && t.sleeper_spacing_m.is_some() {
+        return Err(ParamError::invalid(
+            "track.sleeper_spacing_m",
+            "applies with track.load_distribution \"three_point\" or \"five_point\"",
+        ));
+    }
+    Ok(match kind {
+        LoadDistribution::None => Vec::new(),
+        LoadDistribution::ThreePoint => vec![(-a, 0.25), (0.0, 0.5), (a, 0.25)],
+        LoadDistribution::FivePoint => {
+            let ei = positive(
+                "track.rail_bending_stiffness_n_m2",
+                t.rail_bending_stiffness_n_m2
+                    .unwrap_or(defaults::RAIL_BENDING_STIFFNESS_N_M2),
+            )?;
+            let seat = positive(
+                "track.rail_seat_stiffness_n_m",
+                t.rail_seat_stiffness_n_m
+                    .unwrap_or(defaults::RAIL_SEAT_STIFFNESS_N_M),
+            )?;
+            let beta = (seat / a / (4.0 * ei)).powf(0.25);
+            let w = |x: f64| {
+                let bx = beta * x.abs();
+                (-bx).exp() * (bx.cos() + bx.sin())
+            };
+            let total: f64 = (-2..=2).map(|i| w(i as f64 * a)).sum();
+            (-2..=2)
+                .map(|i| (i as f64 * a, w(i as f64 * a) / total))
+                .collect()
+        }
     })
 }
 
