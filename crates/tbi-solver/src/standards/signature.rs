@@ -8,7 +8,9 @@
 //! Ω = πv/L, for T = L/v. Once it has left, the undamped mode vibrates freely with the
 //! acceleration amplitude at mid-span (Duhamel's integral over [0, T])
 //!
-//!     a₁ = (4P/(mL)) · A(K),   A(K) = | K/(1 − K²) · cos(π/(2K)) |,   K = λ/(2L), λ = v/f₁,
+//! ```text
+//! a₁ = (4P/(mL)) · A(K),   A(K) = | K/(1 − K²) · cos(π/(2K)) |,   K = λ/(2L), λ = v/f₁,
+//! ```
 //!
 //! with A(1) = π/4 in the limit (the load period equal to twice the span).
 //!
@@ -17,7 +19,9 @@
 //! the i-th leaving the span; their amplitude after the i-th is |Σ_{k≤i} P_k e^{2πi x_k/λ}
 //! e^{−2πζ(x_i − x_k)/λ}|, and the **signature** of the train is its largest value over i:
 //!
-//!     G(λ) = max_i | Σ_{k≤i} P_k exp(2πi x_k/λ − 2πζ (x_i − x_k)/λ) |   [N].
+//! ```text
+//! G(λ) = max_i | Σ_{k≤i} P_k exp(2πi x_k/λ − 2πζ (x_i − x_k)/λ) |   [N].
+//! ```
 //!
 //! **The estimate** of the largest mid-span acceleration at speed v: a ≈ (4/(mL)) A(K) G(λ).
 //! It is a product of a bridge factor (span, mass, frequency) and a train factor (the
