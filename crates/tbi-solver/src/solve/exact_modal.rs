@@ -235,6 +235,7 @@ struct SineMode {
     big: f64,
     lambda: Complex<f64>,
     lambda2: Complex<f64>,
+    lambda3: Complex<f64>,
     /// 1/(M(ω² − Ω² + 2iζωΩ)).
     gain: Complex<f64>,
     inv_gain: Complex<f64>,
@@ -260,6 +261,7 @@ impl SineMode {
             big,
             lambda,
             lambda2: lambda * lambda,
+            lambda3: lambda * lambda * lambda,
             gain: Complex::new(1.0, 0.0) / d,
             inv_gain: d,
             step_p: Complex::new(0.0, big * dt).exp(),
@@ -287,6 +289,24 @@ impl SineMode {
             self.p *= Complex::new(0.0, self.big * h).exp();
             self.h *= (self.lambda * h).exp();
         }
+    }
+
+    /// This mode `s` after its last sample (the phasors moved, the sample kept).
+    fn at(&self, s: f64) -> SineMode {
+        let mut m = *self;
+        m.p *= Complex::new(0.0, self.big * s).exp();
+        m.h *= (self.lambda * s).exp();
+        m
+    }
+
+    /// (q̇, q⃛): the rates of q and q̈.
+    #[inline]
+    fn rates(&self) -> (f64, f64) {
+        let b3 = self.big * self.big * self.big;
+        (
+            self.big * self.p.re + (self.lambda * self.h).re,
+            -b3 * self.p.re + (self.lambda3 * self.h).re,
+        )
     }
 
     /// (q, q̇, q̈, F).
@@ -394,36 +414,178 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
         );
     };
 
-    restart(0.0, &mut on, &mut coef, &mut modes, &q, &qd);
-    sample(
-        0.0, &on, &modes, &mut q, &mut qd, &mut qdd, &mut fe, &mut loads,
-    );
-    correction.observe(model, rec, 0.0, &q, &qdd, &fe, &loads, true)?;
-    let mut schedule = Schedule::new();
+    // the crests between the samples: every output's value and rate at each sample (the
+    // recorder's projections of (q, q̈) and of (q̇, q⃛)); where a rate changes sign near the
+    // output's largest value so far, the crest is found inside the step and observed too
+    let np = rec.projections();
+    let (mut val, mut rate) = (vec![0.0; np], vec![0.0; np]);
+    let (mut val0, mut rate0) = (vec![0.0; np], vec![0.0; np]);
+    let mut largest = vec![0.0f64; np];
+    let (mut qd_s, mut jerk) = (vec![0.0; n], vec![0.0; n]);
+    let mut probe = vec![0.0; np];
+    let band = crest_band(model, dt);
+    let values = |modes: &[SineMode],
+                  rec: &Recorder,
+                  q: &mut [f64],
+                  qdd: &mut [f64],
+                  qd: &mut [f64],
+                  jerk: &mut [f64],
+                  val: &mut [f64],
+                  rate: &mut [f64]| {
+        for (j, m) in modes.iter().enumerate() {
+            let (a, _, c, _) = m.state();
+            (q[j], qdd[j]) = (a, c);
+            (qd[j], jerk[j]) = m.rates();
+        }
+        rec.project_plain(q, qdd, val);
+        rec.project_plain(qd, jerk, rate);
+    };
+
+    // two passes over the same samples: the first finds each output's largest sampled value,
+    // the second observes and refines the crests within `crest_band` of it
     let mut steps = 0;
-    while let Some(step) = schedule.next_in(dt, model.t_end_s, &events) {
-        let nominal_h = step.h == dt;
-        for m in modes.iter_mut() {
-            m.advance(step.h, nominal_h);
-        }
-        let t = step.t_next;
+    for pass in 0..2 {
+        let record = pass == 1;
+        q.fill(0.0);
+        qd.fill(0.0);
+        restart(0.0, &mut on, &mut coef, &mut modes, &q, &qd);
         sample(
-            t, &on, &modes, &mut q, &mut qd, &mut qdd, &mut fe, &mut loads,
+            0.0, &on, &modes, &mut q, &mut qd, &mut qdd, &mut fe, &mut loads,
         );
-        steps += 1;
-        if !q.iter().chain(&qdd).all(|x| x.is_finite()) {
-            return Err(SolveError::NonFinite {
-                time_s: t - model.t_shift_s,
-                step: steps,
-            });
+        if record {
+            correction.observe(model, rec, 0.0, &q, &qdd, &fe, &loads, true)?;
         }
-        correction.observe(model, rec, t, &q, &qdd, &fe, &loads, step.is_nominal)?;
-        schedule.advance(&step);
-        if step.is_event {
-            restart(t, &mut on, &mut coef, &mut modes, &q, &qd);
+        {
+            let (mut qq, mut aa) = (q.clone(), qdd.clone());
+            values(
+                &modes, rec, &mut qq, &mut aa, &mut qd_s, &mut jerk, &mut val0, &mut rate0,
+            );
+        }
+        let mut schedule = Schedule::new();
+        steps = 0;
+        let mut t_prev = 0.0;
+        let mut before = modes.clone();
+        while let Some(step) = schedule.next_in(dt, model.t_end_s, &events) {
+            let nominal_h = step.h == dt;
+            before.copy_from_slice(&modes);
+            for m in modes.iter_mut() {
+                m.advance(step.h, nominal_h);
+            }
+            let t = step.t_next;
+            sample(
+                t, &on, &modes, &mut q, &mut qd, &mut qdd, &mut fe, &mut loads,
+            );
+            steps += 1;
+            if !q.iter().chain(&qdd).all(|x| x.is_finite()) {
+                return Err(SolveError::NonFinite {
+                    time_s: t - model.t_shift_s,
+                    step: steps,
+                });
+            }
+            if record {
+                correction.observe(model, rec, t, &q, &qdd, &fe, &loads, step.is_nominal)?;
+            }
+            {
+                let (mut qq, mut aa) = (vec![0.0; n], vec![0.0; n]);
+                values(
+                    &modes, rec, &mut qq, &mut aa, &mut qd_s, &mut jerk, &mut val, &mut rate,
+                );
+            }
+            for i in 0..np {
+                if !record {
+                    largest[i] = largest[i].max(val[i].abs()).max(val0[i].abs());
+                    continue;
+                }
+                let crest = rate0[i] * rate[i] < 0.0
+                    && val0[i].abs().max(val[i].abs()) >= band * largest[i];
+                if !crest {
+                    continue;
+                }
+                // the rate's root in (0, h) by the Illinois variant of regula falsi
+                let rate_at = |s: f64, probe: &mut [f64], qd_s: &mut [f64], jerk: &mut [f64]| {
+                    for (j, m) in before.iter().enumerate() {
+                        (qd_s[j], jerk[j]) = m.at(s).rates();
+                    }
+                    rec.project_plain(qd_s, jerk, probe);
+                    probe[i]
+                };
+                let (mut a, mut b, mut fa, mut fb) = (0.0, step.h, rate0[i], rate[i]);
+                let mut side = 0i8;
+                let mut s_star = 0.5 * step.h;
+                for _ in 0..60 {
+                    s_star = (fa * b - fb * a) / (fa - fb);
+                    let fs = rate_at(s_star, &mut probe, &mut qd_s, &mut jerk);
+                    if fs * fb > 0.0 {
+                        (b, fb) = (s_star, fs);
+                        if side == -1 {
+                            fa *= 0.5;
+                        }
+                        side = -1;
+                    } else if fa * fs > 0.0 {
+                        (a, fa) = (s_star, fs);
+                        if side == 1 {
+                            fb *= 0.5;
+                        }
+                        side = 1;
+                    } else {
+                        break;
+                    }
+                    if b - a < 1e-12 * step.h {
+                        break;
+                    }
+                }
+                let inside: Vec<SineMode> = before.iter().map(|m| m.at(s_star)).collect();
+                let (mut qc, mut qdc, mut qddc, mut fec) =
+                    (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+                let mut lc = Vec::new();
+                sample(
+                    t_prev + s_star,
+                    &on,
+                    &inside,
+                    &mut qc,
+                    &mut qdc,
+                    &mut qddc,
+                    &mut fec,
+                    &mut lc,
+                );
+                correction.observe(model, rec, t_prev + s_star, &qc, &qddc, &fec, &lc, false)?;
+            }
+            std::mem::swap(&mut val, &mut val0);
+            std::mem::swap(&mut rate, &mut rate0);
+            schedule.advance(&step);
+            t_prev = t;
+            if step.is_event {
+                restart(t, &mut on, &mut coef, &mut modes, &q, &qd);
+                // the rates after the crossing (the force's slope changes there)
+                let (mut qq, mut aa) = (vec![0.0; n], vec![0.0; n]);
+                values(
+                    &modes, rec, &mut qq, &mut aa, &mut qd_s, &mut jerk, &mut val0, &mut rate0,
+                );
+            }
         }
     }
     Ok(Some(steps))
+}
+
+/// The share of an output's largest sampled value above which a crest between two samples is
+/// refined: a crest of a component sampled S times a period is seen at ≥ cos(π/S) of its height,
+/// so a crest that could carry the maximum is sampled at ≥ cos(π/S) of the largest sample; S is
+/// that of the fastest component (the highest mode or the fastest force), and 5 % is kept in
+/// hand. Below two samples a period every sign change is refined.
+fn crest_band(model: &Model, dt: f64) -> f64 {
+    let br = &model.bridge;
+    let fastest = (0..br.modes())
+        .map(|j| {
+            let wd = br.omega[j] * (1.0 - br.xi[j] * br.xi[j]).sqrt();
+            wd.max(br.wavenumber[j] * model.speed_m_s)
+        })
+        .fold(0.0, f64::max);
+    let samples = 2.0 * std::f64::consts::PI / (fastest * dt);
+    if samples >= 2.0 {
+        0.95 * (std::f64::consts::PI / samples).cos()
+    } else {
+        0.0
+    }
 }
 
 /// [`integrate`] step by step (continuous decks; an undamped mode in exact resonance).

@@ -444,6 +444,13 @@ impl Recorder {
         slots
     }
 
+    /// The projections of (q, q̈) into `out` (length [`Recorder::projections`]): the same
+    /// values the peaks are taken of; with (q̇, q⃛) their time derivatives.
+    pub(crate) fn project_plain(&self, q: &[f64], qdd: &[f64], out: &mut [f64]) {
+        let n = self.n;
+        self.project(Baseline::default(), &q[..n], &qdd[..n], out);
+    }
+
     /// The displacement outputs, in the order of [`Recorder::displacement_slots`].
     pub(crate) fn displacement_outputs(&self) -> Vec<Displacement> {
         self.displacement_slots().map(|(_, d)| d).collect()
