@@ -424,22 +424,56 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
     let (mut qd_s, mut jerk) = (vec![0.0; n], vec![0.0; n]);
     let mut probe = vec![0.0; np];
     let band = crest_band(model, dt);
+    // each output's rows over q and over q̈ (the projections are linear in both): output i
+    // = rows_q[i]·q + rows_a[i]·q̈
+    let (mut rows_q, mut rows_a) = (vec![0.0; np * n], vec![0.0; np * n]);
+    {
+        let (mut unit, zero, mut col) = (vec![0.0; n], vec![0.0; n], vec![0.0; np]);
+        for j in 0..n {
+            unit.fill(0.0);
+            unit[j] = 1.0;
+            rec.project_plain(&unit, &zero, &mut col);
+            for i in 0..np {
+                rows_q[i * n + j] = col[i];
+            }
+            rec.project_plain(&zero, &unit, &mut col);
+            for i in 0..np {
+                rows_a[i * n + j] = col[i];
+            }
+        }
+    }
     let values = |modes: &[SineMode],
-                  rec: &Recorder,
+                  _rec: &Recorder,
                   q: &mut [f64],
                   qdd: &mut [f64],
                   qd: &mut [f64],
                   jerk: &mut [f64],
                   val: &mut [f64],
-                  rate: &mut [f64]| {
+                  rate: Option<&mut [f64]>| {
         for (j, m) in modes.iter().enumerate() {
             let (a, _, c, _) = m.state();
             (q[j], qdd[j]) = (a, c);
             (qd[j], jerk[j]) = m.rates();
         }
-        rec.project_plain(q, qdd, val);
-        rec.project_plain(qd, jerk, rate);
+        let dot2 = |i: usize, x: &[f64], y: &[f64]| -> f64 {
+            let (rq, ra) = (&rows_q[i * n..(i + 1) * n], &rows_a[i * n..(i + 1) * n]);
+            (0..n).map(|j| rq[j] * x[j] + ra[j] * y[j]).sum()
+        };
+        for (i, v) in val.iter_mut().enumerate() {
+            *v = dot2(i, q, qdd);
+        }
+        if let Some(rate) = rate {
+            for (i, r) in rate.iter_mut().enumerate() {
+                *r = dot2(i, qd, jerk);
+            }
+        }
     };
+    // scratch of the refinement
+    let (mut qq, mut aa) = (vec![0.0; n], vec![0.0; n]);
+    let (mut qc, mut qdc, mut qddc, mut fec) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut lc: Vec<(f64, f64)> = Vec::new();
+    let mut inside: Vec<SineMode> = modes.clone();
 
     // two passes over the same samples: the first finds each output's largest sampled value,
     // the second observes and refines the crests within `crest_band` of it
@@ -456,9 +490,15 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
             correction.observe(model, rec, 0.0, &q, &qdd, &fe, &loads, true)?;
         }
         {
-            let (mut qq, mut aa) = (q.clone(), qdd.clone());
             values(
-                &modes, rec, &mut qq, &mut aa, &mut qd_s, &mut jerk, &mut val0, &mut rate0,
+                &modes,
+                rec,
+                &mut qq,
+                &mut aa,
+                &mut qd_s,
+                &mut jerk,
+                &mut val0,
+                record.then_some(&mut rate0[..]),
             );
         }
         let mut schedule = Schedule::new();
@@ -486,9 +526,15 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
                 correction.observe(model, rec, t, &q, &qdd, &fe, &loads, step.is_nominal)?;
             }
             {
-                let (mut qq, mut aa) = (vec![0.0; n], vec![0.0; n]);
                 values(
-                    &modes, rec, &mut qq, &mut aa, &mut qd_s, &mut jerk, &mut val, &mut rate,
+                    &modes,
+                    rec,
+                    &mut qq,
+                    &mut aa,
+                    &mut qd_s,
+                    &mut jerk,
+                    &mut val,
+                    record.then_some(&mut rate[..]),
                 );
             }
             for i in 0..np {
@@ -502,12 +548,15 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
                     continue;
                 }
                 // the rate's root in (0, h) by the Illinois variant of regula falsi
-                let rate_at = |s: f64, probe: &mut [f64], qd_s: &mut [f64], jerk: &mut [f64]| {
+                // output i's rate alone: its rows over (q̇, q⃛)
+                let (row_q, row_a) = (&rows_q[i * n..(i + 1) * n], &rows_a[i * n..(i + 1) * n]);
+                let rate_at = |s: f64, _: &mut [f64], _: &mut [f64], _: &mut [f64]| {
+                    let mut r = 0.0;
                     for (j, m) in before.iter().enumerate() {
-                        (qd_s[j], jerk[j]) = m.at(s).rates();
+                        let (qd1, jerk1) = m.at(s).rates();
+                        r += row_q[j] * qd1 + row_a[j] * jerk1;
                     }
-                    rec.project_plain(qd_s, jerk, probe);
-                    probe[i]
+                    r
                 };
                 let (mut a, mut b, mut fa, mut fb) = (0.0, step.h, rate0[i], rate[i]);
                 let mut side = 0i8;
@@ -534,10 +583,9 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
                         break;
                     }
                 }
-                let inside: Vec<SineMode> = before.iter().map(|m| m.at(s_star)).collect();
-                let (mut qc, mut qdc, mut qddc, mut fec) =
-                    (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-                let mut lc = Vec::new();
+                for (m, b) in inside.iter_mut().zip(&before) {
+                    *m = b.at(s_star);
+                }
                 sample(
                     t_prev + s_star,
                     &on,
@@ -557,9 +605,15 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
             if step.is_event {
                 restart(t, &mut on, &mut coef, &mut modes, &q, &qd);
                 // the rates after the crossing (the force's slope changes there)
-                let (mut qq, mut aa) = (vec![0.0; n], vec![0.0; n]);
                 values(
-                    &modes, rec, &mut qq, &mut aa, &mut qd_s, &mut jerk, &mut val0, &mut rate0,
+                    &modes,
+                    rec,
+                    &mut qq,
+                    &mut aa,
+                    &mut qd_s,
+                    &mut jerk,
+                    &mut val0,
+                    record.then_some(&mut rate0[..]),
                 );
             }
         }

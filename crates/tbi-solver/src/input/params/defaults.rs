@@ -101,6 +101,8 @@ pub const DEFECT_SPACING_M: f64 = 1000.0;
 
 /// Time step Δt \[s\] (paper: 2.5e-4 s).
 pub const DT_S: f64 = 2.5e-4;
+/// The sampling step of the exact modal solver \[s\] (its peaks are found between samples).
+pub const EXACT_MODAL_DT_S: f64 = 1e-3;
 /// Newmark β (paper: 1/4, average acceleration).
 pub const NEWMARK_BETA: f64 = 0.25;
 /// Newmark γ (paper: 1/2).

@@ -1095,7 +1095,12 @@ fn resolve_integrator(s: &SolverSpec, vehicle: &VehicleParams) -> Result<Integra
 }
 
 fn resolve_solver(s: &SolverSpec, vehicle: &VehicleParams) -> Result<SolverParams, ParamError> {
-    let dt = s.dt_s.unwrap_or(defaults::DT_S);
+    let integrator = resolve_integrator(s, vehicle)?;
+    // the exact modal solver samples the outputs every Δt and finds the crests in between
+    let dt = s.dt_s.unwrap_or(match integrator {
+        Integrator::Newmark => defaults::DT_S,
+        Integrator::ExactModal => defaults::EXACT_MODAL_DT_S,
+    });
     if !(dt.is_finite() && dt > 0.0 && dt <= 0.1) {
         return Err(ParamError::range("solver.dt_s", dt, "in (0, 0.1] s"));
     }
@@ -1125,7 +1130,7 @@ fn resolve_solver(s: &SolverSpec, vehicle: &VehicleParams) -> Result<SolverParam
         fail_on_contact_loss: s
             .fail_on_contact_loss
             .unwrap_or(defaults::FAIL_ON_CONTACT_LOSS),
-        integrator: resolve_integrator(s, vehicle)?,
+        integrator,
         static_correction: s.static_correction.unwrap_or(defaults::STATIC_CORRECTION),
     })
 }
