@@ -223,17 +223,18 @@ fn newmark_converges_to_the_exact_solver_at_second_order_on_a_span() {
         println!("dt = {dt:e}: Newmark vs exact, deflection {ew:.3e}, acceleration {ea:.3e}");
         errs.push((ew, ea));
     }
-    // the same sampling instants on both sides: the gap is Newmark's own error, ∝ Δt²
+    // the exact peaks are the true crests; Newmark's are sampled every Δt: the gap is its own
+    // error and its sampling error, both ∝ Δt²
     for w in errs.windows(2) {
         let ratio = w[0].1 / w[1].1;
-        // measured ratios 3.9-4.0 for the acceleration
+        // measured ratios 3.91, 4.01 for the acceleration
         assert!(
             (3.5..4.5).contains(&ratio),
             "acceleration error ratio {ratio}"
         );
     }
-    // measured at 1e-4 s: acceleration 1.6e-4, deflection 4e-6
-    assert!(errs[2].1 < 1e-3 && errs[2].0 < 1e-4);
+    // measured at 1e-4 s: acceleration 1.9e-4, deflection 1.7e-6
+    assert!(errs[2].1 < 1e-3 && errs[2].0 < 2e-5);
 }
 
 fn deck_case(continuity: &str, solver: Value) -> Value {
