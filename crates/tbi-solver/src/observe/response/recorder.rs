@@ -369,20 +369,7 @@ impl Recorder {
         contact: &[f64],
         nominal: bool,
     ) -> Result<(), SolveError> {
-        let n = self.n;
-        let mut proj = std::mem::take(&mut self.proj);
-        self.project(lanes, &u[..n], &a[..n], &mut proj);
-        let out = self.observe_projected(
-            model,
-            t_sim,
-            Strided::plain(u),
-            Strided::plain(a),
-            contact,
-            nominal,
-            &proj,
-        );
-        self.proj = proj;
-        out
+        self.observe_corrected_with(lanes, model, t_sim, u, a, contact, nominal, &[])
     }
 
     /// [`Recorder::observe`] with `corr[i]` added to the i-th displacement output of
@@ -398,11 +385,31 @@ impl Recorder {
         nominal: bool,
         corr: &[f64],
     ) -> Result<(), SolveError> {
+        let lanes = Baseline::default();
+        self.observe_corrected_with(lanes, model, t_sim, u, a, contact, nominal, corr)
+    }
+
+    /// [`Recorder::observe_corrected`] on `lanes` (no correction when `corr` is empty).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn observe_corrected_with<L: Lanes>(
+        &mut self,
+        lanes: L,
+        model: &Model,
+        t_sim: f64,
+        u: &[f64],
+        a: &[f64],
+        contact: &[f64],
+        nominal: bool,
+        corr: &[f64],
+    ) -> Result<(), SolveError> {
         let n = self.n;
         let mut proj = std::mem::take(&mut self.proj);
-        self.project(Baseline::default(), &u[..n], &a[..n], &mut proj);
-        for ((slot, _), c) in self.displacement_slots().zip(corr) {
-            proj[slot] += c;
+        self.project(lanes, &u[..n], &a[..n], &mut proj);
+        if !corr.is_empty() {
+            for ((slot, _), c) in self.displacement_slots().zip(corr) {
+                proj[slot] += c;
+            }
         }
         let out = self.observe_projected(
             model,
