@@ -166,3 +166,39 @@ fn bad_catalogues_exit_2_naming_file_row_and_column_and_write_nothing() {
     }
     assert!(!out.exists());
 }
+
+#[test]
+fn three_shards_merged_are_the_unsharded_matrix_byte_for_byte() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bridges = write(tmp.path(), "bridges.csv", BRIDGES);
+    let trains = write(tmp.path(), "trains.csv", &trains_csv());
+    let screen = |out: &str, extra: &[&str]| {
+        tbi()
+            .args(["screen", "--line-speed-km-h", "200", "-q"])
+            .arg("--bridges")
+            .arg(&bridges)
+            .arg("--trains")
+            .arg(&trains)
+            .arg("--out")
+            .arg(tmp.path().join(out))
+            .args(extra)
+            .assert()
+    };
+    screen("whole", &[]);
+    for i in 0..3 {
+        screen("sharded", &["--shard", &format!("{i}/3")]).success();
+    }
+    // a merge of the shards of other options is refused, naming the shard
+    let a = screen("sharded", &["--merge", "--margin", "2.0"]).code(2);
+    assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("other catalogues or options"));
+    screen("sharded", &["--merge"]);
+    let (a, b) = (
+        std::fs::read(tmp.path().join("whole/screen.csv")).unwrap(),
+        std::fs::read(tmp.path().join("sharded/screen.csv")).unwrap(),
+    );
+    assert_eq!(a, b, "sharded screen differs");
+    // a missing shard is named
+    std::fs::remove_file(tmp.path().join("sharded/shards/1.json")).unwrap();
+    let a = screen("sharded", &["--merge"]).code(2);
+    assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("shard 1 of 3 missing"));
+}

@@ -251,6 +251,14 @@ pub enum Command {
         /// No summary line.
         #[arg(long, short)]
         quiet: bool,
+        /// Run only the pairs k with k mod N = I (0-based, e.g. "$SLURM_ARRAY_TASK_ID/8") into
+        /// DIR/shards/I.csv; then `--merge` with the same catalogues and options.
+        #[arg(long, value_name = "I/N", conflicts_with = "merge")]
+        shard: Option<crate::study::ShardSpec>,
+        /// Join DIR/shards/ into the outputs of an unsharded screen (refused when a shard is
+        /// missing or was run with other inputs).
+        #[arg(long)]
+        merge: bool,
     },
     /// Write DIR's job records (and summary) as typed columnar files: jobs.parquet and
     /// summary.parquet, or jobs.csv.
@@ -355,6 +363,8 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             out,
             threads,
             quiet,
+            shard,
+            merge,
         } => commands::screen_command(&commands::ScreenArgs {
             bridges,
             trains,
@@ -366,6 +376,8 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             out,
             threads,
             quiet,
+            shard,
+            merge,
         }),
         Command::Trains {
             check: Some(case), ..

@@ -7,8 +7,9 @@ use std::path::{Path, PathBuf};
 use crate::en1991::Deck;
 use crate::io::input::InputError;
 use crate::run::runner::worker_threads;
-use crate::run::screen::{screen, PairResult, ScreenOptions, Stage};
+use crate::run::screen::{screen_shard, PairResult, ScreenOptions, Stage};
 use crate::study::catalogue::{read_bridges, read_trains, Formation};
+use crate::study::ShardSpec;
 
 /// The margin by default: the estimate must be below limit / 1.6 to clear a pair. On the
 /// committed example (1 050 pairs, every one also run exactly) the exact band acceleration over
@@ -30,6 +31,10 @@ pub struct ScreenArgs {
     pub out: PathBuf,
     pub threads: Option<usize>,
     pub quiet: bool,
+    /// Run only the pairs k with k mod N = I into DIR/shards/I.csv.
+    pub shard: Option<ShardSpec>,
+    /// Join DIR/shards/*.csv into the outputs of an unsharded run.
+    pub merge: bool,
 }
 
 /// A library train's axles as a formation.
@@ -95,12 +100,43 @@ pub fn screen_command(a: &ScreenArgs) -> anyhow::Result<u8> {
         margin: a.margin,
         all_exact: a.all_exact,
     };
-    let threads = worker_threads(a.threads, a.quiet);
+    let fingerprint = serde_json::json!({
+        "bridges": bridges.iter().map(|b| format!("{b:?}")).collect::<Vec<_>>(),
+        "trains": trains.iter().map(|t| format!("{t:?}")).collect::<Vec<_>>(),
+        "line_speed_km_h": a.line_speed_km_h, "limit_m_s2": o.limit_m_s2, "margin": o.margin,
+        "all_exact": o.all_exact,
+    });
+    let shards_dir = a.out.join("shards");
     let start = std::time::Instant::now();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()?;
-    let results = pool.install(|| screen(&bridges, &trains, &o));
+    let results = if a.merge {
+        merge_shards(&shards_dir, &fingerprint, bridges.len() * trains.len())?
+    } else {
+        let threads = worker_threads(a.threads, a.quiet);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        let (index, count) = a.shard.map_or((0, 1), |s| (s.index, s.count));
+        let part = pool.install(|| screen_shard(&bridges, &trains, &o, index, count));
+        if a.shard.is_some() {
+            std::fs::create_dir_all(&shards_dir)
+                .map_err(|e| InputError::at(&shards_dir, format!("cannot create: {e}")))?;
+            let meta = serde_json::json!({"count": count, "inputs": fingerprint});
+            std::fs::write(
+                shards_dir.join(format!("{index}.json")),
+                serde_json::to_string_pretty(&meta)? + "\n",
+            )?;
+            write_rows(&shards_dir.join(format!("{index}.csv")), &part)?;
+            if !a.quiet {
+                eprintln!(
+                    "screen shard {index}/{count}: {} pairs -> {}",
+                    part.len(),
+                    shards_dir.display()
+                );
+            }
+            return Ok(0);
+        }
+        part.into_iter().map(|(_, r)| r).collect()
+    };
     let wall_s = start.elapsed().as_secs_f64();
     std::fs::create_dir_all(&a.out)
         .map_err(|e| InputError::at(&a.out, format!("cannot create: {e}")))?;
@@ -144,41 +180,145 @@ pub fn screen_command(a: &ScreenArgs) -> anyhow::Result<u8> {
     Ok(u8::from(failed > 0))
 }
 
+/// The columns of a pair's row.
+const COLUMNS: [&str; 10] = [
+    "bridge",
+    "train",
+    "verdict",
+    "stage",
+    "ratio_to_limit",
+    "estimate_m_s2",
+    "estimate_speed_m_s",
+    "exact_max_deck_accel_m_s2",
+    "exact_speed_m_s",
+    "error",
+];
+
+/// A pair's row (floats in their shortest round-trip form).
+fn row(r: &PairResult) -> Vec<String> {
+    let f = |x: f64| format!("{x:?}");
+    vec![
+        r.bridge.clone(),
+        r.train.clone(),
+        if r.pass { "pass" } else { "fail" }.to_string(),
+        match r.stage {
+            Stage::Signature => "signature",
+            Stage::Exact => "exact",
+        }
+        .to_string(),
+        f(r.ratio_to_limit),
+        f(r.estimate_m_s2),
+        f(r.estimate_speed_m_s),
+        r.exact_m_s2.map(f).unwrap_or_default(),
+        r.exact_speed_m_s.map(f).unwrap_or_default(),
+        r.error.clone().unwrap_or_default(),
+    ]
+}
+
 fn write_csv(path: &Path, results: &[PairResult]) -> anyhow::Result<()> {
     let mut w = csv::Writer::from_path(path)?;
-    w.write_record([
-        "bridge",
-        "train",
-        "verdict",
-        "stage",
-        "ratio_to_limit",
-        "estimate_m_s2",
-        "estimate_speed_m_s",
-        "exact_max_deck_accel_m_s2",
-        "exact_speed_m_s",
-        "error",
-    ])?;
-    let f = |x: f64| format!("{x:?}");
+    w.write_record(COLUMNS)?;
     for r in results {
-        w.write_record([
-            r.bridge.clone(),
-            r.train.clone(),
-            if r.pass { "pass" } else { "fail" }.to_string(),
-            match r.stage {
-                Stage::Signature => "signature",
-                Stage::Exact => "exact",
-            }
-            .to_string(),
-            f(r.ratio_to_limit),
-            f(r.estimate_m_s2),
-            f(r.estimate_speed_m_s),
-            r.exact_m_s2.map(f).unwrap_or_default(),
-            r.exact_speed_m_s.map(f).unwrap_or_default(),
-            r.error.clone().unwrap_or_default(),
-        ])?;
+        w.write_record(row(r))?;
     }
     w.flush()?;
     Ok(())
+}
+
+/// A shard's rows: the pair index, then the pair's row.
+fn write_rows(path: &Path, part: &[(usize, PairResult)]) -> anyhow::Result<()> {
+    let mut w = csv::Writer::from_path(path)?;
+    w.write_record(std::iter::once("pair").chain(COLUMNS))?;
+    for (k, r) in part {
+        w.write_record(std::iter::once(k.to_string()).chain(row(r)))?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// The shards' rows back in pair order, every pair once, the shards of these very inputs.
+fn merge_shards(
+    dir: &Path,
+    fingerprint: &serde_json::Value,
+    pairs: usize,
+) -> anyhow::Result<Vec<PairResult>> {
+    let meta0 = dir.join("0.json");
+    let text = std::fs::read_to_string(&meta0).map_err(|e| {
+        InputError::at(
+            &meta0,
+            format!("cannot read ({e}): run the shards first (--shard I/N)"),
+        )
+    })?;
+    let meta: serde_json::Value = serde_json::from_str(&text)?;
+    let count = meta["count"].as_u64().unwrap_or(0) as usize;
+    let mut all: Vec<Option<PairResult>> = vec![None; pairs];
+    for i in 0..count {
+        let m = dir.join(format!("{i}.json"));
+        let mi: serde_json::Value = std::fs::read_to_string(&m)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .ok_or_else(|| {
+                InputError::at(
+                    &m,
+                    format!("shard {i} of {count} missing: run --shard {i}/{count}"),
+                )
+            })?;
+        if mi["inputs"] != *fingerprint || mi["count"].as_u64() != Some(count as u64) {
+            return Err(InputError::at(
+                &m,
+                "this shard was run with other catalogues or options than the merge",
+            )
+            .into());
+        }
+        let path = dir.join(format!("{i}.csv"));
+        let mut rdr = csv::Reader::from_path(&path)
+            .map_err(|e| InputError::at(&path, format!("cannot read: {e}")))?;
+        for rec in rdr.records() {
+            let rec = rec?;
+            let num = |j: usize| -> anyhow::Result<f64> { Ok(rec[j].parse::<f64>()?) };
+            let opt = |j: usize| -> anyhow::Result<Option<f64>> {
+                Ok(if rec[j].is_empty() {
+                    None
+                } else {
+                    Some(rec[j].parse::<f64>()?)
+                })
+            };
+            let k: usize = rec[0].parse()?;
+            if k >= pairs {
+                return Err(
+                    InputError::at(&path, format!("pair {k} is not of these inputs")).into(),
+                );
+            }
+            all[k] = Some(PairResult {
+                bridge: rec[1].to_string(),
+                train: rec[2].to_string(),
+                pass: &rec[3] == "pass",
+                stage: if &rec[4] == "signature" {
+                    Stage::Signature
+                } else {
+                    Stage::Exact
+                },
+                ratio_to_limit: num(5)?,
+                estimate_m_s2: num(6)?,
+                estimate_speed_m_s: num(7)?,
+                exact_m_s2: opt(8)?,
+                exact_speed_m_s: opt(9)?,
+                error: (!rec[10].is_empty()).then(|| rec[10].to_string()),
+            });
+        }
+    }
+    all.into_iter()
+        .enumerate()
+        .map(|(k, r)| {
+            r.ok_or_else(|| {
+                InputError::at(
+                    dir,
+                    format!("pair {k} is in no shard (a shard is incomplete)"),
+                )
+                .into()
+            })
+        })
+        .collect()
 }
 
 /// The trains that no bridge accepts, the bridges that reject every train, the worst pairs.

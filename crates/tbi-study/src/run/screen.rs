@@ -166,11 +166,26 @@ pub fn screen_pair(bridge: &BridgeEntry, train: &Formation, o: &ScreenOptions) -
 
 /// Screen every bridge × train, bridges outermost (in catalogue order), on all threads.
 pub fn screen(bridges: &[BridgeEntry], trains: &[Formation], o: &ScreenOptions) -> Vec<PairResult> {
-    let pairs: Vec<(usize, usize)> = (0..bridges.len())
-        .flat_map(|b| (0..trains.len()).map(move |t| (b, t)))
+    screen_shard(bridges, trains, o, 0, 1)
+        .into_iter()
+        .map(|(_, r)| r)
+        .collect()
+}
+
+/// The pairs k (k = bridge × trains + train) with k mod `count` = `index`, with their k.
+pub fn screen_shard(
+    bridges: &[BridgeEntry],
+    trains: &[Formation],
+    o: &ScreenOptions,
+    index: usize,
+    count: usize,
+) -> Vec<(usize, PairResult)> {
+    let nt = trains.len();
+    let pairs: Vec<usize> = (0..bridges.len() * nt)
+        .filter(|k| k % count == index)
         .collect();
     pairs
         .par_iter()
-        .map(|&(b, t)| screen_pair(&bridges[b], &trains[t], o))
+        .map(|&k| (k, screen_pair(&bridges[k / nt], &trains[k % nt], o)))
         .collect()
 }
