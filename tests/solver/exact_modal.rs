@@ -417,3 +417,36 @@ fn three_and_five_point_load_distribution() {
     let msg = err(case(json!({"sleeper_spacing_m": 0.6})));
     assert!(msg.contains("track.sleeper_spacing_m"), "{msg}");
 }
+
+#[test]
+fn the_peaks_do_not_depend_on_the_sampling_step() {
+    // the crests are found between the samples: every Δt gives the same peaks (the deflection,
+    // statically corrected, to the precision of its crest search, which leaves out the
+    // correction's own rate)
+    for speed in [73.0, 90.0] {
+        let peaks = |dt: f64| {
+            let s = run(
+                span_case(
+                    speed,
+                    "HSLM-A4",
+                    3,
+                    json!({"method": "exact_modal", "dt_s": dt}),
+                ),
+                false,
+            )
+            .summary;
+            [
+                s.max_midspan_accel_m_s2,
+                s.max_deck_accel_m_s2,
+                s.max_deck_accel_en1990_m_s2,
+                s.max_midspan_deflection_m,
+            ]
+        };
+        let (fine, coarse) = (peaks(2.5e-5), peaks(2e-3));
+        let d: Vec<f64> = fine.iter().zip(&coarse).map(|(f, c)| rel(*c, *f)).collect();
+        println!("v = {speed}: Δt 2 ms against 25 µs: {d:?}");
+        // measured: accelerations ≤ 3.8e-13, deflection ≤ 3.2e-7
+        assert!(d[..3].iter().all(|x| *x < 1e-10), "{d:?}");
+        assert!(d[3] < 2e-6, "{d:?}");
+    }
+}

@@ -422,7 +422,6 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
     let (mut val0, mut rate0) = (vec![0.0; np], vec![0.0; np]);
     let mut largest = vec![0.0f64; np];
     let (mut qd_s, mut jerk) = (vec![0.0; n], vec![0.0; n]);
-    let mut probe = vec![0.0; np];
     let band = crest_band(model, dt);
     // each output's rows over q and over q̈ (the projections are linear in both): output i
     // = rows_q[i]·q + rows_a[i]·q̈
@@ -550,7 +549,7 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
                 // the rate's root in (0, h) by the Illinois variant of regula falsi
                 // output i's rate alone: its rows over (q̇, q⃛)
                 let (row_q, row_a) = (&rows_q[i * n..(i + 1) * n], &rows_a[i * n..(i + 1) * n]);
-                let rate_at = |s: f64, _: &mut [f64], _: &mut [f64], _: &mut [f64]| {
+                let rate_at = |s: f64| {
                     let mut r = 0.0;
                     for (j, m) in before.iter().enumerate() {
                         let (qd1, jerk1) = m.at(s).rates();
@@ -563,7 +562,7 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
                 let mut s_star = 0.5 * step.h;
                 for _ in 0..60 {
                     s_star = (fa * b - fb * a) / (fa - fb);
-                    let fs = rate_at(s_star, &mut probe, &mut qd_s, &mut jerk);
+                    let fs = rate_at(s_star);
                     if fs * fb > 0.0 {
                         (b, fb) = (s_star, fs);
                         if side == -1 {
