@@ -450,3 +450,31 @@ fn the_peaks_do_not_depend_on_the_sampling_step() {
         assert!(d[3] < 2e-6, "{d:?}");
     }
 }
+
+#[test]
+fn an_undamped_mode_in_exact_resonance_is_stepped_linearly_and_agrees() {
+    // one force at v = 2 f₁ L: the first mode's forcing frequency πv/L equals ω₁; with ζ = 0
+    // there is no harmonic particular solution and the passage is stepped with a linear force
+    // (sub-steps within the stated bound); against ζ = 1e-7 in closed form
+    let case = |zeta: f64| {
+        json!({
+            "speed_m_s": 2.0 * F1_HZ * SPAN,
+            "bridge": {"span_m": SPAN, "first_frequency_hz": F1_HZ, "mass_per_length_kg_m": MASS,
+                       "damping_ratio": zeta, "modes": 2},
+            "vehicle": {"model": "moving_force", "axles_m": [0.0], "force_n": 200e3},
+            "solver": {"method": "exact_modal", "static_correction": false, "tail_s": 0.3},
+        })
+    };
+    let (a, b) = (
+        run(case(0.0), false).summary,
+        run(case(1e-7), false).summary,
+    );
+    let d = [
+        rel(a.max_midspan_deflection_m, b.max_midspan_deflection_m),
+        rel(a.max_midspan_accel_m_s2, b.max_midspan_accel_m_s2),
+    ];
+    println!("undamped resonance, linear steps against ζ = 1e-7 closed form: {d:?}");
+    // measured 1.6e-7 for both (of the order of what ζ = 1e-7 itself removes over the
+    // passage and tail, ζω₁t ≈ 1.2e-6 at the end)
+    assert!(d.iter().all(|x| *x < 2e-6), "{d:?}");
+}

@@ -12,7 +12,9 @@
 //!   f = Σ P φ_j(x) and g = Σ P φ′_j(x)/k_j at the step's start: the step is exact to round-off
 //!   whatever its length, and the particular solution is Re[X e^{iΩτ}],
 //!   X = (f − i g)/(M (ω² − Ω² + 2iζωΩ));
-//! * on other modes (a continuous deck), F_j is taken linear between the ends of each sub-step,
+//! * on other modes (a continuous deck; and an undamped sine mode in exact resonance, Ω = ω,
+//!   which has no harmonic particular solution), F_j is taken linear between the ends of each
+//!   sub-step,
 //!   with the particular solution of F = a + bτ: q_p = (a + bτ)/(Mω²) − 2ζb/(Mω³),
 //!   q̇_p = b/(Mω²). The error of a linear interpolant over a sub-step of length h is at most
 //!   (vh)²/8 · max|∂²F_j/∂x²| ≤ (v h β_j)²/8 · max|F_j|-scale, β_j the mode's largest
@@ -60,65 +62,6 @@ fn apply(m: &[[f64; 2]; 2], z: [f64; 2]) -> [f64; 2] {
     ]
 }
 
-/// One mode's exact step of length h under a harmonic force f cos Ωτ + g sin Ωτ:
-/// z(h) = Φ z₀ + h_f f + h_g g.
-#[derive(Debug, Clone, Copy)]
-struct HarmonicStep {
-    h: f64,
-    free: [[f64; 2]; 2],
-    unit_f: [f64; 2],
-    unit_g: [f64; 2],
-    /// cos Ωh, sin Ωh (the force at the step's end).
-    rot: (f64, f64),
-}
-
-impl HarmonicStep {
-    /// None when the force resonates with an undamped mode (Ω = ω, ζ = 0): no harmonic
-    /// particular solution; the step is then taken as linear.
-    fn new(omega: f64, zeta: f64, mass: f64, big_omega: f64, h: f64) -> Option<HarmonicStep> {
-        let d = Complex::new(
-            omega * omega - big_omega * big_omega,
-            2.0 * zeta * omega * big_omega,
-        ) * mass;
-        if d.norm() <= 1e-12 * mass * omega * omega {
-            return None;
-        }
-        let free = free_motion(omega, zeta, h);
-        let (s, c) = (big_omega * h).sin_cos();
-        let at = |x: Complex<f64>, e: Complex<f64>| -> [f64; 2] {
-            let v = x * e;
-            [v.re, (Complex::new(0.0, big_omega) * v).re]
-        };
-        let rot = Complex::new(c, s);
-        let one = Complex::new(1.0, 0.0);
-        let unit = |x: Complex<f64>| {
-            let zp0 = at(x, one);
-            let zph = at(x, rot);
-            let back = apply(&free, zp0);
-            [zph[0] - back[0], zph[1] - back[1]]
-        };
-        Some(HarmonicStep {
-            h,
-            free,
-            unit_f: unit(one / d),
-            unit_g: unit(Complex::new(0.0, -1.0) / d),
-            rot: (c, s),
-        })
-    }
-
-    #[inline]
-    fn advance(&self, z: [f64; 2], f: f64, g: f64) -> ([f64; 2], f64) {
-        let m = apply(&self.free, z);
-        (
-            [
-                m[0] + self.unit_f[0] * f + self.unit_g[0] * g,
-                m[1] + self.unit_f[1] * f + self.unit_g[1] * g,
-            ],
-            f * self.rot.0 + g * self.rot.1,
-        )
-    }
-}
-
 /// One mode's exact step under a force linear from f₀ to f₁ over h.
 fn linear_step(
     omega: f64,
@@ -137,14 +80,6 @@ fn linear_step(
     let free = free_motion(omega, zeta, h);
     let d = apply(&free, [z[0] - zp0[0], z[1] - zp0[1]]);
     [zph[0] + d[0], zph[1] + d[1]]
-}
-
-/// How a mode is stepped.
-enum ModeStepping {
-    /// Sine modes: harmonic steps, the nominal step's coefficients kept.
-    Harmonic(Vec<Option<HarmonicStep>>),
-    /// Other modes: linear force over sub-steps of at most this length in x \[m\].
-    Linear { max_advance_m: f64 },
 }
 
 /// The static correction of the displacement outputs (or none), and the observation through it.
@@ -441,19 +376,14 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
             }
         }
     }
+    // every output's value at a sample (q, q̈ as sampled) and, when asked, its rate
     let values = |modes: &[SineMode],
-                  _rec: &Recorder,
-                  q: &mut [f64],
-                  qdd: &mut [f64],
+                  q: &[f64],
+                  qdd: &[f64],
                   qd: &mut [f64],
                   jerk: &mut [f64],
                   val: &mut [f64],
                   rate: Option<&mut [f64]>| {
-        for (j, m) in modes.iter().enumerate() {
-            let (a, _, c, _) = m.state();
-            (q[j], qdd[j]) = (a, c);
-            (qd[j], jerk[j]) = m.rates();
-        }
         let dot2 = |i: usize, x: &[f64], y: &[f64]| -> f64 {
             let (rq, ra) = (&rows_q[i * n..(i + 1) * n], &rows_a[i * n..(i + 1) * n]);
             (0..n).map(|j| rq[j] * x[j] + ra[j] * y[j]).sum()
@@ -462,13 +392,15 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
             *v = dot2(i, q, qdd);
         }
         if let Some(rate) = rate {
+            for (j, m) in modes.iter().enumerate() {
+                (qd[j], jerk[j]) = m.rates();
+            }
             for (i, r) in rate.iter_mut().enumerate() {
                 *r = dot2(i, qd, jerk);
             }
         }
     };
     // scratch of the refinement
-    let (mut qq, mut aa) = (vec![0.0; n], vec![0.0; n]);
     let (mut qc, mut qdc, mut qddc, mut fec) =
         (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut lc: Vec<(f64, f64)> = Vec::new();
@@ -491,9 +423,8 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
         {
             values(
                 &modes,
-                rec,
-                &mut qq,
-                &mut aa,
+                &q,
+                &qdd,
                 &mut qd_s,
                 &mut jerk,
                 &mut val0,
@@ -527,9 +458,8 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
             {
                 values(
                     &modes,
-                    rec,
-                    &mut qq,
-                    &mut aa,
+                    &q,
+                    &qdd,
                     &mut qd_s,
                     &mut jerk,
                     &mut val,
@@ -606,9 +536,8 @@ fn integrate_sines(model: &Model, rec: &mut Recorder) -> Result<Option<usize>, S
                 // the rates after the crossing (the force's slope changes there)
                 values(
                     &modes,
-                    rec,
-                    &mut qq,
-                    &mut aa,
+                    &q,
+                    &qdd,
                     &mut qd_s,
                     &mut jerk,
                     &mut val0,
@@ -641,7 +570,8 @@ fn crest_band(model: &Model, dt: f64) -> f64 {
     }
 }
 
-/// [`integrate`] step by step (continuous decks; an undamped mode in exact resonance).
+/// [`integrate`] step by step, the modal force linear over each sub-step (continuous decks;
+/// an undamped sine mode in exact resonance).
 fn integrate_steps(model: &Model, rec: &mut Recorder) -> Result<usize, SolveError> {
     let br = &model.bridge;
     let n = model.modes();
@@ -649,46 +579,32 @@ fn integrate_steps(model: &Model, rec: &mut Recorder) -> Result<usize, SolveErro
     let dt = model.solver.dt_s;
     let (omega, zeta, mass) = (&br.omega, &br.xi, &br.modal_mass_kg);
     let loads: Vec<f64> = model.train.wheels.iter().map(|w| w.static_load_n).collect();
-    let stepping = if br.has_sine_modes() {
-        ModeStepping::Harmonic(
-            (0..n)
-                .map(|j| HarmonicStep::new(omega[j], zeta[j], mass[j], br.wavenumber[j] * v, dt))
-                .collect(),
-        )
-    } else {
-        // β_j = (ω_j² m/EI)^¼, the largest over the spans
-        let beta = br
-            .spans
-            .iter()
-            .map(|s| (omega[n - 1].powi(2) * s.mass_per_length_kg_m / s.ei_n_m2).powf(0.25))
-            .fold(0.0, f64::max);
-        ModeStepping::Linear {
-            max_advance_m: (8.0 * FORCE_TOLERANCE).sqrt() / beta,
-        }
-    };
+    // the sub-steps: (v h β_max)²/8 ≤ FORCE_TOLERANCE, β = (ω² m/EI)^¼ of the highest mode
+    // on the softest span
+    let omega_max = omega.iter().fold(0.0f64, |m, &w| m.max(w));
+    let beta = br
+        .spans
+        .iter()
+        .map(|s| (omega_max * omega_max * s.mass_per_length_kg_m / s.ei_n_m2).powf(0.25))
+        .fold(0.0, f64::max);
+    let max_advance_m = (8.0 * FORCE_TOLERANCE).sqrt() / beta;
     let events = model.support_events_s();
     let mut correction = Correction::new(model, rec);
 
     let mut q = vec![0.0; n];
     let mut qd = vec![0.0; n];
     let mut qdd = vec![0.0; n];
-    let (mut f, mut g, mut f_end) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut f, mut f_end) = (vec![0.0; n], vec![0.0; n]);
     let mut kin = Kinematics::new(model);
     let mut on_loads: Vec<(f64, f64)> = Vec::new();
 
-    // the modal forces (f, g) of the axles on the bridge at t on `side`
-    let forces = |kin: &mut Kinematics, t: f64, side: Side, f: &mut [f64], g: &mut [f64]| {
+    // the modal forces of the axles on the bridge at t on `side`
+    let forces = |kin: &mut Kinematics, t: f64, side: Side, f: &mut [f64]| {
         kin.update(model, t, side);
         f.fill(0.0);
-        g.fill(0.0);
         for (slot, &k) in kin.on.iter().enumerate() {
-            let p = loads[k];
-            for (j, (fj, gj)) in f.iter_mut().zip(g.iter_mut()).enumerate() {
-                *fj += p * kin.phi(slot)[j];
-                let kw = br.wavenumber[j];
-                if kw > 0.0 {
-                    *gj += p * kin.dphi(slot)[j] / kw;
-                }
+            for (fj, phi) in f.iter_mut().zip(kin.phi(slot)) {
+                *fj += loads[k] * phi;
             }
         }
     };
@@ -711,7 +627,7 @@ fn integrate_steps(model: &Model, rec: &mut Recorder) -> Result<usize, SolveErro
         correction.observe(model, rec, t, q, qdd, fe, &on_loads, nominal)
     };
 
-    forces(&mut kin, 0.0, Side::Right, &mut f, &mut g);
+    forces(&mut kin, 0.0, Side::Right, &mut f);
     observe(rec, &kin, 0.0, &q, &qd, &f, &mut qdd, true)?;
     let mut schedule = Schedule::new();
     let mut steps = 0;
@@ -722,58 +638,30 @@ fn integrate_steps(model: &Model, rec: &mut Recorder) -> Result<usize, SolveErro
     while let Some(step) = schedule.next_in(dt, model.t_end_s, &events) {
         let h = step.h;
         if !fresh {
-            forces(&mut kin, t, Side::Right, &mut f, &mut g);
+            forces(&mut kin, t, Side::Right, &mut f);
         }
-        match &stepping {
-            ModeStepping::Harmonic(nominal) => {
-                for j in 0..n {
-                    let st = match nominal[j] {
-                        Some(s) if s.h == h => Some(s),
-                        _ => HarmonicStep::new(omega[j], zeta[j], mass[j], br.wavenumber[j] * v, h),
-                    };
-                    let (z, fe) = match st {
-                        Some(st) => st.advance([q[j], qd[j]], f[j], g[j]),
-                        None => {
-                            // undamped resonance: the harmonic force, linear over the step
-                            let (s, c) = (br.wavenumber[j] * v * h).sin_cos();
-                            let fe = f[j] * c + g[j] * s;
-                            (
-                                linear_step(omega[j], zeta[j], mass[j], h, [q[j], qd[j]], f[j], fe),
-                                fe,
-                            )
-                        }
-                    };
-                    (q[j], qd[j], f_end[j]) = (z[0], z[1], fe);
-                }
-                // the configuration at the step's end: the static correction's loads, and
-                // the next step's forces
-                forces(&mut kin, step.t_next, Side::Left, &mut f, &mut g);
+        let parts = ((v * h / max_advance_m).ceil() as usize).max(1);
+        let hs = h / parts as f64;
+        for p in 1..=parts {
+            let t1 = if p == parts {
+                step.t_next
+            } else {
+                t + p as f64 * hs
+            };
+            forces(&mut kin, t1, Side::Left, &mut f_end);
+            for j in 0..n {
+                let z = linear_step(
+                    omega[j],
+                    zeta[j],
+                    mass[j],
+                    hs,
+                    [q[j], qd[j]],
+                    f[j],
+                    f_end[j],
+                );
+                (q[j], qd[j]) = (z[0], z[1]);
             }
-            ModeStepping::Linear { max_advance_m } => {
-                let parts = ((v * h / max_advance_m).ceil() as usize).max(1);
-                let hs = h / parts as f64;
-                for p in 1..=parts {
-                    let t1 = if p == parts {
-                        step.t_next
-                    } else {
-                        t + p as f64 * hs
-                    };
-                    forces(&mut kin, t1, Side::Left, &mut f_end, &mut g);
-                    for j in 0..n {
-                        let z = linear_step(
-                            omega[j],
-                            zeta[j],
-                            mass[j],
-                            hs,
-                            [q[j], qd[j]],
-                            f[j],
-                            f_end[j],
-                        );
-                        (q[j], qd[j]) = (z[0], z[1]);
-                    }
-                    f.copy_from_slice(&f_end);
-                }
-            }
+            f.copy_from_slice(&f_end);
         }
         steps += 1;
         if !q.iter().chain(&qd).all(|x| x.is_finite()) {
