@@ -38,28 +38,15 @@ pub struct ScreenArgs {
 }
 
 /// A library train's axles as a formation.
-fn library_formation(name: &str) -> Result<Formation, InputError> {
-    let known = tbi_solver::trains::names();
-    let Some(canonical) = known.iter().find(|k| k.eq_ignore_ascii_case(name)) else {
-        return Err(InputError(format!(
-            "--train: `{name}` is not in the library; it has: {}",
-            known.join(", ")
-        )));
-    };
-    let case = tbi_solver::Case {
-        vehicle: tbi_solver::case::VehicleSpec {
-            train: Some(canonical.to_string()),
-            ..Default::default()
-        },
-        ..Default::default()
-    };
-    let v = case
-        .resolve()
-        .map_err(|e| InputError(format!("--train {name}: {e}")))?
-        .vehicle;
+fn library_formation(name: &str) -> anyhow::Result<Formation> {
+    let v = super::trains::resolve_train(name)?;
+    let canonical = tbi_solver::trains::names()
+        .into_iter()
+        .find(|k| k.eq_ignore_ascii_case(name))
+        .map_or(name.to_string(), |k| k.to_string());
     let (x, p) = v.static_axles();
     Ok(Formation {
-        name: canonical.to_string(),
+        name: canonical,
         axles: x.into_iter().zip(p).collect(),
     })
 }
@@ -141,7 +128,7 @@ pub fn screen_command(a: &ScreenArgs) -> anyhow::Result<u8> {
     std::fs::create_dir_all(&a.out)
         .map_err(|e| InputError::at(&a.out, format!("cannot create: {e}")))?;
     write_csv(&a.out.join("screen.csv"), &results)?;
-    let summary = summary_json(a, &o, &bridges.len(), &trains, &results, wall_s);
+    let summary = summary_json(a, &o, bridges.len(), &trains, &results, wall_s);
     std::fs::write(
         a.out.join("screen.json"),
         serde_json::to_string_pretty(&summary)? + "\n",
@@ -325,7 +312,7 @@ fn merge_shards(
 fn summary_json(
     a: &ScreenArgs,
     o: &ScreenOptions,
-    bridges: &usize,
+    bridges: usize,
     trains: &[Formation],
     results: &[PairResult],
     wall_s: f64,

@@ -6,8 +6,8 @@ use std::path::Path;
 
 use crate::io::input::{load_case, InputError};
 
-/// `tbi trains [NAME] [--json]`.
-fn resolve_train(n: &str) -> anyhow::Result<tbi_solver::params::VehicleParams> {
+/// A library train by name (any case), resolved; an unknown name names the library.
+pub(super) fn resolve_train(n: &str) -> anyhow::Result<tbi_solver::params::VehicleParams> {
     let known = tbi_solver::trains::names();
     if !known.iter().any(|k| k.eq_ignore_ascii_case(n)) {
         return Err(InputError(format!(
