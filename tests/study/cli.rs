@@ -98,9 +98,9 @@ fn job_counts_and_exact_ranges() {
     .unwrap();
     assert_eq!(s.axes[0].len(), 18);
     assert_eq!(s.axes[2].len(), 5);
-    assert_eq!(s.points.len(), 18 * 4 * 5);
+    assert_eq!(s.point_count(), 18 * 4 * 5);
     // smooth points run once, random points `samples` times
-    assert_eq!(s.jobs.len(), 18 * 5 * (1 + 3 * 4));
+    assert_eq!(s.job_count(), 18 * 5 * (1 + 3 * 4));
     let d: Vec<f64> = s.axes[2]
         .values
         .iter()
@@ -123,8 +123,8 @@ fn job_counts_and_exact_ranges() {
     };
     assert_eq!(r.values("x").unwrap(), vec![0.0, 0.3, 0.6, 0.9]);
     // keys are unique
-    let keys: std::collections::HashSet<_> = s.jobs.iter().map(|j| &j.key).collect();
-    assert_eq!(keys.len(), s.jobs.len());
+    let keys: std::collections::HashSet<_> = s.jobs().map(|j| j.key).collect();
+    assert_eq!(keys.len(), s.job_count());
     // zipped axes move together
     let z = Study::from_spec(
         Path::new("t.json"),
@@ -140,8 +140,8 @@ fn job_counts_and_exact_ranges() {
         })),
     )
     .unwrap();
-    assert_eq!(z.points.len(), 4);
-    assert_eq!(z.jobs.len(), 4);
+    assert_eq!(z.point_count(), 4);
+    assert_eq!(z.job_count(), 4);
     let c = z.point_case(3).unwrap();
     let d = c.track.defects.unwrap();
     assert_eq!((d.first_m, d.spacing_m), (Some(0.0), Some(5.0)));
@@ -152,7 +152,7 @@ fn common_random_numbers_and_stable_keys() {
     let base = small_study();
     let s1 = Study::from_spec(Path::new("a.json"), spec(base.clone())).unwrap();
     // the same sample index has the same seed at every speed and class
-    for j in &s1.jobs {
+    for j in s1.jobs() {
         if let Some(seed) = j.seed {
             assert_eq!(seed, sample_seed(7, j.sample));
         }
@@ -161,11 +161,11 @@ fn common_random_numbers_and_stable_keys() {
     let mut more = base.clone();
     more["grid"][0] = json!({"path": "speed_m_s", "values": [40, 50, 60, 80]});
     let s2 = Study::from_spec(Path::new("b.json"), spec(more)).unwrap();
-    let k2: BTreeMap<_, _> = s2.jobs.iter().map(|j| (j.key.clone(), j.seed)).collect();
-    for j in &s1.jobs {
+    let k2: BTreeMap<_, _> = s2.jobs().map(|j| (j.key, j.seed)).collect();
+    for j in s1.jobs() {
         assert_eq!(k2.get(&j.key), Some(&j.seed), "key {} changed", j.key);
     }
-    assert_eq!(s2.jobs.len(), s1.jobs.len() + 7);
+    assert_eq!(s2.job_count(), s1.job_count() + 7);
 }
 
 #[test]
@@ -252,6 +252,107 @@ fn threads_do_not_change_results_and_added_values_keep_results() {
         .assert()
         .success();
     assert_eq!(records(&d1), r3);
+}
+
+#[test]
+fn jobs_are_numbered_in_point_then_sample_order_without_a_job_list() {
+    // the jobs a study makes on demand are those of the explicit enumeration: grid points
+    // first axis outermost, each point's samples in order (one job at a smooth point)
+    let s = Study::from_spec(Path::new("t.json"), spec(small_study())).unwrap();
+    let mut expect = Vec::new();
+    for p in 0..s.point_count() {
+        let n = if s.point_sampled(p) {
+            s.spec.samples.first()
+        } else {
+            1
+        };
+        for k in 0..n {
+            expect.push((p, k));
+        }
+    }
+    let made: Vec<(usize, u64)> = s.jobs().map(|j| (j.point, j.sample)).collect();
+    assert_eq!(made, expect);
+    for (i, &(p, k)) in expect.iter().enumerate() {
+        assert_eq!(s.job_position(i), (p, k));
+        assert_eq!(s.job(i), s.make_job(p, k));
+    }
+    // levels: first axis outermost
+    let sizes: Vec<usize> = s.axes.iter().map(|a| a.len()).collect();
+    let mut p = 0;
+    for a in 0..sizes[0] {
+        for b in 0..sizes[1] {
+            assert_eq!(s.point_levels(p), vec![a, b]);
+            p += 1;
+        }
+    }
+}
+
+#[test]
+fn a_billion_job_study_is_planned_at_once_and_refused_by_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    // 1 000 speeds × 10⁶ samples of random roughness: 10⁹ jobs
+    let study = write(
+        tmp.path(),
+        "huge.json",
+        &json!({
+            "name": "huge", "seed": 1, "samples": 1_000_000,
+            "base": {"track": {"random": {"class": 4}}},
+            "grid": [{"path": "speed_m_s", "range": {"from": 10.0, "to": 109.9, "step": 0.1}}]
+        }),
+    );
+    let t = Instant::now();
+    let a = tbi()
+        .args(["plan", "--no-calibrate", study.to_str().unwrap()])
+        .assert()
+        .success();
+    let out = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+    assert!(out.contains("jobs         1000000000\n"), "{out}");
+    // measured 0.03 s (release build, AMD EPYC VM); the bound only catches a job list made
+    // again (10⁹ jobs would take minutes and gigabytes)
+    assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
+    let dir = tmp.path().join("out");
+    let a = tbi()
+        .args([
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("huge.json")
+            && err.contains("1000000000 jobs")
+            && err.contains("more than the 10000000 a results folder holds"),
+        "{err}"
+    );
+    assert!(!dir.exists(), "nothing written");
+    // a grid of more points than a study holds is refused with the axes' sizes
+    let grid = write(
+        tmp.path(),
+        "grid.json",
+        &json!({
+            "name": "grid", "seed": 1,
+            "grid": [
+                {"path": "speed_m_s", "range": {"from": 10.0, "to": 109.9, "step": 0.1}},
+                {"path": "bridge.damping_ratio", "range": {"from": 0.0001, "to": 0.9999, "step": 0.0001}},
+                {"path": "bridge.span_m", "values": [10.0, 20.0]}
+            ]
+        }),
+    );
+    let a = tbi()
+        .args(["plan", "--no-calibrate", grid.to_str().unwrap()])
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("grid.json")
+            && err.contains(
+                "19998000 points (axes of 1000 × 9999 × 2 values), more than the 10000000"
+            ),
+        "{err}"
+    );
 }
 
 #[test]
@@ -765,13 +866,13 @@ fn shards_are_balanced_and_cover_every_job_once() {
         let sh = s.shards(n);
         let mut all: Vec<usize> = sh.iter().flatten().copied().collect();
         all.sort_unstable();
-        assert_eq!(all, (0..s.jobs.len()).collect::<Vec<_>>());
+        assert_eq!(all, (0..s.job_count()).collect::<Vec<_>>());
         let c = s.shard_costs(&sh);
         let (lo, hi) = c
             .iter()
             .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(*x), b.max(*x)));
         // shards take whole batches (longest first): the spread is at most one batch
-        let all: Vec<usize> = (0..s.jobs.len()).collect();
+        let all: Vec<usize> = (0..s.job_count()).collect();
         let max_batch = s
             .batches(&all, tbi_study::runner::DEFAULT_BATCH, n)
             .iter()
@@ -1000,8 +1101,8 @@ fn floats_are_written_as_floats() {
     let b = Study::from_spec(Path::new("b"), spec(s2)).unwrap();
     assert_eq!(a.hash, b.hash);
     assert_eq!(
-        a.jobs.iter().map(|j| &j.key).collect::<Vec<_>>(),
-        b.jobs.iter().map(|j| &j.key).collect::<Vec<_>>()
+        a.jobs().map(|j| j.key).collect::<Vec<_>>(),
+        b.jobs().map(|j| j.key).collect::<Vec<_>>()
     );
 }
 
@@ -1295,7 +1396,7 @@ fn batches_hold_one_family_and_shards_take_whole_batches() {
     // per speed: the smooth point (no lead-in) alone, classes 4 and 5 one family
     let families: std::collections::BTreeSet<usize> = s.point_family.iter().copied().collect();
     assert_eq!(families.len(), 6);
-    let all: Vec<usize> = (0..s.jobs.len()).collect();
+    let all: Vec<usize> = (0..s.job_count()).collect();
     for (max, workers) in [(1, 1), (4, 1), (32, 1), (32, 8), (32, 40)] {
         let b = s.batches(&all, max, workers);
         let mut seen: Vec<usize> = b.concat();
@@ -1303,13 +1404,13 @@ fn batches_hold_one_family_and_shards_take_whole_batches() {
         assert_eq!(seen, all, "max {max}, workers {workers}: every job once");
         for batch in &b {
             assert!(!batch.is_empty() && batch.len() <= max);
-            let order = |j: usize| (s.jobs[j].sample, j);
+            let order = |j: usize| (s.job(j).sample, j);
             assert!(
                 batch.windows(2).all(|w| order(w[0]) < order(w[1])),
                 "sample order"
             );
-            let f = s.point_family[s.jobs[batch[0]].point];
-            assert!(batch.iter().all(|&j| s.point_family[s.jobs[j].point] == f));
+            let f = s.point_family[s.job(batch[0]).point];
+            assert!(batch.iter().all(|&j| s.point_family[s.job(j).point] == f));
         }
         let expect = match (max, workers) {
             (1, _) => 21,

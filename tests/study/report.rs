@@ -160,7 +160,7 @@ fn committed_paper_results_are_what_the_code_produces() {
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(
             lines.len(),
-            study.jobs.len(),
+            study.job_count(),
             "{name}: not every job is committed"
         );
         // the header holds the embedded study (the one `make paper` runs)
@@ -172,19 +172,19 @@ fn committed_paper_results_are_what_the_code_produces() {
             now.hash, study.hash,
             "{name}: study.json is stale (run make paper)"
         );
-        for (line, job) in lines.iter().zip(&study.jobs) {
+        for (line, job) in lines.iter().zip(study.jobs()) {
             let key = serde_json::from_str::<Value>(line).unwrap()["key"].clone();
             assert_eq!(key, json!(job.key), "{name}: records not in job order");
         }
-        let n = study.jobs.len();
+        let n = study.job_count();
         for i in [0, n / 2, n - 1] {
-            let (rec, _, _) = tbi_study::runner::execute(&study, &study.jobs[i]);
+            let (rec, _, _) = tbi_study::runner::execute(&study, &study.job(i));
             let line = tbi_study::records::line(&rec).unwrap();
             assert_eq!(
                 line.trim_end(),
                 lines[i],
                 "{name} job {i} ({}): committed record is stale (run make paper)",
-                study.point_text(study.jobs[i].point)
+                study.point_text(study.job(i).point)
             );
         }
     }

@@ -206,18 +206,13 @@ struct Collected {
 
 /// Stage 1 of [`aggregate`]: read the records.
 fn collect(study: &Study, files: &[&Path]) -> anyhow::Result<Collected> {
-    let index: HashMap<&str, usize> = study
-        .jobs
-        .iter()
-        .enumerate()
-        .map(|(i, j)| (j.key.as_str(), i))
-        .collect();
-    let np = study.points.len();
+    let index: HashMap<String, usize> = study.jobs().enumerate().map(|(i, j)| (j.key, i)).collect();
+    let np = study.point_count();
     // per point: (sample, metric values) of ok jobs
     let mut ok: Vec<Vec<(u64, Vec<f64>)>> = vec![Vec::new(); np];
     let mut failed: Vec<Vec<(u64, String)>> = vec![Vec::new(); np];
     let mut failures_by_kind: BTreeMap<String, usize> = BTreeMap::new();
-    let mut seen = vec![false; study.jobs.len()];
+    let mut seen = vec![false; study.job_count()];
     // per metric: (value, job index, time, place) of the worst so far; ties keep the first job
     // in job order, so the envelope does not depend on the order of the records
     let mut env: Vec<Option<Worst>> = vec![None; METRICS.len()];
@@ -230,7 +225,7 @@ fn collect(study: &Study, files: &[&Path]) -> anyhow::Result<Collected> {
                 return;
             }
             seen[ji] = true;
-            let job = &study.jobs[ji];
+            let (point, sample) = study.job_position(ji);
             match (r.status, r.summary) {
                 (Status::Ok, Some(s)) => {
                     let vals: Vec<f64> = METRICS.iter().map(|m| (m.get)(&s)).collect();
@@ -249,12 +244,12 @@ fn collect(study: &Study, files: &[&Path]) -> anyhow::Result<Collected> {
                             *e = Some((v, ji, m.time.map(|t| t(&s)), m.place.map(|p| p(&s))));
                         }
                     }
-                    ok[job.point].push((job.sample, vals));
+                    ok[point].push((sample, vals));
                 }
                 _ => {
                     let kind = r.error_kind.map_or("unknown", |k| k.name());
                     *failures_by_kind.entry(kind.to_string()).or_default() += 1;
-                    failed[job.point].push((job.sample, r.error.unwrap_or_default()))
+                    failed[point].push((sample, r.error.unwrap_or_default()))
                 }
             }
         })?;
@@ -387,12 +382,12 @@ fn envelope(study: &Study, env: Vec<Option<Worst>>) -> Vec<EnvelopeEntry> {
         .zip(env)
         .filter_map(|(m, e)| {
             let (value, ji, time_s, place) = e?;
-            let job = &study.jobs[ji];
+            let job = study.job(ji);
             Some(EnvelopeEntry {
                 metric: m.name.to_string(),
                 worst: if m.worst_is_min { "min" } else { "max" },
                 value,
-                key: job.key.clone(),
+                key: job.key,
                 point: job.point,
                 labels: study.point_labels(job.point),
                 params: study.point_params(job.point),
@@ -413,12 +408,11 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
         failures_by_kind,
         env,
     } = collect(study, files)?;
-    let mut jobs_per_point = vec![0usize; study.points.len()];
-    for j in &study.jobs {
-        jobs_per_point[j.point] += 1;
-    }
-    let points: Vec<PointSummary> = (0..study.points.len())
-        .map(|p| point_summary(study, p, &mut ok[p], &mut failed[p], jobs_per_point[p]))
+    let points: Vec<PointSummary> = (0..study.point_count())
+        .map(|p| {
+            let n = study.point_job_count(p) as usize;
+            point_summary(study, p, &mut ok[p], &mut failed[p], n)
+        })
         .collect();
     let jobs_ok = points.iter().map(|p| p.n_ok).sum();
     let jobs_failed = points.iter().map(|p| p.n_failed).sum();
@@ -435,11 +429,11 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
             })
             .collect(),
         metrics: METRICS.iter().map(|m| m.name.to_string()).collect(),
-        jobs: study.jobs.len(),
+        jobs: study.job_count(),
         jobs_ok,
         jobs_failed,
         failures_by_kind,
-        jobs_missing: study.jobs.len() - jobs_ok - jobs_failed,
+        jobs_missing: study.job_count() - jobs_ok - jobs_failed,
         points,
         envelope: envelope(study, env),
     })

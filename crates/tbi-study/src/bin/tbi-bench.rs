@@ -263,7 +263,7 @@ fn batch_sizes(reps: usize) {
 
 fn study_throughput(label: &str, study: Study) {
     let steps = study.total_steps();
-    println!("{label}: {} jobs, {steps} steps", study.jobs.len());
+    println!("{label}: {} jobs, {steps} steps", study.job_count());
     // unbatched and batched, 1 and 2 threads, interleaved (unbatched 1 and 2, batched 1 and 2)
     let mut base = [0.0; 2];
     let mut one = 0.0;
@@ -305,7 +305,7 @@ fn study_throughput(label: &str, study: Study) {
             };
             println!(
                 "  {mode:<10} {threads} thread(s): {t:7.2} s  {:7.1} jobs/s  {:.3} us/job-step  {:.2}x the unbatched on {threads} thread(s){}",
-                study.jobs.len() as f64 / t,
+                study.job_count() as f64 / t,
                 t * 1e6 / steps as f64 * threads as f64,
                 base[ti] / t,
                 if threads > 1 {

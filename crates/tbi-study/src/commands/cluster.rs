@@ -108,7 +108,7 @@ pub fn slurm(file: &Path, out: &Path, o: crate::run::cluster::SlurmOptions) -> a
     writeln!(
         so,
         "{} jobs in {} shards ({} to {} jobs each; estimated cost spread {:.1} %)",
-        study.jobs.len(),
+        study.job_count(),
         o.shards,
         shards.iter().map(|s| s.len()).min().unwrap_or(0),
         shards.iter().map(|s| s.len()).max().unwrap_or(0),

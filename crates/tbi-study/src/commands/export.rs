@@ -10,7 +10,7 @@ use crate::files::results::ResultsDir;
 /// adaptive rounds.
 pub fn counted_keys(dir: &Path) -> anyhow::Result<HashSet<String>> {
     let study = crate::run::adaptive::study_of(&ResultsDir::new(dir))?;
-    Ok(study.jobs.iter().map(|j| j.key.clone()).collect())
+    Ok(study.jobs().map(|j| j.key).collect())
 }
 
 pub fn export(dir: &Path, format: Format) -> anyhow::Result<u8> {

@@ -172,7 +172,7 @@ pub fn run(
         eprintln!(
             "wrote {} ({} jobs); run it with `tbi run` or `tbi slurm`, then this command again for the sheet",
             study_file.display(),
-            study.jobs.len()
+            study.job_count()
         );
         return Ok(0);
     }
@@ -822,7 +822,7 @@ pub(crate) fn verify(
     let governing_check = governing.map(|c| c.id.clone());
     let governing_span = governing.and_then(|c| c.span);
     let pass = failed == 0
-        && records.len() == study.jobs.len()
+        && records.len() == study.job_count()
         && checks.iter().all(|c| c.pass != Some(false));
     Ok(Sheet {
         standard: match o.edition {
@@ -844,7 +844,7 @@ pub(crate) fn verify(
         deck: o.deck.name().into(),
         deck_accel_limit_m_s2: limit,
         speeds: setup.speeds_m_s.len(),
-        jobs: study.jobs.len(),
+        jobs: study.job_count(),
         jobs_failed: failed,
         trains: setup.trains.clone(),
         screening,

@@ -40,8 +40,8 @@ impl StudyHeader {
         StudyHeader {
             tbi_version: env!("CARGO_PKG_VERSION").to_string(),
             study_hash: study.hash.clone(),
-            jobs: study.jobs.len(),
-            grid_points: study.points.len(),
+            jobs: study.job_count(),
+            grid_points: study.point_count(),
             study: study.spec.clone(),
             extends,
         }
@@ -197,6 +197,7 @@ impl ResultsDir {
 
     /// Create the folder and write its header, or check that it holds the same study.
     pub fn prepare(&self, study: &Study) -> anyhow::Result<()> {
+        study.check_runnable()?;
         self.create_or_check(study)
     }
 
@@ -206,6 +207,7 @@ impl ResultsDir {
     /// hashes. A folder with unmerged shards is not extended (they were split for the old study);
     /// a merged one is, by this run, and its shards then refuse the new study.
     pub fn prepare_or_extend(&self, study: &Study) -> anyhow::Result<bool> {
+        study.check_runnable()?;
         let head_path = self.header();
         if !head_path.exists() {
             self.create_or_check(study)?;

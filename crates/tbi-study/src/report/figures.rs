@@ -25,7 +25,8 @@ pub(crate) fn effect_series(
     metric: &str,
 ) -> Vec<Series> {
     let mut groups: BTreeMap<Vec<usize>, BTreeMap<usize, f64>> = BTreeMap::new();
-    for (p, lv) in study.points.iter().enumerate() {
+    for p in 0..study.point_count() {
+        let lv = study.point_levels(p);
         let Some(v) = stat(summary, p, metric, "mean") else {
             continue;
         };
@@ -144,11 +145,7 @@ pub(crate) fn span_daf_figure(
     if lay.x_axis.is_none() {
         return Ok(None);
     }
-    let key_point: BTreeMap<&str, usize> = study
-        .jobs
-        .iter()
-        .map(|j| (j.key.as_str(), j.point))
-        .collect();
+    let key_point: BTreeMap<String, usize> = study.jobs().map(|j| (j.key, j.point)).collect();
     // point → span → (sum, count) of the DAF
     let mut acc: BTreeMap<usize, Vec<(f64, usize)>> = BTreeMap::new();
     for f in records {
@@ -312,9 +309,8 @@ pub(crate) fn history_figures(
     study: &Study,
     dir: &ResultsDir,
 ) -> anyhow::Result<Vec<(String, String, String)>> {
-    let kept: Vec<&crate::study::Job> = study
-        .jobs
-        .iter()
+    let kept: Vec<crate::study::Job> = study
+        .jobs()
         .filter(|j| j.keep_history && dir.history(&j.key).exists())
         .collect();
     if kept.is_empty() {

@@ -49,8 +49,9 @@ pub fn layout(study: &Study) -> Layout {
         .filter(|&a| numeric(a))
         .or_else(|| (0..study.axes.len()).find(|&a| numeric(a) && study.axes[a].len() > 1));
     let mut groups: BTreeMap<Vec<usize>, Vec<usize>> = BTreeMap::new();
-    for (p, lv) in study.points.iter().enumerate() {
-        let key: Vec<usize> = lv
+    for p in 0..study.point_count() {
+        let key: Vec<usize> = study
+            .point_levels(p)
             .iter()
             .enumerate()
             .filter(|(a, _)| Some(*a) != x_axis)
@@ -62,7 +63,7 @@ pub fn layout(study: &Study) -> Layout {
         .into_iter()
         .map(|(key, mut pts)| {
             if let Some(xa) = x_axis {
-                pts.sort_by_key(|&p| study.points[p][xa]);
+                pts.sort_by_key(|&p| study.point_levels(p)[xa]);
             }
             let names: Vec<String> = study
                 .axes
@@ -89,7 +90,7 @@ pub(crate) fn stat(summary: &StudySummary, p: usize, metric: &str, field: &str) 
 
 pub(crate) fn x_of(study: &Study, lay: &Layout, p: usize) -> f64 {
     match lay.x_axis {
-        Some(a) => study.axes[a].values[study.points[p][a]][0]
+        Some(a) => study.axes[a].values[study.point_levels(p)[a]][0]
             .as_f64()
             .unwrap_or(f64::NAN),
         None => p as f64,
@@ -136,7 +137,7 @@ pub(crate) fn ranges_text(xs: &[(f64, bool)]) -> String {
 /// bridge or the train has none common to all).
 pub(crate) fn critical_speeds(study: &Study) -> Vec<f64> {
     let mut common: Option<Vec<f64>> = None;
-    for p in 0..study.points.len() {
+    for p in 0..study.point_count() {
         let Ok(params) = study.point_params_resolved(p) else {
             return vec![];
         };

@@ -144,7 +144,7 @@ pub(crate) fn table_convergence(
     lay: &Layout,
     records: &[&Path],
 ) -> anyhow::Result<Option<Table>> {
-    if study.spec.samples.most() < 2 || !(0..study.points.len()).any(|p| study.point_sampled(p)) {
+    if study.spec.samples.most() < 2 || !(0..study.point_count()).any(|p| study.point_sampled(p)) {
         return Ok(None);
     }
     // per series: the random point with the largest mean DAF
@@ -159,11 +159,10 @@ pub(crate) fn table_convergence(
             chosen.insert(p, name.clone());
         }
     }
-    let key_point: BTreeMap<&str, usize> = study
-        .jobs
-        .iter()
-        .filter(|j| chosen.contains_key(&j.point))
-        .map(|j| (j.key.as_str(), j.point))
+    let key_point: BTreeMap<String, usize> = chosen
+        .keys()
+        .flat_map(|&p| (0..study.point_job_count(p)).map(move |s| (p, s)))
+        .map(|(p, s)| (study.make_job(p, s).key, p))
         .collect();
     let mut vals: BTreeMap<usize, BTreeMap<u64, (f64, f64)>> = BTreeMap::new();
     for f in records {

@@ -48,15 +48,14 @@ pub fn settle(study: &mut Study, files: &[&Path]) -> anyhow::Result<bool> {
             values.entry(r.key).or_insert(v);
         })?;
     }
-    let mut keys: Vec<Vec<String>> = vec![Vec::new(); study.points.len()];
-    for j in &study.jobs {
-        keys[j.point].push(j.key.clone());
-    }
-    let mut added = Vec::new();
-    for (p, keys) in keys.iter_mut().enumerate() {
+    let mut added = false;
+    for p in 0..study.point_count() {
         if !study.point_sampled(p) {
             continue;
         }
+        let mut keys: Vec<String> = (0..study.point_job_count(p))
+            .map(|s| study.make_job(p, s).key)
+            .collect();
         loop {
             let n = keys.len() as u64;
             let Some(got) = keys
@@ -75,18 +74,15 @@ pub fn settle(study: &mut Study, files: &[&Path]) -> anyhow::Result<bool> {
                 break;
             }
             for s in n..(n + a.batch).min(a.max) {
-                let job = study.make_job(p, s);
-                keys.push(job.key.clone());
-                added.push(job);
+                keys.push(study.make_job(p, s).key);
             }
         }
+        if keys.len() as u64 > study.point_job_count(p) {
+            study.set_point_jobs(p, keys.len() as u64);
+            added = true;
+        }
     }
-    if added.is_empty() {
-        return Ok(false);
-    }
-    study.jobs.extend(added);
-    study.jobs.sort_by_key(|j| (j.point, j.sample));
-    Ok(true)
+    Ok(added)
 }
 
 /// The study of a results folder with the adaptive rounds its `jobs.jsonl` calls for.

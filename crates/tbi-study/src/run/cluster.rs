@@ -180,16 +180,11 @@ pub fn merge(study: &Study, dir: &ResultsDir) -> anyhow::Result<MergeCheck> {
     crate::run::adaptive::settle(&mut settled, &refs)?;
     let study = &settled;
     let shards = study.shards(meta.shards);
-    let index: HashMap<&str, usize> = study
-        .jobs
-        .iter()
-        .enumerate()
-        .map(|(i, j)| (j.key.as_str(), i))
-        .collect();
-    let mut found: Vec<Option<JobRecord>> = vec![None; study.jobs.len()];
+    let index: HashMap<String, usize> = study.jobs().enumerate().map(|(i, j)| (j.key, i)).collect();
+    let mut found: Vec<Option<JobRecord>> = vec![None; study.job_count()];
     let mut check = MergeCheck {
         shards: meta.shards,
-        jobs: study.jobs.len(),
+        jobs: study.job_count(),
         ..Default::default()
     };
     for s in 0..meta.shards {

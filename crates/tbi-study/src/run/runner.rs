@@ -302,12 +302,13 @@ pub fn run(study: &Study, dir: &ResultsDir, opts: &RunOptions) -> anyhow::Result
     let owned: Vec<usize> = opts
         .subset
         .clone()
-        .unwrap_or_else(|| (0..study.jobs.len()).collect());
-    let owned_keys: HashSet<&str> = owned.iter().map(|&i| study.jobs[i].key.as_str()).collect();
+        .unwrap_or_else(|| (0..study.job_count()).collect());
+    let owned_keys: Vec<String> = owned.iter().map(|&i| study.job(i).key).collect();
+    let owned_set: HashSet<&str> = owned_keys.iter().map(String::as_str).collect();
     let mut done: HashSet<String> = HashSet::new();
     let mut failed_before = 0;
     records::for_each(&opts.records, |r| {
-        if owned_keys.contains(r.key.as_str())
+        if owned_set.contains(r.key.as_str())
             && done.insert(r.key.clone())
             && r.status == Status::Failed
         {
@@ -316,9 +317,11 @@ pub fn run(study: &Study, dir: &ResultsDir, opts: &RunOptions) -> anyhow::Result
     })?;
     let pending: Vec<usize> = owned
         .iter()
-        .copied()
-        .filter(|&i| !done.contains(&study.jobs[i].key))
+        .zip(&owned_keys)
+        .filter(|(_, k)| !done.contains(*k))
+        .map(|(&i, _)| i)
         .collect();
+    drop(owned_set);
     // Batches of one family, longest first, so the slow end of a speed grid does not run
     // alone at the end (the order of the records changes, their content does not).
     let workers = opts.threads.max(1);
@@ -339,14 +342,14 @@ pub fn run(study: &Study, dir: &ResultsDir, opts: &RunOptions) -> anyhow::Result
         return Ok(report);
     }
     let writer = Mutex::new(appender);
-    if pending.iter().any(|&i| study.jobs[i].keep_history) {
+    if !study.spec.keep_history.is_empty() && pending.iter().any(|&i| study.job(i).keep_history) {
         let h = dir.histories();
         std::fs::create_dir_all(&h)
             .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", h.display()))?;
     }
     // The bar advances by each job's estimated cost, so its ETA holds when the longest jobs
     // run first; its message counts jobs.
-    let cost = |i: usize| study.point_cost[study.jobs[i].point].round().max(1.0) as u64;
+    let cost = |i: usize| study.point_cost[study.job_point(i)].round().max(1.0) as u64;
     let bar = progress_bar(pending.iter().map(|&i| cost(i)).sum(), opts.quiet);
     let total = pending.len();
     bar.set_message(progress_message(0, total, 0, 0.0, 0.0));
@@ -376,7 +379,8 @@ pub fn run(study: &Study, dir: &ResultsDir, opts: &RunOptions) -> anyhow::Result
         if INTERRUPTED.load(Ordering::SeqCst) || io_error.lock().unwrap().is_some() {
             return;
         }
-        let jobs: Vec<&Job> = batch.iter().map(|&i| &study.jobs[i]).collect();
+        let made: Vec<Job> = batch.iter().map(|&i| study.job(i)).collect();
+        let jobs: Vec<&Job> = made.iter().collect();
         let results = if opts.batch == 0 {
             jobs.iter().map(|j| execute_unbatched(study, j)).collect()
         } else {
@@ -445,7 +449,7 @@ pub fn run(study: &Study, dir: &ResultsDir, opts: &RunOptions) -> anyhow::Result
     drop(writer);
     if !report.interrupted && report.ran == pending.len() {
         // every owned job is done: the records in job order, whatever the completion order
-        let keys: Vec<&str> = owned.iter().map(|&i| study.jobs[i].key.as_str()).collect();
+        let keys: Vec<&str> = owned_keys.iter().map(String::as_str).collect();
         records::rewrite_in_order(&opts.records, &keys)?;
     }
     Ok(report)

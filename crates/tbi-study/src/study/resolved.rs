@@ -2,7 +2,11 @@
 //! parameters, and each job's case and parameters.
 
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use sha2::{Digest, Sha256};
 
 use serde_json::{Map, Value};
 use tbi_solver::{Case, Params};
@@ -26,6 +30,27 @@ pub struct Job {
     pub keep_history: bool,
 }
 
+/// The most grid points a study holds (about 70 bytes each when loaded, whatever its number
+/// of jobs: 0.7 GB at this bound).
+pub const MAX_GRID_POINTS: usize = 10_000_000;
+
+/// The most jobs a results folder holds (every sampled point at its most samples). Job keys
+/// are 64-bit digests: at 10⁷ jobs two keys collide with a probability of about 3·10⁻⁶ (n²/2⁶⁵),
+/// at 10⁹ with about 3 %; and the statistics keep every job's metrics in memory (about
+/// 0.4 kB a job, 4 GB at this bound). A larger study is refused by `tbi run`, `tbi slurm` and
+/// shard runs (`tbi plan` still plans it); split its grid into several studies.
+pub const MAX_RUN_JOBS: u64 = 10_000_000;
+
+/// A `fmt::Write` into a SHA-256 digest (a debug text digested without being kept).
+struct DigestWriter(Sha256);
+
+impl std::fmt::Write for DigestWriter {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        self.0.update(s.as_bytes());
+        Ok(())
+    }
+}
+
 /// Default batch size of `tbi run` and of the shard split: 32 jobs (eight vectors of four
 /// lanes, [`tbi_solver::batch`]).
 pub const DEFAULT_BATCH: usize = 32;
@@ -36,8 +61,6 @@ pub struct Study {
     pub file: PathBuf,
     pub spec: StudySpec,
     pub axes: Vec<Axis>,
-    /// Level index of each axis, per grid point, in grid order.
-    pub points: Vec<Vec<usize>>,
     /// Whether each grid point has random roughness.
     pub point_random: Vec<bool>,
     /// Nominal time steps of each grid point's case.
@@ -48,7 +71,14 @@ pub struct Study {
     /// random roughness share one (their jobs can be integrated as one batch,
     /// [`tbi_solver::batch`]); numbered in order of first appearance.
     pub point_family: Vec<usize>,
-    pub jobs: Vec<Job>,
+    /// Jobs of each grid point so far: samples × jobs per sample at a sampled point (under
+    /// adaptive samples, the rounds added so far), 1 otherwise. The jobs themselves are made
+    /// when asked for ([`Study::job`], [`Study::jobs`]): a study holds a few numbers per grid
+    /// point, whatever its number of jobs.
+    point_jobs: Vec<u64>,
+    /// Index of each point's first job, and the job count last (grid points + 1 entries): the
+    /// jobs are numbered in (point, sample) order.
+    job_first: Vec<u64>,
     /// The random parameter values of samples 0, 1, … up to the most samples a point can use
     /// (empty without random parameters).
     pub sample_values: Vec<Vec<f64>>,
@@ -301,23 +331,20 @@ impl Study {
                 "field `base.track.random.seed`: the roughness seed is set by the study (from `seed` and the sample index); remove it".into(),
             ));
         }
-        // Grid points in order (first axis outermost).
-        let total: usize = axes.iter().map(|a| a.len()).product();
-        if total > 10_000_000 {
-            return Err(err(format!("the grid has {total} points, more than 1e7")));
-        }
-        let mut points = Vec::with_capacity(total);
-        let mut idx = vec![0usize; axes.len()];
-        for _ in 0..total {
-            points.push(idx.clone());
-            for a in (0..axes.len()).rev() {
-                idx[a] += 1;
-                if idx[a] < axes[a].len() {
-                    break;
-                }
-                idx[a] = 0;
-            }
-        }
+        // Grid points in order (first axis outermost), numbered, their levels computed when
+        // asked for ([`Study::point_levels`]).
+        let total = axes
+            .iter()
+            .try_fold(1usize, |n, a| n.checked_mul(a.len()))
+            .filter(|&n| n <= MAX_GRID_POINTS)
+            .ok_or_else(|| {
+                let sizes: Vec<String> = axes.iter().map(|a| a.len().to_string()).collect();
+                err(format!(
+                    "the grid has {} points (axes of {} values), more than the {MAX_GRID_POINTS} a study holds; split it into several studies",
+                    axes.iter().map(|a| a.len() as f64).product::<f64>(),
+                    sizes.join(" × ")
+                ))
+            })?;
         let keep: Vec<Map<String, Value>> = spec.keep_history.clone();
         // every keep_history entry names grid axes (or `sample`) only
         let axis_paths: BTreeMap<&str, ()> = axes
@@ -346,48 +373,61 @@ impl Study {
             hash: hash_hex(serde_json::to_string(&spec).unwrap_or_default().as_bytes()),
             spec,
             axes,
-            points,
             point_random: Vec::with_capacity(total),
             point_steps: Vec::with_capacity(total),
             point_cost: Vec::with_capacity(total),
             point_family: Vec::with_capacity(total),
-            jobs: Vec::new(),
+            point_jobs: Vec::new(),
+            job_first: Vec::new(),
             sample_values: Vec::new(),
         };
         study.sample_values = sample_values(&study.spec);
-        let mut families: std::collections::HashMap<String, usize> = Default::default();
-        for p in 0..total {
-            let params = study.point_params_resolved(p).map_err(|e| {
-                InputError::at(file, format!("grid point {}: {}", study.point_text(p), e.0))
-            })?;
-            study
-                .point_random
-                .push(params.track.roughness.random().is_some());
-            let steps = params.nominal_steps();
-            study.point_steps.push(steps);
-            study.point_cost.push(job_cost(&params, steps));
-            // the shared part's full debug text: equal exactly when the parameters are
-            let key = format!("{:?}", tbi_solver::batch::shared_part(&params));
-            let next = families.len();
-            study
-                .point_family
-                .push(*families.entry(key).or_insert(next));
-        }
-        for p in 0..total {
-            let samples = if study.point_sampled(p) {
-                study.spec.samples.first() * study.jobs_per_sample()
-            } else {
-                1
-            };
-            for s in 0..samples {
-                let job = study.make_job(p, s);
-                study.jobs.push(job);
+        // Each point resolved (in parallel, a chunk at a time: a large grid spends its load
+        // time here), its family by a 128-bit digest of the shared part's full debug text
+        // (equal exactly when the parameters are, up to a collision of probability n²/2¹²⁹; a
+        // digest instead of the text keeps a few bytes per point)
+        let mut families: std::collections::HashMap<u128, usize> = Default::default();
+        const CHUNK: usize = 1 << 16;
+        for lo in (0..total).step_by(CHUNK) {
+            let chunk: Vec<(bool, usize, f64, u128)> = (lo..(lo + CHUNK).min(total))
+                .into_par_iter()
+                .map(|p| {
+                    let params = study.point_params_resolved(p).map_err(|e| {
+                        InputError::at(file, format!("grid point {}: {}", study.point_text(p), e.0))
+                    })?;
+                    let steps = params.nominal_steps();
+                    let mut digest = DigestWriter(Sha256::new());
+                    let _ = write!(digest, "{:?}", tbi_solver::batch::shared_part(&params));
+                    let bytes: [u8; 32] = digest.0.finalize().into();
+                    let mut head = [0u8; 16];
+                    head.copy_from_slice(&bytes[..16]);
+                    Ok((
+                        params.track.roughness.random().is_some(),
+                        steps,
+                        job_cost(&params, steps),
+                        u128::from_le_bytes(head),
+                    ))
+                })
+                .collect::<Result<_, InputError>>()?;
+            for (random, steps, cost, digest) in chunk {
+                study.point_random.push(random);
+                study.point_steps.push(steps);
+                study.point_cost.push(cost);
+                let next = families.len();
+                study
+                    .point_family
+                    .push(*families.entry(digest).or_insert(next));
             }
         }
+        let first = study.spec.samples.first() * study.jobs_per_sample();
+        study.point_jobs = (0..total)
+            .map(|p| if study.point_sampled(p) { first } else { 1 })
+            .collect();
+        study.number_jobs();
         for (i, entry) in keep.iter().enumerate() {
             // against every job the study can run (adaptive: up to max samples a point)
             let sample = entry.get("sample").and_then(|v| v.as_u64());
-            let hit = (0..study.points.len()).any(|p| {
+            let hit = (0..study.point_count()).any(|p| {
                 let most = if study.point_sampled(p) {
                     study.most_jobs_per_point()
                 } else {
@@ -404,6 +444,127 @@ impl Study {
             }
         }
         Ok(study)
+    }
+
+    /// The number of grid points.
+    pub fn point_count(&self) -> usize {
+        self.point_random.len()
+    }
+
+    /// The level of each axis at grid point `p` (the first axis outermost).
+    pub fn point_levels(&self, p: usize) -> Vec<usize> {
+        let mut levels = vec![0; self.axes.len()];
+        let mut rest = p;
+        for (a, axis) in self.axes.iter().enumerate().rev() {
+            levels[a] = rest % axis.len();
+            rest /= axis.len();
+        }
+        levels
+    }
+
+    /// The most jobs the study can run: every sampled point at its most samples.
+    pub fn most_job_count(&self) -> u64 {
+        let most = self.most_jobs_per_point();
+        (0..self.point_count())
+            .map(|p| if self.point_sampled(p) { most } else { 1 })
+            .sum()
+    }
+
+    /// Refuse a study too large for one results folder ([`MAX_RUN_JOBS`]).
+    pub fn check_runnable(&self) -> Result<(), InputError> {
+        let most = self.most_job_count();
+        if most > MAX_RUN_JOBS {
+            return Err(InputError::at(
+                &self.file,
+                format!(
+                    "the study can run {most} jobs ({} grid points × up to {} samples × {} job(s) a sample), more than the {MAX_RUN_JOBS} a results folder holds (64-bit job keys stay unique with a probability of 1 − 3·10⁻⁶ there; the statistics keep about 0.4 kB a job in memory); split the grid into several studies or take fewer samples",
+                    self.point_count(),
+                    self.spec.samples.most(),
+                    self.jobs_per_sample()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The number of jobs (so far, under adaptive samples).
+    pub fn job_count(&self) -> usize {
+        self.job_first.last().copied().unwrap_or(0) as usize
+    }
+
+    /// The number of jobs of grid point `p` (so far, under adaptive samples).
+    pub fn point_job_count(&self, p: usize) -> u64 {
+        self.point_jobs[p]
+    }
+
+    /// The grid point of job `i`.
+    pub fn job_point(&self, i: usize) -> usize {
+        self.job_first.partition_point(|&f| f <= i as u64) - 1
+    }
+
+    /// The grid point and sample index of job `i`.
+    pub fn job_position(&self, i: usize) -> (usize, u64) {
+        let p = self.job_point(i);
+        (p, i as u64 - self.job_first[p])
+    }
+
+    /// Job `i` (in (point, sample) order).
+    pub fn job(&self, i: usize) -> Job {
+        let (p, s) = self.job_position(i);
+        self.make_job(p, s)
+    }
+
+    /// Every job, in (point, sample) order, made one by one.
+    pub fn jobs(&self) -> impl Iterator<Item = Job> + '_ {
+        (0..self.point_count())
+            .flat_map(move |p| (0..self.point_jobs[p]).map(move |s| self.make_job(p, s)))
+    }
+
+    /// The keys of every job, in job order.
+    pub fn job_keys(&self) -> Vec<String> {
+        self.jobs().map(|j| j.key).collect()
+    }
+
+    /// The jobs of grid point `p` whose histories are kept (so far): how many, and the first
+    /// of them.
+    pub fn point_kept(&self, p: usize) -> (u64, Option<u64>) {
+        let n = self.point_jobs[p];
+        let params = self.point_params(p);
+        let mut named: Vec<u64> = Vec::new();
+        for entry in &self.spec.keep_history {
+            let rest_match = entry
+                .iter()
+                .filter(|(k, _)| k.as_str() != "sample")
+                .all(|(k, v)| params.get(k).is_some_and(|pv| values_equal(pv, v)));
+            if !rest_match {
+                continue;
+            }
+            match entry.get("sample").and_then(|v| v.as_u64()) {
+                None => return (n, (n > 0).then_some(0)),
+                Some(s) if s < n => named.push(s),
+                Some(_) => {}
+            }
+        }
+        named.sort_unstable();
+        named.dedup();
+        (named.len() as u64, named.first().copied())
+    }
+
+    /// Give grid point `p` its jobs 0 … n − 1 (adaptive rounds).
+    pub(crate) fn set_point_jobs(&mut self, p: usize, n: u64) {
+        self.point_jobs[p] = n;
+        self.number_jobs();
+    }
+
+    fn number_jobs(&mut self) {
+        self.job_first.clear();
+        self.job_first.reserve(self.point_jobs.len() + 1);
+        let mut n = 0u64;
+        for &k in &self.point_jobs {
+            self.job_first.push(n);
+            n += k;
+        }
+        self.job_first.push(n);
     }
 
     /// Jobs per sample: d + 2 under the Saltelli design (a row of A, of B and of each AB⁽ⁱ⁾,
@@ -490,7 +651,7 @@ impl Study {
     /// (path → value) of a grid point.
     pub fn point_params(&self, p: usize) -> Map<String, Value> {
         let mut m = Map::new();
-        for (a, &lvl) in self.axes.iter().zip(&self.points[p]) {
+        for (a, lvl) in self.axes.iter().zip(self.point_levels(p)) {
             for (path, v) in a.paths.iter().zip(&a.values[lvl]) {
                 m.insert(path.clone(), v.clone());
             }
@@ -502,8 +663,8 @@ impl Study {
     pub fn point_labels(&self, p: usize) -> Vec<String> {
         self.axes
             .iter()
-            .zip(&self.points[p])
-            .map(|(a, &l)| a.labels[l].clone())
+            .zip(self.point_levels(p))
+            .map(|(a, l)| a.labels[l].clone())
             .collect()
     }
 
@@ -562,9 +723,10 @@ impl Study {
 
     /// Nominal time steps of all jobs.
     pub fn total_steps(&self) -> u64 {
-        self.jobs
+        self.point_steps
             .iter()
-            .map(|j| self.point_steps[j.point] as u64)
+            .zip(&self.point_jobs)
+            .map(|(&s, &n)| s as u64 * n)
             .sum()
     }
 }

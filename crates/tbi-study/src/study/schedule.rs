@@ -41,7 +41,7 @@ impl Study {
     /// their later rounds itself: the split depends on the study alone, not on the rounds run.
     pub fn shards(&self, n: usize) -> Vec<Vec<usize>> {
         if let Samples::Adaptive(a) = &self.spec.samples {
-            let np = self.points.len();
+            let np = self.point_count();
             let cost = |p: usize| {
                 self.point_cost[p]
                     * if self.point_sampled(p) {
@@ -67,22 +67,23 @@ impl Study {
                 owner[p] = s;
             }
             let mut out = vec![Vec::new(); n];
-            for (i, j) in self.jobs.iter().enumerate() {
-                out[owner[j.point]].push(i);
+            for i in 0..self.job_count() {
+                out[owner[self.job_point(i)]].push(i);
             }
             return out;
         }
-        let all: Vec<usize> = (0..self.jobs.len()).collect();
-        let mut batches = self.batches(&all, DEFAULT_BATCH, n);
+        let all: Vec<usize> = (0..self.job_count()).collect();
+        let batches = self.batches(&all, DEFAULT_BATCH, n);
+        // by decreasing cost, ties by the key of the first job
+        let mut batches: Vec<(f64, String, Vec<usize>)> = batches
+            .into_iter()
+            .map(|b| (self.batch_cost(&b), self.job(b[0]).key, b))
+            .collect();
+        batches.sort_by(|a, b| b.0.total_cmp(&a.0).then_with(|| a.1.cmp(&b.1)));
         let cost = |b: &Vec<usize>| self.batch_cost(b);
-        batches.sort_by(|a, b| {
-            cost(b)
-                .total_cmp(&cost(a))
-                .then_with(|| self.jobs[a[0]].key.cmp(&self.jobs[b[0]].key))
-        });
         let mut load = vec![0.0f64; n];
         let mut out = vec![Vec::new(); n];
-        for b in batches {
+        for (_, _, b) in batches {
             let s = (0..n)
                 .min_by(|&x, &y| load[x].total_cmp(&load[y]).then(x.cmp(&y)))
                 .expect("n > 0");
@@ -98,7 +99,7 @@ impl Study {
     /// Estimated cost of a set of jobs (the sum of their points' costs).
     pub fn batch_cost(&self, jobs: &[usize]) -> f64 {
         jobs.iter()
-            .map(|&j| self.point_cost[self.jobs[j].point])
+            .map(|&j| self.point_cost[self.job_point(j)])
             .sum()
     }
 
@@ -117,10 +118,10 @@ impl Study {
         let mut sorted = jobs.to_vec();
         sorted.sort_unstable();
         for j in sorted {
-            let job = &self.jobs[j];
-            let sample = if per_sample { job.sample } else { 0 };
+            let (point, sample) = self.job_position(j);
+            let sample = if per_sample { sample } else { 0 };
             families
-                .entry((self.point_family[job.point], sample))
+                .entry((self.point_family[point], sample))
                 .or_default()
                 .push(j);
         }
@@ -128,7 +129,7 @@ impl Study {
         for (_, mut f) in families {
             // sample by sample: the jobs of one sample at several classes (the same phases)
             // share one integration of their unit profile in a batch
-            f.sort_by_key(|&j| (self.jobs[j].sample, j));
+            f.sort_by_key(|&j| (self.job_position(j).1, j));
             out.extend(f.chunks(max).map(|c| c.to_vec()));
         }
         while out.len() < workers {
@@ -161,7 +162,7 @@ impl Study {
     pub fn shard_costs(&self, shards: &[Vec<usize>]) -> Vec<f64> {
         shards
             .iter()
-            .map(|s| s.iter().map(|&j| self.point_cost[self.jobs[j].point]).sum())
+            .map(|s| s.iter().map(|&j| self.point_cost[self.job_point(j)]).sum())
             .collect()
     }
 }
