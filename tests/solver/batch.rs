@@ -346,3 +346,91 @@ fn at_rest_every_job_of_a_batch_is_the_static_passage() {
     let jobs = rough_jobs(&json!({"speed_m_s": 0.0}), 3);
     check_batch("v = 0", &jobs, &[true]);
 }
+
+#[test]
+fn the_per_job_capacitance_path_gives_the_unbatched_results_and_the_same_bits_in_any_batch() {
+    // The path the batch takes when the shared LU of the capacitance matrix would swap rows:
+    // each job's system solved alone (nalgebra's LU, as the unbatched step solves it). No
+    // physical case reached it on demand, so it is forced here on the paper case.
+    use tbi_solver::batch::testing::simulate_batch_planted;
+    let paper = json!({"speed_m_s": 80.0});
+    let jobs = rough_jobs(&paper, 6);
+    let forced = simulate_batch_planted(&jobs, &[true], None, true).unwrap();
+    let shared = simulate_batch(&jobs, &[true]).unwrap();
+    let mut worst = 0.0f64;
+    for (i, (f, s)) in forced.iter().zip(&shared).enumerate() {
+        let (f, s) = (f.as_ref().unwrap(), s.as_ref().unwrap());
+        let h = i == 0;
+        worst = worst.max(close(
+            &alone(&jobs[i], h),
+            f,
+            VS_UNBATCHED,
+            &format!("job {i}, per-job path vs unbatched"),
+        ));
+        close(
+            s,
+            f,
+            VS_UNBATCHED,
+            &format!("job {i}, per-job vs shared path"),
+        );
+        // alone in a batch of one through the same path: the same bits
+        let one = simulate_batch_planted(std::slice::from_ref(&jobs[i]), &[h], None, true).unwrap();
+        same(
+            one[0].as_ref().unwrap(),
+            f,
+            &format!("job {i}, per-job path alone"),
+        );
+    }
+    eprintln!("per-job capacitance path vs unbatched: {worst:e}");
+}
+
+#[test]
+fn a_passage_failing_mid_batch_fails_its_jobs_and_leaves_the_others_bit_for_bit() {
+    use tbi_solver::batch::testing::{simulate_batch_planted, Planted};
+    use tbi_solver::SolveError;
+    // a lead-in, so that a smooth job shares the rough jobs' start (as in the test above)
+    let paper = json!({"speed_m_s": 70.0, "track": {"lead_in_m": 40.0}});
+    // jobs 1 and 2 are one sample at two classes: one unit passage; job 5 is smooth (the base
+    // passage, which every rough job is made of too)
+    let rough = |class: u64, seed: u64| with_track(&paper, json!({"class": class, "seed": seed}));
+    let jobs = vec![
+        rough(4, 1),
+        rough(4, 2),
+        rough(6, 2),
+        rough(5, 3),
+        rough(6, 4),
+        with_track(&paper, Value::Null),
+    ];
+    let clean = simulate_batch(&jobs, &[false, true]).unwrap();
+    // step 3000 (0.75 s, 52.5 m travelled): the first car is on the 25 m span
+    let step = 3000;
+    for kind in [Planted::NonFinite, Planted::Singular] {
+        let out =
+            simulate_batch_planted(&jobs, &[false, true], Some((2, step, kind)), false).unwrap();
+        for (i, (o, c)) in out.iter().zip(&clean).enumerate() {
+            if i == 1 || i == 2 {
+                let e = o.as_ref().expect_err("a job of the failed passage");
+                let ok = match (kind, e) {
+                    // the step and its time, as the planted step reports them
+                    (Planted::NonFinite, SolveError::NonFinite { step: s, time_s })
+                    | (Planted::Singular, SolveError::Singular { step: s, time_s }) => {
+                        *s == step - usize::from(kind == Planted::Singular) && time_s.is_finite()
+                    }
+                    _ => false,
+                };
+                assert!(ok, "{kind:?}: job {i} failed with {e:?}");
+            } else {
+                let o = o
+                    .as_ref()
+                    .unwrap_or_else(|e| panic!("{kind:?}: job {i} failed: {e}"));
+                same(c.as_ref().unwrap(), o, &format!("{kind:?}: job {i}"));
+            }
+        }
+    }
+    // the base passage fails: every job is made of it
+    let out =
+        simulate_batch_planted(&jobs, &[], Some((5, step, Planted::NonFinite)), false).unwrap();
+    assert!(out
+        .iter()
+        .all(|o| matches!(o, Err(SolveError::NonFinite { .. }))));
+}

@@ -99,6 +99,8 @@ pub(crate) struct StructuredOn<L: Lanes> {
     pub(crate) lu_piv: Vec<usize>,
     pub(crate) cap0: Vec<f64>,
     pub(crate) cap_path: CapPath,
+    /// Take [`CapPath::PerJob`] whatever the factors (the batch's tests of that path).
+    pub(crate) per_job_capacitance: bool,
 }
 
 /// The structured kernel on the baseline lanes: the same arithmetic as the production step
@@ -267,6 +269,7 @@ impl<L: Lanes> StructuredOn<L> {
             lu_piv: vec![0; nw],
             cap0: vec![0.0; nw * nw],
             cap_path: CapPath::Shared,
+            per_job_capacitance: false,
         }
     }
 }
@@ -618,6 +621,7 @@ impl<L: Lanes> StructuredOn<L> {
             &mut self.lu_inv,
             &mut self.lu_piv,
         ) && (0..w_on).all(|c| self.lu_piv[c] == c)
+            && !self.per_job_capacitance
         {
             CapPath::Shared
         } else {

@@ -212,6 +212,65 @@ pub fn simulate_batch(
     params: &[Params],
     history: &[bool],
 ) -> Result<Vec<Result<Outcome, SolveError>>, BatchError> {
+    simulate_batch_hooked(params, history, Hooks::default())
+}
+
+/// What the tests of the batch's failure handling plant in a batch ([`testing`]); nothing in
+/// a production run.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Hooks {
+    /// The passage (lane index), the step and the kind of a planted failure.
+    pub(super) fault: Option<(usize, usize, testing::Planted)>,
+    /// Solve every capacitance system job by job (the path taken when the shared LU would
+    /// swap rows).
+    pub(super) per_job_capacitance: bool,
+}
+
+/// Hooks for the tests of the batch's failure handling (not part of the model): a failure
+/// planted in one passage of a batch, and the per-job capacitance solve forced. Physical
+/// inputs do not reach these cases on demand: a unit passage is the response to an A = 1
+/// profile (never non-finite), and partial pivoting of the capacitance matrix I + G D⁻¹Φᵀ did
+/// not swap rows in any case tried (bridges of 300 to 20 000 kg/m, primary suspensions up to
+/// 10¹⁴ N/m, moving and sprung masses).
+#[doc(hidden)]
+pub mod testing {
+    use super::*;
+
+    /// A planted failure.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Planted {
+        /// The passage's accelerations turn non-finite after the solve of the step.
+        NonFinite,
+        /// The passage's right-hand side turns non-finite before its capacitance solve (a
+        /// solve that fails for this passage alone).
+        Singular,
+    }
+
+    /// [`simulate_batch`] with a failure planted at step `step` in the passage job `job` is
+    /// made of (its unit passage; the base passage for a smooth job), and with the
+    /// capacitance systems solved job by job when `per_job_capacitance`.
+    pub fn simulate_batch_planted(
+        params: &[Params],
+        history: &[bool],
+        fault: Option<(usize, usize, Planted)>,
+        per_job_capacitance: bool,
+    ) -> Result<Vec<Result<Outcome, SolveError>>, BatchError> {
+        simulate_batch_hooked(
+            params,
+            history,
+            Hooks {
+                fault,
+                per_job_capacitance,
+            },
+        )
+    }
+}
+
+fn simulate_batch_hooked(
+    params: &[Params],
+    history: &[bool],
+    hooks: Hooks,
+) -> Result<Vec<Result<Outcome, SolveError>>, BatchError> {
     let Some(first) = params.first() else {
         return Ok(Vec::new());
     };
@@ -290,7 +349,18 @@ pub fn simulate_batch(
         error: None,
     });
     let static_max = crate::model::statics::static_max_midspans(&model);
-    let steps = integrate_fastest(&model, &mut lanes, &mut jobs);
+    // a planted failure: in the passage of the job it names
+    let hooks = Hooks {
+        fault: hooks.fault.map(|(job, step, kind)| {
+            let lane = match jobs[job].src {
+                Source::Base => lanes.len() - 1,
+                Source::Unit { lane, .. } => lane,
+            };
+            (lane, step, kind)
+        }),
+        ..hooks
+    };
+    let steps = integrate_fastest(&model, &mut lanes, &mut jobs, hooks);
     let base = lanes.len() - 1;
     Ok(jobs
         .into_iter()
@@ -316,17 +386,23 @@ pub fn simulate_batch(
 }
 
 /// The batched step loop on the widest lanes the CPU has (as `crate::solve::driver::integrate_fastest`).
-pub(super) fn integrate_fastest(model: &Model, lanes: &mut [Lane], jobs: &mut [Job]) -> usize {
+pub(super) fn integrate_fastest(
+    model: &Model,
+    lanes: &mut [Lane],
+    jobs: &mut [Job],
+    hooks: Hooks,
+) -> usize {
     #[cfg(target_arch = "x86_64")]
     if let Some(avx) = crate::numeric::simd::Avx::detect() {
         // SAFETY: the token proves the CPU has AVX2.
-        return unsafe { integrate_avx2(model, lanes, jobs, avx) };
+        return unsafe { integrate_avx2(model, lanes, jobs, avx, hooks) };
     }
     integrate(
         model,
         lanes,
         jobs,
         crate::numeric::simd::Baseline::default(),
+        hooks,
     )
 }
 
@@ -337,6 +413,7 @@ pub(super) unsafe fn integrate_avx2(
     lanes: &mut [Lane],
     jobs: &mut [Job],
     avx: crate::numeric::simd::Avx,
+    hooks: Hooks,
 ) -> usize {
-    integrate(model, lanes, jobs, avx)
+    integrate(model, lanes, jobs, avx, hooks)
 }

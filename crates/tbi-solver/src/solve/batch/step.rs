@@ -20,6 +20,8 @@ use super::*;
 pub(super) struct Shared<L: Lanes> {
     pub(super) k: StructuredOn<L>,
     pub(super) kin: Kinematics,
+    /// A failure planted for the next solve (group, lane; the batch's tests only).
+    pub(super) poison: Option<(usize, usize)>,
 }
 
 /// Scratch for one lane's recorder: its contact forces and projections as plain slices.
@@ -37,6 +39,7 @@ pub(super) fn integrate<L: Lanes>(
     lanes: &mut [Lane],
     jobs: &mut [Job],
     l: L,
+    hooks: Hooks,
 ) -> usize {
     let spec = &model.solver;
     let (beta, gamma) = (spec.newmark_beta, spec.newmark_gamma);
@@ -44,6 +47,14 @@ pub(super) fn integrate<L: Lanes>(
     let mut sh = Shared {
         k: StructuredOn::with_lanes(model, l),
         kin: Kinematics::new(model),
+        poison: None,
+    };
+    sh.k.per_job_capacitance = hooks.per_job_capacitance;
+    let planted = |step: usize, kind: testing::Planted| {
+        hooks
+            .fault
+            .filter(|f| f.1 == step && f.2 == kind)
+            .map(|f| (f.0 / LANES, f.0 % LANES))
     };
     let mut groups: Vec<Group> = (0..lanes.len().div_ceil(LANES))
         .map(|g| {
@@ -244,9 +255,13 @@ pub(super) fn integrate<L: Lanes>(
             }
         }
         update_kinematics(l, model, &mut sh, &mut groups, lanes, t_next, Side::Left);
+        sh.poison = planted(steps + 1, testing::Planted::Singular);
         if let Err(e) = solve_all(l, model, &mut sh, &mut groups, lanes, true, singular) {
             fail_all(lanes, &mut groups, e);
             return steps;
+        }
+        if let Some((g, i)) = planted(steps + 1, testing::Planted::NonFinite) {
+            groups[g].a[0][i] = f64::NAN;
         }
         let (bh2, gh) = (l.splat(beta * h * h), l.splat(gamma * h));
         steps += 1;
@@ -411,6 +426,7 @@ pub(super) fn solve_all<L: Lanes>(
     predicted: bool,
     singular: SolveError,
 ) -> Result<(), SolveError> {
+    let poison = sh.poison.take();
     let (cc, ck) = sh.k.fac[sh.k.cur]
         .coeffs
         .expect("coefficients set before solve");
@@ -423,13 +439,16 @@ pub(super) fn solve_all<L: Lanes>(
     }
     sh.k.coupling_rows(model, &sh.kin, cc, ck);
     sh.k.capacitance(&sh.kin).map_err(|_| singular.clone())?;
-    for g in groups.iter_mut() {
+    for (gi, g) in groups.iter_mut().enumerate() {
         if !g.alive.iter().any(|&a| a) {
             continue;
         }
         rhs(l, model, sh, g, predicted);
         eliminate_vehicles(l, model, sh, g);
         reduce_bridge_rhs(l, model, sh, g);
+        if let Some((_, i)) = poison.filter(|p| p.0 == gi) {
+            g.y[0][i] = f64::NAN; // a planted failure (the batch's tests)
+        }
         let failed = woodbury(l, sh, g);
         for (i, bad) in failed.into_iter().enumerate() {
             if bad && g.alive[i] {
