@@ -1431,3 +1431,79 @@ fn batches_hold_one_family_and_shards_take_whole_batches() {
         assert!(batch.iter().all(|j| shards[holder].contains(j)));
     }
 }
+
+#[test]
+fn force_outputs_and_running_safety_reach_the_statistics() {
+    // the metrics of nested summary parts: each point's statistics equal the records' value
+    // (one job a point), and a point without them reads null, not a number of another passage
+    let tmp = tempfile::tempdir().unwrap();
+    let study = json!({
+        "name": "nested metrics", "seed": 1,
+        "base": {"bridge": {"span_m": 15.0, "modes": 4}, "vehicle": {"train": "HSLM-A1"}},
+        "grid": [
+            {"path": "speed_m_s", "values": [70.0, 90.0]},
+            {"path": "solver.force_outputs", "values": [true, false]}
+        ]
+    });
+    let out = tmp.path().join("forces");
+    run_study(tmp.path(), "forces.json", &study, &out).success();
+    let summary: Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let recs = records_by_key(&out.join("jobs.jsonl"));
+    let mut seen = 0;
+    for p in summary["points"].as_array().unwrap() {
+        let st = &p["stats"];
+        let rec = recs.values().find(|r| r["params"] == p["params"]).unwrap();
+        let forces = rec["summary"]["forces"].as_array();
+        match forces {
+            Some(f) => {
+                seen += 1;
+                let of = |id: &str| {
+                    f.iter().find(|x| x["id"] == id).unwrap()["max"]
+                        .as_f64()
+                        .unwrap()
+                };
+                assert_eq!(
+                    st["max_span_bending_moment_n_m"]["mean"].as_f64().unwrap(),
+                    of("bending_moment_span1")
+                );
+                let reaction = of("reaction_support1").max(of("reaction_support2"));
+                assert_eq!(st["max_reaction_n"]["mean"].as_f64().unwrap(), reaction);
+                assert!(st["max_shear_n"]["mean"].as_f64().unwrap() > 0.0);
+                // one span: no inner support
+                assert!(st["min_support_bending_moment_n_m"]["mean"].is_null());
+            }
+            None => assert!(st["max_span_bending_moment_n_m"]["mean"].is_null(), "{p}"),
+        }
+        assert!(st["max_wheel_unloading_ratio"]["mean"].is_null());
+    }
+    assert_eq!(seen, 2);
+    // a contact law: the running safety's numbers
+    let study = json!({
+        "name": "running safety", "seed": 1,
+        "base": {"speed_m_s": 60.0, "bridge": {"span_m": 15.0, "modes": 4},
+                 "vehicle": {"model": "sprung_mass"},
+                 "track": {"defects": {"depth_m": 0.004, "length_m": 1.0, "first_m": 6.0, "count": 1}}},
+        "grid": [{"path": "contact.model", "values": ["rigid", "hertz"]}]
+    });
+    let out = tmp.path().join("contact");
+    run_study(tmp.path(), "contact.json", &study, &out).success();
+    let summary: Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let recs = records_by_key(&out.join("jobs.jsonl"));
+    let mut with_law = 0;
+    for p in summary["points"].as_array().unwrap() {
+        let st = &p["stats"]["max_wheel_unloading_ratio"]["mean"];
+        let rec = recs.values().find(|r| r["params"] == p["params"]).unwrap();
+        match rec["summary"]["running_safety"].as_object() {
+            Some(rs) => {
+                with_law += 1;
+                let want = rs["max_wheel_unloading_ratio"].as_f64().unwrap();
+                assert!(want > 0.0);
+                assert_eq!(st.as_f64().unwrap(), want);
+            }
+            None => assert!(st.is_null(), "{p}"),
+        }
+    }
+    assert_eq!(with_law, 1, "the Hertz point has its running safety");
+}

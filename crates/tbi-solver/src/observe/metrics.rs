@@ -50,6 +50,21 @@ pub struct Metric {
     pub place: Option<fn(&Summary) -> String>,
     /// Limits drawn on its plots.
     pub limits: &'static [Limit],
+    /// Where the value is in the serialised [`Summary`] when it is not the top-level field of
+    /// the metric's name: a JSON pointer to a nested field (absent parts read NaN), or
+    /// `Derived` for a value computed from several entries (the force outputs' extremes).
+    pub source: Source,
+}
+
+/// Where a metric's value is in a [`Summary`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// The top-level field of the metric's name.
+    Field,
+    /// A nested field (JSON pointer into the serialised summary).
+    Nested(&'static str),
+    /// Computed from several entries (documented at the metric).
+    Derived,
 }
 
 impl Metric {
@@ -98,6 +113,7 @@ pub const METRICS: &[Metric] = &[
         }),
         place: Some(|s| midspan_of(s, s.span_of_max_daf)),
         limits: &[],
+        source: Source::Field,
     },
     Metric {
         name: "max_midspan_deflection_m",
@@ -114,6 +130,7 @@ pub const METRICS: &[Metric] = &[
         time: Some(|s| s.time_of_max_deflection_s),
         place: Some(|s| midspan_of(s, s.span_of_max_midspan_deflection)),
         limits: &[],
+        source: Source::Field,
     },
     Metric {
         name: "max_midspan_accel_m_s2",
@@ -130,6 +147,7 @@ pub const METRICS: &[Metric] = &[
         time: Some(|s| s.time_of_max_midspan_accel_s),
         place: Some(|s| midspan_of(s, 0)),
         limits: &[],
+        source: Source::Field,
     },
     Metric {
         name: "max_deck_accel_m_s2",
@@ -146,6 +164,7 @@ pub const METRICS: &[Metric] = &[
         time: None,
         place: None,
         limits: &[],
+        source: Source::Field,
     },
     Metric {
         name: "max_deck_accel_en1990_m_s2",
@@ -182,6 +201,7 @@ pub const METRICS: &[Metric] = &[
                 source: EN1990_DECK,
             },
         ],
+        source: Source::Field,
     },
     Metric {
         name: "max_end_rotation_rad",
@@ -198,6 +218,7 @@ pub const METRICS: &[Metric] = &[
         time: None,
         place: None,
         limits: &[],
+        source: Source::Field,
     },
     Metric {
         name: "max_car_body_accel_m_s2",
@@ -238,6 +259,7 @@ pub const METRICS: &[Metric] = &[
                 source: EN1990,
             },
         ],
+        source: Source::Field,
     },
     Metric {
         name: "max_car_body_pitch_accel_rad_s2",
@@ -254,6 +276,7 @@ pub const METRICS: &[Metric] = &[
         time: None,
         place: None,
         limits: &[],
+        source: Source::Field,
     },
     Metric {
         name: "max_car_body_accel_whole_run_m_s2",
@@ -270,6 +293,7 @@ pub const METRICS: &[Metric] = &[
         time: None,
         place: None,
         limits: &[],
+        source: Source::Field,
     },
     Metric {
         name: "car_body_accel_rms_m_s2",
@@ -286,6 +310,7 @@ pub const METRICS: &[Metric] = &[
         time: None,
         place: None,
         limits: &[],
+        source: Source::Field,
     },
     Metric {
         name: "sperling_wz",
@@ -318,6 +343,7 @@ pub const METRICS: &[Metric] = &[
                 source: SPERLING,
             },
         ],
+        source: Source::Field,
     },
     Metric {
         name: "iso2631_wk_rms_m_s2",
@@ -345,6 +371,7 @@ pub const METRICS: &[Metric] = &[
                 source: ISO2631,
             },
         ],
+        source: Source::Field,
     },
     Metric {
         name: "min_contact_force_n",
@@ -361,6 +388,7 @@ pub const METRICS: &[Metric] = &[
         time: Some(|s| s.time_of_min_contact_force_s),
         place: Some(|s| format!("wheel {}", s.wheel_of_min_contact_force)),
         limits: &[],
+        source: Source::Field,
     },
     Metric {
         name: "max_contact_force_n",
@@ -377,6 +405,7 @@ pub const METRICS: &[Metric] = &[
         time: None,
         place: None,
         limits: &[],
+        source: Source::Field,
     },
     Metric {
         name: "contact_loss",
@@ -393,8 +422,154 @@ pub const METRICS: &[Metric] = &[
         time: None,
         place: None,
         limits: &[],
+        source: Source::Field,
+    },
+    Metric {
+        name: "max_wheel_unloading_ratio",
+        title: "Max wheel unloading ratio ΔQ/Q₀ (contact law; 1: a wheel left the rail)",
+        short: "ΔQ/Q₀",
+        unit: "-",
+        display_unit: "-",
+        display_scale: 1.0,
+        get: |s| {
+            s.running_safety
+                .as_ref()
+                .map_or(f64::NAN, |r| r.max_wheel_unloading_ratio)
+        },
+        plotted: false,
+        tabulated: false,
+        critical_speed_lines: false,
+        worst_is_min: false,
+        time: None,
+        place: None,
+        limits: &[],
+        source: Source::Nested("/running_safety/max_wheel_unloading_ratio"),
+    },
+    Metric {
+        name: "total_contact_loss_s",
+        title: "Time off the rail, summed over the wheels (contact law)",
+        short: "time off the rail",
+        unit: "s",
+        display_unit: "ms",
+        display_scale: 1e3,
+        get: |s| {
+            s.running_safety
+                .as_ref()
+                .map_or(f64::NAN, |r| r.total_contact_loss_s)
+        },
+        plotted: false,
+        tabulated: false,
+        critical_speed_lines: false,
+        worst_is_min: false,
+        time: None,
+        place: None,
+        limits: &[],
+        source: Source::Nested("/running_safety/total_contact_loss_s"),
+    },
+    Metric {
+        name: "max_span_bending_moment_n_m",
+        title: "Max dynamic mid-span bending moment (any span; force outputs)",
+        short: "M mid-span",
+        unit: "N·m",
+        display_unit: "kN·m",
+        display_scale: 1e-3,
+        get: |s| force_extreme(s, "bending_moment_span", Side::Max).0,
+        plotted: false,
+        tabulated: false,
+        critical_speed_lines: true,
+        worst_is_min: false,
+        time: Some(|s| force_extreme(s, "bending_moment_span", Side::Max).1),
+        place: Some(|s| force_extreme(s, "bending_moment_span", Side::Max).2),
+        limits: &[],
+        source: Source::Derived,
+    },
+    Metric {
+        name: "min_support_bending_moment_n_m",
+        title: "Min dynamic bending moment over an inner support (continuous deck; force outputs)",
+        short: "M support",
+        unit: "N·m",
+        display_unit: "kN·m",
+        display_scale: 1e-3,
+        get: |s| force_extreme(s, "bending_moment_support", Side::Min).0,
+        plotted: false,
+        tabulated: false,
+        critical_speed_lines: true,
+        worst_is_min: true,
+        time: Some(|s| force_extreme(s, "bending_moment_support", Side::Min).1),
+        place: Some(|s| force_extreme(s, "bending_moment_support", Side::Min).2),
+        limits: &[],
+        source: Source::Derived,
+    },
+    Metric {
+        name: "max_shear_n",
+        title: "Max dynamic shear next to a support, either sign (force outputs)",
+        short: "|V|",
+        unit: "N",
+        display_unit: "kN",
+        display_scale: 1e-3,
+        get: |s| force_extreme(s, "shear_", Side::Abs).0,
+        plotted: false,
+        tabulated: false,
+        critical_speed_lines: true,
+        worst_is_min: false,
+        time: Some(|s| force_extreme(s, "shear_", Side::Abs).1),
+        place: Some(|s| force_extreme(s, "shear_", Side::Abs).2),
+        limits: &[],
+        source: Source::Derived,
+    },
+    Metric {
+        name: "max_reaction_n",
+        title: "Max dynamic support reaction (force outputs)",
+        short: "R",
+        unit: "N",
+        display_unit: "kN",
+        display_scale: 1e-3,
+        get: |s| force_extreme(s, "reaction_support", Side::Max).0,
+        plotted: false,
+        tabulated: false,
+        critical_speed_lines: true,
+        worst_is_min: false,
+        time: Some(|s| force_extreme(s, "reaction_support", Side::Max).1),
+        place: Some(|s| force_extreme(s, "reaction_support", Side::Max).2),
+        limits: &[],
+        source: Source::Derived,
     },
 ];
+
+/// Which extreme of the force outputs a metric takes.
+#[derive(Clone, Copy)]
+enum Side {
+    Max,
+    Min,
+    /// The larger magnitude of max and min (the value keeps its magnitude only).
+    Abs,
+}
+
+/// The extreme over the force outputs whose id starts with `prefix`: (value, time, id); NaN,
+/// NaN, "" when the summary has none (no `solver.force_outputs`, or no such output). Ties keep
+/// the first output in the summary's order.
+fn force_extreme(s: &Summary, prefix: &str, side: Side) -> (f64, f64, String) {
+    let mut best: Option<(f64, f64, &str)> = None;
+    for f in s.forces.iter().filter(|f| f.id.starts_with(prefix)) {
+        let (v, t) = match side {
+            Side::Max => (f.max, f.time_of_max_s),
+            Side::Min => (f.min, f.time_of_min_s),
+            Side::Abs if f.max.abs() >= f.min.abs() => (f.max.abs(), f.time_of_max_s),
+            Side::Abs => (f.min.abs(), f.time_of_min_s),
+        };
+        let better = match (best, side) {
+            (None, _) => true,
+            (Some((b, _, _)), Side::Min) => v < b,
+            (Some((b, _, _)), _) => v > b,
+        };
+        if better {
+            best = Some((v, t, &f.id));
+        }
+    }
+    best.map_or((f64::NAN, f64::NAN, String::new()), |(v, t, id)| {
+        (v, t, id.to_string())
+    })
+}
 
 /// The metric of a name.
 pub fn metric(name: &str) -> Option<&'static Metric> {
@@ -421,14 +596,31 @@ mod tests {
                 *f = serde_json::json!(true);
             }
         }
-        let s: Summary = serde_json::from_value(v).unwrap();
+        let mut s: Summary = serde_json::from_value(v).unwrap();
+        // the nested parts, their numbers all different too
+        s.running_safety = Some(crate::observe::response::RunningSafety {
+            max_wheel_unloading_ratio: x + 1.0,
+            longest_contact_loss_s: x + 2.0,
+            total_contact_loss_s: x + 3.0,
+            wheels_losing_contact: vec![1],
+        });
         let json = serde_json::to_value(&s).unwrap();
         let mut names = std::collections::HashSet::new();
         for m in METRICS {
             assert!(names.insert(m.name), "metric {} registered twice", m.name);
-            let field = json
-                .get(m.name)
-                .unwrap_or_else(|| panic!("metric {} is no Summary field", m.name));
+            let field = match m.source {
+                Source::Field => json.get(m.name),
+                Source::Nested(p) => {
+                    assert!(json.get(m.name).is_none(), "{}: also a field", m.name);
+                    json.pointer(p)
+                }
+                Source::Derived => {
+                    // computed from several entries: tested below; its name is no field
+                    assert!(json.get(m.name).is_none(), "{}: also a field", m.name);
+                    continue;
+                }
+            }
+            .unwrap_or_else(|| panic!("metric {} is no Summary field", m.name));
             let want = match field {
                 serde_json::Value::Bool(b) => f64::from(u8::from(*b)),
                 v => v.as_f64().expect("a number"),
@@ -444,5 +636,62 @@ mod tests {
         }
         assert_eq!(metric("daf").unwrap().name, "daf");
         assert!(metric("no_such_metric").is_none());
+        // without the nested part: NaN (not assessed), not a number of another passage
+        let plain = Summary::default();
+        for m in METRICS.iter().filter(|m| m.source != Source::Field) {
+            assert!((m.get)(&plain).is_nan(), "{}", m.name);
+        }
+    }
+
+    /// The force metrics: the extreme of the outputs of their kind, with its time and output,
+    /// on a summary written by hand (two spans of a continuous deck).
+    #[test]
+    fn force_metrics_take_the_extreme_of_their_outputs() {
+        use crate::observe::response::ForcePeak;
+        let peak = |id: &str, max: f64, min: f64| ForcePeak {
+            id: id.into(),
+            unit: "N".into(),
+            max,
+            time_of_max_s: max.abs() / 1e6,
+            min,
+            time_of_min_s: min.abs() / 1e6,
+            static_max: 1.0,
+            static_min: -1.0,
+        };
+        let s = Summary {
+            forces: vec![
+                peak("bending_moment_span1", 3.0e6, -0.1e6),
+                peak("bending_moment_span2", 3.5e6, -0.2e6),
+                peak("bending_moment_support2", 0.3e6, -4.0e6),
+                peak("shear_span1_left", 0.6e6, -0.1e6),
+                peak("shear_span1_right", 0.2e6, -0.9e6),
+                peak("shear_span2_left", 0.8e6, -0.3e6),
+                peak("reaction_support1", 0.7e6, 0.0),
+                peak("reaction_support2", 1.9e6, 0.1e6),
+                peak("reaction_support3", 0.7e6, 0.0),
+            ],
+            ..Default::default()
+        };
+        let read = |name: &str| {
+            let m = metric(name).unwrap();
+            ((m.get)(&s), (m.time.unwrap())(&s), (m.place.unwrap())(&s))
+        };
+        assert_eq!(
+            read("max_span_bending_moment_n_m"),
+            (3.5e6, 3.5, "bending_moment_span2".into())
+        );
+        assert_eq!(
+            read("min_support_bending_moment_n_m"),
+            (-4.0e6, 4.0, "bending_moment_support2".into())
+        );
+        // the larger magnitude of either sign: 0.9 MN of the right end of span 1
+        assert_eq!(
+            read("max_shear_n"),
+            (0.9e6, 0.9, "shear_span1_right".into())
+        );
+        assert_eq!(
+            read("max_reaction_n"),
+            (1.9e6, 1.9, "reaction_support2".into())
+        );
     }
 }
