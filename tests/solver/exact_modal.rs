@@ -573,10 +573,76 @@ fn moments_shears_and_reactions_converge_with_few_modes_to_the_influence_lines()
 }
 
 #[test]
-fn force_outputs_are_refused_where_newmark_runs() {
-    let mut c = span_case(60.0, "Shinkansen", 4, json!({"force_outputs": true}));
-    c["vehicle"] = json!({"train": "Shinkansen"});
-    let case: Case = serde_json::from_value(c).unwrap();
-    let e = case.resolve().unwrap_err().to_string();
-    assert!(e.contains("solver.force_outputs"), "{e}");
+fn newmark_force_outputs_agree_with_the_exact_solver_and_interaction_trains_have_them() {
+    // The same moving forces through both solvers: Newmark's force outputs come from the
+    // wheels' contact forces (here the static loads) at each step, the exact solver's from
+    // its modal load; a series and a continuous deck at 62 m/s
+    for continuity in ["simply_supported", "continuous"] {
+        let exact = run(
+            deck_case(
+                continuity,
+                json!({"method": "exact_modal", "force_outputs": true, "dt_s": 2e-5}),
+            ),
+            false,
+        )
+        .summary;
+        let newmark = run(
+            deck_case(
+                continuity,
+                json!({"method": "newmark", "force_outputs": true, "dt_s": 2e-5}),
+            ),
+            false,
+        )
+        .summary;
+        assert_eq!(exact.forces.len(), newmark.forces.len());
+        let mut worst = 0.0f64;
+        for (e, n) in exact.forces.iter().zip(&newmark.forces) {
+            assert_eq!(e.id, n.id);
+            let scale = e.max.abs().max(e.min.abs());
+            let d = (e.max - n.max).abs().max((e.min - n.min).abs()) / scale;
+            // the static extremes: the same influence lines at the same instants, but for the
+            // instant an axle enters, which Newmark observes (an event) and the exact solver
+            // one step later: a shear's influence line jumps there, by up to v·Δt/L = 8.3e-5
+            // per axle
+            let ds = (e.static_max - n.static_max)
+                .abs()
+                .max((e.static_min - n.static_min).abs())
+                / scale;
+            println!("{continuity}, {}: dynamic {d:.2e}, static {ds:.2e}", e.id);
+            worst = worst.max(d);
+            assert!(ds < 5e-4, "{}: static {ds:e}", e.id);
+        }
+        // measured: within 1.4e-5 of each output's peak (Newmark's error at Δt = 2e-5 s),
+        // except the shear and reaction at the first support, 4.4e-4 (series) and 3.1e-4
+        // (continuous), where the entry instant above is missed by the exact solver
+        assert!(worst < 2e-3, "{continuity}: {worst:e}");
+    }
+    // an interaction train crawling (2 m/s): its wheels press with their static loads, the
+    // moments, shears and reactions are the influence-line values of the static axle loads
+    let crawl = run(
+        json!({
+            "speed_m_s": 2.0,
+            "bridge": {"span_m": SPAN, "first_frequency_hz": F1_HZ, "mass_per_length_kg_m": MASS,
+                       "damping_ratio": ZETA, "modes": 4},
+            "vehicle": {"model": "sprung_mass", "mass_kg": 40000.0, "unsprung_mass_kg": 2000.0},
+            "solver": {"force_outputs": true},
+        }),
+        false,
+    )
+    .summary;
+    let p = crawl.static_axle_loads_n[0];
+    for (id, exact) in [
+        ("bending_moment_span1", p * SPAN / 4.0),
+        ("shear_span1_left", p),
+        ("reaction_support1", p),
+    ] {
+        let f = force(&crawl, id);
+        let (ed, es) = (rel(f.max, exact), rel(f.static_max, exact));
+        println!("sprung mass at 2 m/s, {id}: dynamic {ed:.2e}, static {es:.2e}");
+        // measured: static exact (0), dynamic 3.9e-4 for the moment (the crawl's own
+        // dynamics and the sprung mass's bounce on the deflecting deck), 0 for the shear and
+        // reaction (their peak is the entry instant, before any dynamics)
+        assert!(es < 1e-12, "{id}: static {es:e}");
+        assert!(ed < 4e-3, "{id}: dynamic {ed:e}");
+    }
 }

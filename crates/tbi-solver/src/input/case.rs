@@ -632,7 +632,8 @@ pub struct SolverSpec {
     pub static_correction: Option<bool>,
     /// Also report the dynamic bending moments at mid-span, the shears next to the supports,
     /// the support reactions and (continuous decks) the support moments, each with its static
-    /// value under the same train (`summary.forces`). Exact modal solver only. Default false.
+    /// value under the same train (`summary.forces`): from the modal load of the moving forces
+    /// (exact modal solver) or the wheels' contact forces (Newmark). Default false.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub force_outputs: Option<bool>,
 }

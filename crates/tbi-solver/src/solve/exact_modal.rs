@@ -41,6 +41,7 @@ use crate::model::kinematics::Kinematics;
 use crate::model::statics::InfluenceLines;
 use crate::model::track::{inside, Side};
 use crate::model::Model;
+use crate::observe::response::forces::ForceObs;
 use crate::observe::response::Recorder;
 use crate::solve::newmark::Schedule;
 
@@ -112,128 +113,6 @@ struct Correction {
     forces: Option<ForceObs>,
 }
 
-/// 5-point Gauss–Legendre on \[0, 1\]: (abscissa, weight).
-const GAUSS5: [(f64, f64); 5] = [
-    (0.046_910_077_030_668, 0.118_463_442_528_095),
-    (0.230_765_344_947_158, 0.239_314_335_249_683),
-    (0.5, 0.284_444_444_444_444),
-    (0.769_234_655_052_842, 0.239_314_335_249_683),
-    (0.953_089_922_969_332, 0.118_463_442_528_095),
-];
-
-/// The force outputs of a passage: bending moments at mid-span and over the inner supports of
-/// a continuous deck, shears next to the supports, reactions.
-///
-/// Mode j's contribution to output i is the output of the displacement field φ_j, which for
-/// an eigenmode is the static response to the distributed load m ω_j² φ_j: by reciprocity
-/// r_ij = ω_j² ∫ m(x) φ_j(x) η_i(x) dx, η_i the output's exact influence line (integrated
-/// piece by piece, 5-point Gauss on 16 cells per piece). The output is then the exact static
-/// value of the axles on the bridge plus the kept modes' dynamic part,
-/// y_i = Σ_k P_k η_i(x_k) + Σ_j r_ij (q_j − F_j/(M_j ω_j²)) (mode acceleration), or the plain
-/// modal sum Σ_j r_ij q_j without `solver.static_correction`.
-struct ForceObs {
-    /// The modes' dynamic part q_j − F_j/(M_j ω_j²) of the instant (scratch).
-    dynamic: Vec<f64>,
-    lines: InfluenceLines,
-    rows: Vec<Vec<f64>>,
-    exact: Vec<f64>,
-    correct: bool,
-    peaks: Vec<crate::observe::response::ForcePeak>,
-}
-
-impl ForceObs {
-    fn new(model: &Model) -> ForceObs {
-        let br = &model.bridge;
-        let n = model.modes();
-        let outputs: Vec<_> = crate::model::statics::quantities(br)
-            .into_iter()
-            .filter(|q| {
-                use crate::model::statics::StaticOutput as O;
-                !matches!(
-                    q.output,
-                    O::Deflection { .. } | O::LeftRotation { .. } | O::RightRotation { .. }
-                )
-            })
-            .collect();
-        let outs: Vec<_> = outputs.iter().map(|q| q.output).collect();
-        let lines = InfluenceLines::new(br, &outs);
-        let mut phi = vec![0.0; n];
-        let mut rows = vec![vec![0.0; n]; outs.len()];
-        for (i, row) in rows.iter_mut().enumerate() {
-            for (x0, x1, c) in lines.pieces(i) {
-                let cells = 16;
-                let h = (x1 - x0) / cells as f64;
-                for cell in 0..cells {
-                    for (t, g) in GAUSS5 {
-                        let xi = (cell as f64 + t) * h;
-                        let x = x0 + xi;
-                        let eta = c[0] + xi * (c[1] + xi * (c[2] + xi * c[3]));
-                        let m = br.spans[br.span_at(x)].mass_per_length_kg_m;
-                        br.shapes(x, &mut phi);
-                        for (r, p) in row.iter_mut().zip(&phi) {
-                            *r += g * h * m * eta * p;
-                        }
-                    }
-                }
-            }
-            for (r, w) in row.iter_mut().zip(&br.omega) {
-                *r *= w * w;
-            }
-        }
-        let peaks = outputs
-            .iter()
-            .map(|q| crate::observe::response::ForcePeak {
-                id: q.id.clone(),
-                unit: q.unit.to_string(),
-                max: f64::NEG_INFINITY,
-                min: f64::INFINITY,
-                static_max: f64::NEG_INFINITY,
-                static_min: f64::INFINITY,
-                ..Default::default()
-            })
-            .collect();
-        ForceObs {
-            dynamic: vec![0.0; n],
-            exact: vec![0.0; outs.len()],
-            lines,
-            rows,
-            correct: model.solver.static_correction,
-            peaks,
-        }
-    }
-
-    /// Observe (q, F) at reported time t with the `loads` on the bridge.
-    fn observe(&mut self, model: &Model, t: f64, q: &[f64], fe: &[f64], loads: &[(f64, f64)]) {
-        let br = &model.bridge;
-        self.lines.eval(loads, &mut self.exact);
-        // the mode-acceleration form's modal part, or the plain modal coordinates
-        for (j, d) in self.dynamic.iter_mut().enumerate() {
-            *d = if self.correct {
-                q[j] - fe[j] / (br.modal_mass_kg[j] * br.omega[j] * br.omega[j])
-            } else {
-                q[j]
-            };
-        }
-        for ((p, row), &exact) in self.peaks.iter_mut().zip(&self.rows).zip(&self.exact) {
-            let static_part = if self.correct { exact } else { 0.0 };
-            let y = static_part
-                + row
-                    .iter()
-                    .zip(&self.dynamic)
-                    .map(|(r, d)| r * d)
-                    .sum::<f64>();
-            if y > p.max {
-                (p.max, p.time_of_max_s) = (y, t);
-            }
-            if y < p.min {
-                (p.min, p.time_of_min_s) = (y, t);
-            }
-            p.static_max = p.static_max.max(exact);
-            p.static_min = p.static_min.min(exact);
-        }
-    }
-}
-
 impl Correction {
     fn new(model: &Model, rec: &mut Recorder) -> Correction {
         let br = &model.bridge;
@@ -268,7 +147,7 @@ impl Correction {
     /// Hand the force peaks to the recorder's summary.
     fn finish(self, rec: &mut Recorder) {
         if let Some(f) = self.forces {
-            rec.summary.forces = f.peaks;
+            rec.summary.forces = f.into_peaks();
         }
     }
 
@@ -287,7 +166,7 @@ impl Correction {
         nominal: bool,
     ) -> Result<(), SolveError> {
         if let Some(f) = &mut self.forces {
-            f.observe(model, t - model.t_shift_s, q, fe, loads);
+            f.observe(model, t - model.t_shift_s, q, fe, loads, loads);
         }
         let Some(lines) = &self.lines else {
             return rec.observe(model, t, q, qdd, &self.contact, nominal);

@@ -505,10 +505,10 @@ pub(crate) fn verify(
             ));
         }
     }
-    // moments, shears and reactions (the moving-force trains: the exact modal solver's force
-    // outputs): φ'dyn like for like and the design value max[dynamic + λφ'' static of the
-    // same train, Φ × (LM71 "+" SW/0)] on the side of the governing static effect
-    let some_interaction = setup.trains.iter().any(|t| !t.moving_forces);
+    // moments, shears and reactions (every train: the exact modal solver's force outputs for
+    // moving forces, the coupled passage's from the wheels' contact forces for interaction
+    // trains): φ'dyn like for like and the design value max[dynamic + λφ'' static of the same
+    // train, Φ × (LM71 "+" SW/0)] on the side of the governing static effect
     for row in st
         .statics
         .rows
@@ -539,8 +539,9 @@ pub(crate) fn verify(
                 f.time_of_min_s
             }
         };
-        let trains_note = if some_interaction {
-            " (moving-force trains)"
+        // (a job without the output: a train the force outputs could not be given to)
+        let trains_note = if with.len() < ok.len() {
+            " (the trains with force outputs)"
         } else {
             ""
         };

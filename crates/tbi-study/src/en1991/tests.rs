@@ -100,8 +100,9 @@ fn speeds_damping_and_trains_follow_the_clauses() {
     let z = of("bridge.damping_ratio");
     assert_eq!(z[0].as_f64().unwrap(), 0.010 + dz);
     assert_eq!(z[10].as_f64().unwrap(), 0.010);
+    // moments, shears and reactions for every train, moving forces and interaction alike
     let f = of("solver.force_outputs");
-    assert_eq!((&f[0], &f[10]), (&json!(true), &json!(false)));
+    assert_eq!((&f[0], &f[10]), (&json!(true), &json!(true)));
 }
 
 /// Mass bounds keep EI: a bridge given by f₁ is rewritten with its EI at the nominal mass,

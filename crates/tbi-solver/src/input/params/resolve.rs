@@ -1298,10 +1298,7 @@ fn resolve_integrator(s: &SolverSpec, vehicle: &VehicleParams) -> Result<Integra
             Integrator::ExactModal
         }
     };
-    for (name, given) in [
-        ("static_correction", s.static_correction.is_some()),
-        ("force_outputs", s.force_outputs == Some(true)),
-    ] {
+    for (name, given) in [("static_correction", s.static_correction.is_some())] {
         if integrator == Integrator::Newmark && given {
             return Err(ParamError::invalid(
                 &format!("solver.{name}"),

@@ -19,6 +19,7 @@
 //! the same peak updates on four lanes (the batched integration). The two observers sit side
 //! by side and each names the other.
 
+pub(crate) mod forces;
 pub mod peaks;
 pub mod recorder;
 pub mod summary;

@@ -155,6 +155,9 @@ pub struct Recorder {
     /// hands their totals back before `finish`.
     pub(crate) external_meters: bool,
     pub summary: Summary,
+    /// The moments, shears and reactions of a coupled passage (`solver.force_outputs`; the
+    /// exact modal solver keeps its own).
+    forces: Option<crate::observe::response::forces::ForceObs>,
 }
 
 impl Recorder {
@@ -335,6 +338,9 @@ impl Recorder {
             has_cars,
             history,
             fail_on_contact_loss: model.solver.fail_on_contact_loss,
+            forces: (model.solver.force_outputs
+                && model.solver.integrator == crate::input::params::Integrator::Newmark)
+                .then(|| crate::observe::response::forces::ForceObs::new(model)),
             contact_n: vec![0.0; model.train.wheels.len()],
             summary,
         };
@@ -404,6 +410,9 @@ impl Recorder {
         corr: &[f64],
     ) -> Result<(), SolveError> {
         let n = self.n;
+        if let Some(f) = &mut self.forces {
+            f.observe_wheels(model, t_sim, &u[..n], contact);
+        }
         let mut proj = std::mem::take(&mut self.proj);
         self.project(lanes, &u[..n], &a[..n], &mut proj);
         if !corr.is_empty() {
@@ -860,6 +869,9 @@ impl Recorder {
         static_max: &[f64],
         steps: usize,
     ) -> (Summary, Option<History>) {
+        if let Some(f) = self.forces.take() {
+            self.summary.forces = f.into_peaks();
+        }
         let s = &mut self.summary;
         let ratio = |d: f64, st: f64| if st != 0.0 { d / st } else { f64::NAN };
         if self.spans.is_empty() {

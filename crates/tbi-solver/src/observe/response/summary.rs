@@ -176,7 +176,7 @@ pub struct Summary {
     pub span_of_max_deck_accel_en1990: usize,
     /// max |rotation| at any support of any span \[rad\] (EN 1990 A2.4.4.3.2).
     pub max_end_rotation_rad: f64,
-    /// Moments, shears and reactions (`solver.force_outputs`, exact modal solver only).
+    /// Moments, shears and reactions (`solver.force_outputs`).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub forces: Vec<ForcePeak>,
     /// Running safety with a contact law (`contact.model` linear or Hertz; absent with rigid

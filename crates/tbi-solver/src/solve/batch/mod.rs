@@ -281,9 +281,11 @@ fn simulate_batch_hooked(
     let keep = |i: usize| history.get(i).copied().unwrap_or(false);
     if shared.solver.integrator == Integrator::ExactModal
         || shared.contact != crate::input::params::ContactParams::Rigid
+        || shared.solver.force_outputs
     {
         // moving forces: no rail enters, and each passage is cheap alone; a contact law: the
-        // wheels are degrees of freedom, which the lanes do not carry
+        // wheels are degrees of freedom, which the lanes do not carry; force outputs: the
+        // one-job recorder computes them from each job's contact forces
         let options = |i| crate::solve::Options {
             history: keep(i),
             ..Default::default()
