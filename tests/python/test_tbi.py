@@ -143,8 +143,11 @@ def test_ctrl_c_keeps_the_finished_jobs_and_resumes(tmp_path, batch):
     study = tmp_path / "big.json"
     study.write_text(json.dumps(big))
     out = tmp_path / "out"
+    # the child restores Python's SIGINT handler: started from a background shell it would
+    # inherit SIGINT ignored (and never see the interrupt)
     script = (
-        "import sys, tbi\n"
+        "import signal, sys, tbi\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "try:\n"
         f"    tbi.run({str(study)!r}, {str(out)!r}, threads=2, progress=False, batch={batch})\n"
         "except KeyboardInterrupt:\n"
