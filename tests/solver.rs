@@ -19,7 +19,7 @@ mod exact_modal;
 mod load_models;
 #[path = "solver/multispan.rs"]
 mod multispan;
-#[path = "solver/physics.rs"]
+#[path = "solver/physics/mod.rs"]
 mod physics;
 #[path = "solver/signature.rs"]
 mod signature;

@@ -2,7 +2,7 @@
 //! roughness integrated in lock-step. A job's result does not depend on its batch: the same
 //! bits whatever the batch size, the companions and the lane a job lands in. Against the
 //! unbatched solver (`simulate_with`, itself verified against closed forms and the dense
-//! assembly in `tests/solver/physics.rs` and `tests/solver/multispan.rs`): a job without random roughness
+//! assembly in `tests/solver/physics/` and `tests/solver/multispan.rs`): a job without random roughness
 //! is the batch's base passage, the unbatched bits exactly; a rough job is the base passage
 //! plus √A times the response to its unit profile (the system is linear in the rail), equal to
 //! the unbatched result within rounding — on cars, moving forces, articulated sets, bridges

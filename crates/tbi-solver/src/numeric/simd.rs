@@ -7,7 +7,7 @@
 //! three times: AVX (one 256-bit register, chosen at run time), SSE2 (two 128-bit registers,
 //! the x86-64 baseline) and plain arrays (other targets). All three do the same IEEE
 //! operations lane by lane (no fused multiply-add, horizontal sums in one fixed order), so
-//! the results are bit-identical whichever runs; `tests/solver/physics.rs` checks that.
+//! the results are bit-identical whichever runs; `tests/solver/physics/structured.rs` checks that.
 //!
 //! A [`Lanes`] value is a token: [`Avx`] can only be obtained from [`Avx::detect`], on a CPU
 //! that has AVX, which is what makes its safe methods sound.
