@@ -646,3 +646,73 @@ fn newmark_force_outputs_agree_with_the_exact_solver_and_interaction_trains_have
         assert!(ed < 4e-3, "{id}: dynamic {ed:e}");
     }
 }
+
+#[test]
+fn moments_and_shears_at_given_sections_follow_their_influence_lines() {
+    // one 200 kN force crawling (2 m/s) over a simply supported span and over two continuous
+    // spans, sections given: the moment at x peaks at P x (L − x)/L (the force at x) and the
+    // shear just right of x ranges over −P x/L … P (L − x)/L; written here in closed form for the
+    // span, and for the continuous deck against the mid-span output at the same place
+    let p = 200e3;
+    let crawl = |spans: Value, continuity: &str, sections: Value| {
+        run(
+            json!({
+                "speed_m_s": 2.0,
+                "bridge": {"spans_m": spans, "continuity": continuity, "sections_m": sections,
+                           "youngs_modulus_pa": 2.4317e10, "second_moment_m4": 1.0,
+                           "mass_per_length_kg_m": MASS, "damping_ratio": ZETA, "modes": 4},
+                "vehicle": {"model": "moving_force", "axles_m": [0.0], "force_n": p},
+                "solver": {"method": "exact_modal", "force_outputs": true, "dt_s": 1e-3},
+            }),
+            false,
+        )
+        .summary
+    };
+    let l = SPAN;
+    let xs = [0.25 * l, 0.6 * l];
+    let s = crawl(json!([l]), "simply_supported", json!(xs));
+    for (i, &x) in xs.iter().enumerate() {
+        let m = force(&s, &format!("bending_moment_section{}", i + 1));
+        let v = force(&s, &format!("shear_section{}", i + 1));
+        let (m_exact, v_hi, v_lo) = (p * x * (l - x) / l, p * (l - x) / l, -p * x / l);
+        println!(
+            "section at {x} m: M static {:.1e}, dynamic {:.1e}; V static {:.1e} / {:.1e}",
+            rel(m.static_max, m_exact),
+            rel(m.max, m_exact),
+            rel(v.static_max, v_hi),
+            rel(v.static_min, v_lo)
+        );
+        // measured: the static moment 2.5e-14 / 4.5e-14 (the force passes the node), the
+        // shear's upper extreme 1.3e-4 / 2.5e-4 (sampled 2 mm after the jump at x: 2 mm over
+        // L − x), its lower 7.5e-14, the dynamic moment 1.2e-4 / 1.6e-4 (the crawl's own
+        // dynamics, as at mid-span)
+        assert!(rel(m.static_max, m_exact) < 1e-12, "{}", m.static_max);
+        assert!(rel(v.static_max, v_hi) < 5e-4 && rel(v.static_min, v_lo) < 5e-4);
+        assert!(rel(m.max, m_exact) < 2e-3, "{}", m.max);
+    }
+    // a section at mid-span of a continuous deck's second span: the same line as the mid-span
+    // output (another mesh, the same beam)
+    let s = crawl(json!([l, l]), "continuous", json!([1.5 * l]));
+    let (a, b) = (
+        force(&s, "bending_moment_section1"),
+        force(&s, "bending_moment_span2"),
+    );
+    println!(
+        "continuous: section vs mid-span moment {:.1e}",
+        rel(a.max, b.max)
+    );
+    // measured 0 (the same node, the same load steps)
+    assert!(rel(a.max, b.max) < 1e-12 && rel(a.static_min, b.static_min) < 1e-12);
+    // sections that are not inside a span are refused, naming the entry
+    for (bad, says) in [
+        (json!([0.0]), "sections_m[0]"),
+        (json!([l, 5.0]), "sections_m[0]"),
+        (json!([5.0, 5.0]), "sections_m[1]"),
+    ] {
+        let c: Case =
+            serde_json::from_value(json!({"bridge": {"spans_m": [l, l], "sections_m": bad}}))
+                .unwrap();
+        let e = c.resolve().unwrap_err().to_string();
+        assert!(e.contains(says), "{e}");
+    }
+}

@@ -534,7 +534,8 @@ fn en1991_gives_the_case_contact_law_to_the_interaction_trains_only() {
         dir.path(),
         "c.json",
         &json!({"bridge": {"span_m": 15.0, "first_frequency_hz": 7.0,
-            "mass_per_length_kg_m": 12000.0, "modes": 4}, "contact": {"model": "hertz"}}),
+            "mass_per_length_kg_m": 12000.0, "modes": 4, "sections_m": [4.0]},
+            "contact": {"model": "hertz"}}),
     );
     let out = dir.path().join("out");
     let a = tbi()
@@ -572,5 +573,73 @@ fn en1991_gives_the_case_contact_law_to_the_interaction_trains_only() {
             }
         );
         assert_eq!(r["summary"].get("running_safety").is_some(), interaction);
+        // every train has the section's moment: its static extreme is the influence line
+        // η(a) = a (L − x)/L (a ≤ x), x (L − a)/L (a ≥ x) under the train's static axle loads,
+        // here maximised over the train's positions every 1 mm
+        let f = r["summary"]["forces"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["id"] == json!("bending_moment_section1"))
+            .unwrap_or_else(|| panic!("no section moment: {}", r["params"]))
+            .clone();
+        let num = |v: &Value| v.as_f64().unwrap();
+        let (l, x) = (15.0, 4.0);
+        let eta = |a: f64| {
+            if !(0.0..=l).contains(&a) {
+                0.0
+            } else if a <= x {
+                a * (l - x) / l
+            } else {
+                x * (l - a) / l
+            }
+        };
+        let axles: Vec<f64> = r["summary"]["axle_positions_m"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(num)
+            .collect();
+        let loads: Vec<f64> = r["summary"]["static_axle_loads_n"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(num)
+            .collect();
+        let reach = axles.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+        let mut best = 0.0f64;
+        for i in 0..=((l + reach) * 1000.0) as usize {
+            let front = i as f64 * 1e-3;
+            let m: f64 = axles
+                .iter()
+                .zip(&loads)
+                .map(|(a, p)| p * eta(front - a.abs()))
+                .sum();
+            best = best.max(m);
+        }
+        // measured: up to 4.2e-4 (HSLM at the top speeds: the exact solver takes the extremes
+        // at its samples, and the line's kink at x falls between two), 8.4e-5 for the Shinkansen
+        // (Newmark's steps), 4e-16 where a sample meets the kink
+        let got = num(&f["static_max"]);
+        assert!(
+            (got - best).abs() <= 2e-3 * best,
+            "{}: {got} vs {best}",
+            r["params"]
+        );
+        assert!(num(&f["max"]) > 0.0);
+    }
+    for id in [
+        "phi_dyn_bending_moment_section1",
+        "design_bending_moment_section1",
+        "design_shear_section1",
+    ] {
+        assert!(
+            sheet["checks"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|c| c["id"] == json!(id)),
+            "{id} among the checks"
+        );
     }
 }

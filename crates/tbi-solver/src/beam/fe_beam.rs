@@ -59,6 +59,44 @@ impl BeamFe {
     /// Assemble `spans` with `elements_per_span` equal elements each.
     pub fn new(spans: &[Span], continuity: Continuity, elements_per_span: usize) -> BeamFe {
         assert!(!spans.is_empty() && elements_per_span > 0);
+        // each element's length and right end (local), the last at the span's end exactly
+        let cuts: Vec<Vec<(f64, f64)>> = spans
+            .iter()
+            .map(|span| {
+                let h = span.length_m / elements_per_span as f64;
+                (0..elements_per_span)
+                    .map(|e| (h, (e + 1) as f64 * h))
+                    .collect()
+            })
+            .collect();
+        BeamFe::assemble(spans, continuity, &cuts)
+    }
+
+    /// Assemble `spans` with nodes at the supports and at the interior points `cuts[s]` of
+    /// span s (local x, ascending, strictly inside): elements between consecutive nodes.
+    pub fn with_cuts(spans: &[Span], continuity: Continuity, cuts: &[Vec<f64>]) -> BeamFe {
+        assert!(!spans.is_empty() && cuts.len() == spans.len());
+        let cuts: Vec<Vec<(f64, f64)>> = spans
+            .iter()
+            .zip(cuts)
+            .map(|(span, c)| {
+                let mut ends: Vec<f64> = c.clone();
+                ends.push(span.length_m);
+                let mut prev = 0.0;
+                ends.iter()
+                    .map(|&x| {
+                        let h = x - prev;
+                        prev = x;
+                        (h, x)
+                    })
+                    .collect()
+            })
+            .collect();
+        BeamFe::assemble(spans, continuity, &cuts)
+    }
+
+    /// Assemble with the elements (length, local right end) of every span.
+    fn assemble(spans: &[Span], continuity: Continuity, cuts: &[Vec<(f64, f64)>]) -> BeamFe {
         let mut x_m = vec![0.0];
         let mut element_dofs = Vec::new();
         let mut element_length_m = Vec::new();
@@ -73,13 +111,13 @@ impl BeamFe {
         let mut left_t: Option<usize> = Some(fresh());
         let mut start = 0.0;
         for (s, span) in spans.iter().enumerate() {
-            let h = span.length_m / elements_per_span as f64;
             if s > 0 && continuity == Continuity::SimplySupported {
                 // a hinge over the support: the new span gets a rotation of its own
                 left_t = Some(fresh());
             }
-            for e in 0..elements_per_span {
-                let last = e + 1 == elements_per_span;
+            let count = cuts[s].len();
+            for (e, &(h, end)) in cuts[s].iter().enumerate() {
+                let last = e + 1 == count;
                 let (w2, t2) = if last {
                     (None, Some(fresh()))
                 } else {
@@ -91,7 +129,7 @@ impl BeamFe {
                 x_m.push(if last {
                     start + span.length_m
                 } else {
-                    start + (e + 1) as f64 * h
+                    start + end
                 });
                 (left_w, left_t) = (w2, t2);
             }

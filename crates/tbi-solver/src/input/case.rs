@@ -177,6 +177,11 @@ pub struct BridgeSpec {
     /// Upper frequency \[Hz\] of the modes kept in the EN 1990 A2.4.4.2.1 deck acceleration.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub deck_accel_cutoff_hz: Option<f64>,
+    /// Sections x \[m\] from the bridge's left end where the force outputs
+    /// (`solver.force_outputs`) add the bending moment and the shear (just right of x); each
+    /// strictly inside a span, at most 100.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sections_m: Option<Vec<f64>>,
 }
 
 /// Which vehicle model runs over the bridge.

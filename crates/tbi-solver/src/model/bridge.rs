@@ -103,6 +103,9 @@ pub struct Bridge {
     pub deck_cutoff_hz: f64,
     /// For the sine modes: the wavenumber jπ/L_s of each mode \[1/m\].
     pub wavenumber: Vec<f64>,
+    /// Sections with a bending moment and a shear among the force outputs \[m from the left
+    /// end\] (`bridge.sections_m`).
+    pub sections_m: Vec<f64>,
     shapes: Shapes,
 }
 
@@ -380,6 +383,7 @@ impl Bridge {
             deck_modes,
             deck_cutoff_hz,
             wavenumber: modes.wavenumber,
+            sections_m: p.sections_m.clone(),
             shapes,
         }
     }

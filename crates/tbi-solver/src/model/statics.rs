@@ -42,6 +42,10 @@ pub enum StaticOutput {
     /// The reaction of support `support` (0 … spans; over a pier between two simply supported
     /// spans, both spans' bearings together).
     Reaction { support: usize },
+    /// The bending moment at `bridge.sections_m[section]`.
+    SectionMoment { section: usize },
+    /// The shear just right of `bridge.sections_m[section]`.
+    SectionShear { section: usize },
 }
 
 /// A quantity of the checks: an output of the bridge with its id, label and unit.
@@ -116,6 +120,23 @@ pub fn quantities(br: &Bridge) -> Vec<Quantity> {
             "rad",
             StaticOutput::RightRotation { span: s },
             Some(s),
+        );
+    }
+    for (i, &x) in br.sections_m.iter().enumerate() {
+        let span = Some(br.span_at(x));
+        push(
+            format!("bending_moment_section{}", i + 1),
+            format!("bending moment, section {} (x = {x:.3} m)", i + 1),
+            "N·m",
+            StaticOutput::SectionMoment { section: i },
+            span,
+        );
+        push(
+            format!("shear_section{}", i + 1),
+            format!("shear, section {} (x = {x:.3} m, just right of it)", i + 1),
+            "N",
+            StaticOutput::SectionShear { section: i },
+            span,
         );
     }
     for j in 0..=n {
@@ -260,8 +281,29 @@ impl InfluenceLines {
             .collect();
         // two elements per span: the mid-span a node; Hermite elements are nodally exact for
         // nodal loads and exact between the nodes for an unloaded element (a cubic)
+        // with sections: a node at each (and still at every mid-span)
         let per_span = 2;
-        let beam = BeamFe::new(&spans, br.continuity, per_span);
+        let beam = if br.sections_m.is_empty() {
+            BeamFe::new(&spans, br.continuity, per_span)
+        } else {
+            let cuts: Vec<Vec<f64>> = br
+                .spans
+                .iter()
+                .map(|s| {
+                    let mut c: Vec<f64> = br
+                        .sections_m
+                        .iter()
+                        .map(|&x| x - s.start_m)
+                        .filter(|&x| x > 0.0 && x < s.length_m)
+                        .collect();
+                    c.push(s.length_m / per_span as f64);
+                    c.sort_by(f64::total_cmp);
+                    c.dedup();
+                    c
+                })
+                .collect();
+            BeamFe::with_cuts(&spans, br.continuity, &cuts)
+        };
         let k = beam
             .stiffness
             .clone()
@@ -281,14 +323,35 @@ impl InfluenceLines {
                     r[k] = 1.0;
                     rows.push((e, r));
                 };
-                let first = |span: usize| span * per_span;
-                let last = |span: usize| (span + 1) * per_span - 1;
+                // the first and last element of a span, the element starting at x
+                let first = |span: usize| {
+                    beam.element_span
+                        .iter()
+                        .position(|&s| s == span)
+                        .expect("a span has elements")
+                };
+                let last = |span: usize| {
+                    beam.element_span
+                        .iter()
+                        .rposition(|&s| s == span)
+                        .expect("a span has elements")
+                };
+                // (the node nearest x: the mesh adds the spans' lengths in its own order)
+                let starting_at = |x: f64| {
+                    beam.x_m
+                        .iter()
+                        .position(|&n| (n - x).abs() <= 1e-9 * (1.0 + x.abs()))
+                        .expect("a node at every section and mid-span")
+                };
+                let section_node = |i: usize| br.sections_m[i];
                 match *o {
                     StaticOutput::Deflection { span } => unit(first(span), 2),
                     StaticOutput::LeftRotation { span } => unit(first(span), 1),
                     StaticOutput::RightRotation { span } => unit(last(span), 3),
                     StaticOutput::MidspanMoment { span } => {
-                        let e = first(span) + per_span / 2;
+                        let e = starting_at(
+                            beam.x_m[first(span)] + br.spans[span].length_m / per_span as f64,
+                        );
                         rows.push((e, end_moment_left(beam.element_length_m[e], ei_of(e))));
                         local.push((e, Local::MomentLeft));
                     }
@@ -312,6 +375,16 @@ impl InfluenceLines {
                         let e = last(span);
                         rows.push((e, end_shear(beam.element_length_m[e], ei_of(e), 1.0)));
                         local.push((e, Local::ShearRight));
+                    }
+                    StaticOutput::SectionMoment { section } => {
+                        let e = starting_at(section_node(section));
+                        rows.push((e, end_moment_left(beam.element_length_m[e], ei_of(e))));
+                        local.push((e, Local::MomentLeft));
+                    }
+                    StaticOutput::SectionShear { section } => {
+                        let e = starting_at(section_node(section));
+                        rows.push((e, end_shear(beam.element_length_m[e], ei_of(e), 1.0)));
+                        local.push((e, Local::ShearLeft));
                     }
                     StaticOutput::Reaction { support } => {
                         assert!(support <= spans_n, "support {support} of {spans_n} spans");

@@ -150,6 +150,9 @@ pub struct BridgeParams {
     /// Upper frequency of the modes in the EN 1990 A2.4.4.2.1 deck acceleration \[Hz\], > 0.
     /// None: max(30 Hz, 1.5 f₁, f₃), per span of a series, of the whole continuous beam.
     pub deck_accel_cutoff_hz: Option<f64>,
+    /// Sections x \[m\] from the left end with a bending moment and a shear among the force
+    /// outputs, ascending, each strictly inside a span. Default none.
+    pub sections_m: Vec<f64>,
 }
 
 impl BridgeParams {

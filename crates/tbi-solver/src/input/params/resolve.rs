@@ -357,6 +357,53 @@ fn check_size(doubles: usize) -> Result<(), ParamError> {
 /// Most modes a bridge may have in all.
 const MAX_MODES: usize = 1000;
 
+/// `bridge.sections_m`: finite, strictly inside a span (1 mm away from every support),
+/// ascending without repeats, at most 100.
+fn resolve_sections(given: Option<&[f64]>, spans: &[Span]) -> Result<Vec<f64>, ParamError> {
+    let Some(xs) = given else {
+        return Ok(Vec::new());
+    };
+    if xs.len() > 100 {
+        return Err(ParamError::range(
+            "bridge.sections_m",
+            xs.len(),
+            "at most 100 sections",
+        ));
+    }
+    let length: f64 = spans.iter().map(|s| s.length_m).sum();
+    let mut supports = vec![0.0];
+    for s in spans {
+        supports.push(supports.last().copied().unwrap_or(0.0) + s.length_m);
+    }
+    for (i, &x) in xs.iter().enumerate() {
+        let field = format!("bridge.sections_m[{i}]");
+        if !x.is_finite() || x <= 0.0 || x >= length {
+            return Err(ParamError::invalid(
+                &field,
+                &format!("{x} m is not inside the bridge (0, {length}) m"),
+            ));
+        }
+        if let Some(s) = supports.iter().find(|&&s| (x - s).abs() < 1e-3) {
+            return Err(ParamError::invalid(
+                &field,
+                &format!(
+                    "{x} m is at the support at {s} m (a section must lie inside a span: the shears next to the supports and the reactions are outputs already)"
+                ),
+            ));
+        }
+        if i > 0 && x <= xs[i - 1] {
+            return Err(ParamError::invalid(
+                &field,
+                &format!(
+                    "{x} m: the sections must ascend without repeats (after {} m)",
+                    xs[i - 1]
+                ),
+            ));
+        }
+    }
+    Ok(xs.to_vec())
+}
+
 fn resolve_bridge(b: &BridgeSpec) -> Result<BridgeParams, ParamError> {
     let lengths = match (b.span_m, &b.spans_m) {
         (Some(_), Some(_)) => {
@@ -525,7 +572,9 @@ fn resolve_bridge(b: &BridgeSpec) -> Result<BridgeParams, ParamError> {
         Some(f) => Some(positive("bridge.deck_accel_cutoff_hz", f)?),
         None => None,
     };
+    let sections_m = resolve_sections(b.sections_m.as_deref(), &spans)?;
     let params = BridgeParams {
+        sections_m,
         spans,
         continuity: if ns > 1 {
             continuity
