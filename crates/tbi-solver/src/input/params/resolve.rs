@@ -380,13 +380,13 @@ fn resolve_sections(given: Option<&[f64]>, spans: &[Span]) -> Result<Vec<f64>, P
         if !x.is_finite() || x <= 0.0 || x >= length {
             return Err(ParamError::invalid(
                 &field,
-                &format!("{x} m is not inside the bridge (0, {length}) m"),
+                format!("{x} m is not inside the bridge (0, {length}) m"),
             ));
         }
         if let Some(s) = supports.iter().find(|&&s| (x - s).abs() < 1e-3) {
             return Err(ParamError::invalid(
                 &field,
-                &format!(
+                format!(
                     "{x} m is at the support at {s} m (a section must lie inside a span: the shears next to the supports and the reactions are outputs already)"
                 ),
             ));
@@ -394,7 +394,7 @@ fn resolve_sections(given: Option<&[f64]>, spans: &[Span]) -> Result<Vec<f64>, P
         if i > 0 && x <= xs[i - 1] {
             return Err(ParamError::invalid(
                 &field,
-                &format!(
+                format!(
                     "{x} m: the sections must ascend without repeats (after {} m)",
                     xs[i - 1]
                 ),
