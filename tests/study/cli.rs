@@ -291,15 +291,12 @@ fn jobs_are_numbered_in_point_then_sample_order_without_a_job_list() {
 fn a_billion_job_study_is_planned_at_once_and_refused_by_run() {
     let tmp = tempfile::tempdir().unwrap();
     // 1 000 speeds × 10⁶ samples of random roughness: 10⁹ jobs
-    let study = write(
-        tmp.path(),
-        "huge.json",
-        &json!({
-            "name": "huge", "seed": 1, "samples": 1_000_000,
-            "base": {"track": {"random": {"class": 4}}},
-            "grid": [{"path": "speed_m_s", "range": {"from": 10.0, "to": 109.9, "step": 0.1}}]
-        }),
-    );
+    let huge = json!({
+        "name": "huge", "seed": 1, "samples": 1_000_000,
+        "base": {"track": {"random": {"class": 4}}},
+        "grid": [{"path": "speed_m_s", "range": {"from": 10.0, "to": 109.9, "step": 0.1}}]
+    });
+    let study = write(tmp.path(), "huge.json", &huge);
     let t = Instant::now();
     let a = tbi()
         .args(["plan", "--no-calibrate", study.to_str().unwrap()])
@@ -307,19 +304,11 @@ fn a_billion_job_study_is_planned_at_once_and_refused_by_run() {
         .success();
     let out = String::from_utf8_lossy(&a.get_output().stdout).to_string();
     assert!(out.contains("jobs         1000000000\n"), "{out}");
-    // measured 0.03 s (release build, AMD EPYC VM); the bound only catches a job list made
+    // measured 0.01 s and 7.5 MB (release build, AMD EPYC VM); the bound only catches a job list made
     // again (10⁹ jobs would take minutes and gigabytes)
     assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
     let dir = tmp.path().join("out");
-    let a = tbi()
-        .args([
-            "run",
-            study.to_str().unwrap(),
-            "--out",
-            dir.to_str().unwrap(),
-        ])
-        .assert()
-        .code(2);
+    let a = run_study(tmp.path(), "huge.json", &huge, &dir).code(2);
     let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
     assert!(
         err.contains("huge.json")
