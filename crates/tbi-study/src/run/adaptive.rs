@@ -48,7 +48,7 @@ pub fn settle(study: &mut Study, files: &[&Path]) -> anyhow::Result<bool> {
             values.entry(r.key).or_insert(v);
         })?;
     }
-    let mut added = false;
+    let mut grown: Vec<(usize, u64)> = Vec::new();
     for p in 0..study.point_count() {
         if !study.point_sampled(p) {
             continue;
@@ -78,11 +78,12 @@ pub fn settle(study: &mut Study, files: &[&Path]) -> anyhow::Result<bool> {
             }
         }
         if keys.len() as u64 > study.point_job_count(p) {
-            study.set_point_jobs(p, keys.len() as u64);
-            added = true;
+            grown.push((p, keys.len() as u64));
         }
     }
-    Ok(added)
+    // the jobs renumbered once for all the points that grew
+    study.set_point_jobs(&grown);
+    Ok(!grown.is_empty())
 }
 
 /// The study of a results folder with the adaptive rounds its `jobs.jsonl` calls for.

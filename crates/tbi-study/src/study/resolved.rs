@@ -550,9 +550,15 @@ impl Study {
         (named.len() as u64, named.first().copied())
     }
 
-    /// Give grid point `p` its jobs 0 … n − 1 (adaptive rounds).
-    pub(crate) fn set_point_jobs(&mut self, p: usize, n: u64) {
-        self.point_jobs[p] = n;
+    /// Give each grid point p of `counts` its jobs 0 … n − 1 (adaptive rounds), then number
+    /// the jobs again (once).
+    pub(crate) fn set_point_jobs(&mut self, counts: &[(usize, u64)]) {
+        if counts.is_empty() {
+            return;
+        }
+        for &(p, n) in counts {
+            self.point_jobs[p] = n;
+        }
         self.number_jobs();
     }
 
