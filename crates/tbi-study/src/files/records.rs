@@ -99,32 +99,55 @@ pub struct Timing {
 pub fn rewrite_in_order(path: &Path, keys: &[&str]) -> anyhow::Result<()> {
     let rank: std::collections::HashMap<&str, usize> =
         keys.iter().enumerate().map(|(i, k)| (*k, i)).collect();
-    let mut all = read_all(path)?;
-    all.sort_by_key(|r| rank.get(r.key.as_str()).copied().unwrap_or(usize::MAX));
-    let mut text = String::new();
-    for r in &all {
-        text.push_str(&line(r)?);
-    }
-    crate::io::output::write_atomic(path, text.as_bytes())
+    // each parsable line's rank, offset and length (a few words a record, not the record: a
+    // finished study of 10⁶ jobs has gigabytes of records); an unparsable line is left out, as
+    // every reader of records skips it
+    let mut lines: Vec<(usize, u64, usize)> = Vec::new();
+    for_each_at(path, |r, at, n| {
+        lines.push((
+            rank.get(r.key.as_str()).copied().unwrap_or(usize::MAX),
+            at,
+            n,
+        ))
+    })?;
+    // in job order (a stable sort: repeats and unknown keys keep their file order, last)
+    lines.sort_by_key(|l| l.0);
+    let lines: Vec<(usize, u64, usize)> = lines.into_iter().map(|(_, at, n)| (0, at, n)).collect();
+    write_lines_from(path, &[path], &lines)
 }
 
 /// Drop a truncated last line (no newline) from a records file; returns the bytes dropped.
+/// Only the file's tail is read (back to its last newline).
 pub fn repair(path: &Path) -> anyhow::Result<usize> {
+    use std::io::{Read, Seek, SeekFrom};
     if !path.exists() {
         return Ok(0);
     }
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let keep = match bytes.iter().rposition(|&b| b == b'\n') {
-        Some(i) => i + 1,
-        None => 0,
+    let mut f = OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open(path)
+        .with_context(|| format!("cannot open {}", path.display()))?;
+    let len = f.metadata()?.len();
+    // back from the end, 64 kB at a time, to the last newline
+    let mut end = len;
+    let keep = loop {
+        if end == 0 {
+            break 0;
+        }
+        let start = end.saturating_sub(1 << 16);
+        let mut chunk = vec![0u8; (end - start) as usize];
+        f.seek(SeekFrom::Start(start))?;
+        f.read_exact(&mut chunk)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        if let Some(i) = chunk.iter().rposition(|&b| b == b'\n') {
+            break start + i as u64 + 1;
+        }
+        end = start;
     };
-    let dropped = bytes.len() - keep;
+    let dropped = (len - keep) as usize;
     if dropped > 0 {
-        let f = OpenOptions::new()
-            .write(true)
-            .open(path)
-            .with_context(|| format!("cannot open {}", path.display()))?;
-        f.set_len(keep as u64)
+        f.set_len(keep)
             .with_context(|| format!("cannot truncate {}", path.display()))?;
     }
     Ok(dropped)
@@ -148,6 +171,71 @@ pub fn for_each(path: &Path, mut f: impl FnMut(JobRecord)) -> anyhow::Result<usi
         }
     }
     Ok(bad)
+}
+
+/// Stream the records of a file to `f` with the byte offset and length of each line,
+/// skipping unparsable lines (counted in the return).
+pub fn for_each_at(path: &Path, mut f: impl FnMut(JobRecord, u64, usize)) -> anyhow::Result<usize> {
+    if !path.exists() {
+        return Ok(0);
+    }
+    let file = File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    let mut reader = BufReader::new(file);
+    let (mut offset, mut buf, mut bad) = (0u64, String::new(), 0);
+    loop {
+        buf.clear();
+        let n = reader
+            .read_line(&mut buf)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        if n == 0 {
+            break;
+        }
+        if !buf.trim().is_empty() {
+            match serde_json::from_str::<JobRecord>(&buf) {
+                Ok(r) => f(r, offset, n),
+                Err(_) => bad += 1,
+            }
+        }
+        offset += n as u64;
+    }
+    Ok(bad)
+}
+
+/// Write to `out`, in the order of `lines`, the records at (file, offset, length) of `files`
+/// (each read back and written in its canonical form), atomically: a merged or reordered
+/// records file without holding its records.
+pub fn write_lines_from(
+    out: &Path,
+    files: &[&Path],
+    lines: &[(usize, u64, usize)],
+) -> anyhow::Result<()> {
+    use std::io::{Read, Seek, SeekFrom};
+    let tmp = out.with_extension(format!("jsonl.tmp{}", std::process::id()));
+    {
+        let mut src: Vec<File> = files
+            .iter()
+            .map(|p| File::open(p).with_context(|| format!("cannot open {}", p.display())))
+            .collect::<anyhow::Result<_>>()?;
+        let w = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let mut w = std::io::BufWriter::new(w);
+        let mut bytes = Vec::new();
+        for &(f, at, n) in lines {
+            bytes.resize(n, 0);
+            src[f].seek(SeekFrom::Start(at))?;
+            src[f]
+                .read_exact(&mut bytes)
+                .with_context(|| format!("cannot read {}", files[f].display()))?;
+            let r: JobRecord = serde_json::from_slice(&bytes)?;
+            w.write_all(line(&r)?.as_bytes())
+                .with_context(|| format!("cannot write {}", tmp.display()))?;
+        }
+        let w = w
+            .into_inner()
+            .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", tmp.display()))?;
+        w.sync_all().ok();
+    }
+    std::fs::rename(&tmp, out).with_context(|| format!("cannot write {}", out.display()))?;
+    Ok(())
 }
 
 /// Every record of a file, in file order.
@@ -240,6 +328,33 @@ mod tests {
         assert_eq!(all, vec![record("a"), record("b")]);
         rewrite_in_order(&p, &["b", "a"]).unwrap();
         assert_eq!(read_all(&p).unwrap(), vec![record("b"), record("a")]);
+        std::fs::remove_file(&p).unwrap();
+    }
+
+    #[test]
+    fn a_long_torn_tail_and_the_order_of_repeats_unknown_keys_and_bad_lines() {
+        let p = std::env::temp_dir().join(format!("tbi-records-tail-{}.jsonl", std::process::id()));
+        let _ = std::fs::remove_file(&p);
+        let mut text = String::new();
+        for k in ["c", "x", "a", "c", "b"] {
+            text.push_str(&line(&record(k)).unwrap());
+        }
+        text.push_str("not a record\n");
+        let whole = text.clone();
+        // a torn last line longer than the 64 kB the repair reads at a time
+        text.push_str(&"{\"key\": \"d\"".repeat(20_000));
+        std::fs::write(&p, &text).unwrap();
+        assert_eq!(repair(&p).unwrap(), text.len() - whole.len());
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), whole);
+        // in key order; the repeat of c after the first (stable), the unknown x last, the
+        // bad line dropped (as the old whole-file rewrite did)
+        rewrite_in_order(&p, &["a", "b", "c"]).unwrap();
+        let keys: Vec<String> = read_all(&p).unwrap().into_iter().map(|r| r.key).collect();
+        assert_eq!(keys, ["a", "b", "c", "c", "x"]);
+        // a file without any newline is dropped whole
+        std::fs::write(&p, "{\"key\"").unwrap();
+        assert_eq!(repair(&p).unwrap(), 6);
+        assert_eq!(std::fs::read(&p).unwrap().len(), 0);
         std::fs::remove_file(&p).unwrap();
     }
 }

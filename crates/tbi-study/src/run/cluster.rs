@@ -22,7 +22,7 @@ use std::process::Command;
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
-use crate::files::records::{self, JobRecord, Status};
+use crate::files::records::{self, Status};
 use crate::files::results::ResultsDir;
 use crate::io::input::InputError;
 use crate::io::output::{write_atomic, write_json_atomic};
@@ -181,23 +181,26 @@ pub fn merge(study: &Study, dir: &ResultsDir) -> anyhow::Result<MergeCheck> {
     let study = &settled;
     let shards = study.shards(meta.shards);
     let index: HashMap<String, usize> = study.jobs().enumerate().map(|(i, j)| (j.key, i)).collect();
-    let mut found: Vec<Option<JobRecord>> = vec![None; study.job_count()];
+    // each job's first record: (shard, offset, length, failed), not the record itself (a
+    // study of 10⁷ jobs has tens of gigabytes of records)
+    let mut found: Vec<Option<(usize, u64, usize, bool)>> = vec![None; study.job_count()];
     let mut check = MergeCheck {
         shards: meta.shards,
         jobs: study.job_count(),
         ..Default::default()
     };
     for s in 0..meta.shards {
-        records::for_each(&dir.shard(s), |r| {
+        records::for_each_at(&dir.shard(s), |r, at, n| {
             if let Some(&j) = index.get(r.key.as_str()) {
                 if found[j].is_some() {
                     check.duplicates += 1;
                 } else {
-                    found[j] = Some(r);
+                    found[j] = Some((s, at, n, r.status == Status::Failed));
                 }
             }
         })?;
     }
+    drop(index);
     for (s, jobs) in shards.iter().enumerate() {
         let miss = jobs.iter().filter(|&&j| found[j].is_none()).count();
         if miss > 0 {
@@ -205,19 +208,19 @@ pub fn merge(study: &Study, dir: &ResultsDir) -> anyhow::Result<MergeCheck> {
         }
     }
     check.present = found.iter().filter(|f| f.is_some()).count();
-    check.failed = found
-        .iter()
-        .filter(|f| f.as_ref().is_some_and(|r| r.status == Status::Failed))
-        .count();
+    check.failed = found.iter().filter(|f| f.is_some_and(|r| r.3)).count();
     if !check.missing.is_empty() {
         return Ok(check);
     }
-    let mut text = String::new();
-    for r in found.iter().flatten() {
-        text.push_str(&records::line(r)?);
-    }
     let jobs = dir.jobs();
-    write_atomic(&jobs, text.as_bytes())?;
+    let lines: Vec<(usize, u64, usize)> = found
+        .iter()
+        .flatten()
+        .map(|&(s, at, n, _)| (s, at, n))
+        .collect();
+    drop(found);
+    let refs: Vec<&Path> = files.iter().map(|f| f.as_path()).collect();
+    records::write_lines_from(&jobs, &refs, &lines)?;
     let summary = crate::analysis::stats::write_summaries(study, dir, &[&jobs])?;
     crate::report::write_report(study, &summary, dir, &[&jobs])?;
     Ok(check)
