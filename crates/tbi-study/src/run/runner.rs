@@ -35,7 +35,7 @@ pub struct RunOptions {
     pub records: PathBuf,
     /// Where the wall times of the jobs go (`DIR/timings.jsonl` or a shard's).
     pub timings: PathBuf,
-    /// Indices (into `study.jobs`) of the jobs this run owns; None = all.
+    /// Indices ([`Study::job`]) of the jobs this run owns; None = all.
     pub subset: Option<Vec<usize>>,
     /// Most jobs integrated together as one batch (1: every job alone in the batched engine,
     /// the same bits; 0: every job alone through the unbatched solver, the same numbers within
