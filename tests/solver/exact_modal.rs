@@ -708,6 +708,8 @@ fn moments_and_shears_at_given_sections_follow_their_influence_lines() {
         (json!([0.0]), "sections_m[0]"),
         (json!([l, 5.0]), "sections_m[0]"),
         (json!([5.0, 5.0]), "sections_m[1]"),
+        (json!([5.0, 5.0005]), "sections_m[1]"),
+        (json!([10.0004]), "within 1 mm of the mid-span"),
     ] {
         let c: Case =
             serde_json::from_value(json!({"bridge": {"spans_m": [l, l], "sections_m": bad}}))

@@ -127,8 +127,9 @@ fn basis_eval(c: &Vector4<f64>, lam: f64, l: f64, x: f64) -> [f64; 3] {
     ]
 }
 
-/// Gauss–Legendre nodes and weights on [0, 1], 5 points.
-const GAUSS5: [(f64, f64); 5] = [
+/// Gauss–Legendre nodes and weights on \[0, 1\], 5 points (also the force outputs' modal
+/// rows).
+pub(crate) const GAUSS5: [(f64, f64); 5] = [
     (0.046_910_077_030_668, 0.118_463_442_528_094_5),
     (0.230_765_344_947_158_5, 0.239_314_335_249_683_2),
     (0.5, 0.284_444_444_444_444_4),

@@ -166,7 +166,7 @@ impl Correction {
         nominal: bool,
     ) -> Result<(), SolveError> {
         if let Some(f) = &mut self.forces {
-            f.observe(model, t - model.t_shift_s, q, fe, loads, loads);
+            f.observe(model, t - model.t_shift_s, q, fe, loads, None);
         }
         let Some(lines) = &self.lines else {
             return rec.observe(model, t, q, qdd, &self.contact, nominal);

@@ -520,11 +520,6 @@ impl Study {
             .flat_map(move |p| (0..self.point_jobs[p]).map(move |s| self.make_job(p, s)))
     }
 
-    /// The keys of every job, in job order.
-    pub fn job_keys(&self) -> Vec<String> {
-        self.jobs().map(|j| j.key).collect()
-    }
-
     /// The jobs of grid point `p` whose histories are kept (so far): how many, and the first
     /// of them.
     pub fn point_kept(&self, p: usize) -> (u64, Option<u64>) {

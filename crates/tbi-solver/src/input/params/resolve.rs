@@ -358,7 +358,7 @@ fn check_size(doubles: usize) -> Result<(), ParamError> {
 const MAX_MODES: usize = 1000;
 
 /// `bridge.sections_m`: finite, strictly inside a span (1 mm away from every support),
-/// ascending without repeats, at most 100.
+/// ascending at least 1 mm apart, not within 1 mm of a mid-span unless on it, at most 100.
 fn resolve_sections(given: Option<&[f64]>, spans: &[Span]) -> Result<Vec<f64>, ParamError> {
     let Some(xs) = given else {
         return Ok(Vec::new());
@@ -388,6 +388,31 @@ fn resolve_sections(given: Option<&[f64]>, spans: &[Span]) -> Result<Vec<f64>, P
                 &field,
                 format!(
                     "{x} m is at the support at {s} m (a section must lie inside a span: the shears next to the supports and the reactions are outputs already)"
+                ),
+            ));
+        }
+        // a node 1 mm or less from another would make a needle-thin element of the beam the
+        // influence lines are built on (a mid-span itself is fine: the mid-span node)
+        if let Some(m) = spans
+            .iter()
+            .scan(0.0, |start, sp| {
+                let mid = *start + 0.5 * sp.length_m;
+                *start += sp.length_m;
+                Some(mid)
+            })
+            .find(|&m| x != m && (x - m).abs() < 1e-3)
+        {
+            return Err(ParamError::invalid(
+                &field,
+                format!("{x} m is within 1 mm of the mid-span at {m} m: give the mid-span itself or a point further away"),
+            ));
+        }
+        if i > 0 && x - xs[i - 1] < 1e-3 && x > xs[i - 1] {
+            return Err(ParamError::invalid(
+                &field,
+                format!(
+                    "{x} m is within 1 mm of the section before it ({} m)",
+                    xs[i - 1]
                 ),
             ));
         }

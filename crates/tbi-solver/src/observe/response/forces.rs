@@ -3,17 +3,9 @@
 //! modal solver (moving forces) and the coupled Newmark passage (the wheels' contact forces)
 //! alike.
 
+use crate::model::bridge::GAUSS5;
 use crate::model::statics::InfluenceLines;
 use crate::model::Model;
-
-/// 5-point Gauss–Legendre on \[0, 1\]: (abscissa, weight).
-const GAUSS5: [(f64, f64); 5] = [
-    (0.046_910_077_030_668, 0.118_463_442_528_095),
-    (0.230_765_344_947_158, 0.239_314_335_249_683),
-    (0.5, 0.284_444_444_444_444),
-    (0.769_234_655_052_842, 0.239_314_335_249_683),
-    (0.953_089_922_969_332, 0.118_463_442_528_095),
-];
 
 /// The force outputs of a passage: bending moments at mid-span and over the inner supports of
 /// a continuous deck, shears next to the supports, reactions.
@@ -111,7 +103,7 @@ impl ForceObs {
 
     /// Observe (q, F) at reported time t: `loads` (position, force) the forces on the bridge
     /// (F their modal forces), `static_loads` the train's static loads at the same instant
-    /// (the static extremes; the same as `loads` for moving forces).
+    /// for the static extremes (None: `loads` themselves, as for moving forces).
     pub(crate) fn observe(
         &mut self,
         model: &Model,
@@ -119,14 +111,13 @@ impl ForceObs {
         q: &[f64],
         fe: &[f64],
         loads: &[(f64, f64)],
-        static_loads: &[(f64, f64)],
+        static_loads: Option<&[(f64, f64)]>,
     ) {
         let br = &model.bridge;
         self.lines.eval(loads, &mut self.exact);
-        if !std::ptr::eq(loads, static_loads) {
-            self.lines.eval(static_loads, &mut self.statics);
-        } else {
-            self.statics.copy_from_slice(&self.exact);
+        match static_loads {
+            Some(s) => self.lines.eval(s, &mut self.statics),
+            None => self.statics.copy_from_slice(&self.exact),
         }
         // the mode-acceleration form's modal part, or the plain modal coordinates
         for (j, d) in self.dynamic.iter_mut().enumerate() {
@@ -190,7 +181,14 @@ impl ForceObs {
             std::mem::take(&mut self.static_loads),
             std::mem::take(&mut self.fe),
         );
-        self.observe(model, t_sim - model.t_shift_s, q, &fe, &loads, &statics);
+        self.observe(
+            model,
+            t_sim - model.t_shift_s,
+            q,
+            &fe,
+            &loads,
+            Some(&statics),
+        );
         (self.loads, self.static_loads, self.fe) = (loads, statics, fe);
     }
 
