@@ -425,36 +425,77 @@ fn three_and_five_point_load_distribution() {
     assert!(msg.contains("track.sleeper_spacing_m"), "{msg}");
 }
 
+/// The peaks of a summary the sampling must not change: mid-span, deck (all modes, EN 1990
+/// band), the statically corrected mid-span deflection and the end rotations.
+fn peaks(s: &tbi_solver::Summary) -> [f64; 6] {
+    let sp = &s.spans[0];
+    [
+        s.max_midspan_accel_m_s2,
+        s.max_deck_accel_m_s2,
+        s.max_deck_accel_en1990_m_s2,
+        s.max_midspan_deflection_m,
+        sp.max_left_end_rotation_rad,
+        sp.max_right_end_rotation_rad,
+    ]
+}
+
 #[test]
 fn the_peaks_do_not_depend_on_the_sampling_step() {
-    // the crests are found between the samples: every Δt gives the same peaks (the deflection,
-    // statically corrected, to the precision of its crest search, which leaves out the
-    // correction's own rate)
-    for speed in [73.0, 90.0] {
-        let peaks = |dt: f64| {
-            let s = run(
-                span_case(
-                    speed,
-                    "HSLM-A4",
-                    3,
-                    json!({"method": "exact_modal", "dt_s": dt}),
-                ),
-                false,
+    // the crests are found between the samples (the corrected outputs with their correction's
+    // rate): every Δt gives the same peaks. 52 m/s under HSLM-A4 with six modes has its
+    // all-mode deck crest just after an axle's entry, where the rate jumps and the samples
+    // around show no local maximum
+    for (speed, train, modes) in [
+        (73.0, "HSLM-A4", 3),
+        (90.0, "HSLM-A4", 3),
+        (52.0, "HSLM-A4", 6),
+        (66.7, "HSLM-A1", 6),
+        (84.0, "HSLM-A9", 6),
+    ] {
+        let at = |dt: f64| {
+            peaks(
+                &run(
+                    span_case(
+                        speed,
+                        train,
+                        modes,
+                        json!({"method": "exact_modal", "dt_s": dt}),
+                    ),
+                    false,
+                )
+                .summary,
             )
-            .summary;
-            [
-                s.max_midspan_accel_m_s2,
-                s.max_deck_accel_m_s2,
-                s.max_deck_accel_en1990_m_s2,
-                s.max_midspan_deflection_m,
-            ]
         };
-        let (fine, coarse) = (peaks(2.5e-5), peaks(2e-3));
-        let d: Vec<f64> = fine.iter().zip(&coarse).map(|(f, c)| rel(*c, *f)).collect();
-        println!("v = {speed}: Δt 2 ms against 25 µs: {d:?}");
-        // measured: accelerations ≤ 3.8e-13, deflection ≤ 3.2e-7
-        assert!(d[..3].iter().all(|x| *x < 1e-10), "{d:?}");
-        assert!(d[3] < 2e-6, "{d:?}");
+        let fine = at(2.5e-5);
+        for dt in [1e-3, 2e-3] {
+            let coarse = at(dt);
+            let d: Vec<f64> = fine.iter().zip(&coarse).map(|(f, c)| rel(*c, *f)).collect();
+            println!("{train} at {speed} m/s, {modes} modes: Δt {dt} s against 25 µs: {d:?}");
+            // measured: ≤ 4.3e-12 over all five cases and both steps
+            assert!(d.iter().all(|x| *x < 5e-11), "{d:?}");
+        }
+    }
+}
+
+#[test]
+fn observing_only_the_peaks_instants_gives_the_peaks_of_every_sample() {
+    // without a history the recorder observes only the start, each group's largest sample and
+    // the refined crests; with one it observes every sample as well: the same peaks (to the
+    // round-off of a state recomputed from its interval's phasors) and the same peak times
+    for (speed, train) in [(52.0, "HSLM-A4"), (73.0, "HSLM-A4"), (100.0, "HSLM-A10")] {
+        let case = span_case(speed, train, 6, json!({"method": "exact_modal"}));
+        let (all, few) = (run(case.clone(), true).summary, run(case, false).summary);
+        let d: Vec<f64> = peaks(&all)
+            .iter()
+            .zip(&peaks(&few))
+            .map(|(a, b)| rel(*b, *a))
+            .collect();
+        println!("{train} at {speed} m/s: peaks-only against every sample: {d:?}");
+        // measured: ≤ 1.6e-15
+        assert!(d.iter().all(|x| *x < 1e-13), "{d:?}");
+        let dt = (all.time_of_max_midspan_accel_s - few.time_of_max_midspan_accel_s).abs();
+        assert!(dt < 1e-9, "{dt}");
+        assert_eq!(all.steps, few.steps);
     }
 }
 

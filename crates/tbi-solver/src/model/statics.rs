@@ -489,6 +489,155 @@ impl InfluenceLines {
     }
 }
 
+/// The exact static value of one output under a whole train as a function of the front axle's
+/// position s: Σ_k P_k η(s − d_k) over the axles (offset d_k behind the front, load P_k). It is
+/// a cubic in s between two breakpoints — an axle on a node of the line (a support, a
+/// mid-span, a section) — so it is kept as one cubic per piece, in σ = s − s_b from the piece's
+/// start: evaluated in a few operations wherever the train is, differentiated exactly, and
+/// maximised exactly (the ends of each piece and the roots of its derivative).
+pub struct StaticTrace {
+    /// The pieces' starts s_b \[m\], ascending; before the first no axle is on the bridge, and
+    /// the last piece (none on it) is zero.
+    starts_m: Vec<f64>,
+    /// Per piece: the cubic c₀ + c₁σ + c₂σ² + c₃σ³.
+    cubics: Vec<[f64; 4]>,
+}
+
+impl StaticTrace {
+    /// Output `i` of `lines` under the axles (offset behind the front \[m\], load \[N\]).
+    pub fn new(lines: &InfluenceLines, i: usize, axles: &[(f64, f64)]) -> StaticTrace {
+        let mut by_offset: Vec<(f64, f64)> = axles.to_vec();
+        by_offset.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let length = lines.length_m();
+        let mut starts: Vec<f64> = by_offset
+            .iter()
+            .flat_map(|&(d, _)| lines.nodes_m.iter().map(move |&x| x + d))
+            .collect();
+        starts.sort_by(f64::total_cmp);
+        starts.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * length.max(1.0));
+        let cubics = starts
+            .iter()
+            .enumerate()
+            .map(|(b, &s0)| {
+                let Some(&s1) = starts.get(b + 1) else {
+                    return [0.0; 4];
+                };
+                // the axles on the bridge inside the piece: 0 < s − d < length
+                let mid = 0.5 * (s0 + s1);
+                let first = by_offset.partition_point(|&(d, _)| d <= mid - length);
+                let mut c = [0.0; 4];
+                for &(d, p) in by_offset[first..].iter().take_while(|&&(d, _)| d < mid) {
+                    let Some((e, _)) = lines.locate(mid - d) else {
+                        continue;
+                    };
+                    let k = &lines.cubics[i][e];
+                    // ξ = ξ₀ + σ from the element's start
+                    let x0 = s0 - d - lines.nodes_m[e];
+                    c[0] += p * (k[0] + x0 * (k[1] + x0 * (k[2] + x0 * k[3])));
+                    c[1] += p * (k[1] + x0 * (2.0 * k[2] + 3.0 * x0 * k[3]));
+                    c[2] += p * (k[2] + 3.0 * x0 * k[3]);
+                    c[3] += p * k[3];
+                }
+                c
+            })
+            .collect();
+        StaticTrace {
+            starts_m: starts,
+            cubics,
+        }
+    }
+
+    /// The piece holding s at or after piece `from` (a cursor for increasing s), or None before
+    /// the first.
+    #[inline]
+    pub fn piece_from(&self, from: usize, s: f64) -> Option<usize> {
+        if self.starts_m.first().is_none_or(|&s0| s < s0) {
+            return None;
+        }
+        let mut b = from;
+        while b + 1 < self.starts_m.len() && self.starts_m[b + 1] <= s {
+            b += 1;
+        }
+        Some(b)
+    }
+
+    /// The piece holding s, or None before the first.
+    pub fn piece(&self, s: f64) -> Option<usize> {
+        let b = self.starts_m.partition_point(|&x| x <= s);
+        b.checked_sub(1)
+    }
+
+    /// The value and its rate d/ds at s in piece `b` (zero before the first piece).
+    #[inline]
+    pub fn value_rate(&self, b: Option<usize>, s: f64) -> (f64, f64) {
+        let Some(b) = b else {
+            return (0.0, 0.0);
+        };
+        let c = &self.cubics[b];
+        let x = s - self.starts_m[b];
+        (
+            c[0] + x * (c[1] + x * (c[2] + x * c[3])),
+            c[1] + x * (2.0 * c[2] + 3.0 * x * c[3]),
+        )
+    }
+
+    /// The second derivative d²/ds² at s in piece `b`.
+    pub fn curvature(&self, b: Option<usize>, s: f64) -> f64 {
+        b.map_or(0.0, |b| {
+            let c = &self.cubics[b];
+            2.0 * c[2] + 6.0 * c[3] * (s - self.starts_m[b])
+        })
+    }
+
+    /// The value at s in piece `b`.
+    #[inline]
+    pub fn value(&self, b: Option<usize>, s: f64) -> f64 {
+        b.map_or(0.0, |b| {
+            let c = &self.cubics[b];
+            let x = s - self.starts_m[b];
+            c[0] + x * (c[1] + x * (c[2] + x * c[3]))
+        })
+    }
+
+    /// The largest value over all positions and the front axle's position there \[m\]:
+    /// exact (each piece's ends and the roots of its derivative in it).
+    pub fn max(&self) -> (f64, f64) {
+        let mut best = (0.0, self.starts_m.first().copied().unwrap_or(0.0));
+        for (b, w) in self.starts_m.windows(2).enumerate() {
+            let (c, width) = (&self.cubics[b], w[1] - w[0]);
+            let mut try_at = |x: f64| {
+                if (0.0..=width).contains(&x) {
+                    let v = c[0] + x * (c[1] + x * (c[2] + x * c[3]));
+                    if v > best.0 {
+                        best = (v, w[0] + x);
+                    }
+                }
+            };
+            try_at(0.0);
+            try_at(width);
+            // c₁ + 2c₂x + 3c₃x² = 0
+            let (qa, qb, qc) = (3.0 * c[3], 2.0 * c[2], c[1]);
+            if qa.abs() > 1e-300 {
+                let disc = qb * qb - 4.0 * qa * qc;
+                if disc >= 0.0 {
+                    let r = disc.sqrt();
+                    // the root without cancellation, and its partner from the product
+                    let q = -0.5 * (qb + qb.signum() * r);
+                    if q != 0.0 {
+                        try_at(q / qa);
+                        try_at(qc / q);
+                    } else {
+                        try_at(0.0);
+                    }
+                }
+            } else if qb.abs() > 1e-300 {
+                try_at(-qc / qb);
+            }
+        }
+        best
+    }
+}
+
 /// The bending moment (sagging positive, M = −EI w″ with w downward) at the left end of a
 /// Hermite element of length `h`, as a form on its end displacements (w₁, θ₁, w₂, θ₂).
 fn end_moment_left(h: f64, ei: f64) -> [f64; 4] {
@@ -540,18 +689,9 @@ pub fn exact_static_max_midspans(model: &Model) -> Vec<f64> {
         .map(|span| StaticOutput::Deflection { span })
         .collect();
     let lines = InfluenceLines::new(&model.bridge, &outputs);
+    let axles = model.train.axle_loads();
     (0..spans)
-        .map(|s| {
-            max_over_positions(model, |x_front| {
-                model
-                    .train
-                    .wheels
-                    .iter()
-                    .map(|w| w.static_load_n * lines.at(s, x_front - w.offset_m))
-                    .sum()
-            })
-            .0
-        })
+        .map(|s| StaticTrace::new(&lines, s, &axles).max().0)
         .collect()
 }
 
@@ -563,6 +703,58 @@ mod tests {
     fn bridge(json: &str) -> Bridge {
         let case: Case = serde_json::from_str(json).unwrap();
         Bridge::new(&case.resolve().unwrap().bridge)
+    }
+
+    #[test]
+    fn a_static_trace_is_the_sum_over_the_axles_and_its_maximum_is_exact() {
+        // three outputs of a two-span continuous deck (mid-span deflection, end rotation,
+        // support moment) under five unequal axles: the trace's cubics against the direct sum
+        // Σ P η(s − d) at 2 000 positions, its rate against a central difference, and its
+        // maximum against the largest of a 0.1 mm scan (which can only be lower)
+        let br = bridge(r#"{"bridge": {"spans_m": [15.0, 20.0], "continuity": "continuous"}}"#);
+        let outputs = [
+            StaticOutput::Deflection { span: 1 },
+            StaticOutput::LeftRotation { span: 0 },
+            StaticOutput::Deflection { span: 0 },
+        ];
+        let lines = InfluenceLines::new(&br, &outputs);
+        let axles = [(0.0, 1.0e5), (2.5, 1.2e5), (9.0, 0.8e5), (11.5, 1.7e5), (30.0, 0.5e5)];
+        let total = lines.length_m() + 30.0;
+        for i in 0..outputs.len() {
+            let tr = StaticTrace::new(&lines, i, &axles);
+            let direct = |s: f64| -> f64 {
+                axles.iter().map(|&(d, p)| p * lines.at(i, s - d)).sum()
+            };
+            let scale = (0..=2000)
+                .map(|k| direct(total * k as f64 / 2000.0).abs())
+                .fold(0.0, f64::max);
+            let (mut worst, mut worst_rate) = (0.0f64, 0.0f64);
+            for k in 0..=2000 {
+                let s = -1.0 + (total + 2.0) * k as f64 / 2000.0;
+                let (v, r) = tr.value_rate(tr.piece(s), s);
+                worst = worst.max((v - direct(s)).abs() / scale);
+                let h = 1e-5;
+                let fd = (direct(s + h) - direct(s - h)) / (2.0 * h);
+                // away from the kinks (an axle on a support or node): the rate is one-sided there
+                if tr.piece(s - h) == tr.piece(s + h) {
+                    worst_rate = worst_rate.max((r - fd).abs() / scale);
+                }
+            }
+            // measured: values ≤ 4.0e-16 of the largest, rates ≤ 4.2e-11 per m (the central
+            // difference's own error)
+            assert!(worst < 4e-15, "output {i}: {worst}");
+            assert!(worst_rate < 4e-10, "output {i}: {worst_rate}");
+            let scan = (0..=((total / 1e-4) as usize))
+                .map(|k| direct(k as f64 * 1e-4))
+                .fold(f64::NEG_INFINITY, f64::max);
+            let (max, at) = tr.max();
+            assert!(max >= scan - 1e-14 * scale, "output {i}: {max} < {scan}");
+            // the 0.1 mm scan falls short of the true maximum by its curvature times (0.05 mm)²/2
+            // at most (measured ≤ 5.9e-11 of the largest value)
+            assert!(max - scan < 1e-9 * scale, "output {i}: {max} vs {scan}");
+            assert!((direct(at) - max).abs() < 1e-14 * scale);
+            println!("output {i}: trace {worst:.1e}, rate {worst_rate:.1e}, max − scan {:.1e}", (max - scan) / scale);
+        }
     }
 
     #[test]

@@ -263,6 +263,14 @@ impl Train {
         self.wheels.iter().map(|w| w.static_load_n).sum()
     }
 
+    /// Every wheel's (offset behind the front \[m\], static load \[N\]).
+    pub fn axle_loads(&self) -> Vec<(f64, f64)> {
+        self.wheels
+            .iter()
+            .map(|w| (w.offset_m, w.static_load_n))
+            .collect()
+    }
+
     /// Whether the train has car bodies (cars, a sprung mass), not only moving loads.
     pub fn has_bodies(&self) -> bool {
         !self.bodies.is_empty()

@@ -529,6 +529,44 @@ impl Recorder {
         }
     }
 
+    /// What the summary takes of each projection of [`Recorder::project`]: `Some((group,
+    /// abs))` when a peak of the summary is the largest value (`abs`: the largest magnitude) over
+    /// time of the projections of `group`, None when no peak reads it (the mirror entries of a
+    /// deck point without a mirror). The exact modal solver's peaks-only pass
+    /// (`solve::exact_modal::sines`) observes the instants where each group peaks, and must
+    /// follow [`Recorder::observe_projected`]: a new projection needs its group here.
+    pub(crate) fn peak_groups(&self) -> Vec<Option<(usize, bool)>> {
+        let mut g = vec![Some((0, false)), Some((1, true))];
+        if self.spans.is_empty() {
+            // deck rows: (band at x, band at L − x, all at x, all at L − x); the mirror entries
+            // of an unpaired row are not read
+            for &paired in &self.deck_mirror {
+                let m = |group| paired.then_some((group, true));
+                g.extend([Some((2, true)), m(2), Some((3, true)), m(3)]);
+            }
+            g.extend([Some((4, true)), Some((5, true))]);
+        } else {
+            let mut next = 2;
+            for ob in &self.spans {
+                let (w, a, all, band, left, right) =
+                    (next, next + 1, next + 2, next + 3, next + 4, next + 5);
+                next += 6;
+                g.extend([Some((w, false)), Some((a, true))]);
+                for _ in &ob.deck_x {
+                    g.extend([Some((all, true)), Some((band, true))]);
+                }
+                g.extend([Some((left, true)), Some((right, true))]);
+            }
+        }
+        debug_assert_eq!(g.len(), self.projections());
+        g
+    }
+
+    /// Whether every instant must be observed: a history is recorded.
+    pub(crate) fn records_history(&self) -> bool {
+        self.history.is_some()
+    }
+
     /// The modal projections of (q, q̈) the peaks need: mid-span deflection and acceleration;
     /// one span: per deck row (band at x, band at L − x, all modes at x, at L − x) then the two
     /// end rotations (signed); several spans: per span (deflection, acceleration, per deck

@@ -1,0 +1,758 @@
+//! The exact modal solver on sine modes (one simply supported span, or a series of them): each
+//! mode in closed form between two support crossings, sampled every Δt, the peaks found
+//! between the samples.
+//!
+//! Between two crossings the force of mode j is F_j = Im(c_j e^{iΩ_j t}) (Ω_j = k_j v), and
+//! the mode moves as q_j = Im P_j + Re H_j: a harmonic phasor P_j = X_j e^{iΩ_j t} and the free
+//! phasor H_j = Z_j e^{λ_j τ} (λ = −ζω + iω_d, τ since the crossing), both carried from sample
+//! to sample by their step factors: a sample costs two complex products per mode besides the
+//! outputs.
+//!
+//! **One pass, peaks only.** The recorder's peaks are each the largest value (or magnitude)
+//! over time of a group of its projections ([`Recorder::peak_groups`]): the mid-span
+//! deflection, the mid-span acceleration, the deck points' accelerations (all modes; EN 1990
+//! band), the end rotations, per span. The pass computes every projection at every sample
+//! (the statically corrected ones with their correction) and keeps, per group, the largest
+//! sample and every local maximum of the samples within the crest band of the group's largest
+//! so far ([`crest_band`]). At the end the kept maxima within the band of the group's final
+//! largest are refined: the crest is the root of the projection's rate (in closed form from
+//! the phasors, the correction's rate included) in the step before or after the sample, found
+//! by the Illinois variant of regula falsi. The recorder then observes those instants — the
+//! start, each group's largest sample and every refined crest — in time order: every peak of
+//! the summary is attained at one of them, so the summary is that of observing every sample
+//! and every crest, at a few dozen observations instead of thousands. With a history or the
+//! force outputs the recorder observes every sample as well (their rows and peaks need them).
+
+use nalgebra::Complex;
+
+use super::Correction;
+use crate::error::SolveError;
+use crate::model::track::{inside, Side};
+use crate::model::statics::StaticTrace;
+use crate::numeric::simd::{self, Lanes};
+use crate::model::Model;
+use crate::observe::response::Recorder;
+use crate::solve::newmark::Schedule;
+
+/// One sine mode's constants for the closed form between two events: q = Im P + Re H with
+/// P = X e^{iΩt} the harmonic part (X = c/(M(ω² − Ω² + 2iζωΩ)), F = Im(c e^{iΩt})) and
+/// H = Z e^{λτ} the free part since the interval's start (λ = −ζω + iω_d); the phasors
+/// ([`Ph`]) are carried from sample to sample by their step factors.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct SineMode {
+    zeta_omega: f64,
+    wd: f64,
+    /// Ω = k v.
+    big: f64,
+    lambda: Complex<f64>,
+    lambda2: Complex<f64>,
+    lambda3: Complex<f64>,
+    /// 1/(M(ω² − Ω² + 2iζωΩ)).
+    gain: Complex<f64>,
+    inv_gain: Complex<f64>,
+    /// e^{iΩΔt}, e^{λΔt} of the nominal step.
+    step_p: Complex<f64>,
+    step_h: Complex<f64>,
+}
+
+/// A sine mode's two phasors at an instant: P (harmonic) and H (free).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Ph {
+    p: Complex<f64>,
+    h: Complex<f64>,
+}
+
+impl SineMode {
+    /// None for an undamped mode in exact resonance (no harmonic particular solution).
+    fn new(omega: f64, zeta: f64, mass: f64, big: f64, dt: f64) -> Option<SineMode> {
+        let d = Complex::new(omega * omega - big * big, 2.0 * zeta * omega * big) * mass;
+        if d.norm() <= 1e-12 * mass * omega * omega {
+            return None;
+        }
+        let wd = omega * (1.0 - zeta * zeta).sqrt();
+        let lambda = Complex::new(-zeta * omega, wd);
+        Some(SineMode {
+            zeta_omega: zeta * omega,
+            wd,
+            big,
+            lambda,
+            lambda2: lambda * lambda,
+            lambda3: lambda * lambda * lambda,
+            gain: Complex::new(1.0, 0.0) / d,
+            inv_gain: d,
+            step_p: Complex::new(0.0, big * dt).exp(),
+            step_h: (lambda * dt).exp(),
+        })
+    }
+
+    /// The phasors of a new interval at t, where the force becomes Im(c e^{iΩt}), from the
+    /// state (q, q̇).
+    fn restart(&self, t: f64, c: Complex<f64>, q: f64, qd: f64) -> Ph {
+        let p = c * self.gain * Complex::new(0.0, self.big * t).exp();
+        let a = q - p.im;
+        let b = (qd - self.big * p.re + self.zeta_omega * a) / self.wd;
+        Ph {
+            p,
+            h: Complex::new(a, -b),
+        }
+    }
+
+    /// `ph` advanced by h (the nominal step when `nominal`).
+    #[inline]
+    fn advance(&self, ph: Ph, h: f64, nominal: bool) -> Ph {
+        if nominal {
+            Ph {
+                p: ph.p * self.step_p,
+                h: ph.h * self.step_h,
+            }
+        } else {
+            self.at(ph, h)
+        }
+    }
+
+    /// `ph` moved by s.
+    #[inline]
+    fn at(&self, ph: Ph, s: f64) -> Ph {
+        Ph {
+            p: ph.p * Complex::new(0.0, self.big * s).exp(),
+            h: ph.h * (self.lambda * s).exp(),
+        }
+    }
+
+    /// (q̇, q⃛, Ḟ): the rates of q, q̈ and of the modal force.
+    #[inline]
+    fn rates(&self, ph: Ph) -> (f64, f64, f64) {
+        let b3 = self.big * self.big * self.big;
+        (
+            self.big * ph.p.re + (self.lambda * ph.h).re,
+            -b3 * ph.p.re + (self.lambda3 * ph.h).re,
+            self.big * (ph.p * self.inv_gain).re,
+        )
+    }
+
+    /// Bounds of |q̈| and |q⁗| while the interval of phasors `ph` lasts (|P| is constant there
+    /// and |H| decreases), and of |F̈|.
+    fn curvature_bounds(&self, ph: Ph) -> (f64, f64, f64) {
+        let (b2, l2) = (self.big * self.big, self.lambda.norm_sqr());
+        let (p, h) = (ph.p.norm(), ph.h.norm());
+        (
+            b2 * p + l2 * h,
+            b2 * b2 * p + l2 * l2 * h,
+            b2 * (ph.p * self.inv_gain).norm(),
+        )
+    }
+
+    /// (q, q̇, q̈, F).
+    #[inline]
+    fn state(&self, ph: Ph) -> (f64, f64, f64, f64) {
+        let lh = self.lambda * ph.h;
+        let l2h = self.lambda2 * ph.h;
+        (
+            ph.p.im + ph.h.re,
+            self.big * ph.p.re + lh.re,
+            -self.big * self.big * ph.p.im + l2h.re,
+            (ph.p * self.inv_gain).im,
+        )
+    }
+}
+
+/// The wheels on each span just after t (`Side::Right`: a wheel on a support enters the span
+/// to its right), as (wheel, span).
+fn wheels_on(model: &Model, t: f64, on: &mut Vec<(usize, usize)>) {
+    let br = &model.bridge;
+    on.clear();
+    for k in 0..model.train.wheels.len() {
+        let x = model.wheel_x(k, t);
+        if let Some(s) = br
+            .spans
+            .iter()
+            .position(|sp| inside(x, sp.start_m, sp.end_m(), Side::Right))
+        {
+            on.push((k, s));
+        }
+    }
+}
+
+/// A local maximum of the samples of projection `i` (its samples n − 1, n, n + 1 `y`), with the
+/// two steps around it: (start, length, the interval whose phasors hold over the step).
+struct Candidate {
+    i: usize,
+    y: [f64; 3],
+    windows: [(f64, f64, usize); 2],
+}
+
+/// The phasors of every mode at the start of each interval between two crossings (the
+/// restarts): the state anywhere is the interval's phasors moved by the time since.
+struct Intervals {
+    n: usize,
+    t: Vec<f64>,
+    ph: Vec<Ph>,
+}
+
+impl Intervals {
+    fn push(&mut self, t: f64, ph: &[Ph]) {
+        self.t.push(t);
+        self.ph.extend_from_slice(ph);
+    }
+
+    /// The phasors at t in interval e.
+    fn at(&self, modes: &[SineMode], e: usize, t: f64, out: &mut [Ph]) {
+        let s = t - self.t[e];
+        let start = &self.ph[e * self.n..(e + 1) * self.n];
+        for ((o, m), &ph) in out.iter_mut().zip(modes).zip(start) {
+            *o = m.at(ph, s);
+        }
+    }
+}
+
+/// Scratch of one evaluation of the state for the recorder.
+struct Eval {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    fe: Vec<f64>,
+    loads: Vec<(f64, f64)>,
+}
+
+impl Eval {
+    fn new(n: usize) -> Eval {
+        Eval {
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            qdd: vec![0.0; n],
+            fe: vec![0.0; n],
+            loads: Vec::new(),
+        }
+    }
+
+    /// (q, q̇, q̈, F) of the modes at phasors `ph` and the loads on the bridge at t (`on`: the
+    /// wheels there).
+    fn state(
+        &mut self,
+        model: &Model,
+        t: f64,
+        modes: &[SineMode],
+        ph: &[Ph],
+        on: &[(usize, usize)],
+    ) {
+        for (j, (m, &ph)) in modes.iter().zip(ph).enumerate() {
+            (self.q[j], self.qd[j], self.qdd[j], self.fe[j]) = m.state(ph);
+        }
+        loads_at(model, t, on, &mut self.loads);
+    }
+}
+
+/// The loads (position, force) of the wheels `on` at t.
+#[inline]
+fn loads_at(model: &Model, t: f64, on: &[(usize, usize)], loads: &mut Vec<(f64, f64)>) {
+    let wheels = &model.train.wheels;
+    loads.clear();
+    loads.extend(
+        on.iter()
+            .map(|&(k, _)| (model.wheel_x(k, t), wheels[k].static_load_n)),
+    );
+}
+
+/// The projections as columns over q and q̈, four projections at a time (padded to a multiple
+/// of four), mode by mode: chunk c's column over mode j at `c n + j`; the first `ncq` chunks
+/// hold every projection that reads q (the displacements), so the others skip their zero
+/// columns over q.
+struct Columns {
+    n: usize,
+    ncq: usize,
+    col_q: Vec<[f64; 4]>,
+    col_a: Vec<[f64; 4]>,
+    /// The displacement outputs' positions (the statically corrected ones).
+    slots: Vec<usize>,
+}
+
+impl Columns {
+    /// Projection i's columns over q_j and q̈_j.
+    fn coef(&self, i: usize, j: usize) -> (f64, f64) {
+        let (c, l) = (i / 4, i % 4);
+        let q = if c < self.ncq {
+            self.col_q[c * self.n + j][l]
+        } else {
+            0.0
+        };
+        (q, self.col_a[c * self.n + j][l])
+    }
+
+    /// The projections at (q, q̈, F) into `proj` (four at a time), the displacement outputs
+    /// corrected with the exact static values `exact` (none without the correction).
+    #[inline(always)]
+    fn project<L: Lanes>(
+        &self,
+        l: L,
+        corr: &Correction,
+        (q, qdd, fe): (&[f64], &[f64], &[f64]),
+        exact: &[f64],
+        proj: &mut [[f64; 4]],
+    ) {
+        let n = self.n;
+        for (c, out) in proj.iter_mut().enumerate() {
+            let mut acc = l.zero();
+            for (col, &x) in self.col_a[c * n..(c + 1) * n].iter().zip(qdd) {
+                acc = l.add(acc, l.mul(l.load(col), l.splat(x)));
+            }
+            if c < self.ncq {
+                for (col, &x) in self.col_q[c * n..(c + 1) * n].iter().zip(q) {
+                    acc = l.add(acc, l.mul(l.load(col), l.splat(x)));
+                }
+            }
+            l.store(acc, out);
+        }
+        if corr.lines.is_some() {
+            for ((&slot, e), row) in self.slots.iter().zip(exact).zip(&corr.rows) {
+                proj[slot / 4][slot % 4] +=
+                    e - row.iter().zip(fe).map(|(r, f)| r * f).sum::<f64>();
+            }
+        }
+    }
+}
+
+/// [`super::integrate`] on sine modes: each mode in closed form between the support crossings,
+/// sampled at the nominal instants and at every crossing, the peaks found between the samples
+/// (module docs). None when a mode has no harmonic particular solution (undamped, in exact
+/// resonance).
+pub(super) fn integrate_sines(
+    model: &Model,
+    rec: &mut Recorder,
+) -> Result<Option<usize>, SolveError> {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(avx) = simd::Avx::detect() {
+        // SAFETY: the token proves the CPU has AVX2.
+        return unsafe { integrate_sines_avx2(model, rec, avx) };
+    }
+    integrate_sines_on(model, rec, simd::Baseline::default())
+}
+
+/// [`integrate_sines`] compiled with AVX2 on [`simd::Avx`] lanes (the same source: the lanes do
+/// the same IEEE operations in the same order, so the results are the baseline build's bit for
+/// bit).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn integrate_sines_avx2(
+    model: &Model,
+    rec: &mut Recorder,
+    avx: simd::Avx,
+) -> Result<Option<usize>, SolveError> {
+    integrate_sines_on(model, rec, avx)
+}
+
+/// The body of [`integrate_sines`].
+#[inline(always)]
+fn integrate_sines_on<L: Lanes>(
+    model: &Model,
+    rec: &mut Recorder,
+    l: L,
+) -> Result<Option<usize>, SolveError> {
+    let br = &model.bridge;
+    let n = model.modes();
+    let v = model.speed_m_s;
+    let dt = model.solver.dt_s;
+    let span_of: Vec<usize> = (0..n)
+        .map(|j| {
+            br.spans
+                .iter()
+                .position(|s| s.modes.contains(&j))
+                .unwrap_or(0)
+        })
+        .collect();
+    let Some(modes) = (0..n)
+        .map(|j| {
+            SineMode::new(
+                br.omega[j],
+                br.xi[j],
+                br.modal_mass_kg[j],
+                br.wavenumber[j] * v,
+                dt,
+            )
+        })
+        .collect::<Option<Vec<SineMode>>>()
+    else {
+        return Ok(None);
+    };
+    let wheels = &model.train.wheels;
+    let events = model.support_events_s();
+    let mut correction = Correction::new(model, rec);
+    // every sample to the recorder too: its history rows, the force outputs' peaks
+    let every = rec.records_history() || correction.forces.is_some();
+    let band = crest_band(model, dt);
+
+    // each projection's columns over q_j and q̈_j (the projections are linear in both), mode
+    // by mode: proj = Σ_j col_q[j] q_j + col_a[j] q̈_j (the statically corrected ones plus
+    // their correction); the projections that read q (the displacements) first, so that the
+    // accelerations' columns over q — zeros — are skipped
+    let (cols, groups) = {
+        let slots: Vec<usize> = rec.displacement_slots().map(|(s, _)| s).collect();
+        let groups = rec.peak_groups();
+        let np = groups.len();
+        let (mut cq, mut ca) = (vec![vec![0.0; n]; np], vec![vec![0.0; n]; np]);
+        let (mut unit, zero, mut col) = (vec![0.0; n], vec![0.0; n], vec![0.0; np]);
+        for j in 0..n {
+            unit.fill(0.0);
+            unit[j] = 1.0;
+            rec.project_plain(&unit, &zero, &mut col);
+            for (c, &x) in cq.iter_mut().zip(&col) {
+                c[j] = x;
+            }
+            rec.project_plain(&zero, &unit, &mut col);
+            for (c, &x) in ca.iter_mut().zip(&col) {
+                c[j] = x;
+            }
+        }
+        let reads_q = |i: usize| cq[i].iter().any(|&x| x != 0.0) || slots.contains(&i);
+        let mut perm: Vec<usize> = (0..np).filter(|&i| reads_q(i)).collect();
+        let ncq = perm.len().div_ceil(4);
+        perm.extend((0..np).filter(|&i| !reads_q(i)));
+        let at = |i: usize| perm.iter().position(|&p| p == i).expect("a projection");
+        let chunks = np.div_ceil(4);
+        let (mut col_q, mut col_a) = (vec![[0.0; 4]; ncq * n], vec![[0.0; 4]; chunks * n]);
+        for (r, &i) in perm.iter().enumerate() {
+            for j in 0..n {
+                if r / 4 < ncq {
+                    col_q[(r / 4) * n + j][r % 4] = cq[i][j];
+                }
+                col_a[(r / 4) * n + j][r % 4] = ca[i][j];
+            }
+        }
+        let slots: Vec<usize> = slots.iter().map(|&s| at(s)).collect();
+        // padded to whole chunks with projections no peak reads
+        let mut groups: Vec<Option<(usize, bool)>> = perm.iter().map(|&i| groups[i]).collect();
+        groups.resize(chunks * 4, None);
+        let cols = Columns {
+            n,
+            ncq,
+            col_q,
+            col_a,
+            slots,
+        };
+        (cols, groups)
+    };
+    let np = groups.len();
+    let chunks = np / 4;
+    // a projection's value as its group compares it: max(x, c x) (c = −1: its magnitude);
+    // projections no peak reads start at +∞ and never take part
+    let c_abs: Vec<[f64; 4]> = groups
+        .chunks_exact(4)
+        .map(|g| std::array::from_fn(|k| if matches!(g[k], Some((_, true))) { -1.0 } else { 1.0 }))
+        .collect();
+    // per projection: its largest sample, when, and the interval then
+    let mut best: Vec<[f64; 4]> = groups
+        .chunks_exact(4)
+        .map(|g| std::array::from_fn(|k| if g[k].is_some() { f64::NEG_INFINITY } else { f64::INFINITY }))
+        .collect();
+    let mut t_best = vec![[0.0; 4]; chunks];
+    let get = |v: &[[f64; 4]], i: usize| v[i / 4][i % 4];
+    // a sample within the band of a largest: at least best − (1 − band)|best|
+    let keep = 1.0 - band;
+    let within = |y: f64, best: f64| y >= best - keep * best.abs();
+
+    // a new interval at t: the wheels on each span just after t, each mode's force coefficient
+    // c_j = Σ P_k e^{iθ_kj}, θ_kj = k_j (x₀ − d_k − x_s), and the modes restarted from (q, q̇)
+    let mut on: Vec<(usize, usize)> = Vec::new();
+    let restart = |t: f64, on: &mut Vec<(usize, usize)>, ph: &mut [Ph]| {
+        wheels_on(model, t, on);
+        for (j, (m, ph)) in modes.iter().zip(ph.iter_mut()).enumerate() {
+            let sp = &br.spans[span_of[j]];
+            let mut c = Complex::new(0.0, 0.0);
+            for &(k, s) in on.iter() {
+                if s == span_of[j] {
+                    let theta =
+                        br.wavenumber[j] * (model.x_front0_m - wheels[k].offset_m - sp.start_m);
+                    c += Complex::new(0.0, theta).exp() * wheels[k].static_load_n;
+                }
+            }
+            let (q, qd, _, _) = m.state(*ph);
+            *ph = m.restart(t, c, q, qd);
+        }
+    };
+
+    let mut ev = Eval::new(n);
+    let mut intervals = Intervals {
+        n,
+        t: Vec::new(),
+        ph: Vec::new(),
+    };
+    let mut candidates: Vec<Candidate> = Vec::new();
+    // samples n − 1, n and n + 1, and the phasors at n (valid over the step after it) and n + 1
+    let (mut y_prev, mut y_now, mut y_next) = (
+        vec![[0.0; 4]; chunks],
+        vec![[0.0; 4]; chunks],
+        vec![[0.0; 4]; chunks],
+    );
+    let mut proj = vec![[0.0; 4]; chunks];
+    let mut flags = vec![[0.0; 4]; chunks];
+    let mut exact = vec![0.0; cols.slots.len()];
+    // the exact static value of each displacement output under the whole train, as a function
+    // of the front axle's position (a cubic between two axles' crossings of a node)
+    let axles = model.train.axle_loads();
+    let traces: Vec<StaticTrace> = correction.lines.as_ref().map_or(Vec::new(), |lines| {
+        (0..cols.slots.len())
+            .map(|d| StaticTrace::new(lines, d, &axles))
+            .collect()
+    });
+    let mut cursor: Vec<Option<usize>> = vec![None; traces.len()];
+    let statics = |t: f64, cursor: &mut [Option<usize>], exact: &mut [f64]| {
+        let s = model.x_front0_m + v * t;
+        for ((tr, c), e) in traces.iter().zip(cursor.iter_mut()).zip(exact.iter_mut()) {
+            *c = tr.piece_from(c.unwrap_or(0), s);
+            *e = tr.value(*c, s);
+        }
+    };
+    let mut loads: Vec<(f64, f64)> = Vec::new();
+    let mut ph_now = vec![Ph::default(); n];
+    let mut ph_next = vec![Ph::default(); n];
+    let (mut q, mut qdd, mut fe) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+
+    restart(0.0, &mut on, &mut ph_now);
+    intervals.push(0.0, &ph_now);
+    ev.state(model, 0.0, &modes, &ph_now, &on);
+    // the first instant (the constant contact forces are taken there)
+    correction.observe(model, rec, 0.0, &ev.q, &ev.qdd, &ev.fe, &ev.loads, true)?;
+    statics(0.0, &mut cursor, &mut exact);
+    cols.project(l, &correction, (&ev.q, &ev.qdd, &ev.fe), &exact, &mut proj);
+    for c in 0..chunks {
+        for k in 0..4 {
+            let p = proj[c][k];
+            y_now[c][k] = p.max(c_abs[c][k] * p);
+            best[c][k] = best[c][k].max(y_now[c][k]);
+        }
+    }
+
+    let mut schedule = Schedule::new();
+    let mut steps = 0;
+    let mut t_now = 0.0;
+    let mut prev_step: Option<(f64, f64, usize)> = None; // the step before n, its interval
+    let mut now_is_event = false; // sample n is at a crossing
+    while let Some(step) = schedule.next_in(dt, model.t_end_s, &events) {
+        let nominal_h = step.h == dt;
+        let e_now = intervals.t.len() - 1;
+        for ((m, next), &now) in modes.iter().zip(ph_next.iter_mut()).zip(&ph_now) {
+            *next = m.advance(now, step.h, nominal_h);
+        }
+        let t = step.t_next;
+        for (j, (m, &ph)) in modes.iter().zip(&ph_next).enumerate() {
+            (q[j], _, qdd[j], fe[j]) = m.state(ph);
+        }
+        steps += 1;
+        if !q.iter().chain(&qdd).sum::<f64>().is_finite() {
+            return Err(SolveError::NonFinite {
+                time_s: t - model.t_shift_s,
+                step: steps,
+            });
+        }
+        if every {
+            loads_at(model, t, &on, &mut loads);
+            correction.observe(model, rec, t, &q, &qdd, &fe, &loads, step.is_nominal)?;
+        }
+        statics(t, &mut cursor, &mut exact);
+        cols.project(l, &correction, (&q, &qdd, &fe), &exact, &mut proj);
+        // the samples as their groups compare them, and whether sample n is a local maximum
+        // within the band of its projection's largest (written without branches: the loops
+        // vectorise); at a crossing the rate jumps (the force's slope does), and a crest may
+        // follow it whatever the samples
+        // the samples as their groups compare them, each projection's largest, and whether
+        // sample n is a local maximum within the band of its projection's largest, four
+        // projections at a time; at a crossing the rate jumps (the force's slope does), and a
+        // crest may follow it whatever the samples
+        let (one, zero) = (l.splat(1.0), l.zero());
+        let (keep_v, t_v) = (l.splat(keep), l.splat(t));
+        let event_v = l.splat(if now_is_event { 1.0 } else { 0.0 });
+        let mut hits = l.zero();
+        for c in 0..chunks {
+            let p = l.load(&proj[c]);
+            let m = l.mul(l.load(&c_abs[c]), p);
+            let y1 = l.select_gt(m, p, m, p);
+            l.store(y1, &mut y_next[c]);
+            let (y, yp, b) = (l.load(&y_now[c]), l.load(&y_prev[c]), l.load(&best[c]));
+            // (y ≥ yp)·(y > y1), or 1 at a crossing; then · (y ≥ b − keep |b|)
+            let local = l.mul(l.select_gt(yp, y, zero, one), l.select_gt(y, y1, one, zero));
+            let local = l.max(local, event_v);
+            let thr = l.sub(b, l.mul(keep_v, l.abs(b)));
+            let flag = l.mul(local, l.select_gt(thr, y, zero, one));
+            l.store(flag, &mut flags[c]);
+            hits = l.add(hits, flag);
+            // the largest sample and when
+            l.store(l.select_gt(y1, b, y1, b), &mut best[c]);
+            l.store(l.select_gt(y1, b, t_v, l.load(&t_best[c])), &mut t_best[c]);
+        }
+        if l.sum(hits) > 0.0 && prev_step.is_some() {
+            let (t_prev, h_prev, e_prev) = prev_step.expect("a step before");
+            for (c, f) in flags.iter().enumerate() {
+                for (k, &f) in f.iter().enumerate() {
+                    if f > 0.0 {
+                        candidates.push(Candidate {
+                            i: 4 * c + k,
+                            y: [y_prev[c][k], y_now[c][k], y_next[c][k]],
+                            windows: [(t_prev, h_prev, e_prev), (t_now, step.h, e_now)],
+                        });
+                    }
+                }
+            }
+        }
+        schedule.advance(&step);
+        std::mem::swap(&mut ph_now, &mut ph_next);
+        if step.is_event {
+            restart(t, &mut on, &mut ph_now);
+            intervals.push(t, &ph_now);
+        }
+        std::mem::swap(&mut y_prev, &mut y_now);
+        std::mem::swap(&mut y_now, &mut y_next);
+        prev_step = Some((t_now, step.h, e_now));
+        now_is_event = step.is_event;
+        t_now = t;
+    }
+
+    // each group's largest: the largest of its projections', and where
+    let ng = groups.iter().flatten().map(|g| g.0 + 1).max().unwrap_or(0);
+    let mut group_best: Vec<(f64, Option<usize>)> = vec![(f64::NEG_INFINITY, None); ng];
+    for (i, g) in groups.iter().enumerate() {
+        if let Some((g, _)) = *g {
+            if get(&best, i) > group_best[g].0 {
+                group_best[g] = (get(&best, i), Some(i));
+            }
+        }
+    }
+    let group_of = |i: usize| groups[i].map(|g| g.0);
+
+    // the kept maxima within the band of their group's largest, refined: each output's
+    // columns over (q̇, q⃛) give its rate
+    let displacement: Vec<Option<usize>> = (0..np)
+        .map(|i| cols.slots.iter().position(|&s| s == i))
+        .collect();
+    let mut start = vec![Ph::default(); n];
+    // (time, interval) of every instant the recorder observes
+    let mut instants: Vec<(f64, usize)> = Vec::new();
+    for c in &candidates {
+        let Some(g) = group_of(c.i) else { continue };
+        if !within(c.y[1], group_best[g].0) {
+            continue;
+        }
+        for (w, &(ta, h, e)) in c.windows.iter().enumerate() {
+            // a crest inside the step is at most the larger end's value plus h²/8 of a bound of
+            // the output's curvature there (from the interval's phasors): no crest inside can
+            // reach the group's largest below that
+            let corrected = displacement[c.i].zip(correction.lines.as_ref());
+            let start_ph = &intervals.ph[e * n..(e + 1) * n];
+            let mut curv = 0.0;
+            for (j, (m, &ph)) in modes.iter().zip(start_ph).enumerate() {
+                let (qdd_b, snap_b, ff_b) = m.curvature_bounds(ph);
+                let (cq, ca) = cols.coef(c.i, j);
+                curv += cq.abs() * qdd_b + ca.abs() * snap_b;
+                if let Some((d, _)) = corrected {
+                    curv += correction.rows[d][j].abs() * ff_b;
+                }
+            }
+            if let Some((d, _)) = corrected {
+                let tr = &traces[d];
+                let ends = [ta, ta + h].map(|t| {
+                    let x = model.x_front0_m + v * t;
+                    let inside = model.x_front0_m + v * (ta + (t - ta).clamp(1e-9 * h, h - 1e-9 * h));
+                    tr.curvature(tr.piece(inside), x).abs()
+                });
+                curv += v * v * ends[0].max(ends[1]);
+            }
+            if c.y[w].max(c.y[w + 1]) + 0.125 * h * h * curv < group_best[g].0 {
+                continue;
+            }
+            intervals.at(&modes, e, ta, &mut start);
+            let rate_at = |s: f64| -> f64 {
+                let mut r = 0.0;
+                let mut f_rate = 0.0;
+                for (j, (m, &ph)) in modes.iter().zip(&start).enumerate() {
+                    let (qd1, jerk1, df1) = m.rates(m.at(ph, s));
+                    let (cq, ca) = cols.coef(c.i, j);
+                    r += cq * qd1 + ca * jerk1;
+                    f_rate += df1 * corrected.map_or(0.0, |(d, _)| correction.rows[d][j]);
+                }
+                if let Some((d, _)) = corrected {
+                    // the trace's piece inside the step: at a crossing ending the step its
+                    // rate jumps, and the step's side is the one before
+                    let x = model.x_front0_m + v * (ta + s);
+                    let inside = model.x_front0_m + v * (ta + s.clamp(1e-9 * h, h - 1e-9 * h));
+                    let tr = &traces[d];
+                    r += v * tr.value_rate(tr.piece(inside), x).1 - f_rate;
+                }
+                r
+            };
+            let (fa0, fb0) = (rate_at(0.0), rate_at(h));
+            if fa0 * fb0 >= 0.0 {
+                continue; // no crest inside: the samples at the ends are the extremes there
+            }
+            // the rate's root in (0, h) by the Illinois variant of regula falsi
+            let (mut a, mut b, mut fa, mut fb) = (0.0, h, fa0, fb0);
+            let mut side = 0i8;
+            let mut s_star = 0.5 * h;
+            for _ in 0..60 {
+                s_star = (fa * b - fb * a) / (fa - fb);
+                let fs = rate_at(s_star);
+                if fs * fb > 0.0 {
+                    (b, fb) = (s_star, fs);
+                    if side == -1 {
+                        fa *= 0.5;
+                    }
+                    side = -1;
+                } else if fa * fs > 0.0 {
+                    (a, fa) = (s_star, fs);
+                    if side == 1 {
+                        fb *= 0.5;
+                    }
+                    side = 1;
+                } else {
+                    break;
+                }
+                if b - a < 1e-12 * h {
+                    break;
+                }
+            }
+            instants.push((ta + s_star, e));
+        }
+    }
+    // the groups' largest samples (the recorder saw them if it saw every sample)
+    if !every {
+        for &(_, i) in &group_best {
+            if let Some(i) = i {
+                let tb = get(&t_best, i);
+                if tb > 0.0 {
+                    // the interval starting at or before the sample (at a crossing, the one
+                    // it starts: the state is continuous there)
+                    let e = intervals.t.partition_point(|&s| s <= tb) - 1;
+                    instants.push((tb, e));
+                }
+            }
+        }
+    }
+    // the recorder observes them in time order
+    instants.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for (t, e) in instants {
+        intervals.at(&modes, e, t, &mut start);
+        wheels_on(model, t, &mut on);
+        ev.state(model, t, &modes, &start, &on);
+        correction.observe(model, rec, t, &ev.q, &ev.qdd, &ev.fe, &ev.loads, false)?;
+    }
+    correction.finish(rec);
+    Ok(Some(steps))
+}
+
+/// The share of an output's largest sampled value above which a crest between two samples is
+/// refined: a crest of a component sampled S times a period is seen at ≥ cos(π/S) of its height,
+/// so a crest that could carry the maximum is sampled at ≥ cos(π/S) of the largest sample; S is
+/// that of the fastest component (the highest mode or the fastest force), and 5 % is kept in
+/// hand. Below two samples a period every local maximum is refined.
+fn crest_band(model: &Model, dt: f64) -> f64 {
+    let br = &model.bridge;
+    let fastest = (0..br.modes())
+        .map(|j| {
+            let wd = br.omega[j] * (1.0 - br.xi[j] * br.xi[j]).sqrt();
+            wd.max(br.wavenumber[j] * model.speed_m_s)
+        })
+        .fold(0.0, f64::max);
+    let samples = 2.0 * std::f64::consts::PI / (fastest * dt);
+    if samples >= 2.0 {
+        0.95 * (std::f64::consts::PI / samples).cos()
+    } else {
+        0.0
+    }
+}
