@@ -3,7 +3,7 @@ CARGO ?= cargo
 TBI    = target/release/tbi
 
 
-.PHONY: all build install run paper bless test slurm-test python python-test en1991-example en1991-examples screen-example uncertainty-example bench lint fmt fmt-check clippy doc validate
+.PHONY: all build install run paper bless test slurm-test python python-test en1991-example en1991-examples screen-example uncertainty-example bench bench-sweep lint fmt fmt-check clippy doc validate
 
 all: build
 
@@ -83,6 +83,10 @@ slurm-test: build
 ## BENCH_ARGS="--solver" for the paper-case lines only).
 bench:
 	$(CARGO) run --profile dist -p tbi-study --bin tbi-bench -- $(BENCH_ARGS)
+
+## The 1 210-passage HSLM sweep of docs/performance.md on one thread (three runs).
+bench-sweep:
+	scripts/bench-sweep.sh
 
 lint: fmt-check clippy
 

@@ -718,13 +718,18 @@ mod tests {
             StaticOutput::Deflection { span: 0 },
         ];
         let lines = InfluenceLines::new(&br, &outputs);
-        let axles = [(0.0, 1.0e5), (2.5, 1.2e5), (9.0, 0.8e5), (11.5, 1.7e5), (30.0, 0.5e5)];
+        let axles = [
+            (0.0, 1.0e5),
+            (2.5, 1.2e5),
+            (9.0, 0.8e5),
+            (11.5, 1.7e5),
+            (30.0, 0.5e5),
+        ];
         let total = lines.length_m() + 30.0;
         for i in 0..outputs.len() {
             let tr = StaticTrace::new(&lines, i, &axles);
-            let direct = |s: f64| -> f64 {
-                axles.iter().map(|&(d, p)| p * lines.at(i, s - d)).sum()
-            };
+            let direct =
+                |s: f64| -> f64 { axles.iter().map(|&(d, p)| p * lines.at(i, s - d)).sum() };
             let scale = (0..=2000)
                 .map(|k| direct(total * k as f64 / 2000.0).abs())
                 .fold(0.0, f64::max);
@@ -753,7 +758,10 @@ mod tests {
             // at most (measured ≤ 5.9e-11 of the largest value)
             assert!(max - scan < 1e-9 * scale, "output {i}: {max} vs {scan}");
             assert!((direct(at) - max).abs() < 1e-14 * scale);
-            println!("output {i}: trace {worst:.1e}, rate {worst_rate:.1e}, max − scan {:.1e}", (max - scan) / scale);
+            println!(
+                "output {i}: trace {worst:.1e}, rate {worst_rate:.1e}, max − scan {:.1e}",
+                (max - scan) / scale
+            );
         }
     }
 

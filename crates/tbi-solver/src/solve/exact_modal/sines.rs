@@ -27,10 +27,10 @@ use nalgebra::Complex;
 
 use super::Correction;
 use crate::error::SolveError;
-use crate::model::track::{inside, Side};
 use crate::model::statics::StaticTrace;
-use crate::numeric::simd::{self, Lanes};
+use crate::model::track::{inside, Side};
 use crate::model::Model;
+use crate::numeric::simd::{self, Lanes};
 use crate::observe::response::Recorder;
 use crate::solve::newmark::Schedule;
 
@@ -140,6 +140,14 @@ impl SineMode {
             b2 * b2 * p + l2 * l2 * h,
             b2 * (ph.p * self.inv_gain).norm(),
         )
+    }
+
+    /// (q, q̈, F): what a sample reads.
+    #[inline(always)]
+    fn sample(&self, ph: Ph) -> (f64, f64, f64) {
+        let h2 = self.lambda2.re * ph.h.re - self.lambda2.im * ph.h.im;
+        let f = ph.p.re * self.inv_gain.im + ph.p.im * self.inv_gain.re;
+        (ph.p.im + ph.h.re, -self.big * self.big * ph.p.im + h2, f)
     }
 
     /// (q, q̇, q̈, F).
@@ -304,8 +312,7 @@ impl Columns {
         }
         if corr.lines.is_some() {
             for ((&slot, e), row) in self.slots.iter().zip(exact).zip(&corr.rows) {
-                proj[slot / 4][slot % 4] +=
-                    e - row.iter().zip(fe).map(|(r, f)| r * f).sum::<f64>();
+                proj[slot / 4][slot % 4] += e - row.iter().zip(fe).map(|(r, f)| r * f).sum::<f64>();
             }
         }
     }
@@ -436,12 +443,28 @@ fn integrate_sines_on<L: Lanes>(
     // projections no peak reads start at +∞ and never take part
     let c_abs: Vec<[f64; 4]> = groups
         .chunks_exact(4)
-        .map(|g| std::array::from_fn(|k| if matches!(g[k], Some((_, true))) { -1.0 } else { 1.0 }))
+        .map(|g| {
+            std::array::from_fn(|k| {
+                if matches!(g[k], Some((_, true))) {
+                    -1.0
+                } else {
+                    1.0
+                }
+            })
+        })
         .collect();
     // per projection: its largest sample, when, and the interval then
     let mut best: Vec<[f64; 4]> = groups
         .chunks_exact(4)
-        .map(|g| std::array::from_fn(|k| if g[k].is_some() { f64::NEG_INFINITY } else { f64::INFINITY }))
+        .map(|g| {
+            std::array::from_fn(|k| {
+                if g[k].is_some() {
+                    f64::NEG_INFINITY
+                } else {
+                    f64::INFINITY
+                }
+            })
+        })
         .collect();
     let mut t_best = vec![[0.0; 4]; chunks];
     let get = |v: &[[f64; 4]], i: usize| v[i / 4][i % 4];
@@ -483,7 +506,6 @@ fn integrate_sines_on<L: Lanes>(
         vec![[0.0; 4]; chunks],
     );
     let mut proj = vec![[0.0; 4]; chunks];
-    let mut flags = vec![[0.0; 4]; chunks];
     let mut exact = vec![0.0; cols.slots.len()];
     // the exact static value of each displacement output under the whole train, as a function
     // of the front axle's position (a cubic between two axles' crossings of a node)
@@ -529,13 +551,16 @@ fn integrate_sines_on<L: Lanes>(
     while let Some(step) = schedule.next_in(dt, model.t_end_s, &events) {
         let nominal_h = step.h == dt;
         let e_now = intervals.t.len() - 1;
-        for ((m, next), &now) in modes.iter().zip(ph_next.iter_mut()).zip(&ph_now) {
+        for (j, ((m, next), &now)) in modes
+            .iter()
+            .zip(ph_next.iter_mut())
+            .zip(&ph_now)
+            .enumerate()
+        {
             *next = m.advance(now, step.h, nominal_h);
+            (q[j], qdd[j], fe[j]) = m.sample(*next);
         }
         let t = step.t_next;
-        for (j, (m, &ph)) in modes.iter().zip(&ph_next).enumerate() {
-            (q[j], _, qdd[j], fe[j]) = m.state(ph);
-        }
         steps += 1;
         if !q.iter().chain(&qdd).sum::<f64>().is_finite() {
             return Err(SolveError::NonFinite {
@@ -560,7 +585,6 @@ fn integrate_sines_on<L: Lanes>(
         let (one, zero) = (l.splat(1.0), l.zero());
         let (keep_v, t_v) = (l.splat(keep), l.splat(t));
         let event_v = l.splat(if now_is_event { 1.0 } else { 0.0 });
-        let mut hits = l.zero();
         for c in 0..chunks {
             let p = l.load(&proj[c]);
             let m = l.mul(l.load(&c_abs[c]), p);
@@ -572,22 +596,19 @@ fn integrate_sines_on<L: Lanes>(
             let local = l.max(local, event_v);
             let thr = l.sub(b, l.mul(keep_v, l.abs(b)));
             let flag = l.mul(local, l.select_gt(thr, y, zero, one));
-            l.store(flag, &mut flags[c]);
-            hits = l.add(hits, flag);
             // the largest sample and when
             l.store(l.select_gt(y1, b, y1, b), &mut best[c]);
             l.store(l.select_gt(y1, b, t_v, l.load(&t_best[c])), &mut t_best[c]);
-        }
-        if l.sum(hits) > 0.0 && prev_step.is_some() {
-            let (t_prev, h_prev, e_prev) = prev_step.expect("a step before");
-            for (c, f) in flags.iter().enumerate() {
-                for (k, &f) in f.iter().enumerate() {
-                    if f > 0.0 {
-                        candidates.push(Candidate {
-                            i: 4 * c + k,
-                            y: [y_prev[c][k], y_now[c][k], y_next[c][k]],
-                            windows: [(t_prev, h_prev, e_prev), (t_now, step.h, e_now)],
-                        });
+            if l.sum(flag) > 0.0 {
+                if let Some((t_prev, h_prev, e_prev)) = prev_step {
+                    for (k, &f) in l.to_array(flag).iter().enumerate() {
+                        if f > 0.0 {
+                            candidates.push(Candidate {
+                                i: 4 * c + k,
+                                y: [y_prev[c][k], y_now[c][k], y_next[c][k]],
+                                windows: [(t_prev, h_prev, e_prev), (t_now, step.h, e_now)],
+                            });
+                        }
                     }
                 }
             }
@@ -649,7 +670,8 @@ fn integrate_sines_on<L: Lanes>(
                 let tr = &traces[d];
                 let ends = [ta, ta + h].map(|t| {
                     let x = model.x_front0_m + v * t;
-                    let inside = model.x_front0_m + v * (ta + (t - ta).clamp(1e-9 * h, h - 1e-9 * h));
+                    let inside =
+                        model.x_front0_m + v * (ta + (t - ta).clamp(1e-9 * h, h - 1e-9 * h));
                     tr.curvature(tr.piece(inside), x).abs()
                 });
                 curv += v * v * ends[0].max(ends[1]);
