@@ -478,6 +478,43 @@ fn the_peaks_do_not_depend_on_the_sampling_step() {
 }
 
 #[test]
+fn force_peaks_do_not_depend_on_the_sampling_step() {
+    // moments, shears and reactions of a span and a series are projections of the one-pass
+    // search like the others, with the limits on both sides of an axle's crossing of a support
+    // (a shear or reaction jumps there): their extremes at Δt = 1 ms equal those at 10 µs, and
+    // their static extremes are exact (the traces' maxima); 100 m/s and 73 m/s under HSLM-A4
+    let series = json!({"spans_m": [15.0, 20.0], "modes": 6, "damping_ratio": 0.013});
+    for (speed, bridge) in [(100.0, None), (73.0, Some(series))] {
+        let at = |dt: f64| {
+            let mut case = span_case(
+                speed,
+                "HSLM-A4",
+                6,
+                json!({"method": "exact_modal", "force_outputs": true, "dt_s": dt}),
+            );
+            if let Some(b) = &bridge {
+                case["bridge"] = b.clone();
+            }
+            run(case, false).summary.forces
+        };
+        let (fine, coarse) = (at(1e-5), at(1e-3));
+        let mut worst = 0.0f64;
+        for (f, c) in fine.iter().zip(&coarse) {
+            let scale = f.max.abs().max(f.min.abs());
+            let d = [f.max - c.max, f.min - c.min, f.static_max - c.static_max]
+                .iter()
+                .fold(0.0f64, |m, x| m.max(x.abs()))
+                / scale;
+            println!("{speed} m/s, {}: Δt 1 ms against 10 µs {d:.1e}", f.id);
+            worst = worst.max(d);
+        }
+        // measured: ≤ 2.8e-12 (the sampled force peaks had the shear at the first support 0.64 %
+        // low, and its static extreme 0.49 %)
+        assert!(worst < 3e-11, "{speed}: {worst:e}");
+    }
+}
+
+#[test]
 fn observing_only_the_peaks_instants_gives_the_peaks_of_every_sample() {
     // without a history the recorder observes only the start, each group's largest sample and
     // the refined crests; with one it observes every sample as well: the same peaks (to the
@@ -641,10 +678,9 @@ fn newmark_force_outputs_agree_with_the_exact_solver_and_interaction_trains_have
             assert_eq!(e.id, n.id);
             let scale = e.max.abs().max(e.min.abs());
             let d = (e.max - n.max).abs().max((e.min - n.min).abs()) / scale;
-            // the static extremes: the same influence lines at the same instants, but for the
-            // instant an axle enters, which Newmark observes (an event) and the exact solver
-            // one step later: a shear's influence line jumps there, by up to v·Δt/L = 8.3e-5
-            // per axle
+            // the static extremes: the exact solver's exact over every train position (its
+            // static traces on a series), Newmark's at its steps (a shear's line jumps at a
+            // support, by up to v·Δt/L = 8.3e-5 per axle between two steps); measured ≤ 1.4e-4
             let ds = (e.static_max - n.static_max)
                 .abs()
                 .max((e.static_min - n.static_min).abs())
@@ -654,8 +690,10 @@ fn newmark_force_outputs_agree_with_the_exact_solver_and_interaction_trains_have
             assert!(ds < 5e-4, "{}: static {ds:e}", e.id);
         }
         // measured: within 1.4e-5 of each output's peak (Newmark's error at Δt = 2e-5 s),
-        // except the shear and reaction at the first support, 4.4e-4 (series) and 3.1e-4
-        // (continuous), where the entry instant above is missed by the exact solver
+        // except the shears just past the piers of the series, 5.8e-5 (Newmark reads a wheel on
+        // a pier in the span before it, and sees the jump a step late; the exact solver takes
+        // the limits on both sides), and the shear and reaction at the first support of the
+        // continuous deck, 3.1e-4 (its stepped solver observes the entry a step late)
         assert!(worst < 2e-3, "{continuity}: {worst:e}");
     }
     // an interaction train crawling (2 m/s): its wheels press with their static loads, the

@@ -495,6 +495,7 @@ impl InfluenceLines {
 /// mid-span, a section) — so it is kept as one cubic per piece, in σ = s − s_b from the piece's
 /// start: evaluated in a few operations wherever the train is, differentiated exactly, and
 /// maximised exactly (the ends of each piece and the roots of its derivative).
+#[derive(Debug, Clone)]
 pub struct StaticTrace {
     /// The pieces' starts s_b \[m\], ascending; before the first no axle is on the bridge, and
     /// the last piece (none on it) is zero.
@@ -544,6 +545,14 @@ impl StaticTrace {
         StaticTrace {
             starts_m: starts,
             cubics,
+        }
+    }
+
+    /// The trace of the output negated (its largest is the output's smallest, negated).
+    pub fn negated(&self) -> StaticTrace {
+        StaticTrace {
+            starts_m: self.starts_m.clone(),
+            cubics: self.cubics.iter().map(|c| c.map(|x| -x)).collect(),
         }
     }
 

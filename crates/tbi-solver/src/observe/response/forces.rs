@@ -192,6 +192,19 @@ impl ForceObs {
         (self.loads, self.static_loads, self.fe) = (loads, statics, fe);
     }
 
+    /// What the exact modal solver needs to form the outputs itself: the influence lines, each
+    /// output's row over the modes (r_ij) and whether the static correction applies.
+    pub(crate) fn parts(&self) -> (&InfluenceLines, &[Vec<f64>], bool) {
+        (&self.lines, &self.rows, self.correct)
+    }
+
+    /// Set output i's static extremes (the exact ones over every train position, which the
+    /// exact modal solver knows from the output's static trace).
+    pub(crate) fn set_static_extremes(&mut self, i: usize, max: f64, min: f64) {
+        self.peaks[i].static_max = max;
+        self.peaks[i].static_min = min;
+    }
+
     /// The peaks of every output, in the order of the bridge's quantities.
     pub(crate) fn into_peaks(self) -> Vec<crate::observe::response::ForcePeak> {
         self.peaks

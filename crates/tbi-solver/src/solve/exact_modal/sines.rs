@@ -167,6 +167,12 @@ impl SineMode {
 /// The wheels on each span just after t (`Side::Right`: a wheel on a support enters the span
 /// to its right), as (wheel, span).
 fn wheels_on(model: &Model, t: f64, on: &mut Vec<(usize, usize)>) {
+    wheels_on_side(model, t, Side::Right, on);
+}
+
+/// The wheels on each span at t, a wheel on a support counted on the span to its `side` (Left:
+/// the limit before a crossing at t, a wheel leaving at t still on).
+fn wheels_on_side(model: &Model, t: f64, side: Side, on: &mut Vec<(usize, usize)>) {
     let br = &model.bridge;
     on.clear();
     for k in 0..model.train.wheels.len() {
@@ -174,7 +180,7 @@ fn wheels_on(model: &Model, t: f64, on: &mut Vec<(usize, usize)>) {
         if let Some(s) = br
             .spans
             .iter()
-            .position(|sp| inside(x, sp.start_m, sp.end_m(), Side::Right))
+            .position(|sp| inside(x, sp.start_m, sp.end_m(), side))
         {
             on.push((k, s));
         }
@@ -182,11 +188,12 @@ fn wheels_on(model: &Model, t: f64, on: &mut Vec<(usize, usize)>) {
 }
 
 /// A local maximum of the samples of projection `i` (its samples n − 1, n, n + 1 `y`), with the
-/// two steps around it: (start, length, the interval whose phasors hold over the step).
+/// two steps around it: (start, length, the interval whose phasors hold over the step, whether
+/// it ends at a crossing).
 struct Candidate {
     i: usize,
     y: [f64; 3],
-    windows: [(f64, f64, usize); 2],
+    windows: [(f64, f64, usize, bool); 2],
 }
 
 /// The phasors of every mode at the start of each interval between two crossings (the
@@ -250,28 +257,42 @@ impl Eval {
     }
 }
 
-/// The loads (position, force) of the wheels `on` at t.
+/// The loads (position, force) of the wheels `on` at t, each kept on its span: a wheel on a
+/// support at a crossing is there to rounding, and its influence is the limit from inside its
+/// span — at the span's start a hair (10⁻¹² of the span) inside it, since the influence lines
+/// read a point on a node in the element to its left, and a shear's line jumps over a pier.
 #[inline]
 fn loads_at(model: &Model, t: f64, on: &[(usize, usize)], loads: &mut Vec<(f64, f64)>) {
-    let wheels = &model.train.wheels;
+    let (wheels, spans) = (&model.train.wheels, &model.bridge.spans);
     loads.clear();
-    loads.extend(
-        on.iter()
-            .map(|&(k, _)| (model.wheel_x(k, t), wheels[k].static_load_n)),
-    );
+    loads.extend(on.iter().map(|&(k, s)| {
+        let sp = &spans[s];
+        let x = model
+            .wheel_x(k, t)
+            .clamp(sp.start_m + 1e-12 * sp.length_m, sp.end_m());
+        (x, wheels[k].static_load_n)
+    }));
+}
+
+/// A projection with a static part: its position, its row over the modal forces (the kept
+/// modes' static part, subtracted) and its static trace under the whole train (none without
+/// the correction).
+struct Corrected {
+    slot: usize,
+    row: Vec<f64>,
+    trace: Option<StaticTrace>,
 }
 
 /// The projections as columns over q and q̈, four projections at a time (padded to a multiple
 /// of four), mode by mode: chunk c's column over mode j at `c n + j`; the first `ncq` chunks
-/// hold every projection that reads q (the displacements), so the others skip their zero
-/// columns over q.
+/// hold every projection that reads q (the displacements and forces), so the others skip their
+/// zero columns over q.
 struct Columns {
     n: usize,
     ncq: usize,
     col_q: Vec<[f64; 4]>,
     col_a: Vec<[f64; 4]>,
-    /// The displacement outputs' positions (the statically corrected ones).
-    slots: Vec<usize>,
+    corrected: Vec<Corrected>,
 }
 
 impl Columns {
@@ -286,13 +307,12 @@ impl Columns {
         (q, self.col_a[c * self.n + j][l])
     }
 
-    /// The projections at (q, q̈, F) into `proj` (four at a time), the displacement outputs
-    /// corrected with the exact static values `exact` (none without the correction).
+    /// The projections at (q, q̈, F) into `proj` (four at a time), the corrected ones with their
+    /// static values `exact` (in the order of `corrected`).
     #[inline(always)]
     fn project<L: Lanes>(
         &self,
         l: L,
-        corr: &Correction,
         (q, qdd, fe): (&[f64], &[f64], &[f64]),
         exact: &[f64],
         proj: &mut [[f64; 4]],
@@ -310,10 +330,9 @@ impl Columns {
             }
             l.store(acc, out);
         }
-        if corr.lines.is_some() {
-            for ((&slot, e), row) in self.slots.iter().zip(exact).zip(&corr.rows) {
-                proj[slot / 4][slot % 4] += e - row.iter().zip(fe).map(|(r, f)| r * f).sum::<f64>();
-            }
+        for (k, e) in self.corrected.iter().zip(exact) {
+            proj[k.slot / 4][k.slot % 4] +=
+                e - k.row.iter().zip(fe).map(|(r, f)| r * f).sum::<f64>();
         }
     }
 }
@@ -383,20 +402,21 @@ fn integrate_sines_on<L: Lanes>(
     let wheels = &model.train.wheels;
     let events = model.support_events_s();
     let mut correction = Correction::new(model, rec);
-    // every sample to the recorder too: its history rows, the force outputs' peaks
-    let every = rec.records_history() || correction.forces.is_some();
+    // every sample to the recorder too: its history rows
+    let every = rec.records_history();
     let band = crest_band(model, dt);
 
     // each projection's columns over q_j and q̈_j (the projections are linear in both), mode
     // by mode: proj = Σ_j col_q[j] q_j + col_a[j] q̈_j (the statically corrected ones plus
     // their correction); the projections that read q (the displacements) first, so that the
     // accelerations' columns over q — zeros — are skipped
-    let (cols, groups) = {
+    let axles = model.train.axle_loads();
+    let (cols, groups, force_groups) = {
         let slots: Vec<usize> = rec.displacement_slots().map(|(s, _)| s).collect();
-        let groups = rec.peak_groups();
-        let np = groups.len();
-        let (mut cq, mut ca) = (vec![vec![0.0; n]; np], vec![vec![0.0; n]; np]);
-        let (mut unit, zero, mut col) = (vec![0.0; n], vec![0.0; n], vec![0.0; np]);
+        let mut groups = rec.peak_groups();
+        let np0 = groups.len();
+        let (mut cq, mut ca) = (vec![vec![0.0; n]; np0], vec![vec![0.0; n]; np0]);
+        let (mut unit, zero, mut col) = (vec![0.0; n], vec![0.0; n], vec![0.0; np0]);
         for j in 0..n {
             unit.fill(0.0);
             unit[j] = 1.0;
@@ -409,7 +429,64 @@ fn integrate_sines_on<L: Lanes>(
                 c[j] = x;
             }
         }
-        let reads_q = |i: usize| cq[i].iter().any(|&x| x != 0.0) || slots.contains(&i);
+        // (slot, row over F, trace) of each corrected projection, before the permutation
+        let mut corrected: Vec<(usize, Vec<f64>, Option<StaticTrace>)> = slots
+            .iter()
+            .enumerate()
+            .map(|(d, &slot)| {
+                let trace = correction
+                    .lines
+                    .as_ref()
+                    .map(|lines| StaticTrace::new(lines, d, &axles));
+                let row = if trace.is_some() {
+                    correction.rows[d].clone()
+                } else {
+                    vec![0.0; n]
+                };
+                (slot, row, trace)
+            })
+            .collect();
+        // the force outputs: y = Σ_k P_k η(x_k) + Σ_j r_j (q_j − F_j/(M_j ω_j²)), twice (its
+        // largest, and its largest negated: the smallest), each a group of its own
+        let mut force_groups = Vec::new();
+        if let Some(f) = &correction.forces {
+            let (lines, rows, correct) = f.parts();
+            let mut next = groups.iter().flatten().map(|g| g.0 + 1).max().unwrap_or(0);
+            for (i, r) in rows.iter().enumerate() {
+                let trace = StaticTrace::new(lines, i, &axles);
+                let mut pair = [0usize; 2];
+                for (side, sign) in [1.0, -1.0].into_iter().enumerate() {
+                    let slot = groups.len();
+                    groups.push(Some((next, false)));
+                    cq.push(r.iter().map(|x| sign * x).collect());
+                    ca.push(vec![0.0; n]);
+                    let row: Vec<f64> = (0..n)
+                        .map(|j| {
+                            let k = br.modal_mass_kg[j] * br.omega[j] * br.omega[j];
+                            if correct {
+                                sign * r[j] / k
+                            } else {
+                                0.0
+                            }
+                        })
+                        .collect();
+                    let tr = correct.then(|| {
+                        if sign > 0.0 {
+                            trace.clone()
+                        } else {
+                            trace.negated()
+                        }
+                    });
+                    corrected.push((slot, row, tr));
+                    pair[side] = next;
+                    next += 1;
+                }
+                force_groups.push((pair, trace));
+            }
+        }
+        let np = groups.len();
+        let is_corrected = |i: usize| corrected.iter().any(|c| c.0 == i);
+        let reads_q = |i: usize| cq[i].iter().any(|&x| x != 0.0) || is_corrected(i);
         let mut perm: Vec<usize> = (0..np).filter(|&i| reads_q(i)).collect();
         let ncq = perm.len().div_ceil(4);
         perm.extend((0..np).filter(|&i| !reads_q(i)));
@@ -424,18 +501,26 @@ fn integrate_sines_on<L: Lanes>(
                 col_a[(r / 4) * n + j][r % 4] = ca[i][j];
             }
         }
-        let slots: Vec<usize> = slots.iter().map(|&s| at(s)).collect();
+        let corrected = corrected
+            .into_iter()
+            .map(|(slot, row, trace)| Corrected {
+                slot: at(slot),
+                row,
+                trace,
+            })
+            .collect();
         // padded to whole chunks with projections no peak reads
-        let mut groups: Vec<Option<(usize, bool)>> = perm.iter().map(|&i| groups[i]).collect();
-        groups.resize(chunks * 4, None);
+        let mut permuted: Vec<Option<(usize, bool)>> = perm.iter().map(|&i| groups[i]).collect();
+        permuted.resize(chunks * 4, None);
+        groups = permuted;
         let cols = Columns {
             n,
             ncq,
             col_q,
             col_a,
-            slots,
+            corrected,
         };
-        (cols, groups)
+        (cols, groups, force_groups)
     };
     let np = groups.len();
     let chunks = np / 4;
@@ -506,21 +591,20 @@ fn integrate_sines_on<L: Lanes>(
         vec![[0.0; 4]; chunks],
     );
     let mut proj = vec![[0.0; 4]; chunks];
-    let mut exact = vec![0.0; cols.slots.len()];
-    // the exact static value of each displacement output under the whole train, as a function
-    // of the front axle's position (a cubic between two axles' crossings of a node)
-    let axles = model.train.axle_loads();
-    let traces: Vec<StaticTrace> = correction.lines.as_ref().map_or(Vec::new(), |lines| {
-        (0..cols.slots.len())
-            .map(|d| StaticTrace::new(lines, d, &axles))
-            .collect()
-    });
-    let mut cursor: Vec<Option<usize>> = vec![None; traces.len()];
+    let mut exact = vec![0.0; cols.corrected.len()];
+    let mut cursor: Vec<Option<usize>> = vec![None; cols.corrected.len()];
     let statics = |t: f64, cursor: &mut [Option<usize>], exact: &mut [f64]| {
         let s = model.x_front0_m + v * t;
-        for ((tr, c), e) in traces.iter().zip(cursor.iter_mut()).zip(exact.iter_mut()) {
-            *c = tr.piece_from(c.unwrap_or(0), s);
-            *e = tr.value(*c, s);
+        for ((k, c), e) in cols
+            .corrected
+            .iter()
+            .zip(cursor.iter_mut())
+            .zip(exact.iter_mut())
+        {
+            if let Some(tr) = &k.trace {
+                *c = tr.piece_from(c.unwrap_or(0), s);
+                *e = tr.value(*c, s);
+            }
         }
     };
     let mut loads: Vec<(f64, f64)> = Vec::new();
@@ -534,7 +618,7 @@ fn integrate_sines_on<L: Lanes>(
     // the first instant (the constant contact forces are taken there)
     correction.observe(model, rec, 0.0, &ev.q, &ev.qdd, &ev.fe, &ev.loads, true)?;
     statics(0.0, &mut cursor, &mut exact);
-    cols.project(l, &correction, (&ev.q, &ev.qdd, &ev.fe), &exact, &mut proj);
+    cols.project(l, (&ev.q, &ev.qdd, &ev.fe), &exact, &mut proj);
     for c in 0..chunks {
         for k in 0..4 {
             let p = proj[c][k];
@@ -573,7 +657,7 @@ fn integrate_sines_on<L: Lanes>(
             correction.observe(model, rec, t, &q, &qdd, &fe, &loads, step.is_nominal)?;
         }
         statics(t, &mut cursor, &mut exact);
-        cols.project(l, &correction, (&q, &qdd, &fe), &exact, &mut proj);
+        cols.project(l, (&q, &qdd, &fe), &exact, &mut proj);
         // the samples as their groups compare them, and whether sample n is a local maximum
         // within the band of its projection's largest (written without branches: the loops
         // vectorise); at a crossing the rate jumps (the force's slope does), and a crest may
@@ -606,7 +690,10 @@ fn integrate_sines_on<L: Lanes>(
                             candidates.push(Candidate {
                                 i: 4 * c + k,
                                 y: [y_prev[c][k], y_now[c][k], y_next[c][k]],
-                                windows: [(t_prev, h_prev, e_prev), (t_now, step.h, e_now)],
+                                windows: [
+                                    (t_prev, h_prev, e_prev, now_is_event),
+                                    (t_now, step.h, e_now, step.is_event),
+                                ],
                             });
                         }
                     }
@@ -640,34 +727,33 @@ fn integrate_sines_on<L: Lanes>(
 
     // the kept maxima within the band of their group's largest, refined: each output's
     // columns over (q̇, q⃛) give its rate
-    let displacement: Vec<Option<usize>> = (0..np)
-        .map(|i| cols.slots.iter().position(|&s| s == i))
+    let corrected_at: Vec<Option<&Corrected>> = (0..np)
+        .map(|i| cols.corrected.iter().find(|k| k.slot == i))
         .collect();
     let mut start = vec![Ph::default(); n];
     // (time, interval) of every instant the recorder observes
-    let mut instants: Vec<(f64, usize)> = Vec::new();
+    let mut instants: Vec<(f64, usize, Side)> = Vec::new();
     for c in &candidates {
         let Some(g) = group_of(c.i) else { continue };
         if !within(c.y[1], group_best[g].0) {
             continue;
         }
-        for (w, &(ta, h, e)) in c.windows.iter().enumerate() {
+        for (w, &(ta, h, e, to_event)) in c.windows.iter().enumerate() {
             // a crest inside the step is at most the larger end's value plus h²/8 of a bound of
             // the output's curvature there (from the interval's phasors): no crest inside can
             // reach the group's largest below that
-            let corrected = displacement[c.i].zip(correction.lines.as_ref());
+            let corrected = corrected_at[c.i];
             let start_ph = &intervals.ph[e * n..(e + 1) * n];
             let mut curv = 0.0;
             for (j, (m, &ph)) in modes.iter().zip(start_ph).enumerate() {
                 let (qdd_b, snap_b, ff_b) = m.curvature_bounds(ph);
                 let (cq, ca) = cols.coef(c.i, j);
                 curv += cq.abs() * qdd_b + ca.abs() * snap_b;
-                if let Some((d, _)) = corrected {
-                    curv += correction.rows[d][j].abs() * ff_b;
+                if let Some(k) = corrected {
+                    curv += k.row[j].abs() * ff_b;
                 }
             }
-            if let Some((d, _)) = corrected {
-                let tr = &traces[d];
+            if let Some(tr) = corrected.and_then(|k| k.trace.as_ref()) {
                 let ends = [ta, ta + h].map(|t| {
                     let x = model.x_front0_m + v * t;
                     let inside =
@@ -676,8 +762,15 @@ fn integrate_sines_on<L: Lanes>(
                 });
                 curv += v * v * ends[0].max(ends[1]);
             }
-            if c.y[w].max(c.y[w + 1]) + 0.125 * h * h * curv < group_best[g].0 {
+            // (a step ending at a crossing ends at the limit before it, which its end sample —
+            // the value after — does not bound: no skip there)
+            if !to_event && c.y[w].max(c.y[w + 1]) + 0.125 * h * h * curv < group_best[g].0 {
                 continue;
+            }
+            if to_event {
+                // the limit before the crossing that ends the step (a reaction or a shear
+                // jumps there, and its largest may be the value just before)
+                instants.push((ta + h, e, Side::Left));
             }
             intervals.at(&modes, e, ta, &mut start);
             let rate_at = |s: f64| -> f64 {
@@ -687,15 +780,15 @@ fn integrate_sines_on<L: Lanes>(
                     let (qd1, jerk1, df1) = m.rates(m.at(ph, s));
                     let (cq, ca) = cols.coef(c.i, j);
                     r += cq * qd1 + ca * jerk1;
-                    f_rate += df1 * corrected.map_or(0.0, |(d, _)| correction.rows[d][j]);
+                    f_rate += df1 * corrected.map_or(0.0, |k| k.row[j]);
                 }
-                if let Some((d, _)) = corrected {
+                r -= f_rate;
+                if let Some(tr) = corrected.and_then(|k| k.trace.as_ref()) {
                     // the trace's piece inside the step: at a crossing ending the step its
                     // rate jumps, and the step's side is the one before
                     let x = model.x_front0_m + v * (ta + s);
                     let inside = model.x_front0_m + v * (ta + s.clamp(1e-9 * h, h - 1e-9 * h));
-                    let tr = &traces[d];
-                    r += v * tr.value_rate(tr.piece(inside), x).1 - f_rate;
+                    r += v * tr.value_rate(tr.piece(inside), x).1;
                 }
                 r
             };
@@ -729,7 +822,7 @@ fn integrate_sines_on<L: Lanes>(
                     break;
                 }
             }
-            instants.push((ta + s_star, e));
+            instants.push((ta + s_star, e, Side::Right));
         }
     }
     // the groups' largest samples (the recorder saw them if it saw every sample)
@@ -741,18 +834,26 @@ fn integrate_sines_on<L: Lanes>(
                     // the interval starting at or before the sample (at a crossing, the one
                     // it starts: the state is continuous there)
                     let e = intervals.t.partition_point(|&s| s <= tb) - 1;
-                    instants.push((tb, e));
+                    instants.push((tb, e, Side::Right));
                 }
             }
         }
     }
     // the recorder observes them in time order
     instants.sort_by(|a, b| a.0.total_cmp(&b.0));
-    for (t, e) in instants {
+    for (t, e, side) in instants {
         intervals.at(&modes, e, t, &mut start);
-        wheels_on(model, t, &mut on);
+        wheels_on_side(model, t, side, &mut on);
         ev.state(model, t, &modes, &start, &on);
         correction.observe(model, rec, t, &ev.q, &ev.qdd, &ev.fe, &ev.loads, false)?;
+    }
+    // the force outputs' static extremes: exact, over every position of the train
+    if let Some(f) = &mut correction.forces {
+        for (i, (_, trace)) in force_groups.iter().enumerate() {
+            let (max, _) = trace.max();
+            let (neg, _) = trace.negated().max();
+            f.set_static_extremes(i, max, -neg);
+        }
     }
     correction.finish(rec);
     Ok(Some(steps))
