@@ -318,15 +318,19 @@ impl Columns {
         proj: &mut [[f64; 4]],
     ) {
         let n = self.n;
-        for (c, out) in proj.iter_mut().enumerate() {
+        let (qdd, q) = (&qdd[..n], &q[..n]);
+        for (out, cols) in proj.iter_mut().zip(self.col_a.chunks_exact(n)) {
             let mut acc = l.zero();
-            for (col, &x) in self.col_a[c * n..(c + 1) * n].iter().zip(qdd) {
+            for (col, &x) in cols.iter().zip(qdd) {
                 acc = l.add(acc, l.mul(l.load(col), l.splat(x)));
             }
-            if c < self.ncq {
-                for (col, &x) in self.col_q[c * n..(c + 1) * n].iter().zip(q) {
-                    acc = l.add(acc, l.mul(l.load(col), l.splat(x)));
-                }
+            l.store(acc, out);
+        }
+        // the chunks that read q (the first `ncq`)
+        for (out, cols) in proj.iter_mut().zip(self.col_q.chunks_exact(n)) {
+            let mut acc = l.load(out);
+            for (col, &x) in cols.iter().zip(q) {
+                acc = l.add(acc, l.mul(l.load(col), l.splat(x)));
             }
             l.store(acc, out);
         }
@@ -635,14 +639,15 @@ fn integrate_sines_on<L: Lanes>(
     while let Some(step) = schedule.next_in(dt, model.t_end_s, &events) {
         let nominal_h = step.h == dt;
         let e_now = intervals.t.len() - 1;
-        for (j, ((m, next), &now)) in modes
+        for ((((m, next), &now), qj), (qddj, fj)) in modes
             .iter()
             .zip(ph_next.iter_mut())
             .zip(&ph_now)
-            .enumerate()
+            .zip(q.iter_mut())
+            .zip(qdd.iter_mut().zip(fe.iter_mut()))
         {
             *next = m.advance(now, step.h, nominal_h);
-            (q[j], qdd[j], fe[j]) = m.sample(*next);
+            (*qj, *qddj, *fj) = m.sample(*next);
         }
         let t = step.t_next;
         steps += 1;
@@ -669,32 +674,46 @@ fn integrate_sines_on<L: Lanes>(
         let (one, zero) = (l.splat(1.0), l.zero());
         let (keep_v, t_v) = (l.splat(keep), l.splat(t));
         let event_v = l.splat(if now_is_event { 1.0 } else { 0.0 });
-        for c in 0..chunks {
-            let p = l.load(&proj[c]);
-            let m = l.mul(l.load(&c_abs[c]), p);
-            let y1 = l.select_gt(m, p, m, p);
-            l.store(y1, &mut y_next[c]);
-            let (y, yp, b) = (l.load(&y_now[c]), l.load(&y_prev[c]), l.load(&best[c]));
-            // (y ≥ yp)·(y > y1), or 1 at a crossing; then · (y ≥ b − keep |b|)
-            let local = l.mul(l.select_gt(yp, y, zero, one), l.select_gt(y, y1, one, zero));
-            let local = l.max(local, event_v);
-            let thr = l.sub(b, l.mul(keep_v, l.abs(b)));
-            let flag = l.mul(local, l.select_gt(thr, y, zero, one));
-            // the largest sample and when
-            l.store(l.select_gt(y1, b, y1, b), &mut best[c]);
-            l.store(l.select_gt(y1, b, t_v, l.load(&t_best[c])), &mut t_best[c]);
-            if l.sum(flag) > 0.0 {
-                if let Some((t_prev, h_prev, e_prev)) = prev_step {
-                    for (k, &f) in l.to_array(flag).iter().enumerate() {
-                        if f > 0.0 {
-                            candidates.push(Candidate {
-                                i: 4 * c + k,
-                                y: [y_prev[c][k], y_now[c][k], y_next[c][k]],
-                                windows: [
-                                    (t_prev, h_prev, e_prev, now_is_event),
-                                    (t_now, step.h, e_now, step.is_event),
-                                ],
-                            });
+        {
+            // (equal lengths stated once: no bounds check in the loop)
+            let (proj, c_abs, y_now, y_prev) = (
+                &proj[..chunks],
+                &c_abs[..chunks],
+                &y_now[..chunks],
+                &y_prev[..chunks],
+            );
+            let (y_next, best, t_best) = (
+                &mut y_next[..chunks],
+                &mut best[..chunks],
+                &mut t_best[..chunks],
+            );
+            for c in 0..chunks {
+                let p = l.load(&proj[c]);
+                let m = l.mul(l.load(&c_abs[c]), p);
+                let y1 = l.select_gt(m, p, m, p);
+                l.store(y1, &mut y_next[c]);
+                let (y, yp, b) = (l.load(&y_now[c]), l.load(&y_prev[c]), l.load(&best[c]));
+                // (y ≥ yp)·(y > y1), or 1 at a crossing; then · (y ≥ b − keep |b|)
+                let local = l.mul(l.select_gt(yp, y, zero, one), l.select_gt(y, y1, one, zero));
+                let local = l.max(local, event_v);
+                let thr = l.sub(b, l.mul(keep_v, l.abs(b)));
+                let flag = l.mul(local, l.select_gt(thr, y, zero, one));
+                // the largest sample and when
+                l.store(l.select_gt(y1, b, y1, b), &mut best[c]);
+                l.store(l.select_gt(y1, b, t_v, l.load(&t_best[c])), &mut t_best[c]);
+                if l.sum(flag) > 0.0 {
+                    if let Some((t_prev, h_prev, e_prev)) = prev_step {
+                        for (k, &f) in l.to_array(flag).iter().enumerate() {
+                            if f > 0.0 {
+                                candidates.push(Candidate {
+                                    i: 4 * c + k,
+                                    y: [y_prev[c][k], y_now[c][k], y_next[c][k]],
+                                    windows: [
+                                        (t_prev, h_prev, e_prev, now_is_event),
+                                        (t_now, step.h, e_now, step.is_event),
+                                    ],
+                                });
+                            }
                         }
                     }
                 }
