@@ -451,6 +451,8 @@ fn the_peaks_do_not_depend_on_the_sampling_step() {
         (52.0, "HSLM-A4", 6),
         (66.7, "HSLM-A1", 6),
         (84.0, "HSLM-A9", 6),
+        // 20 modes: the highest (2 kHz) sampled half a time a period at 1 ms
+        (73.0, "HSLM-A4", 20),
     ] {
         let at = |dt: f64| {
             peaks(

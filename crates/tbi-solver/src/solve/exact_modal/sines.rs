@@ -663,10 +663,6 @@ fn integrate_sines_on<L: Lanes>(
         }
         statics(t, &mut cursor, &mut exact);
         cols.project(l, (&q, &qdd, &fe), &exact, &mut proj);
-        // the samples as their groups compare them, and whether sample n is a local maximum
-        // within the band of its projection's largest (written without branches: the loops
-        // vectorise); at a crossing the rate jumps (the force's slope does), and a crest may
-        // follow it whatever the samples
         // the samples as their groups compare them, each projection's largest, and whether
         // sample n is a local maximum within the band of its projection's largest, four
         // projections at a time; at a crossing the rate jumps (the force's slope does), and a
