@@ -421,6 +421,57 @@ impl DefectParams {
     }
 }
 
+/// [`Track::band_sigma_m`] of harmonics `h` faded in over (start, length), on \[x0, x1\]
+/// (the batched integration calls it with a job's own harmonics, so both paths agree to the bit).
+pub fn band_sigma_m(
+    h: &Harmonics,
+    (fade_start_m, fade_len_m): (f64, f64),
+    (x0, x1): (f64, f64),
+    (lambda_lo, lambda_hi): (f64, f64),
+) -> f64 {
+    let (k_lo, k_hi) = (
+        2.0 * std::f64::consts::PI / lambda_hi,
+        2.0 * std::f64::consts::PI / lambda_lo,
+    );
+    let band: Vec<usize> = (0..h.wavenumber.len())
+        .filter(|&k| (k_lo..=k_hi).contains(&h.wavenumber[k]))
+        .collect();
+    let cells = (((x1 - x0) / (lambda_lo / 20.0)).ceil() as usize).max(20);
+    let dx = (x1 - x0) / cells as f64;
+    // each harmonic as a phasor turned by e^{iκ dx} from point to point
+    let mut z: Vec<(f64, f64)> = band
+        .iter()
+        .map(|&k| libm::sincos(h.wavenumber[k] * x0 + h.phase[k]))
+        .map(|(s, c)| (c, s))
+        .collect();
+    let turn: Vec<(f64, f64)> = band
+        .iter()
+        .map(|&k| libm::sincos(h.wavenumber[k] * dx))
+        .map(|(s, c)| (c, s))
+        .collect();
+    let (mut sum, mut sum_sq, mut weight) = (0.0, 0.0, 0.0);
+    for i in 0..=cells {
+        let x = x0 + i as f64 * dx;
+        let r: f64 = band
+            .iter()
+            .zip(&z)
+            .map(|(&k, &(c, _))| h.amplitude[k] * c)
+            .sum::<f64>()
+            * window(x, fade_start_m, fade_len_m).0;
+        let w = if i == 0 || i == cells { 0.5 } else { 1.0 };
+        (sum, sum_sq, weight) = (sum + w * r, sum_sq + w * r * r, weight + w);
+        for (zk, &(tc, ts)) in z.iter_mut().zip(&turn) {
+            *zk = (zk.0 * tc - zk.1 * ts, zk.0 * ts + zk.1 * tc);
+        }
+    }
+    let mean = sum / weight;
+    (sum_sq / weight - mean * mean).max(0.0).sqrt()
+}
+
+/// The D1 wavelength band of the longitudinal level, EN 13848-1 (3 m < λ ≤ 25 m; recalled from
+/// the standard, not read in it) \[m\].
+pub const D1_WAVELENGTHS_M: (f64, f64) = (3.0, 25.0);
+
 /// The rail profile the wheels follow.
 #[derive(Debug, Clone, Default)]
 pub struct Track {
@@ -455,6 +506,22 @@ impl Track {
         out
     }
 
+    /// The standard deviation \[m\] over \[x0, x1\] of the random profile's harmonics whose
+    /// wavelengths lie in \[λ_lo, λ_hi\] (EN 13848-1's D1 band of the longitudinal level is
+    /// 3–25 m): an ideal band-pass of the harmonic sum (the standard's filter has finite
+    /// slopes), with the fade-in window, sampled at 20 points per λ_lo at least and integrated by
+    /// the trapezoidal rule; the mean over the interval removed. Defects are not part of it.
+    /// None without a random profile.
+    pub fn band_sigma_m(&self, x0: f64, x1: f64, lambda_lo: f64, lambda_hi: f64) -> Option<f64> {
+        let p = self.random.as_ref()?;
+        Some(band_sigma_m(
+            &p.harmonics,
+            (p.fade_start_m, p.fade_len_m),
+            (x0, x1),
+            (lambda_lo, lambda_hi),
+        ))
+    }
+
     /// Positions where r″ is discontinuous (defect edges).
     pub fn edges(&self) -> Vec<f64> {
         self.defects
@@ -468,6 +535,75 @@ impl Track {
 mod tests {
     use super::*;
     use crate::numeric::simd::Portable;
+    #[test]
+    fn the_d1_band_deviation_of_a_long_track_is_the_band_integral_of_the_psd() {
+        // over 20 km the deviation of the band-passed profile tends to √(½∫ f S(n) dn) over the
+        // part of the D1 band (1/25 … 1/3 cycle/m) the profile has (its harmonics span
+        // n_min … n_max, here 0.0233 … 0.131 cycle/m), f the amplitude convention: the integral
+        // by Simpson's rule on the PSD itself (not on the harmonics); a_k = √(f S(n_k) Δn), so the
+        // variance of the sum is Σ a_k²/2 → ½∫ f S dn
+        let case: crate::input::case::Case =
+            serde_json::from_str(r#"{"track": {"random": {"class": 4, "harmonics": 400}}}"#)
+                .unwrap();
+        let p = case.resolve().unwrap();
+        let r = p.track.roughness.random().expect("a random profile");
+        let (lo, hi) = D1_WAVELENGTHS_M;
+        let sigma = band_sigma_m(&Harmonics::new(r), (-1.0, 0.0), (0.0, 20_000.0), (lo, hi));
+        let (a, b) = (
+            (1.0 / hi).max(r.n_min_cycle_m),
+            (1.0 / lo).min(r.n_max_cycle_m),
+        );
+        let m = 20_000;
+        let h = (b - a) / m as f64;
+        let f = |n: f64| 0.5 * r.amplitude_psd_factor * r.spectrum.psd(n);
+        let integral = (0..=m)
+            .map(|i| {
+                let w = if i == 0 || i == m {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                w * f(a + i as f64 * h)
+            })
+            .sum::<f64>()
+            * h
+            / 3.0;
+        let rel = (sigma - integral.sqrt()).abs() / integral.sqrt();
+        println!(
+            "σ_D1 over 20 km {sigma:.4e} m, band integral {:.4e} m: {rel:.1e}",
+            integral.sqrt()
+        );
+        // measured: 3.8e-3, a finite sample of the random phases (with 4 000 harmonics their
+        // spacing is not resolved over 20 km, and the cross terms leave 3.3e-2)
+        assert!(rel < 2e-2, "{rel}");
+    }
+
+    #[test]
+    fn the_d1_band_deviation_takes_the_harmonics_of_the_band_only() {
+        // harmonics of 10 m and 5 m (in the 3–25 m band), 50 m and 1 m (outside): over 40 m,
+        // whole periods of both in-band ones, the deviation is √((a₁² + a₂²)/2) — the
+        // out-of-band harmonics, however large, do not enter
+        let harmonics = Harmonics {
+            amplitude: vec![2e-3, 1e-3, 5e-3, 4e-3],
+            wavenumber: [10.0, 5.0, 50.0, 1.0]
+                .map(|l: f64| 2.0 * std::f64::consts::PI / l)
+                .to_vec(),
+            phase: vec![0.3, 1.1, 2.0, 0.7],
+        };
+        let track = Track {
+            random: Some(RandomProfile::new(harmonics, -100.0, 0.0, 200.0)),
+            defects: Vec::new(),
+        };
+        let sigma = track
+            .band_sigma_m(0.0, 40.0, 3.0, 25.0)
+            .expect("a random profile");
+        let exact = ((2e-3f64.powi(2) + 1e-3f64.powi(2)) / 2.0).sqrt();
+        // measured: 2.2e-16 relative (the trapezoidal rule is exact for whole periods)
+        assert!((sigma - exact).abs() < 1e-14 * exact, "{sigma} vs {exact}");
+        assert_eq!(Track::default().band_sigma_m(0.0, 40.0, 3.0, 25.0), None);
+    }
 
     /// The tabulated node sums on every lane width: the same bits, and the direct sum of the
     /// harmonics to round-off (181 harmonics: a partial last block of four).

@@ -910,6 +910,9 @@ impl Recorder {
         if let Some(f) = self.forces.take() {
             self.summary.forces = f.into_peaks();
         }
+        let (lo, hi) = crate::model::track::D1_WAVELENGTHS_M;
+        self.summary.track_sigma_d1_m =
+            model.track.band_sigma_m(0.0, model.bridge.length_m, lo, hi);
         let s = &mut self.summary;
         let ratio = |d: f64, st: f64| if st != 0.0 { d / st } else { f64::NAN };
         if self.spans.is_empty() {

@@ -183,6 +183,12 @@ pub struct Summary {
     /// contact, whose contact forces are `min_contact_force_n`, `max_contact_force_n`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub running_safety: Option<RunningSafety>,
+    /// The standard deviation of the rail's longitudinal level over the bridge in the D1 band
+    /// of EN 13848-1 (wavelengths 3–25 m) \[m\], for reading an FRA class against the track
+    /// quality levels: the random profile's harmonics of those wavelengths (an ideal band-pass),
+    /// defects excluded. Absent without random roughness.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub track_sigma_d1_m: Option<f64>,
 }
 
 /// The wheels' running safety over a passage with a contact law.

@@ -366,7 +366,8 @@ fn simulate_batch_hooked(
     let base = lanes.len() - 1;
     Ok(jobs
         .into_iter()
-        .map(|job| {
+        .zip(params)
+        .map(|(job, p)| {
             // the job's own failure, else that of a passage it is made of
             let lane_error = match job.src {
                 Source::Base => lanes[base].error.clone(),
@@ -379,7 +380,16 @@ fn simulate_batch_hooked(
                 Some(e) => Err(e),
                 None => {
                     let rec = job.rec.expect("a recorder while no error");
-                    let (summary, history) = rec.finish(&model, &static_max, steps);
+                    let (mut summary, history) = rec.finish(&model, &static_max, steps);
+                    // the shared model is smooth: the job's own profile, as its model has it
+                    summary.track_sigma_d1_m = p.track.roughness.random().map(|r| {
+                        crate::model::track::band_sigma_m(
+                            &crate::model::track::Harmonics::new(r),
+                            (model.x_front0_m, r.fade_in_m),
+                            (0.0, model.bridge.length_m),
+                            crate::model::track::D1_WAVELENGTHS_M,
+                        )
+                    });
                     Ok(Outcome { summary, history })
                 }
             }
