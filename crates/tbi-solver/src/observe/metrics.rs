@@ -622,6 +622,8 @@ mod tests {
             total_contact_loss_s: x + 3.0,
             wheels_losing_contact: vec![1],
         });
+        // an optional field, absent by default
+        s.track_sigma_d1_m = Some(x + 4.0);
         let json = serde_json::to_value(&s).unwrap();
         let mut names = std::collections::HashSet::new();
         for m in METRICS {
