@@ -299,7 +299,13 @@ fn simulate_batch_hooked(
         // at rest the rail does not enter: each job is the static passage
         return Ok((0..params.len())
             .map(|i| {
-                crate::solve::simulate_model(&model, keep(i), crate::solve::Method::Structured)
+                let mut out = crate::solve::simulate_model(
+                    &model,
+                    keep(i),
+                    crate::solve::Method::Structured,
+                )?;
+                out.summary.track_sigma_d1_m = track_sigma_d1(&model, &params[i]);
+                Ok(out)
             })
             .collect());
     }
@@ -381,20 +387,25 @@ fn simulate_batch_hooked(
                 None => {
                     let rec = job.rec.expect("a recorder while no error");
                     let (mut summary, history) = rec.finish(&model, &static_max, steps);
-                    // the shared model is smooth: the job's own profile, as its model has it
-                    summary.track_sigma_d1_m = p.track.roughness.random().map(|r| {
-                        crate::model::track::band_sigma_m(
-                            &crate::model::track::Harmonics::new(r),
-                            (model.x_front0_m, r.fade_in_m),
-                            (0.0, model.bridge.length_m),
-                            crate::model::track::D1_WAVELENGTHS_M,
-                        )
-                    });
+                    summary.track_sigma_d1_m = track_sigma_d1(&model, p);
                     Ok(Outcome { summary, history })
                 }
             }
         })
         .collect())
+}
+
+/// A job's `track_sigma_d1_m`: the batch's shared model is smooth, so from the job's own
+/// profile, as its own model has it (the same harmonics, fade and interval: the same bits).
+fn track_sigma_d1(model: &Model, p: &Params) -> Option<f64> {
+    p.track.roughness.random().map(|r| {
+        crate::model::track::band_sigma_m(
+            &crate::model::track::Harmonics::new(r),
+            (model.x_front0_m, r.fade_in_m),
+            (0.0, model.bridge.length_m),
+            crate::model::track::D1_WAVELENGTHS_M,
+        )
+    })
 }
 
 /// The batched step loop on the widest lanes the CPU has (as `crate::solve::driver::integrate_fastest`).
