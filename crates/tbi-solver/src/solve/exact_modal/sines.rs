@@ -11,17 +11,22 @@
 //! **One pass, peaks only.** The recorder's peaks are each the largest value (or magnitude)
 //! over time of a group of its projections ([`Recorder::peak_groups`]): the mid-span
 //! deflection, the mid-span acceleration, the deck points' accelerations (all modes; EN 1990
-//! band), the end rotations, per span. The pass computes every projection at every sample
-//! (the statically corrected ones with their correction) and keeps, per group, the largest
-//! sample and every local maximum of the samples within the crest band of the group's largest
-//! so far ([`crest_band`]). At the end the kept maxima within the band of the group's final
-//! largest are refined: the crest is the root of the projection's rate (in closed form from
-//! the phasors, the correction's rate included) in the step before or after the sample, found
-//! by the Illinois variant of regula falsi. The recorder then observes those instants — the
-//! start, each group's largest sample and every refined crest — in time order: every peak of
-//! the summary is attained at one of them, so the summary is that of observing every sample
-//! and every crest, at a few dozen observations instead of thousands. With a history or the
-//! force outputs the recorder observes every sample as well (their rows and peaks need them).
+//! band), the end rotations, per span; with `solver.force_outputs` each moment, shear and
+//! reaction is a pair of projections more (its largest and its smallest), each a group. The
+//! pass computes every projection at every sample, four at a time (the corrected ones with
+//! their static trace and the kept modes' static part), and keeps per projection its largest
+//! sample and every local maximum of its samples within the crest band of its largest so far
+//! ([`crest_band`]) — at a crossing, where the rate jumps, every sample within the band. At the
+//! end a kept maximum within the band of its group's largest is refined in the step before and
+//! after it, unless a bound of the output's curvature over the step shows that no crest there
+//! can reach the group's largest: the crest is the root of the projection's rate (in closed
+//! form from the phasors, the trace's rate included), found by the Illinois variant of regula
+//! falsi; where the step ends at a crossing, the limit just before it is kept as well. The
+//! recorder then observes those instants — the start, each group's largest sample, the refined
+//! crests and limits — in time order: every peak of the summary is attained at one of them, so
+//! the summary is that of observing every sample and every crest, at a few dozen observations
+//! instead of thousands. With a history the recorder observes every sample as well (its rows
+//! need them).
 
 use nalgebra::Complex;
 
