@@ -484,9 +484,14 @@ fn force_peaks_do_not_depend_on_the_sampling_step() {
     // moments, shears and reactions of a span and a series are projections of the one-pass
     // search like the others, with the limits on both sides of an axle's crossing of a support
     // (a shear or reaction jumps there): their extremes at Δt = 1 ms equal those at 10 µs, and
-    // their static extremes are exact (the traces' maxima); 100 m/s and 73 m/s under HSLM-A4
+    // their static extremes are exact (the traces' maxima); under HSLM-A4
     let series = json!({"spans_m": [15.0, 20.0], "modes": 6, "damping_ratio": 0.013});
-    for (speed, bridge) in [(100.0, None), (73.0, Some(series))] {
+    // sections at 7 and 13 m of the 20 m span: their shears jump as each axle passes (the steps
+    // end there too)
+    let sections = json!({"span_m": SPAN, "first_frequency_hz": F1_HZ,
+                          "mass_per_length_kg_m": MASS, "damping_ratio": ZETA, "modes": 6,
+                          "sections_m": [7.0, 13.0]});
+    for (speed, bridge) in [(100.0, None), (73.0, Some(series)), (88.0, Some(sections))] {
         let at = |dt: f64| {
             let mut case = span_case(
                 speed,

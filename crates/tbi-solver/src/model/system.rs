@@ -88,6 +88,23 @@ impl Model {
         )
     }
 
+    /// The times t_sim where a wheel crosses a support or one of `bridge.sections_m`, sorted:
+    /// where an output with a section (its shear) jumps.
+    pub fn support_and_section_events_s(&self) -> Vec<f64> {
+        if self.speed_m_s <= 0.0 {
+            return Vec::new();
+        }
+        let mut positions = support_positions(&self.bridge);
+        positions.extend(&self.bridge.sections_m);
+        crossing_times(
+            &self.train,
+            &positions,
+            self.x_front0_m,
+            self.speed_m_s,
+            self.t_end_s,
+        )
+    }
+
     /// The times t_sim where a wheel crosses a support, sorted (whether or not the steps are
     /// split at events).
     pub fn support_events_s(&self) -> Vec<f64> {

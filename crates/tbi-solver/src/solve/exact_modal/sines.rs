@@ -33,7 +33,7 @@ use nalgebra::Complex;
 use super::Correction;
 use crate::error::SolveError;
 use crate::model::statics::StaticTrace;
-use crate::model::track::{inside, Side};
+use crate::model::track::{inside, Side, EDGE_TOL_M};
 use crate::model::Model;
 use crate::numeric::simd::{self, Lanes};
 use crate::observe::response::Recorder;
@@ -246,11 +246,11 @@ impl Eval {
     }
 
     /// (q, q̇, q̈, F) of the modes at phasors `ph` and the loads on the bridge at t (`on`: the
-    /// wheels there).
+    /// wheels there; at a crossing, the limit on `side` of it).
     fn state(
         &mut self,
         model: &Model,
-        t: f64,
+        (t, side): (f64, Side),
         modes: &[SineMode],
         ph: &[Ph],
         on: &[(usize, usize)],
@@ -258,23 +258,33 @@ impl Eval {
         for (j, (m, &ph)) in modes.iter().zip(ph).enumerate() {
             (self.q[j], self.qd[j], self.qdd[j], self.fe[j]) = m.state(ph);
         }
-        loads_at(model, t, on, &mut self.loads);
+        loads_at(model, (t, side), on, &mut self.loads);
     }
 }
 
 /// The loads (position, force) of the wheels `on` at t, each kept on its span: a wheel on a
-/// support at a crossing is there to rounding, and its influence is the limit from inside its
-/// span — at the span's start a hair (10⁻¹² of the span) inside it, since the influence lines
-/// read a point on a node in the element to its left, and a shear's line jumps over a pier.
+/// support or a section at a crossing is there to rounding, and its influence is the limit on
+/// `side` of it — a hair (10⁻¹² of the span) off the node, since the influence lines read a
+/// point on a node in the element to its left, and a shear's line jumps there.
 #[inline]
-fn loads_at(model: &Model, t: f64, on: &[(usize, usize)], loads: &mut Vec<(f64, f64)>) {
-    let (wheels, spans) = (&model.train.wheels, &model.bridge.spans);
+fn loads_at(
+    model: &Model,
+    (t, side): (f64, Side),
+    on: &[(usize, usize)],
+    loads: &mut Vec<(f64, f64)>,
+) {
+    let (wheels, br) = (&model.train.wheels, &model.bridge);
     loads.clear();
     loads.extend(on.iter().map(|&(k, s)| {
-        let sp = &spans[s];
-        let x = model
-            .wheel_x(k, t)
-            .clamp(sp.start_m + 1e-12 * sp.length_m, sp.end_m());
+        let sp = &br.spans[s];
+        let hair = 1e-12 * sp.length_m;
+        let mut x = model.wheel_x(k, t).clamp(sp.start_m + hair, sp.end_m());
+        if let Some(&c) = br.sections_m.iter().find(|&&c| (x - c).abs() <= EDGE_TOL_M) {
+            x = match side {
+                Side::Right => c + hair,
+                Side::Left => c - hair,
+            };
+        }
         (x, wheels[k].static_load_n)
     }));
 }
@@ -409,8 +419,14 @@ fn integrate_sines_on<L: Lanes>(
         return Ok(None);
     };
     let wheels = &model.train.wheels;
-    let events = model.support_events_s();
     let mut correction = Correction::new(model, rec);
+    // the steps end at every support crossing (the force's slope jumps there) and, with force
+    // outputs at sections, at every section crossing (a shear jumps there)
+    let events = if correction.forces.is_some() && !br.sections_m.is_empty() {
+        model.support_and_section_events_s()
+    } else {
+        model.support_events_s()
+    };
     // every sample to the recorder too: its history rows
     let every = rec.records_history();
     let band = crest_band(model, dt);
@@ -623,7 +639,7 @@ fn integrate_sines_on<L: Lanes>(
 
     restart(0.0, &mut on, &mut ph_now);
     intervals.push(0.0, &ph_now);
-    ev.state(model, 0.0, &modes, &ph_now, &on);
+    ev.state(model, (0.0, Side::Right), &modes, &ph_now, &on);
     // the first instant (the constant contact forces are taken there)
     correction.observe(model, rec, 0.0, &ev.q, &ev.qdd, &ev.fe, &ev.loads, true)?;
     statics(0.0, &mut cursor, &mut exact);
@@ -663,7 +679,7 @@ fn integrate_sines_on<L: Lanes>(
             });
         }
         if every {
-            loads_at(model, t, &on, &mut loads);
+            loads_at(model, (t, Side::Right), &on, &mut loads);
             correction.observe(model, rec, t, &q, &qdd, &fe, &loads, step.is_nominal)?;
         }
         statics(t, &mut cursor, &mut exact);
@@ -864,7 +880,7 @@ fn integrate_sines_on<L: Lanes>(
     for (t, e, side) in instants {
         intervals.at(&modes, e, t, &mut start);
         wheels_on_side(model, t, side, &mut on);
-        ev.state(model, t, &modes, &start, &on);
+        ev.state(model, (t, side), &modes, &start, &on);
         correction.observe(model, rec, t, &ev.q, &ev.qdd, &ev.fe, &ev.loads, false)?;
     }
     // the force outputs' static extremes: exact, over every position of the train
