@@ -228,7 +228,6 @@ impl Intervals {
 /// Scratch of one evaluation of the state for the recorder.
 struct Eval {
     q: Vec<f64>,
-    qd: Vec<f64>,
     qdd: Vec<f64>,
     fe: Vec<f64>,
     loads: Vec<(f64, f64)>,
@@ -238,14 +237,13 @@ impl Eval {
     fn new(n: usize) -> Eval {
         Eval {
             q: vec![0.0; n],
-            qd: vec![0.0; n],
             qdd: vec![0.0; n],
             fe: vec![0.0; n],
             loads: Vec::new(),
         }
     }
 
-    /// (q, q̇, q̈, F) of the modes at phasors `ph` and the loads on the bridge at t (`on`: the
+    /// (q, q̈, F) of the modes at phasors `ph` and the loads on the bridge at t (`on`: the
     /// wheels there; at a crossing, the limit on `side` of it).
     fn state(
         &mut self,
@@ -256,7 +254,7 @@ impl Eval {
         on: &[(usize, usize)],
     ) {
         for (j, (m, &ph)) in modes.iter().zip(ph).enumerate() {
-            (self.q[j], self.qd[j], self.qdd[j], self.fe[j]) = m.state(ph);
+            (self.q[j], self.qdd[j], self.fe[j]) = m.sample(ph);
         }
         loads_at(model, (t, side), on, &mut self.loads);
     }
@@ -436,7 +434,7 @@ fn integrate_sines_on<L: Lanes>(
     // their correction); the projections that read q (the displacements) first, so that the
     // accelerations' columns over q — zeros — are skipped
     let axles = model.train.axle_loads();
-    let (cols, groups, force_groups) = {
+    let (cols, groups, force_statics) = {
         let slots: Vec<usize> = rec.displacement_slots().map(|(s, _)| s).collect();
         let mut groups = rec.peak_groups();
         let np0 = groups.len();
@@ -473,14 +471,16 @@ fn integrate_sines_on<L: Lanes>(
             .collect();
         // the force outputs: y = Σ_k P_k η(x_k) + Σ_j r_j (q_j − F_j/(M_j ω_j²)), twice (its
         // largest, and its largest negated: the smallest), each a group of its own
-        let mut force_groups = Vec::new();
+        let mut force_statics = Vec::new();
         if let Some(f) = &correction.forces {
             let (lines, rows, correct) = f.parts();
             let mut next = groups.iter().flatten().map(|g| g.0 + 1).max().unwrap_or(0);
             for (i, r) in rows.iter().enumerate() {
                 let trace = StaticTrace::new(lines, i, &axles);
-                let mut pair = [0usize; 2];
-                for (side, sign) in [1.0, -1.0].into_iter().enumerate() {
+                let negated = trace.negated();
+                // its static extremes, exact over every position of the train
+                force_statics.push((trace.max().0, -negated.max().0));
+                for (sign, tr) in [(1.0, trace), (-1.0, negated)] {
                     let slot = groups.len();
                     groups.push(Some((next, false)));
                     cq.push(r.iter().map(|x| sign * x).collect());
@@ -495,18 +495,9 @@ fn integrate_sines_on<L: Lanes>(
                             }
                         })
                         .collect();
-                    let tr = correct.then(|| {
-                        if sign > 0.0 {
-                            trace.clone()
-                        } else {
-                            trace.negated()
-                        }
-                    });
-                    corrected.push((slot, row, tr));
-                    pair[side] = next;
+                    corrected.push((slot, row, correct.then_some(tr)));
                     next += 1;
                 }
-                force_groups.push((pair, trace));
             }
         }
         let np = groups.len();
@@ -545,7 +536,7 @@ fn integrate_sines_on<L: Lanes>(
             col_a,
             corrected,
         };
-        (cols, groups, force_groups)
+        (cols, groups, force_statics)
     };
     let np = groups.len();
     let chunks = np / 4;
@@ -760,6 +751,11 @@ fn integrate_sines_on<L: Lanes>(
         }
     }
     let group_of = |i: usize| groups[i].map(|g| g.0);
+    // a trace's piece inside the step [ta, ta + h] at s into it: where the step ends at a
+    // crossing the trace jumps (or its slope does), and the step's side is the one before
+    let piece_in_step = |tr: &StaticTrace, ta: f64, h: f64, s: f64| {
+        tr.piece(model.x_front0_m + v * (ta + s.clamp(1e-9 * h, h - 1e-9 * h)))
+    };
 
     // the kept maxima within the band of their group's largest, refined: each output's
     // columns over (q̇, q⃛) give its rate
@@ -790,11 +786,9 @@ fn integrate_sines_on<L: Lanes>(
                 }
             }
             if let Some(tr) = corrected.and_then(|k| k.trace.as_ref()) {
-                let ends = [ta, ta + h].map(|t| {
-                    let x = model.x_front0_m + v * t;
-                    let inside =
-                        model.x_front0_m + v * (ta + (t - ta).clamp(1e-9 * h, h - 1e-9 * h));
-                    tr.curvature(tr.piece(inside), x).abs()
+                let ends = [0.0, h].map(|s| {
+                    let x = model.x_front0_m + v * (ta + s);
+                    tr.curvature(piece_in_step(tr, ta, h, s), x).abs()
                 });
                 curv += v * v * ends[0].max(ends[1]);
             }
@@ -820,11 +814,8 @@ fn integrate_sines_on<L: Lanes>(
                 }
                 r -= f_rate;
                 if let Some(tr) = corrected.and_then(|k| k.trace.as_ref()) {
-                    // the trace's piece inside the step: at a crossing ending the step its
-                    // rate jumps, and the step's side is the one before
                     let x = model.x_front0_m + v * (ta + s);
-                    let inside = model.x_front0_m + v * (ta + s.clamp(1e-9 * h, h - 1e-9 * h));
-                    r += v * tr.value_rate(tr.piece(inside), x).1;
+                    r += v * tr.value_rate(piece_in_step(tr, ta, h, s), x).1;
                 }
                 r
             };
@@ -883,12 +874,9 @@ fn integrate_sines_on<L: Lanes>(
         ev.state(model, (t, side), &modes, &start, &on);
         correction.observe(model, rec, t, &ev.q, &ev.qdd, &ev.fe, &ev.loads, false)?;
     }
-    // the force outputs' static extremes: exact, over every position of the train
     if let Some(f) = &mut correction.forces {
-        for (i, (_, trace)) in force_groups.iter().enumerate() {
-            let (max, _) = trace.max();
-            let (neg, _) = trace.negated().max();
-            f.set_static_extremes(i, max, -neg);
+        for (i, &(max, min)) in force_statics.iter().enumerate() {
+            f.set_static_extremes(i, max, min);
         }
     }
     correction.finish(rec);
