@@ -64,7 +64,7 @@ pub mod verify;
 pub use beam::{continuous, fe_beam, span};
 pub use input::{case, params, trains};
 #[doc(hidden)]
-pub use model::{bridge, kinematics, statics, track, vehicle};
+pub use model::{bridge, kinematics, statics, track, track_layer, vehicle};
 pub use observe::{comfort, metrics, response};
 pub use solve::batch;
 #[doc(hidden)]

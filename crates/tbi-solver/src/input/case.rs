@@ -513,6 +513,94 @@ pub struct TrackSpec {
     /// Stiffness of one rail seat (pad, sleeper, ballast) \[N/m\] (five_point). Default 100e6.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rail_seat_stiffness_n_m: Option<f64>,
+    /// A track between wheel and deck: the rail a beam on discrete rail seats (pad, sleeper,
+    /// ballast) over the bridge and its approaches (needs `contact.model` linear or hertz).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub structure: Option<TrackStructureSpec>,
+}
+
+/// `track.structure`: the rail, its seats and the layers under them, per rail seat of the one
+/// rail line of the 2-D model (both rails of an axle together).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrackStructureSpec {
+    /// `ballasted` (rail, pad, sleeper, ballast mass, subgrade) or `slab` (rail, pad, the
+    /// sleeper or slab block on a support layer). Default ballasted.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<TrackStructureKind>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rail: Option<RailSpec>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pad: Option<LayerSpec>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sleeper: Option<SleeperSpec>,
+    /// The ballast under each sleeper: its mass and the spring–damper from the sleeper to it
+    /// (ballasted only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ballast: Option<BallastSpec>,
+    /// The layer from the lowest mass to the ground on the approaches.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub subgrade: Option<LayerSpec>,
+    /// The layer from the lowest mass to the deck on the bridge (default: the subgrade's
+    /// values for ballasted track, 240 MN/m and 1.2 MN·s/m for slab track).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deck_layer: Option<LayerSpec>,
+    /// Track modelled before and after the bridge \[m\] (default: as much as the passage
+    /// needs, every wheel at least 15 m from a free rail end).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub approach_m: Option<f64>,
+}
+
+/// The kind of track structure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrackStructureKind {
+    Ballasted,
+    Slab,
+}
+
+/// `track.structure.rail`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RailSpec {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub youngs_modulus_pa: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub second_moment_m4: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass_per_length_kg_m: Option<f64>,
+}
+
+/// A spring–damper layer per rail seat.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LayerSpec {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_n_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_n_s_m: Option<f64>,
+}
+
+/// `track.structure.sleeper`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SleeperSpec {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass_kg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spacing_m: Option<f64>,
+}
+
+/// `track.structure.ballast`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BallastSpec {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass_kg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_n_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_n_s_m: Option<f64>,
 }
 
 /// How an axle load reaches the deck (`track.load_distribution`).

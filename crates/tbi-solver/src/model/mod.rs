@@ -8,6 +8,7 @@ pub mod kinematics;
 pub mod statics;
 mod system;
 pub mod track;
+pub mod track_layer;
 pub mod vehicle;
 
 pub use system::{critical_speeds, Model};

@@ -24,6 +24,8 @@ pub struct Model {
     pub solver: SolverParams,
     /// The wheel–rail contact law (rigid: the wheels follow the rail).
     pub contact: crate::model::contact::Contact,
+    /// The track between wheel and deck (`track.structure`), if any.
+    pub track_layer: Option<crate::model::track_layer::TrackLayer>,
     /// The out-of-round wheels: (wheel index, its defect).
     pub wheel_defects: Vec<(usize, crate::input::params::WheelDefect)>,
     /// Front axle position at t_sim = 0 \[m\].
@@ -62,9 +64,15 @@ impl Model {
             .iter()
             .map(|d| (train.units[d.unit].wheels.start + d.axle, *d))
             .collect();
+        let track_layer = p
+            .track
+            .structure
+            .as_ref()
+            .map(|s| crate::model::track_layer::TrackLayer::new(s, Some(&bridge)));
         Model {
             speed_m_s: v,
             contact,
+            track_layer,
             wheel_defects,
             bridge,
             train,

@@ -49,7 +49,7 @@ pub const FORCE_TOLERANCE: f64 = 1e-10;
 pub const MAX_ITERATIONS: usize = 50;
 
 /// The constant linear parts M, C, K of the state \[q; x; z\].
-fn linear_parts(model: &Model) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+pub(crate) fn linear_parts(model: &Model) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let nv = model.dofs();
     let nd = nv + model.train.wheels.len();
     let (mut m, mut c, mut k) = crate::solve::monolithic::bridge_and_units(model, nd);
@@ -94,16 +94,20 @@ fn contact_forces(
                 .map(|(p, q)| p * q)
                 .sum()
         });
-        // an out-of-round wheel: its centre lowered by the defect under it
-        let drop: f64 = model
-            .wheel_defects
-            .iter()
-            .filter(|(kw, _)| *kw == k)
-            .map(|(_, d)| d.drop_m(kin.x[k] - model.wheel_x(k, 0.0)))
-            .sum();
-        let delta = preload[k] + u[nv + k] - w - kin.rail[k][0] - drop;
+        let delta = preload[k] + u[nv + k] - w - kin.rail[k][0] - wheel_drop(model, kin, k);
         (f[k], kt[k]) = model.contact.force(k, delta);
     }
+}
+
+/// How far wheel `k`'s centre is lowered by the defects of its own tread at the position in
+/// `kin` (an out-of-round wheel; 0 for a round one).
+pub(crate) fn wheel_drop(model: &Model, kin: &Kinematics, k: usize) -> f64 {
+    model
+        .wheel_defects
+        .iter()
+        .filter(|(kw, _)| *kw == k)
+        .map(|(_, d)| d.drop_m(kin.x[k] - model.wheel_x(k, 0.0)))
+        .sum()
 }
 
 /// The on-bridge slot of every wheel (None off the bridge) after `kin` was updated.

@@ -122,6 +122,11 @@ pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Ou
             history: hist,
         });
     }
+    if let Some(layer) = &model.track_layer {
+        let steps = crate::solve::track::integrate(model, layer, &mut rec)?;
+        let (summary, history) = rec.finish(model, &static_max, steps);
+        return Ok(Outcome { summary, history });
+    }
     if !model.contact.is_rigid() {
         let steps = contact::integrate(model, &mut rec)?;
         let (summary, history) = rec.finish(model, &static_max, steps);

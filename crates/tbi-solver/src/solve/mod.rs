@@ -10,6 +10,7 @@ pub mod exact_modal;
 pub mod monolithic;
 pub mod newmark;
 pub mod structured;
+pub mod track;
 
 pub use driver::{
     critical_speeds_m_s, simulate, simulate_model, simulate_with, uses_avx2, Method, Options,

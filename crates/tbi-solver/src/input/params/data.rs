@@ -413,6 +413,38 @@ pub struct TrackParams {
     /// The points each axle load is spread over: (position relative to the axle, positive
     /// behind it \[m\], fraction of the load), fractions summing to 1. Empty: a point load.
     pub load_points: Vec<(f64, f64)>,
+    /// The track between wheel and deck (rail on discrete seats), or none (the wheels on the
+    /// deck, the paper's model).
+    pub structure: Option<TrackStructureParams>,
+}
+
+/// A spring and a dashpot in parallel, per rail seat.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Layer {
+    pub stiffness_n_m: f64,
+    pub damping_n_s_m: f64,
+}
+
+/// `track.structure` resolved: every value per rail seat of the one rail line of the 2-D
+/// model, which carries whole axles (both rails of a track together).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackStructureParams {
+    /// Ballasted (a ballast mass under each sleeper) or slab (none).
+    pub kind: crate::input::case::TrackStructureKind,
+    /// Rail bending stiffness E·I \[N·m²\] and mass per length \[kg/m\].
+    pub rail_bending_stiffness_n_m2: f64,
+    pub rail_mass_per_length_kg_m: f64,
+    pub pad: Layer,
+    pub sleeper_mass_kg: f64,
+    /// Seat spacing a \[m\].
+    pub sleeper_spacing_m: f64,
+    /// Ballast mass \[kg\] and the layer from the sleeper to it (ballasted only).
+    pub ballast: Option<(f64, Layer)>,
+    /// The layer from the lowest mass to the ground (approaches) and to the deck (bridge).
+    pub subgrade: Layer,
+    pub deck_layer: Layer,
+    /// Track before and after the bridge \[m\].
+    pub approach_m: f64,
 }
 
 /// Random roughness, or none.

@@ -117,3 +117,29 @@ pub const RAIL_SEAT_STIFFNESS_N_M: f64 = 100e6;
 
 /// Wheel radius R of the contact models \[m\] (a nominal 0.92 m wheel; assumed).
 pub const WHEEL_RADIUS_M: f64 = 0.46;
+
+// The track layer (`track.structure`): Zhai, Wang & Lin (2004), per rail seat of one rail,
+// doubled for the one rail line of the 2-D model, which carries whole axles (docs/parameters.md).
+/// Rail: E = 2.059e11 Pa, I = 3.217e-5 m⁴ per rail; two rails \[N·m²\].
+pub const TRACK_RAIL_BENDING_STIFFNESS_N_M2: f64 = 2.0 * 2.059e11 * 3.217e-5;
+/// Rail mass: 60.64 kg/m per rail; two rails \[kg/m\].
+pub const TRACK_RAIL_MASS_KG_M: f64 = 2.0 * 60.64;
+/// Rail pad: 6.5e7 N/m and 7.5e4 N·s/m per rail seat; two seats.
+pub const TRACK_PAD_STIFFNESS_N_M: f64 = 2.0 * 6.5e7;
+pub const TRACK_PAD_DAMPING_N_S_M: f64 = 2.0 * 7.5e4;
+/// Sleeper: 125.5 kg per half sleeper; a whole sleeper \[kg\], at 0.6 m.
+pub const TRACK_SLEEPER_MASS_KG: f64 = 2.0 * 125.5;
+pub const TRACK_SLEEPER_SPACING_M: f64 = 0.6;
+/// Ballast under a rail seat: 531.4 kg, 137.75e6 N/m, 5.88e4 N·s/m; two seats.
+pub const TRACK_BALLAST_MASS_KG: f64 = 2.0 * 531.4;
+pub const TRACK_BALLAST_STIFFNESS_N_M: f64 = 2.0 * 137.75e6;
+pub const TRACK_BALLAST_DAMPING_N_S_M: f64 = 2.0 * 5.88e4;
+/// Subgrade (sub-ballast) under a rail seat: 77.5e6 N/m, 3.115e4 N·s/m; two seats.
+pub const TRACK_SUBGRADE_STIFFNESS_N_M: f64 = 2.0 * 77.5e6;
+pub const TRACK_SUBGRADE_DAMPING_N_S_M: f64 = 2.0 * 3.115e4;
+/// Non-ballasted deck, the pad under a sleeper: 120e6 N/m, 60e4 N·s/m per rail seat; two.
+pub const TRACK_SLAB_DECK_STIFFNESS_N_M: f64 = 2.0 * 120e6;
+pub const TRACK_SLAB_DECK_DAMPING_N_S_M: f64 = 2.0 * 60e4;
+/// Rail modelled beyond the farthest wheel on each side, so that its free ends do not matter
+/// \[m\] (measured: docs/validation.md).
+pub const TRACK_END_MARGIN_M: f64 = 15.0;

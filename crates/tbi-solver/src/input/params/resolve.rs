@@ -6,9 +6,9 @@ use super::defaults;
 use crate::error::ParamError;
 use crate::input::case::{
     AmplitudeConvention, ArticulatedUnitSpec, AxlesUnitSpec, BridgeSpec, Car10Fields, Case,
-    ContactModel, ContactSpec, Damping, DefectSpec, FlatShape, LoadDistribution, PerSpan,
-    RandomSpec, SolverMethod, SolverSpec, SpectrumKind, TrackSpec, UnitSpec, VehicleModel,
-    VehicleSpec, WheelDefectSpec,
+    ContactModel, ContactSpec, Damping, DefectSpec, FlatShape, LayerSpec, LoadDistribution,
+    PerSpan, RandomSpec, SolverMethod, SolverSpec, SpectrumKind, TrackSpec, TrackStructureKind,
+    TrackStructureSpec, UnitSpec, VehicleModel, VehicleSpec, WheelDefectSpec,
 };
 
 fn positive(field: &str, v: f64) -> Result<f64, ParamError> {
@@ -70,6 +70,30 @@ pub(super) fn resolve(case: &Case) -> Result<Params, ParamError> {
     }
     let contact = resolve_contact(case.contact.as_ref(), &vehicle)?;
     let wheel_defects = resolve_wheel_defects(case.contact.as_ref(), &contact, &vehicle)?;
+    let mut track = track;
+    if let Some(spec) = &case.track.structure {
+        if contact == ContactParams::Rigid {
+            return Err(ParamError::invalid(
+                "track.structure",
+                "a wheel on a flexible rail is a degree of freedom of its own: give \
+                 contact.model \"hertz\" or \"linear\"",
+            ));
+        }
+        if solver.force_outputs {
+            return Err(ParamError::invalid(
+                "solver.force_outputs",
+                "moments, shears and reactions are not computed under a track structure yet \
+                 (the deck is loaded through the rail seats, not at the wheels)",
+            ));
+        }
+        // every wheel stays TRACK_END_MARGIN_M from the rail's free ends: the rear axle
+        // starts lead-in + train length before the bridge, the front one ends train length
+        // + v·tail past it
+        let len = vehicle.length_m();
+        let need = (track.lead_in_m + len).max(len + speed * solver.tail_s)
+            + defaults::TRACK_END_MARGIN_M;
+        track.structure = Some(resolve_structure(spec, need)?);
+    }
     Ok(Params {
         speed_m_s: speed,
         bridge,
@@ -1124,6 +1148,130 @@ fn resolve_track(t: &TrackSpec, span_m: f64) -> Result<TrackParams, ParamError> 
         roughness,
         defects,
         load_points: resolve_load_points(t)?,
+        structure: None,
+    })
+}
+
+/// `track.structure` with every default; `need` the approach the passage needs \[m\].
+fn resolve_structure(
+    s: &TrackStructureSpec,
+    need: f64,
+) -> Result<TrackStructureParams, ParamError> {
+    let kind = s.model.unwrap_or(TrackStructureKind::Ballasted);
+    let f = |name: &str| format!("track.structure.{name}");
+    let layer = |name: &str, l: Option<&LayerSpec>, k: f64, c: f64| -> Result<Layer, ParamError> {
+        let l = l.cloned().unwrap_or_default();
+        Ok(Layer {
+            stiffness_n_m: positive(&f(&format!("{name}.stiffness_n_m")), l.stiffness_n_m.unwrap_or(k))?,
+            damping_n_s_m: non_negative(
+                &f(&format!("{name}.damping_n_s_m")),
+                l.damping_n_s_m.unwrap_or(c),
+            )?,
+        })
+    };
+    let rail = s.rail.clone().unwrap_or_default();
+    let e = positive(
+        &f("rail.youngs_modulus_pa"),
+        rail.youngs_modulus_pa.unwrap_or(2.059e11),
+    )?;
+    let i = positive(
+        &f("rail.second_moment_m4"),
+        rail.second_moment_m4
+            .unwrap_or(defaults::TRACK_RAIL_BENDING_STIFFNESS_N_M2 / 2.059e11),
+    )?;
+    let sleeper = s.sleeper.clone().unwrap_or_default();
+    let spacing = sleeper
+        .spacing_m
+        .unwrap_or(defaults::TRACK_SLEEPER_SPACING_M);
+    if !(spacing.is_finite() && (0.1..=2.0).contains(&spacing)) {
+        return Err(ParamError::range(&f("sleeper.spacing_m"), spacing, "in [0.1, 2] m"));
+    }
+    let ballast = match (kind, &s.ballast) {
+        (TrackStructureKind::Slab, Some(_)) => {
+            return Err(ParamError::invalid(
+                &f("ballast"),
+                "slab track has no ballast: its sleeper (or slab block) rests on \
+                 track.structure.subgrade and deck_layer",
+            ))
+        }
+        (TrackStructureKind::Slab, None) => None,
+        (TrackStructureKind::Ballasted, b) => {
+            let b = b.clone().unwrap_or_default();
+            Some((
+                positive(
+                    &f("ballast.mass_kg"),
+                    b.mass_kg.unwrap_or(defaults::TRACK_BALLAST_MASS_KG),
+                )?,
+                layer(
+                    "ballast",
+                    Some(&LayerSpec {
+                        stiffness_n_m: b.stiffness_n_m,
+                        damping_n_s_m: b.damping_n_s_m,
+                    }),
+                    defaults::TRACK_BALLAST_STIFFNESS_N_M,
+                    defaults::TRACK_BALLAST_DAMPING_N_S_M,
+                )?,
+            ))
+        }
+    };
+    let subgrade = layer(
+        "subgrade",
+        s.subgrade.as_ref(),
+        defaults::TRACK_SUBGRADE_STIFFNESS_N_M,
+        defaults::TRACK_SUBGRADE_DAMPING_N_S_M,
+    )?;
+    let deck_layer = match kind {
+        TrackStructureKind::Ballasted => layer(
+            "deck_layer",
+            s.deck_layer.as_ref(),
+            subgrade.stiffness_n_m,
+            subgrade.damping_n_s_m,
+        )?,
+        TrackStructureKind::Slab => layer(
+            "deck_layer",
+            s.deck_layer.as_ref(),
+            defaults::TRACK_SLAB_DECK_STIFFNESS_N_M,
+            defaults::TRACK_SLAB_DECK_DAMPING_N_S_M,
+        )?,
+    };
+    let approach = match s.approach_m {
+        None => need,
+        Some(a) if a.is_finite() && a >= need => a,
+        Some(a) => {
+            return Err(ParamError::range(
+                &f("approach_m"),
+                a,
+                &format!(
+                    ">= {need:.1} m: the train's wheels run that far beyond the bridge ends in \
+                     this passage, and every wheel must stay {} m from a free rail end",
+                    defaults::TRACK_END_MARGIN_M
+                ),
+            ))
+        }
+    };
+    Ok(TrackStructureParams {
+        kind,
+        rail_bending_stiffness_n_m2: e * i,
+        rail_mass_per_length_kg_m: positive(
+            &f("rail.mass_per_length_kg_m"),
+            rail.mass_per_length_kg_m
+                .unwrap_or(defaults::TRACK_RAIL_MASS_KG_M),
+        )?,
+        pad: layer(
+            "pad",
+            s.pad.as_ref(),
+            defaults::TRACK_PAD_STIFFNESS_N_M,
+            defaults::TRACK_PAD_DAMPING_N_S_M,
+        )?,
+        sleeper_mass_kg: positive(
+            &f("sleeper.mass_kg"),
+            sleeper.mass_kg.unwrap_or(defaults::TRACK_SLEEPER_MASS_KG),
+        )?,
+        sleeper_spacing_m: spacing,
+        ballast,
+        subgrade,
+        deck_layer,
+        approach_m: approach,
     })
 }
 

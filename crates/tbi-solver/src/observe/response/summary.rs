@@ -189,6 +189,23 @@ pub struct Summary {
     /// defects excluded. Absent without random roughness.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub track_sigma_d1_m: Option<f64>,
+    /// The track layer's peaks (`track.structure`; absent without one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub track: Option<TrackPeaks>,
+}
+
+/// The largest responses of a track layer over a passage (every seat of the modelled
+/// track, approaches included).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TrackPeaks {
+    /// max over wheels and time of the rail's deflection under a wheel \[m\].
+    pub max_rail_deflection_m: f64,
+    /// max over seats and time of the rail-seat (pad) force, compression positive \[N\].
+    pub max_rail_seat_force_n: f64,
+    /// max over seats and time of the force under a sleeper: in the ballast (ballasted
+    /// track) or in the support layer (slab track), compression positive \[N\].
+    pub max_ballast_force_n: f64,
 }
 
 /// The wheels' running safety over a passage with a contact law.
