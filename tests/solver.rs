@@ -8,6 +8,7 @@
 //! * `signature` — train signatures and the DER estimate against exact passages
 //! * `load_models` — LM71 and SW/0 on the influence lines against closed forms
 //! * `contact` — the wheel–rail contact laws against Runge–Kutta, limits and convergence
+//! * `track_layer` — the rail on discrete seats against the Winkler beam, moving loads, rest
 
 #[path = "solver/batch.rs"]
 mod batch;
@@ -23,3 +24,5 @@ mod multispan;
 mod physics;
 #[path = "solver/signature.rs"]
 mod signature;
+#[path = "solver/track_layer.rs"]
+mod track_layer;

@@ -3,8 +3,9 @@
 //! a ballast spring–damper to a ballast mass, and under the lowest mass a layer to the ground
 //! (the approaches) or to the deck (the bridge, through its modes).
 //!
-//! The rail runs from −approach to L + approach (L the bridge length), its ends free, with a
-//! seat every a (the sleeper spacing) from its left end and two Hermite elements per spacing
+//! The rail runs from −approach to L + approach (L the bridge length; each end rounded out to a
+//! whole number of spacings from the bridge's left end, where a seat sits), its ends free, a
+//! seat every a (the sleeper spacing) and two Hermite elements per spacing
 //! (a node at every seat and one midway): EI w'''' + m ẅ = loads, w positive downward, θ = w′.
 //! The unknowns (`dofs`, from the unloaded track's equilibrium under its own weight) are, node
 //! by node, w and θ, then at a seat node its sleeper and ballast displacements: a symmetric
@@ -71,9 +72,10 @@ impl TrackLayer {
     pub fn new(p: &TrackStructureParams, bridge: Option<&Bridge>) -> TrackLayer {
         let length = bridge.map_or(0.0, |b| b.length_m);
         let a = p.sleeper_spacing_m;
-        let x0 = -p.approach_m;
-        let span = length + 2.0 * p.approach_m;
-        let nseats = (span / a).ceil() as usize + 1;
+        // a seat at the bridge's left end, whole spacings from there to both rail ends
+        let left = (p.approach_m / a - 1e-9).ceil();
+        let x0 = -left * a;
+        let nseats = left as usize + ((length + p.approach_m) / a - 1e-9).ceil() as usize + 1;
         let nnodes = (nseats - 1) * ELEMENTS_PER_SPACING + 1;
         let per_seat = if p.ballast.is_some() { 2 } else { 1 };
         let mut node_dof = Vec::with_capacity(nnodes);

@@ -405,9 +405,6 @@ pub(crate) fn integrate(
         a_obs[n..].copy_from_slice(&axz.as_slice()[..nu]);
         rec.observe(model, t_sim, u_obs, a_obs, force, nominal)
     };
-    observe(
-        rec, &mut u_obs, &mut a_obs, &q, &aq, &xz, &axz, &force, 0.0, true,
-    )?;
     let mut peaks = TrackPeaks::default();
     let deck_under = |q: &[f64], vq: &[f64], seat: usize| -> (f64, f64) {
         // seat → its deck-seat entry (the deck seats are in seat order)
@@ -421,16 +418,40 @@ pub(crate) fn integrate(
             phi.iter().zip(vq).map(|(p, x)| p * x).sum(),
         )
     };
-    let record_track = |peaks: &mut TrackPeaks, t: &[f64], vt: &[f64], q: &[f64], vq: &[f64], kin: &Kinematics| {
-        for &x in &kin.x {
-            peaks.max_rail_deflection_m = peaks.max_rail_deflection_m.max(layer.rail_at(t, x));
+    let mut rail_under = vec![0.0; nw];
+    let settle_s = if model.speed_m_s > 0.0 {
+        crate::input::params::defaults::TRACK_SETTLE_M / model.speed_m_s
+    } else {
+        0.0
+    };
+    let mut record_track = |rec: &mut Recorder,
+                            peaks: &mut TrackPeaks,
+                            t: &[f64],
+                            vt: &[f64],
+                            q: &[f64],
+                            vq: &[f64],
+                            kin: &Kinematics,
+                            t_sim: f64| {
+        for (r, &x) in rail_under.iter_mut().zip(&kin.x) {
+            *r = layer.rail_at(t, x);
+        }
+        rec.set_rail_deflections(&rail_under);
+        // the peaks once the train has settled from its static start
+        if t_sim < settle_s {
+            return;
+        }
+        for &r in &rail_under {
+            peaks.max_rail_deflection_m = peaks.max_rail_deflection_m.max(r);
         }
         layer.seat_forces(t, vt, |s| deck_under(q, vq, s), |_, pad, under| {
             peaks.max_rail_seat_force_n = peaks.max_rail_seat_force_n.max(pad);
             peaks.max_ballast_force_n = peaks.max_ballast_force_n.max(under);
         });
     };
-    record_track(&mut peaks, &t, &vt, &q, &vq, &kin);
+    record_track(rec, &mut peaks, &t, &vt, &q, &vq, &kin, 0.0);
+    observe(
+        rec, &mut u_obs, &mut a_obs, &q, &aq, &xz, &axz, &force, 0.0, true,
+    )?;
 
     let mut lost = false;
     let mut unloading = 0.0f64;
@@ -641,7 +662,7 @@ pub(crate) fn integrate(
                 flight[k] = 0.0;
             }
         }
-        record_track(&mut peaks, &t, &vt, &q, &vq, &kin);
+        record_track(rec, &mut peaks, &t, &vt, &q, &vq, &kin, t_next);
         observe(
             rec,
             &mut u_obs,

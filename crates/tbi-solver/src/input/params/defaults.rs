@@ -143,3 +143,8 @@ pub const TRACK_SLAB_DECK_DAMPING_N_S_M: f64 = 2.0 * 60e4;
 /// Rail modelled beyond the farthest wheel on each side, so that its free ends do not matter
 /// \[m\] (measured: docs/validation.md).
 pub const TRACK_END_MARGIN_M: f64 = 15.0;
+/// Travel over which a train started from its static state on a track layer settles \[m\]:
+/// the default lead-in with `track.structure`, and where the track's peaks start (measured:
+/// the rail under a load at half the critical speed within 2e-3 of its steady state 5–10 m
+/// after the start, 5.7e-2 over the first 5 m).
+pub const TRACK_SETTLE_M: f64 = 10.0;

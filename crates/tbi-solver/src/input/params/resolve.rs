@@ -89,6 +89,11 @@ pub(super) fn resolve(case: &Case) -> Result<Params, ParamError> {
         // every wheel stays TRACK_END_MARGIN_M from the rail's free ends: the rear axle
         // starts lead-in + train length before the bridge, the front one ends train length
         // + v·tail past it
+        // the train starts from its static state on the track and settles within a few
+        // metres (measured: docs/validation.md): off the bridge by default
+        if case.track.lead_in_m.is_none() {
+            track.lead_in_m = track.lead_in_m.max(defaults::TRACK_SETTLE_M);
+        }
         let len = vehicle.length_m();
         let need = (track.lead_in_m + len).max(len + speed * solver.tail_s)
             + defaults::TRACK_END_MARGIN_M;

@@ -141,6 +141,8 @@ pub struct Recorder {
     pub(super) fail_on_contact_loss: bool,
     /// Contact forces of the last observed instant.
     pub contact_n: Vec<f64>,
+    /// The rail's deflection under each wheel (a track layer; its history columns).
+    rail_m: Option<Vec<f64>>,
     /// Per car: (Sperling meter, W_k meter, unweighted meter, window \[t_in, t_out\] in t_sim).
     pub(super) meters: Vec<(Meter, Meter, Meter, f64, f64)>,
     /// State indices of each car body's bounce and pitch.
@@ -259,6 +261,11 @@ impl Recorder {
             for w in model.train.units[0].wheels.clone() {
                 cols.push(format!("wheel{}_contact_n", w + 1));
             }
+            if model.track_layer.is_some() {
+                for w in model.train.units[0].wheels.clone() {
+                    cols.push(format!("wheel{}_rail_deflection_m", w + 1));
+                }
+            }
             let rows = model.nominal_steps() + 2;
             History {
                 data: Vec::with_capacity(rows * cols.len()),
@@ -342,6 +349,10 @@ impl Recorder {
                 && model.solver.integrator == crate::input::params::Integrator::Newmark)
                 .then(|| crate::observe::response::forces::ForceObs::new(model)),
             contact_n: vec![0.0; model.train.wheels.len()],
+            rail_m: model
+                .track_layer
+                .as_ref()
+                .map(|_| vec![0.0; model.train.wheels.len()]),
             summary,
         };
         rec.proj = vec![0.0; rec.projections()];
@@ -888,7 +899,19 @@ impl Recorder {
                 for w in model.train.units[0].wheels.clone() {
                     h.data.push(self.contact_n[w]);
                 }
+                if let Some(r) = &self.rail_m {
+                    for w in model.train.units[0].wheels.clone() {
+                        h.data.push(r[w]);
+                    }
+                }
             }
+        }
+    }
+
+    /// The rail's deflection under every wheel at the instant observed next (a track layer).
+    pub(crate) fn set_rail_deflections(&mut self, rail_m: &[f64]) {
+        if let Some(r) = &mut self.rail_m {
+            r.copy_from_slice(rail_m);
         }
     }
 

@@ -1,0 +1,224 @@
+//! The track layer (`track.structure`) against references written here: the static deflection
+//! of a rail on discrete seats against the continuous Winkler beam, the share of an axle load
+//! the seat under it carries, a constant load moving along the track against the steady state
+//! of a beam on an elastic foundation, a train at rest, convergence in Δt and bad input.
+//!
+//! `cargo test --release -p tbi-solver --test solver track_layer -- --nocapture` prints the
+//! measured numbers.
+
+use serde_json::{json, Value};
+use tbi_solver::params::TrackStructureParams;
+use tbi_solver::solve::track::static_track_deflection;
+use tbi_solver::track_layer::TrackLayer;
+use tbi_solver::{simulate_with, Case, Options, Outcome};
+
+fn params(v: Value) -> tbi_solver::Params {
+    let case: Case = serde_json::from_value(v).expect("a valid case");
+    case.resolve().expect("valid parameters")
+}
+
+fn structure(s: Value) -> TrackStructureParams {
+    params(json!({"contact": {"model": "hertz"}, "track": {"structure": s}}))
+        .track
+        .structure
+        .expect("a track structure")
+}
+
+fn run(v: Value) -> Outcome {
+    simulate_with(&params(v), &Options::default()).expect("the passage runs")
+}
+
+/// The seat stiffness of `p`: pad, ballast and subgrade in series.
+fn seat_stiffness(p: &TrackStructureParams) -> f64 {
+    let mut flex = 1.0 / p.pad.stiffness_n_m + 1.0 / p.subgrade.stiffness_n_m;
+    if let Some((_, b)) = p.ballast {
+        flex += 1.0 / b.stiffness_n_m;
+    }
+    1.0 / flex
+}
+
+/// w(x) of an infinite Euler–Bernoulli beam on a Winkler foundation k \[N/m²\] under P at 0.
+fn winkler(p: f64, k: f64, ei: f64, x: f64) -> f64 {
+    let beta = (k / (4.0 * ei)).powf(0.25);
+    let bx = beta * x.abs();
+    p * beta / (2.0 * k) * (-bx).exp() * (bx.cos() + bx.sin())
+}
+
+#[test]
+fn a_static_axle_load_on_discrete_seats_is_the_winkler_beam_to_the_seat_spacing() {
+    let p = structure(json!({}));
+    let layer = TrackLayer::new(&p, None);
+    let a = p.sleeper_spacing_m;
+    let k = seat_stiffness(&p) / a;
+    let ei = p.rail_bending_stiffness_n_m2;
+    let beta = (k / (4.0 * ei)).powf(0.25);
+    let load = 100e3;
+    let w0 = winkler(load, k, ei, 0.0);
+    // the load over a seat (x = 0 is one) and midway between two
+    let on = static_track_deflection(&layer, &[(0.0, load)]);
+    let mid = static_track_deflection(&layer, &[(0.5 * a, load)]);
+    let w_on = layer.rail_at(&on, 0.0);
+    let w_mid = layer.rail_at(&mid, 0.5 * a);
+    println!(
+        "Winkler: βa = {:.3}, w0 = {:.4e} m; over a seat {:+.2e}, midway {:+.2e}",
+        beta * a,
+        w0,
+        w_on / w0 - 1.0,
+        w_mid / w0 - 1.0
+    );
+    // discrete seats: stiffer over a seat, softer midway, the continuous beam between
+    assert!(w_on < w0 && w0 < w_mid);
+    // measured −2.0e-3 and +3.8e-3 at βa = 0.69 (the default track)
+    assert!((w_on / w0 - 1.0).abs() < 6e-3 && (w_mid / w0 - 1.0).abs() < 1.2e-2);
+    // the same foundation modulus on seats four times closer: the difference shrinks
+    let fine = TrackStructureParams {
+        sleeper_spacing_m: a / 4.0,
+        pad: tbi_solver::params::Layer {
+            stiffness_n_m: p.pad.stiffness_n_m / 4.0,
+            ..p.pad
+        },
+        ballast: p.ballast.map(|(m, b)| {
+            (
+                m,
+                tbi_solver::params::Layer {
+                    stiffness_n_m: b.stiffness_n_m / 4.0,
+                    ..b
+                },
+            )
+        }),
+        subgrade: tbi_solver::params::Layer {
+            stiffness_n_m: p.subgrade.stiffness_n_m / 4.0,
+            ..p.subgrade
+        },
+        ..p
+    };
+    let lf = TrackLayer::new(&fine, None);
+    let on_f = static_track_deflection(&lf, &[(0.0, load)]);
+    let mid_f = static_track_deflection(&lf, &[(0.125 * a, load)]);
+    let (e_on, e_mid) = (
+        lf.rail_at(&on_f, 0.0) / w0 - 1.0,
+        lf.rail_at(&mid_f, 0.125 * a) / w0 - 1.0,
+    );
+    println!("  seats at a/4: over a seat {e_on:+.2e}, midway {e_mid:+.2e}");
+    // as (βa)⁴: 1/256 of the difference at a (measured 1/322 and 1/300)
+    assert!(e_on.abs() < (w_on / w0 - 1.0).abs() / 150.0);
+    assert!(e_mid.abs() < (w_mid / w0 - 1.0).abs() / 150.0);
+    // the deflection line at the seats against the continuous one
+    let mut worst = 0.0f64;
+    for i in 1..=8 {
+        let x = i as f64 * a;
+        worst = worst.max((layer.rail_at(&on, x) - winkler(load, k, ei, x)).abs() / w0);
+    }
+    println!("  deflection line 0.6–4.8 m: within {worst:.1e} of w0");
+    // measured 9.4e-4
+    assert!(worst < 5e-3, "{worst}");
+    // the seats carry the load: their forces sum to it (equilibrium), and the seat under the
+    // load carries βa/2 of it on the continuous beam
+    let mut total = 0.0;
+    let mut under = 0.0;
+    let zero = vec![0.0; layer.dofs()];
+    layer.seat_forces(&on, &zero, |_| (0.0, 0.0), |si, pad, _| {
+        total += pad;
+        if layer.seats[si].x_m.abs() < 1e-9 {
+            under = pad;
+        }
+    });
+    let share = under / load;
+    println!(
+        "  seat share {share:.3} (continuous βa/2 = {:.3}); seat forces sum to {:.1e} off",
+        beta * a / 2.0,
+        total / load - 1.0
+    );
+    // measured 3.2e-14 and 0.345 against 0.346 (3e-3)
+    assert!((total / load - 1.0).abs() < 1e-12);
+    assert!((share - beta * a / 2.0).abs() < 1e-2 * share, "{share}");
+}
+
+/// w(0) under a load P moving at v on an infinite beam (EI, m) on a Kelvin foundation (k, c
+/// per metre), in its steady state: (P/π) ∫₀^∞ D/(D² + E²) dκ, D = EIκ⁴ − m v² κ² + k,
+/// E = c v κ, by Simpson's rule to κ = 60 β and the tail ∫ dκ/(EI κ⁴) beyond.
+fn moving_load_steady_state(p: f64, ei: f64, m: f64, k: f64, c: f64, v: f64) -> f64 {
+    let beta = (k / (4.0 * ei)).powf(0.25);
+    let top = 60.0 * beta;
+    let n = 60_000;
+    let h = top / n as f64;
+    let f = |x: f64| {
+        let d = ei * x.powi(4) - m * v * v * x * x + k;
+        let e = c * v * x;
+        d / (d * d + e * e)
+    };
+    let mut s = f(0.0) + f(top);
+    for i in 1..n {
+        s += f(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    p / std::f64::consts::PI * (s * h / 3.0 + 1.0 / (3.0 * ei * top.powi(3)))
+}
+
+/// The mean and the swing (max − min) of the rail's deflection under a constant load moving
+/// at `frac` of the critical speed on seats every `a`, from 35 m after the start over 25
+/// spacings, with the steady state of the continuous beam on the same foundation.
+fn moving_load(a: f64, frac: f64) -> (f64, f64, f64) {
+    // rail pads to a rigid base through a light sleeper: a Kelvin foundation (k, c per metre)
+    let (kp, cp) = (1.3e8 * a / 0.6, 5.0e4 * a / 0.6);
+    let s = json!({"model": "slab", "pad": {"stiffness_n_m": kp, "damping_n_s_m": cp},
+        "sleeper": {"mass_kg": 1.0, "spacing_m": a},
+        "subgrade": {"stiffness_n_m": 1e13, "damping_n_s_m": 0.0},
+        "deck_layer": {"stiffness_n_m": 1e13, "damping_n_s_m": 0.0}});
+    let p = structure(s.clone());
+    let (ei, m) = (p.rail_bending_stiffness_n_m2, p.rail_mass_per_length_kg_m);
+    let k = seat_stiffness(&p) / a;
+    let c = cp / a;
+    let v = frac * (4.0 * k * ei / (m * m)).powf(0.25);
+    let mass = 10_000.0;
+    let w_ss = moving_load_steady_state(mass * 9.81, ei, m, k, c, v);
+    let case = json!({"speed_m_s": v,
+        // a short stiff bridge ahead (never reached in the window)
+        "bridge": {"span_m": 5.0, "first_frequency_hz": 80.0, "mass_per_length_kg_m": 1e5,
+                   "modes": 1},
+        // a constant force: a heavy body on a soft spring over a 1 kg wheel
+        "vehicle": {"model": "sprung_mass", "mass_kg": mass - 1.0, "stiffness_n_m": 1e5,
+                    "damping_n_s_m": 0.0, "unsprung_mass_kg": 1.0},
+        "contact": {"model": "linear", "stiffness_n_m": 1e9},
+        "track": {"lead_in_m": 60.0, "structure": s},
+        "solver": {"dt_s": 0.02 * a / v}});
+    let o = simulate_with(
+        &params(case),
+        &Options {
+            history: true,
+            ..Default::default()
+        },
+    )
+    .expect("runs");
+    let h = o.history.expect("a history");
+    let (t, w) = (
+        h.column("t_s").expect("t"),
+        h.column("wheel1_rail_deflection_m").expect("rail"),
+    );
+    let under: Vec<f64> = t
+        .iter()
+        .zip(&w)
+        .filter(|(t, _)| (-25.0..-25.0 + 25.0 * a).contains(&(v * **t)))
+        .map(|(_, w)| *w)
+        .collect();
+    let mean = under.iter().sum::<f64>() / under.len() as f64;
+    let swing = under.iter().fold(f64::NEG_INFINITY, |m, w| m.max(*w))
+        - under.iter().fold(f64::INFINITY, |m, w| m.min(*w));
+    (mean, swing, w_ss)
+}
+
+#[test]
+fn a_load_moving_along_the_track_reaches_the_steady_state_of_the_beam_on_a_foundation() {
+    // (seat spacing, fraction of the critical speed, allowed |mean/steady − 1|): measured
+    // +1.04e-3, +1.15e-3, +1.43e-3 on seats every 0.6 m (the seats' stiffening, with a swing
+    // of 1.0–1.8 % as the load passes them) and −4.8e-5 on seats every 0.15 m (swing 5.5e-5)
+    for (a, frac, tol) in [(0.6, 0.1, 3e-3), (0.6, 0.3, 3e-3), (0.6, 0.5, 3e-3), (0.15, 0.5, 2.5e-4)] {
+        let (mean, swing, w_ss) = moving_load(a, frac);
+        println!(
+            "moving load, seats every {a} m, v = {frac} v_cr: mean under the load {mean:.5e} m, \
+             steady state {w_ss:.5e} m: {:+.2e}; swing {:.1e} of it",
+            mean / w_ss - 1.0,
+            swing / w_ss
+        );
+        assert!((mean / w_ss - 1.0).abs() < tol, "{a} {frac}: {mean} vs {w_ss}");
+    }
+}
