@@ -24,8 +24,17 @@ fn structure(s: Value) -> TrackStructureParams {
         .expect("a track structure")
 }
 
-fn run(v: Value) -> Outcome {
-    simulate_with(&params(v), &Options::default()).expect("the passage runs")
+fn run(v: Value, dt: f64) -> Outcome {
+    let mut v = v;
+    v["solver"] = json!({"dt_s": dt});
+    simulate_with(
+        &params(v),
+        &Options {
+            history: true,
+            ..Default::default()
+        },
+    )
+    .expect("the passage runs")
 }
 
 /// The seat stiffness of `p`: pad, ballast and subgrade in series.
@@ -221,4 +230,139 @@ fn a_load_moving_along_the_track_reaches_the_steady_state_of_the_beam_on_a_found
         );
         assert!((mean / w_ss - 1.0).abs() < tol, "{a} {frac}: {mean} vs {w_ss}");
     }
+}
+
+#[test]
+fn a_train_at_rest_on_the_track_stays_at_rest() {
+    // the paper's five cars with Hertz contact on the default ballasted track, held at
+    // (almost) zero speed for 0.3 s: the contact forces stay the static loads and the rail
+    // under the wheels its static deflection
+    let p = params(json!({"speed_m_s": 20.0, "contact": {"model": "hertz"},
+        "bridge": {"modes": 4}, "track": {"structure": {}}}));
+    let mut model = tbi_solver::Model::new(&p);
+    model.speed_m_s = 1e-12;
+    model.t_end_s = 0.3;
+    model.events_s.clear();
+    let o = tbi_solver::simulate_model(&model, true, tbi_solver::Method::Structured)
+        .expect("runs");
+    let h = o.history.expect("a history");
+    let loads = &o.summary.static_axle_loads_n;
+    let (mut force, mut rail, mut body) = (0.0f64, 0.0f64, 0.0f64);
+    for w in 0..4 {
+        let f = h.column(&format!("wheel{}_contact_n", w + 1)).expect("force");
+        let r = h.column(&format!("wheel{}_rail_deflection_m", w + 1)).expect("rail");
+        for (fi, ri) in f.iter().zip(&r) {
+            force = force.max((fi - loads[w]).abs() / loads[w]);
+            rail = rail.max((ri - r[0]).abs() / r[0]);
+        }
+    }
+    let z = h.column("car1_z_m").expect("body");
+    for zi in &z {
+        body = body.max((zi - z[0]).abs() / z[0].abs());
+    }
+    println!(
+        "at rest on the track: forces within {force:.1e} of the static loads, rail {rail:.1e} \
+         and body {body:.1e} of their static displacements ({:.3e} m, {:.3e} m)",
+        h.column("wheel1_rail_deflection_m").unwrap()[0],
+        z[0]
+    );
+    // measured 2.5e-14, 4.7e-14 and 0
+    assert!(force < 1e-12 && rail < 1e-12 && body < 1e-12, "{force} {rail} {body}");
+}
+
+#[test]
+fn the_track_passage_converges_at_second_order_in_the_time_step() {
+    // one car at 60 m/s over a 20 m span on the default ballasted track, Hertz contact (the
+    // wheels stay on the rail): the histories at the coarsest step's instants
+    let case = json!({"speed_m_s": 60.0, "contact": {"model": "hertz"},
+        "bridge": {"span_m": 20.0, "modes": 4},
+        "vehicle": {"cars": 1}, "track": {"structure": {}}});
+    let dts = [1e-4, 5e-5, 2.5e-5, 1.25e-5];
+    let runs: Vec<tbi_solver::History> = dts
+        .iter()
+        .map(|&dt| run(case.clone(), dt).history.expect("a history"))
+        .collect();
+    let mut line = String::new();
+    for name in ["midspan_deflection_m", "wheel1_contact_n", "wheel1_rail_deflection_m"] {
+        let cols: Vec<Vec<f64>> = runs.iter().map(|h| h.column(name).expect(name)).collect();
+        let scale = cols[3].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        // the largest difference between successive steps at the coarse instants
+        let diff = |i: usize| {
+            let step = 1 << i;
+            (0..cols[0].len() - 1)
+                .map(|r| (cols[i][r * step] - cols[i + 1][2 * r * step]).abs())
+                .fold(0.0f64, f64::max)
+                / scale
+        };
+        let (d1, d2, d3) = (diff(0), diff(1), diff(2));
+        let (o1, o2) = ((d1 / d2).log2(), (d2 / d3).log2());
+        line += &format!(" {name}: orders {o1:.2}, {o2:.2} (changes {d1:.1e} … {d3:.1e});");
+        // measured 2.00, 2.00; 1.81, 1.93; 1.81, 1.94
+        assert!(o1 > 1.7 && o2 > 1.85, "{name}: {d1} {d2} {d3}");
+    }
+    println!("track passage in Δt:{line}");
+}
+
+#[test]
+fn track_settings_that_cannot_apply_are_refused() {
+    let err = |v: Value| {
+        let case: Case = serde_json::from_value(v).unwrap();
+        case.resolve().unwrap_err().to_string()
+    };
+    let hz = |s: Value| json!({"contact": {"model": "hertz"}, "track": {"structure": s}});
+    // a rigid contact glues the wheel to a rail that moves under it
+    let e = err(json!({"track": {"structure": {}}}));
+    assert!(e.contains("track.structure") && e.contains("contact.model"), "{e}");
+    let e = err(hz(json!({"pad": {"stiffness_n_m": -1e8}})));
+    assert!(e.contains("track.structure.pad.stiffness_n_m") && e.contains("-100000000"), "{e}");
+    let e = err(hz(json!({"ballast": {"damping_n_s_m": -1.0}})));
+    assert!(e.contains("track.structure.ballast.damping_n_s_m"), "{e}");
+    let e = err(hz(json!({"model": "slab", "ballast": {"mass_kg": 500.0}})));
+    assert!(e.contains("track.structure.ballast") && e.contains("slab"), "{e}");
+    let e = err(hz(json!({"sleeper": {"spacing_m": 5.0}})));
+    assert!(e.contains("track.structure.sleeper.spacing_m"), "{e}");
+    // the five cars (116 m) start 10 m before the bridge and every wheel stays 15 m from a
+    // rail end: 60 m of track is too short
+    let e = err(hz(json!({"approach_m": 60.0})));
+    assert!(e.contains("track.structure.approach_m") && e.contains(">= 141.0"), "{e}");
+    let unknown = serde_json::from_value::<Case>(
+        json!({"contact": {"model": "hertz"}, "track": {"structure": {"rail": {"mass": 60.0}}}}),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(unknown.contains("unknown field `mass`"), "{unknown}");
+    let e = err(json!({"contact": {"model": "hertz"}, "solver": {"force_outputs": true},
+        "track": {"structure": {}}}));
+    assert!(e.contains("solver.force_outputs"), "{e}");
+}
+
+#[test]
+fn the_rail_ends_are_far_enough_not_to_matter() {
+    // one car at 70 m/s over a 20 m span: the default approach (every wheel 15 m from a free
+    // rail end) against 30 m more on each side
+    let case = |extra: f64| {
+        let base = json!({"speed_m_s": 70.0, "contact": {"model": "hertz"},
+            "bridge": {"span_m": 20.0, "modes": 4}, "vehicle": {"cars": 1},
+            "track": {"structure": {}}});
+        let need = params(base.clone()).track.structure.unwrap().approach_m;
+        let mut c = base;
+        c["track"]["structure"]["approach_m"] = json!(need + extra);
+        run(c, 1e-4).summary
+    };
+    let (near, far) = (case(0.0), case(30.0));
+    let t = |s: &tbi_solver::Summary| s.track.unwrap();
+    let pairs = [
+        (near.max_midspan_deflection_m, far.max_midspan_deflection_m),
+        (near.max_deck_accel_m_s2, far.max_deck_accel_m_s2),
+        (near.max_contact_force_n, far.max_contact_force_n),
+        (near.min_contact_force_n, far.min_contact_force_n),
+        (t(&near).max_rail_seat_force_n, t(&far).max_rail_seat_force_n),
+        (t(&near).max_ballast_force_n, t(&far).max_ballast_force_n),
+    ];
+    let worst = pairs
+        .iter()
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs() / b.abs()));
+    println!("rail ends 15 m from the wheels against 45 m: every peak within {worst:.1e}");
+    // measured 4.3e-6 (the largest seat force; the deck deflection 1.7e-13)
+    assert!(worst < 2e-5, "{pairs:?}");
 }
