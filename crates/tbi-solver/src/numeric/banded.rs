@@ -74,15 +74,39 @@ impl SymBanded {
     /// out = self · x.
     pub fn mul_vec(&self, x: &[f64], out: &mut [f64]) {
         let (n, p) = (self.n, self.p);
+        let w = p + 1;
         out[..n].fill(0.0);
         for i in 0..n {
-            let row = &self.band[i * (p + 1)..(i + 1) * (p + 1)];
             let j0 = i.saturating_sub(p);
-            let mut s = row[p] * x[i];
-            for j in j0..i {
-                let a = row[j + p - i];
-                s += a * x[j];
-                out[j] += a * x[i];
+            let row = &self.band[i * w + (j0 + p - i)..(i + 1) * w];
+            let (off, diag) = row.split_at(row.len() - 1);
+            let xi = x[i];
+            let mut s = diag[0] * xi;
+            for ((a, xj), oj) in off.iter().zip(&x[j0..i]).zip(out[j0..i].iter_mut()) {
+                s += a * xj;
+                *oj += a * xi;
+            }
+            out[i] += s;
+        }
+    }
+
+    /// out = self · x + other · y (same size and band), in one pass.
+    pub fn mul_vec2(&self, x: &[f64], other: &SymBanded, y: &[f64], out: &mut [f64]) {
+        assert_eq!((self.n, self.p), (other.n, other.p));
+        let (n, p) = (self.n, self.p);
+        let w = p + 1;
+        out[..n].fill(0.0);
+        for i in 0..n {
+            let j0 = i.saturating_sub(p);
+            let r = i * w + (j0 + p - i)..(i + 1) * w;
+            let (ra, rb) = (&self.band[r.clone()], &other.band[r]);
+            let m = ra.len() - 1;
+            let (xi, yi) = (x[i], y[i]);
+            let mut s = ra[m] * xi + rb[m] * yi;
+            for k in 0..m {
+                let j = j0 + k;
+                s += ra[k] * x[j] + rb[k] * y[j];
+                out[j] += ra[k] * xi + rb[k] * yi;
             }
             out[i] += s;
         }
@@ -111,7 +135,8 @@ impl SymBanded {
                 }
             }
         }
-        Some(BandedCholesky { n, p, l })
+        let inv_diag = (0..n).map(|i| 1.0 / l[i * (p + 1) + p]).collect();
+        Some(BandedCholesky { n, p, l, inv_diag })
     }
 }
 
@@ -121,6 +146,8 @@ pub struct BandedCholesky {
     n: usize,
     p: usize,
     l: Vec<f64>,
+    /// 1 / l_ii.
+    inv_diag: Vec<f64>,
 }
 
 impl BandedCholesky {
@@ -131,22 +158,41 @@ impl BandedCholesky {
     /// Solve A x = b in place (b becomes x).
     pub fn solve_mut(&self, b: &mut [f64]) {
         let (n, p) = (self.n, self.p);
-        let l = &self.l;
-        // L y = b
-        for i in 0..n {
-            let row = &l[i * (p + 1)..(i + 1) * (p + 1)];
+        let w = p + 1;
+        let (l, inv) = (&self.l, &self.inv_diag);
+        // L y = b: the first p rows have fewer entries, the rest the whole band
+        for i in 0..n.min(p) {
+            let row = &l[i * w..(i + 1) * w];
             let mut s = b[i];
-            for k in i.saturating_sub(p)..i {
+            for k in 0..i {
                 s -= row[k + p - i] * b[k];
             }
-            b[i] = s / row[p];
+            b[i] = s * inv[i];
         }
-        // Lᵀ x = y
-        for i in (0..n).rev() {
-            let xi = b[i] / l[i * (p + 1) + p];
+        for i in p..n {
+            // the terms of the rows before the last first (they do not wait for y_{i−1}),
+            // then y_{i−1}'s: one multiply-subtract on the chain from row to row
+            let row = &l[i * w..i * w + p];
+            let mut far = 0.0;
+            for (a, y) in row[..p - 1].iter().zip(&b[i - p..i - 1]) {
+                far += a * y;
+            }
+            b[i] = (b[i] - far - row[p - 1] * b[i - 1]) * inv[i];
+        }
+        // Lᵀ x = y, row by row from the last: x_i, then its column of L out of the rows above
+        for i in (p..n).rev() {
+            let xi = b[i] * inv[i];
             b[i] = xi;
-            for k in i.saturating_sub(p)..i {
-                b[k] -= l[i * (p + 1) + (k + p - i)] * xi;
+            let row = &l[i * w..i * w + p];
+            for (y, a) in b[i - p..i].iter_mut().zip(row) {
+                *y -= a * xi;
+            }
+        }
+        for i in (0..n.min(p)).rev() {
+            let xi = b[i] * inv[i];
+            b[i] = xi;
+            for k in 0..i {
+                b[k] -= l[i * w + (k + p - i)] * xi;
             }
         }
     }
@@ -155,6 +201,10 @@ impl BandedCholesky {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn dense_prod2(d: &nalgebra::DMatrix<f64>, x: &[f64]) -> nalgebra::DVector<f64> {
+        d * nalgebra::DVector::from_column_slice(x)
+    }
 
     /// A random-ish SPD banded matrix against nalgebra's dense Cholesky: the solve agrees to
     /// round-off (measured 4e-16 relative), the product to the dense product exactly.
@@ -187,6 +237,13 @@ mod tests {
             for j in 0..n {
                 assert_eq!(a.get(i, j), dense[(i, j)]);
             }
+        }
+        let mut two = vec![0.0; n];
+        let c = a.plus_scaled(1.5, &a);
+        c.mul_vec2(&b, &a, &prod.clone(), &mut two);
+        for i in 0..n {
+            let want = (2.5 * &dense * nalgebra::DVector::from_column_slice(&b))[i] + dense_prod2(&dense, &prod)[i];
+            assert!((two[i] - want).abs() < 1e-12, "{i}");
         }
         let mut x = b.clone();
         a.cholesky().expect("SPD").solve_mut(&mut x);

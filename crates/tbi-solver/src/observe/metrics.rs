@@ -467,6 +467,57 @@ pub const METRICS: &[Metric] = &[
         source: Source::Nested("/running_safety/total_contact_loss_s"),
     },
     Metric {
+        name: "max_rail_deflection_m",
+        title: "Track: max rail deflection under a wheel (track structure)",
+        short: "rail deflection",
+        unit: "m",
+        display_unit: "mm",
+        display_scale: 1e3,
+        get: |s| s.track.as_ref().map_or(f64::NAN, |t| t.max_rail_deflection_m),
+        plotted: false,
+        tabulated: false,
+        critical_speed_lines: false,
+        worst_is_min: false,
+        time: None,
+        place: None,
+        limits: &[],
+        source: Source::Nested("/track/max_rail_deflection_m"),
+    },
+    Metric {
+        name: "max_rail_seat_force_n",
+        title: "Track: max rail-seat (pad) force (track structure)",
+        short: "rail-seat force",
+        unit: "N",
+        display_unit: "kN",
+        display_scale: 1e-3,
+        get: |s| s.track.as_ref().map_or(f64::NAN, |t| t.max_rail_seat_force_n),
+        plotted: false,
+        tabulated: false,
+        critical_speed_lines: false,
+        worst_is_min: false,
+        time: None,
+        place: None,
+        limits: &[],
+        source: Source::Nested("/track/max_rail_seat_force_n"),
+    },
+    Metric {
+        name: "max_ballast_force_n",
+        title: "Track: max force under a sleeper, ballast or slab support (track structure)",
+        short: "ballast force",
+        unit: "N",
+        display_unit: "kN",
+        display_scale: 1e-3,
+        get: |s| s.track.as_ref().map_or(f64::NAN, |t| t.max_ballast_force_n),
+        plotted: false,
+        tabulated: false,
+        critical_speed_lines: false,
+        worst_is_min: false,
+        time: None,
+        place: None,
+        limits: &[],
+        source: Source::Nested("/track/max_ballast_force_n"),
+    },
+    Metric {
         name: "track_sigma_d1_m",
         title:
             "Track: σ of the longitudinal level over the bridge, D1 band 3–25 m (random roughness)",
@@ -624,6 +675,11 @@ mod tests {
         });
         // an optional field, absent by default
         s.track_sigma_d1_m = Some(x + 4.0);
+        s.track = Some(crate::observe::response::TrackPeaks {
+            max_rail_deflection_m: x + 5.0,
+            max_rail_seat_force_n: x + 6.0,
+            max_ballast_force_n: x + 7.0,
+        });
         let json = serde_json::to_value(&s).unwrap();
         let mut names = std::collections::HashSet::new();
         for m in METRICS {

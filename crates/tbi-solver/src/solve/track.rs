@@ -48,6 +48,10 @@ pub(crate) struct Bordered {
     band: BandedCholesky,
     /// A_tt⁻¹ A_tq, column-major (n columns of length n_t).
     y: Vec<f64>,
+    /// Per column of `y`, the rows it is not negligible in: beyond them every entry is below
+    /// 1e-17 of the column's largest (the deck's pull decays along the rail away from the
+    /// bridge), and those products are skipped.
+    y_rows: Vec<(usize, usize)>,
     schur: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
     /// The coupling A_tq: per deck seat its lowest unknown, κ = c_c c_d + c_k k_d, and φ.
     coupling: Vec<(usize, f64, usize)>,
@@ -97,6 +101,15 @@ impl Bordered {
             }
             chol.solve_mut(col);
         }
+        let y_rows = (0..n)
+            .map(|j| {
+                let col = &y[j * nt..(j + 1) * nt];
+                let big = col.iter().fold(0.0f64, |m, x| m.max(x.abs())) * 1e-17;
+                let lo = col.iter().position(|x| x.abs() > big).unwrap_or(0);
+                let hi = col.iter().rposition(|x| x.abs() > big).map_or(0, |i| i + 1);
+                (lo, hi.max(lo))
+            })
+            .collect();
         // S = A_qq − A_qt Y, (A_qt Y)_ij = Σ_s −κ_s φ_si Y_{d_s, j}
         let mut s = a_qq;
         for &(d, kappa, i) in &coupling {
@@ -113,6 +126,7 @@ impl Bordered {
             nt,
             band: chol,
             y,
+            y_rows,
             schur: s.lu(),
             coupling,
         })
@@ -139,8 +153,9 @@ impl Bordered {
         rq.copy_from_slice(x.as_slice());
         for j in 0..n {
             let xj = rq[j];
+            let (lo, hi) = self.y_rows[j];
             if xj != 0.0 {
-                for (r, y) in rt.iter_mut().zip(&self.y[j * nt..(j + 1) * nt]) {
+                for (r, y) in rt[lo..hi].iter_mut().zip(&self.y[j * nt + lo..j * nt + hi]) {
                     *r -= y * xj;
                 }
             }
@@ -464,10 +479,15 @@ pub(crate) fn integrate(
     let (mut qs, mut vqs) = (vec![0.0; n], vec![0.0; n]);
     let (mut ts, mut vts) = (vec![0.0; nt], vec![0.0; nt]);
     let (mut bq, mut bt) = (vec![0.0; n], vec![0.0; nt]);
-    let mut tmp = vec![0.0; nt];
     let mut needed: Vec<usize> = Vec::with_capacity(4 * nw);
     let mut a_mat = DMatrix::zeros(nw, nw);
     let mut delta_free = vec![0.0; nw];
+    // the final accelerations of the track block: from the kept columns (4 per wheel, each of
+    // length n + n_t) or by a second solve of the block (about (2p + 2) n_t plus the modes'
+    // border): whichever costs fewer operations
+    let band_cost = (2 * layer.stiffness.half_bandwidth() + 2) * nt + 2 * n * nt;
+    let resolve_track = 4 * nw * (n + nt) > band_cost;
+    let (mut bq_keep, mut bt_keep) = (vec![0.0; n], vec![0.0; nt]);
     let jxz_of = |h: f64| &mxz + gamma * h * &cxz + beta * h * h * &kxz;
     while let Some(step) = schedule.next_in(model.solver.dt_s, model.t_end_s, &model.events_s) {
         let h = step.h;
@@ -477,8 +497,13 @@ pub(crate) fn integrate(
             time_s: t_next - model.t_shift_s,
             step: steps,
         };
-        // the factors of this step length (the nominal one kept, one other)
-        let slot = if step.is_nominal { &mut nominal } else { &mut other };
+        // the factors of this step length (the nominal one kept, one other: the sub-steps at
+        // an event)
+        let slot = if h == model.solver.dt_s {
+            &mut nominal
+        } else {
+            &mut other
+        };
         if slot.as_ref().is_none_or(|f| f.h != h) {
             *slot = Some(Factors::new(model, layer, &jxz_of(h), h, t_next, steps)?);
         }
@@ -503,11 +528,8 @@ pub(crate) fn integrate(
                 bq[j] -= layer.modal_damping[(j, i)] * vqs[i] + layer.modal_stiffness[(j, i)] * qs[i];
             }
         }
-        layer.damping.mul_vec(&vts, &mut bt);
-        layer.stiffness.mul_vec(&ts, &mut tmp);
-        for (b, k) in bt.iter_mut().zip(&tmp) {
-            *b = -(*b + k);
-        }
+        layer.damping.mul_vec2(&vts, &layer.stiffness, &ts, &mut bt);
+        bt.iter_mut().for_each(|b| *b = -*b);
         for (si, phi) in &layer.deck_seats {
             let st = &layer.seats[*si];
             let low = st.lowest();
@@ -521,7 +543,12 @@ pub(crate) fn integrate(
             bt[low] += cd * vd + kd * wd;
         }
         let mut bxz = &f_xz - &cxz * &vxzs - &kxz * &xzs;
-        // a₀
+        // a₀ (the track block's right-hand side kept when a second solve is the cheaper way
+        // to the final accelerations)
+        if resolve_track {
+            bq_keep.copy_from_slice(&bq);
+            bt_keep.copy_from_slice(&bt);
+        }
         if !fac.xz.solve_mut(&mut bxz) || !fac.track.solve(layer, &mut bq, &mut bt) {
             return Err(fail_singular());
         }
@@ -622,6 +649,13 @@ pub(crate) fn integrate(
                 *a -= fk * c;
             }
             let (dl, nl) = &sh[l];
+            if resolve_track {
+                // the contact loads on the rail, to solve the track block once more
+                for j in 0..4 {
+                    bt_keep[dl[j]] += fk * nl[j];
+                }
+                continue;
+            }
             for j in 0..4 {
                 let w = fk * nl[j];
                 let col = fac.col(dl[j]);
@@ -631,6 +665,13 @@ pub(crate) fn integrate(
                 for (a, c) in at.iter_mut().zip(&col[n..]) {
                     *a += w * c;
                 }
+            }
+        }
+        if resolve_track {
+            aq.copy_from_slice(&bq_keep);
+            at.copy_from_slice(&bt_keep);
+            if !fac.track.solve(layer, &mut aq, &mut at) {
+                return Err(fail_singular());
             }
         }
         let corr = |us: &[f64], vs: &[f64], a: &[f64], u: &mut [f64], v: &mut [f64]| {

@@ -199,6 +199,43 @@ fn contact_laws(reps: usize) {
             println!("  v = {v:>4} m/s {label:<13} us/step: {}", line.join("   "));
         }
     }
+    // the track layer: on the paper case (its 5 cars need 141 m of track on each side) and
+    // on a 30 m span with 60 m approaches under one car, next to rigid, linear and Hertz contact
+    // on the rail without a track
+    for (label, base) in [
+        ("paper case (5 cars, 30 m, 20 modes)", json!({})),
+        (
+            "1 car, 30 m span, 60 m approaches",
+            json!({"vehicle": {"cars": 1}}),
+        ),
+    ] {
+        println!("track layer, {label}, dt = 2.5e-4 s, smooth, us/step:");
+        for v in [20.0, 80.0] {
+            let mut cells = Vec::new();
+            for (name, contact, structure) in [
+                ("rigid", "rigid", None),
+                ("linear", "linear", None),
+                ("hertz", "hertz", None),
+                ("linear+ballasted", "linear", Some(json!({}))),
+                ("hertz+ballasted", "hertz", Some(json!({}))),
+                ("hertz+slab", "hertz", Some(json!({"model": "slab"}))),
+            ] {
+                let mut c = base.clone();
+                c["speed_m_s"] = json!(v);
+                c["contact"] = json!({"model": contact});
+                if let Some(mut s) = structure {
+                    if base.get("vehicle").is_some() {
+                        s["approach_m"] = json!(60.0);
+                    }
+                    c["track"] = json!({"structure": s});
+                }
+                let c: Case = serde_json::from_value(c).unwrap();
+                let (us, _) = per_step(&c, reps.min(2));
+                cells.push(format!("{name} {us:.2}"));
+            }
+            println!("  v = {v:>4} m/s  {}", cells.join("   "));
+        }
+    }
 }
 
 /// The batched integration: µs per job-step of the paper case at 80 m/s for batches of 1 … 32

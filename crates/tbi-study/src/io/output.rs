@@ -94,6 +94,19 @@ pub fn print_summary(s: &Summary, out: &mut impl Write) -> std::io::Result<()> {
         s.max_contact_force_n / 1e3,
         if s.contact_loss { "  CONTACT LOSS" } else { "" }
     )?;
+    if let Some(t) = &s.track {
+        writeln!(
+            out,
+            "rail deflection under a wheel     {:.3} mm",
+            t.max_rail_deflection_m * 1e3
+        )?;
+        writeln!(
+            out,
+            "rail-seat / ballast force (max)   {:.1} / {:.1} kN",
+            t.max_rail_seat_force_n / 1e3,
+            t.max_ballast_force_n / 1e3
+        )?;
+    }
     if let Some(rs) = &s.running_safety {
         writeln!(
             out,
