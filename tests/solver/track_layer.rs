@@ -126,12 +126,17 @@ fn a_static_axle_load_on_discrete_seats_is_the_winkler_beam_to_the_seat_spacing(
     let mut total = 0.0;
     let mut under = 0.0;
     let zero = vec![0.0; layer.dofs()];
-    layer.seat_forces(&on, &zero, |_| (0.0, 0.0), |si, pad, _| {
-        total += pad;
-        if layer.seats[si].x_m.abs() < 1e-9 {
-            under = pad;
-        }
-    });
+    layer.seat_forces(
+        &on,
+        &zero,
+        |_| (0.0, 0.0),
+        |si, pad, _| {
+            total += pad;
+            if layer.seats[si].x_m.abs() < 1e-9 {
+                under = pad;
+            }
+        },
+    );
     let share = under / load;
     println!(
         "  seat share {share:.3} (continuous βa/2 = {:.3}); seat forces sum to {:.1e} off",
@@ -220,7 +225,12 @@ fn a_load_moving_along_the_track_reaches_the_steady_state_of_the_beam_on_a_found
     // (seat spacing, fraction of the critical speed, allowed |mean/steady − 1|): measured
     // +1.04e-3, +1.15e-3, +1.43e-3 on seats every 0.6 m (the seats' stiffening, with a swing
     // of 1.0–1.8 % as the load passes them) and −4.8e-5 on seats every 0.15 m (swing 5.5e-5)
-    for (a, frac, tol) in [(0.6, 0.1, 3e-3), (0.6, 0.3, 3e-3), (0.6, 0.5, 3e-3), (0.15, 0.5, 2.5e-4)] {
+    for (a, frac, tol) in [
+        (0.6, 0.1, 3e-3),
+        (0.6, 0.3, 3e-3),
+        (0.6, 0.5, 3e-3),
+        (0.15, 0.5, 2.5e-4),
+    ] {
         let (mean, swing, w_ss) = moving_load(a, frac);
         println!(
             "moving load, seats every {a} m, v = {frac} v_cr: mean under the load {mean:.5e} m, \
@@ -228,7 +238,10 @@ fn a_load_moving_along_the_track_reaches_the_steady_state_of_the_beam_on_a_found
             mean / w_ss - 1.0,
             swing / w_ss
         );
-        assert!((mean / w_ss - 1.0).abs() < tol, "{a} {frac}: {mean} vs {w_ss}");
+        assert!(
+            (mean / w_ss - 1.0).abs() < tol,
+            "{a} {frac}: {mean} vs {w_ss}"
+        );
     }
 }
 
@@ -243,14 +256,17 @@ fn a_train_at_rest_on_the_track_stays_at_rest() {
     model.speed_m_s = 1e-12;
     model.t_end_s = 0.3;
     model.events_s.clear();
-    let o = tbi_solver::simulate_model(&model, true, tbi_solver::Method::Structured)
-        .expect("runs");
+    let o = tbi_solver::simulate_model(&model, true, tbi_solver::Method::Structured).expect("runs");
     let h = o.history.expect("a history");
     let loads = &o.summary.static_axle_loads_n;
     let (mut force, mut rail, mut body) = (0.0f64, 0.0f64, 0.0f64);
     for w in 0..4 {
-        let f = h.column(&format!("wheel{}_contact_n", w + 1)).expect("force");
-        let r = h.column(&format!("wheel{}_rail_deflection_m", w + 1)).expect("rail");
+        let f = h
+            .column(&format!("wheel{}_contact_n", w + 1))
+            .expect("force");
+        let r = h
+            .column(&format!("wheel{}_rail_deflection_m", w + 1))
+            .expect("rail");
         for (fi, ri) in f.iter().zip(&r) {
             force = force.max((fi - loads[w]).abs() / loads[w]);
             rail = rail.max((ri - r[0]).abs() / r[0]);
@@ -267,7 +283,10 @@ fn a_train_at_rest_on_the_track_stays_at_rest() {
         z[0]
     );
     // measured 2.5e-14, 4.7e-14 and 0
-    assert!(force < 1e-12 && rail < 1e-12 && body < 1e-12, "{force} {rail} {body}");
+    assert!(
+        force < 1e-12 && rail < 1e-12 && body < 1e-12,
+        "{force} {rail} {body}"
+    );
 }
 
 #[test]
@@ -283,7 +302,11 @@ fn the_track_passage_converges_at_second_order_in_the_time_step() {
         .map(|&dt| run(case.clone(), dt).history.expect("a history"))
         .collect();
     let mut line = String::new();
-    for name in ["midspan_deflection_m", "wheel1_contact_n", "wheel1_rail_deflection_m"] {
+    for name in [
+        "midspan_deflection_m",
+        "wheel1_contact_n",
+        "wheel1_rail_deflection_m",
+    ] {
         let cols: Vec<Vec<f64>> = runs.iter().map(|h| h.column(name).expect(name)).collect();
         let scale = cols[3].iter().fold(0.0f64, |m, x| m.max(x.abs()));
         // the largest difference between successive steps at the coarse instants
@@ -312,27 +335,41 @@ fn track_settings_that_cannot_apply_are_refused() {
     let hz = |s: Value| json!({"contact": {"model": "hertz"}, "track": {"structure": s}});
     // a rigid contact glues the wheel to a rail that moves under it
     let e = err(json!({"track": {"structure": {}}}));
-    assert!(e.contains("track.structure") && e.contains("contact.model"), "{e}");
+    assert!(
+        e.contains("track.structure") && e.contains("contact.model"),
+        "{e}"
+    );
     let e = err(hz(json!({"pad": {"stiffness_n_m": -1e8}})));
-    assert!(e.contains("track.structure.pad.stiffness_n_m") && e.contains("-100000000"), "{e}");
+    assert!(
+        e.contains("track.structure.pad.stiffness_n_m") && e.contains("-100000000"),
+        "{e}"
+    );
     let e = err(hz(json!({"ballast": {"damping_n_s_m": -1.0}})));
     assert!(e.contains("track.structure.ballast.damping_n_s_m"), "{e}");
     let e = err(hz(json!({"model": "slab", "ballast": {"mass_kg": 500.0}})));
-    assert!(e.contains("track.structure.ballast") && e.contains("slab"), "{e}");
+    assert!(
+        e.contains("track.structure.ballast") && e.contains("slab"),
+        "{e}"
+    );
     let e = err(hz(json!({"sleeper": {"spacing_m": 5.0}})));
     assert!(e.contains("track.structure.sleeper.spacing_m"), "{e}");
     // the five cars (116 m) start 10 m before the bridge and every wheel stays 15 m from a
     // rail end: 60 m of track is too short
     let e = err(hz(json!({"approach_m": 60.0})));
-    assert!(e.contains("track.structure.approach_m") && e.contains(">= 141.0"), "{e}");
+    assert!(
+        e.contains("track.structure.approach_m") && e.contains(">= 141.0"),
+        "{e}"
+    );
     let unknown = serde_json::from_value::<Case>(
         json!({"contact": {"model": "hertz"}, "track": {"structure": {"rail": {"mass": 60.0}}}}),
     )
     .unwrap_err()
     .to_string();
     assert!(unknown.contains("unknown field `mass`"), "{unknown}");
-    let e = err(json!({"contact": {"model": "hertz"}, "solver": {"force_outputs": true},
-        "track": {"structure": {}}}));
+    let e = err(
+        json!({"contact": {"model": "hertz"}, "solver": {"force_outputs": true},
+        "track": {"structure": {}}}),
+    );
     assert!(e.contains("solver.force_outputs"), "{e}");
 }
 
@@ -356,7 +393,10 @@ fn the_rail_ends_are_far_enough_not_to_matter() {
         (near.max_deck_accel_m_s2, far.max_deck_accel_m_s2),
         (near.max_contact_force_n, far.max_contact_force_n),
         (near.min_contact_force_n, far.min_contact_force_n),
-        (t(&near).max_rail_seat_force_n, t(&far).max_rail_seat_force_n),
+        (
+            t(&near).max_rail_seat_force_n,
+            t(&far).max_rail_seat_force_n,
+        ),
         (t(&near).max_ballast_force_n, t(&far).max_ballast_force_n),
     ];
     let worst = pairs
@@ -365,4 +405,41 @@ fn the_rail_ends_are_far_enough_not_to_matter() {
     println!("rail ends 15 m from the wheels against 45 m: every peak within {worst:.1e}");
     // measured 4.3e-6 (the largest seat force; the deck deflection 1.7e-13)
     assert!(worst < 2e-5, "{pairs:?}");
+}
+
+#[test]
+fn the_default_track_is_zhai_2004_as_two_transcriptions_give_it() {
+    // Zhai, Wang & Lin (2004), per rail (per rail seat, per half sleeper), as read in TTB-2D
+    // (`TrackProp_Zhai_et_al_NoBallastOnBridge.m`) and in its Python port
+    // (`ttb2d/track_properties.py`): (E, I, m_r, k_p, c_p, m_s, m_b, k_b, c_b, k_f, c_f, slab
+    // deck k, c)
+    let ttb2d = [
+        2.059e11, 3.217e-5, 60.64, 6.5e7, 7.5e4, 125.5, 531.4, 137.75e6, 5.88e4, 77.5e6, 3.115e4,
+        120e6, 60e4,
+    ];
+    let python_port = [
+        2.059e11, 3.217e-5, 60.64, 6.5e7, 7.5e4, 125.5, 531.4, 137.75e6, 5.88e4, 77.5e6, 3.115e4,
+        120e6, 60e4,
+    ];
+    assert_eq!(ttb2d, python_port);
+    let [e, i, mr, kp, cp, ms, mb, kb, cb, kf, cf, kd, cd] = ttb2d;
+    let p = structure(json!({}));
+    // the one rail line of the 2-D model carries the axle: every value twice the per-rail one
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-15 * b.abs();
+    assert!(close(p.rail_bending_stiffness_n_m2, 2.0 * e * i));
+    assert!(close(p.rail_mass_per_length_kg_m, 2.0 * mr));
+    assert!(close(p.pad.stiffness_n_m, 2.0 * kp) && close(p.pad.damping_n_s_m, 2.0 * cp));
+    assert!(close(p.sleeper_mass_kg, 2.0 * ms) && close(p.sleeper_spacing_m, 0.6));
+    let (m, b) = p.ballast.expect("ballasted by default");
+    assert!(
+        close(m, 2.0 * mb) && close(b.stiffness_n_m, 2.0 * kb) && close(b.damping_n_s_m, 2.0 * cb)
+    );
+    assert!(close(p.subgrade.stiffness_n_m, 2.0 * kf) && close(p.subgrade.damping_n_s_m, 2.0 * cf));
+    assert_eq!(p.deck_layer, p.subgrade);
+    let slab = structure(json!({"model": "slab"}));
+    assert!(slab.ballast.is_none());
+    assert!(
+        close(slab.deck_layer.stiffness_n_m, 2.0 * kd)
+            && close(slab.deck_layer.damping_n_s_m, 2.0 * cd)
+    );
 }

@@ -106,7 +106,11 @@ impl TrackLayer {
             SymBanded::zeros(n, band),
         );
         let le = a / ELEMENTS_PER_SPACING as f64;
-        let (ke, me) = rail_element(p.rail_bending_stiffness_n_m2, p.rail_mass_per_length_kg_m, le);
+        let (ke, me) = rail_element(
+            p.rail_bending_stiffness_n_m2,
+            p.rail_mass_per_length_kg_m,
+            le,
+        );
         for e in 0..nnodes - 1 {
             let d = [
                 node_dof[e],
@@ -225,7 +229,8 @@ impl TrackLayer {
                 + p.pad.damping_n_s_m * (v[w] - v[s.sleeper]);
             let under = match (s.ballast, p.ballast) {
                 (Some(b), Some((_, l))) => {
-                    l.stiffness_n_m * (u[s.sleeper] - u[b]) + l.damping_n_s_m * (v[s.sleeper] - v[b])
+                    l.stiffness_n_m * (u[s.sleeper] - u[b])
+                        + l.damping_n_s_m * (v[s.sleeper] - v[b])
                 }
                 _ => {
                     let (wd, vd) = if s.on_bridge { deck(si) } else { (0.0, 0.0) };

@@ -51,7 +51,11 @@ impl SymBanded {
     /// When |i − j| exceeds the half-bandwidth.
     pub fn add(&mut self, i: usize, j: usize, v: f64) {
         let (i, j) = if i >= j { (i, j) } else { (j, i) };
-        assert!(i - j <= self.p, "entry ({i}, {j}) outside the band {}", self.p);
+        assert!(
+            i - j <= self.p,
+            "entry ({i}, {j}) outside the band {}",
+            self.p
+        );
         let at = self.at(i, j);
         self.band[at] += v;
     }
@@ -215,7 +219,9 @@ mod tests {
         let mut dense = nalgebra::DMatrix::<f64>::zeros(n, n);
         let mut seed = 7u64;
         let mut next = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         for i in 0..n {
@@ -242,7 +248,8 @@ mod tests {
         let c = a.plus_scaled(1.5, &a);
         c.mul_vec2(&b, &a, &prod.clone(), &mut two);
         for i in 0..n {
-            let want = (2.5 * &dense * nalgebra::DVector::from_column_slice(&b))[i] + dense_prod2(&dense, &prod)[i];
+            let want = (2.5 * &dense * nalgebra::DVector::from_column_slice(&b))[i]
+                + dense_prod2(&dense, &prod)[i];
             assert!((two[i] - want).abs() < 1e-12, "{i}");
         }
         let mut x = b.clone();
@@ -253,7 +260,12 @@ mod tests {
             .solve(&nalgebra::DVector::from_column_slice(&b));
         let scale = xd.amax();
         for i in 0..n {
-            assert!((x[i] - xd[i]).abs() < 1e-14 * scale, "{i}: {} {}", x[i], xd[i]);
+            assert!(
+                (x[i] - xd[i]).abs() < 1e-14 * scale,
+                "{i}: {} {}",
+                x[i],
+                xd[i]
+            );
         }
         // not positive definite: refused
         let mut bad = SymBanded::zeros(3, 1);

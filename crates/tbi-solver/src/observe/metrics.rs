@@ -436,7 +436,7 @@ pub const METRICS: &[Metric] = &[
                 .as_ref()
                 .map_or(f64::NAN, |r| r.max_wheel_unloading_ratio)
         },
-        plotted: false,
+        plotted: true,
         tabulated: false,
         critical_speed_lines: false,
         worst_is_min: false,
@@ -457,7 +457,7 @@ pub const METRICS: &[Metric] = &[
                 .as_ref()
                 .map_or(f64::NAN, |r| r.total_contact_loss_s)
         },
-        plotted: false,
+        plotted: true,
         tabulated: false,
         critical_speed_lines: false,
         worst_is_min: false,
@@ -473,8 +473,12 @@ pub const METRICS: &[Metric] = &[
         unit: "m",
         display_unit: "mm",
         display_scale: 1e3,
-        get: |s| s.track.as_ref().map_or(f64::NAN, |t| t.max_rail_deflection_m),
-        plotted: false,
+        get: |s| {
+            s.track
+                .as_ref()
+                .map_or(f64::NAN, |t| t.max_rail_deflection_m)
+        },
+        plotted: true,
         tabulated: false,
         critical_speed_lines: false,
         worst_is_min: false,
@@ -490,8 +494,12 @@ pub const METRICS: &[Metric] = &[
         unit: "N",
         display_unit: "kN",
         display_scale: 1e-3,
-        get: |s| s.track.as_ref().map_or(f64::NAN, |t| t.max_rail_seat_force_n),
-        plotted: false,
+        get: |s| {
+            s.track
+                .as_ref()
+                .map_or(f64::NAN, |t| t.max_rail_seat_force_n)
+        },
+        plotted: true,
         tabulated: false,
         critical_speed_lines: false,
         worst_is_min: false,
@@ -508,7 +516,7 @@ pub const METRICS: &[Metric] = &[
         display_unit: "kN",
         display_scale: 1e-3,
         get: |s| s.track.as_ref().map_or(f64::NAN, |t| t.max_ballast_force_n),
-        plotted: false,
+        plotted: true,
         tabulated: false,
         critical_speed_lines: false,
         worst_is_min: false,

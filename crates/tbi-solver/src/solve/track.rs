@@ -176,7 +176,9 @@ pub fn static_track_deflection(layer: &TrackLayer, loads: &[(f64, f64)]) -> Vec<
     }
     let k = SymBanded::zeros(layer.dofs(), layer.stiffness.half_bandwidth())
         .plus_scaled(1.0, &layer.stiffness);
-    k.cholesky().expect("the track is grounded").solve_mut(&mut u);
+    k.cholesky()
+        .expect("the track is grounded")
+        .solve_mut(&mut u);
     u
 }
 
@@ -209,8 +211,8 @@ impl Factors {
             time_s: t_sim - model.t_shift_s,
             step: steps,
         };
-        let track = Bordered::new(model, layer, (1.0, gamma * h, beta * h * h))
-            .ok_or(singular.clone())?;
+        let track =
+            Bordered::new(model, layer, (1.0, gamma * h, beta * h * h)).ok_or(singular.clone())?;
         let nxz = jxz.nrows();
         let nw = model.train.wheels.len();
         let xz = jxz.clone().lu();
@@ -458,10 +460,15 @@ pub(crate) fn integrate(
         for &r in &rail_under {
             peaks.max_rail_deflection_m = peaks.max_rail_deflection_m.max(r);
         }
-        layer.seat_forces(t, vt, |s| deck_under(q, vq, s), |_, pad, under| {
-            peaks.max_rail_seat_force_n = peaks.max_rail_seat_force_n.max(pad);
-            peaks.max_ballast_force_n = peaks.max_ballast_force_n.max(under);
-        });
+        layer.seat_forces(
+            t,
+            vt,
+            |s| deck_under(q, vq, s),
+            |_, pad, under| {
+                peaks.max_rail_seat_force_n = peaks.max_rail_seat_force_n.max(pad);
+                peaks.max_ballast_force_n = peaks.max_ballast_force_n.max(under);
+            },
+        );
     };
     record_track(rec, &mut peaks, &t, &vt, &q, &vq, &kin, 0.0);
     observe(
@@ -525,7 +532,8 @@ pub(crate) fn integrate(
             let (w, mj) = (br.omega[j], br.modal_mass_kg[j]);
             bq[j] = -(mj * 2.0 * br.xi[j] * w * vqs[j] + mj * w * w * qs[j]);
             for i in 0..n {
-                bq[j] -= layer.modal_damping[(j, i)] * vqs[i] + layer.modal_stiffness[(j, i)] * qs[i];
+                bq[j] -=
+                    layer.modal_damping[(j, i)] * vqs[i] + layer.modal_stiffness[(j, i)] * qs[i];
             }
         }
         layer.damping.mul_vec2(&vts, &layer.stiffness, &ts, &mut bt);
@@ -769,7 +777,10 @@ mod tests {
         for (si, phi) in &layer.deck_seats {
             let s = &layer.seats[*si];
             let b = o + s.lowest();
-            for (mat, v) in [(&mut k, s.bottom.stiffness_n_m), (&mut c, s.bottom.damping_n_s_m)] {
+            for (mat, v) in [
+                (&mut k, s.bottom.stiffness_n_m),
+                (&mut c, s.bottom.damping_n_s_m),
+            ] {
                 for i in 0..n {
                     for j in 0..n {
                         mat[(i, j)] += v * phi[i] * phi[j];
@@ -780,7 +791,9 @@ mod tests {
             }
         }
         let loads: Vec<f64> = model.train.wheels.iter().map(|w| w.static_load_n).collect();
-        let preload: Vec<f64> = (0..nw).map(|i| model.contact.preload_m(i, loads[i])).collect();
+        let preload: Vec<f64> = (0..nw)
+            .map(|i| model.contact.preload_m(i, loads[i]))
+            .collect();
         let mut f = DVector::zeros(nd);
         for kw in 0..nw {
             f[n + nu + kw] = loads[kw];
@@ -824,14 +837,21 @@ mod tests {
         let mut v = DVector::zeros(nd);
         let mut a = DVector::zeros(nd);
         let mut rec = Recorder::new(model, false);
-        let obs = |rec: &mut Recorder, u: &DVector<f64>, a: &DVector<f64>, fc: &[f64], t: f64, nom: bool| {
+        let obs = |rec: &mut Recorder,
+                   u: &DVector<f64>,
+                   a: &DVector<f64>,
+                   fc: &[f64],
+                   t: f64,
+                   nom: bool| {
             let mut uo: Vec<f64> = u.as_slice()[..n].to_vec();
             uo.extend_from_slice(&u.as_slice()[n..n + nu]);
             let mut ao: Vec<f64> = a.as_slice()[..n].to_vec();
             ao.extend_from_slice(&a.as_slice()[n..n + nu]);
             rec.observe(model, t, &uo, &ao, fc, nom).expect("observed");
         };
-        let fc0: Vec<f64> = (0..nw).map(|kw| model.contact.force(kw, delta(&kin, &g, &u, kw)).0).collect();
+        let fc0: Vec<f64> = (0..nw)
+            .map(|kw| model.contact.force(kw, delta(&kin, &g, &u, kw)).0)
+            .collect();
         obs(&mut rec, &u, &a, &fc0, 0.0, true);
         let mut schedule = Schedule::new();
         let mut steps = 0;
@@ -903,7 +923,10 @@ mod tests {
             let fast = rec.finish(&model, &static_max, steps).0;
             let dense = dense_reference(&model, layer);
             let pairs = [
-                (fast.max_midspan_deflection_m, dense.max_midspan_deflection_m),
+                (
+                    fast.max_midspan_deflection_m,
+                    dense.max_midspan_deflection_m,
+                ),
                 (fast.max_deck_accel_m_s2, dense.max_deck_accel_m_s2),
                 (fast.max_contact_force_n, dense.max_contact_force_n),
                 (fast.min_contact_force_n, dense.min_contact_force_n),
@@ -912,7 +935,10 @@ mod tests {
             for (a, b) in pairs {
                 worst = worst.max((a - b).abs() / b.abs());
             }
-            println!("track layer, structured vs dense: {worst:.1e} ({} track unknowns)", layer.dofs());
+            println!(
+                "track layer, structured vs dense: {worst:.1e} ({} track unknowns)",
+                layer.dofs()
+            );
             assert!(worst < 2e-11, "{worst:e}: {pairs:?}");
         }
     }

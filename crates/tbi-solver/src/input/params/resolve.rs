@@ -95,8 +95,8 @@ pub(super) fn resolve(case: &Case) -> Result<Params, ParamError> {
             track.lead_in_m = track.lead_in_m.max(defaults::TRACK_SETTLE_M);
         }
         let len = vehicle.length_m();
-        let need = (track.lead_in_m + len).max(len + speed * solver.tail_s)
-            + defaults::TRACK_END_MARGIN_M;
+        let need =
+            (track.lead_in_m + len).max(len + speed * solver.tail_s) + defaults::TRACK_END_MARGIN_M;
         track.structure = Some(resolve_structure(spec, need)?);
     }
     Ok(Params {
@@ -1167,7 +1167,10 @@ fn resolve_structure(
     let layer = |name: &str, l: Option<&LayerSpec>, k: f64, c: f64| -> Result<Layer, ParamError> {
         let l = l.cloned().unwrap_or_default();
         Ok(Layer {
-            stiffness_n_m: positive(&f(&format!("{name}.stiffness_n_m")), l.stiffness_n_m.unwrap_or(k))?,
+            stiffness_n_m: positive(
+                &f(&format!("{name}.stiffness_n_m")),
+                l.stiffness_n_m.unwrap_or(k),
+            )?,
             damping_n_s_m: non_negative(
                 &f(&format!("{name}.damping_n_s_m")),
                 l.damping_n_s_m.unwrap_or(c),
@@ -1189,7 +1192,11 @@ fn resolve_structure(
         .spacing_m
         .unwrap_or(defaults::TRACK_SLEEPER_SPACING_M);
     if !(spacing.is_finite() && (0.1..=2.0).contains(&spacing)) {
-        return Err(ParamError::range(&f("sleeper.spacing_m"), spacing, "in [0.1, 2] m"));
+        return Err(ParamError::range(
+            &f("sleeper.spacing_m"),
+            spacing,
+            "in [0.1, 2] m",
+        ));
     }
     let ballast = match (kind, &s.ballast) {
         (TrackStructureKind::Slab, Some(_)) => {

@@ -27,6 +27,4 @@ pub mod summary;
 pub(crate) use peaks::PeaksLanes;
 pub(crate) use recorder::Strided;
 pub use recorder::{contact_forces_from_state, Recorder};
-pub use summary::{
-    CarPeaks, ForcePeak, History, RunningSafety, SpanPeaks, Summary, TrackPeaks,
-};
+pub use summary::{CarPeaks, ForcePeak, History, RunningSafety, SpanPeaks, Summary, TrackPeaks};
