@@ -8,6 +8,7 @@
 //! * `signature` — train signatures and the DER estimate against exact passages
 //! * `load_models` — LM71 and SW/0 on the influence lines against closed forms
 //! * `contact` — the wheel–rail contact laws against Runge–Kutta, limits and convergence
+//! * `measured_profile` — a measured rail level against its band, bad records
 //! * `track_layer` — the rail on discrete seats against the Winkler beam, moving loads, rest
 
 #[path = "solver/batch.rs"]
@@ -18,6 +19,8 @@ mod contact;
 mod exact_modal;
 #[path = "solver/load_models.rs"]
 mod load_models;
+#[path = "solver/measured_profile.rs"]
+mod measured_profile;
 #[path = "solver/multispan.rs"]
 mod multispan;
 #[path = "solver/physics/mod.rs"]

@@ -783,3 +783,109 @@ fn trains_signature_table_json_plot_and_bridge_estimate() {
         .code(2);
     assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("one simply supported span"));
 }
+
+/// `track.profile_file`: a measured level read relative to the case file; a bad record (a
+/// missing file, positions that go back, a level that is not a number, a missing column) exits
+/// with code 2 naming the file, the row and the column, and writes nothing; a study reads it
+/// once into its base and refuses an axis over it.
+#[test]
+fn a_measured_level_is_read_from_its_file_and_bad_records_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut rows = String::from("x_m,z_m\n");
+    let mut x = -150.0f64;
+    while x < 220.0 {
+        let z = 0.003 * (2.0 * std::f64::consts::PI * x / 12.0).cos();
+        rows += &format!("{x:.3},{z:.6e}\n");
+        x += 0.25;
+    }
+    std::fs::create_dir(tmp.path().join("rec")).unwrap();
+    write(&tmp.path().join("rec"), "line.csv", &rows);
+    let case =
+        r#"{"speed_m_s": 50.0, "vehicle": {"cars": 1}, "track": {"profile_file": "rec/line.csv"}}"#;
+    let case_path = write(tmp.path(), "case.json", case);
+    let out = tmp.path().join("out");
+    tbi()
+        .args(["simulate", case_path.to_str().unwrap(), "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    // a 12 m wave of 3 mm: σ = 3/√2 mm over whole periods, over the 30 m span a little off
+    let sigma = s["track_sigma_d1_m"].as_f64().unwrap();
+    assert!(
+        (sigma / (0.003 / 2f64.sqrt()) - 1.0).abs() < 0.05,
+        "{sigma}"
+    );
+    // a study reads the file into its base
+    let study = r#"{"name": "measured", "seed": 1, "base": {"vehicle": {"cars": 1}, "track": {"profile_file": "rec/line.csv"}},
+        "grid": [{"path": "speed_m_s", "values": [40.0, 50.0]}]}"#;
+    let study_path = write(tmp.path(), "study.json", study);
+    let sd = tmp.path().join("study_out");
+    tbi()
+        .args(["run", study_path.to_str().unwrap(), "-q", "--out"])
+        .arg(&sd)
+        .assert()
+        .success();
+    let axis = r#"{"name": "m", "seed": 1, "base": {"track": {"profile_file": "rec/line.csv"}},
+        "grid": [{"path": "track.profile_file", "values": ["a.csv", "b.csv"]}]}"#;
+    let axis_path = write(tmp.path(), "axis.json", axis);
+    let a = tbi()
+        .args(["plan", axis_path.to_str().unwrap()])
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("track.profile_file") && err.contains("one study per record"),
+        "{err}"
+    );
+    // bad records
+    for (name, body, needles) in [
+        (
+            "back.csv",
+            "x_m,z_m\n0.0,0.0\n0.5,0.001\n0.4,0.0\n",
+            vec!["row 4", "x_m", "increase"],
+        ),
+        (
+            "nan.csv",
+            "x_m,z_m\n0.0,0.0\n0.5,NaN\n",
+            vec!["row 3", "z_m", "not finite"],
+        ),
+        (
+            "text.csv",
+            "x_m,z_m\n0.0,0.0\n0.5,abc\n",
+            vec!["row 3", "z_m", "`abc`"],
+        ),
+        ("cols.csv", "x,z\n0.0,0.0\n", vec!["no column `x_m`"]),
+    ] {
+        write(tmp.path(), name, body);
+        let c = format!(r#"{{"track": {{"profile_file": "{name}"}}}}"#);
+        let cp = write(tmp.path(), "bad_case.json", &c);
+        let o = tmp.path().join(format!("out_{name}"));
+        let a = tbi()
+            .args(["simulate", cp.to_str().unwrap(), "--out"])
+            .arg(&o)
+            .assert()
+            .code(2);
+        let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(err.contains(name), "{name}: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{name}: lacks {n:?}: {err}");
+        }
+        assert!(!o.exists(), "{name}: wrote {o:?}");
+    }
+    let c = write(
+        tmp.path(),
+        "missing.json",
+        r#"{"track": {"profile_file": "none.csv"}}"#,
+    );
+    let a = tbi()
+        .args(["simulate", c.to_str().unwrap(), "--out", "-"])
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("none.csv") && err.contains("cannot read"),
+        "{err}"
+    );
+}

@@ -38,7 +38,18 @@ fn py_err(e: anyhow::Error) -> PyErr {
 fn params_of(text: Option<&str>, label: &str) -> anyhow::Result<tbi_solver::Params> {
     let file = PathBuf::from(label);
     let case: tbi_solver::Case = match text {
-        Some(t) => tbi_study::input::parse_json(&file, t)?,
+        Some(t) => {
+            // a measured level's file relative to the folder of `label` (the working folder
+            // for a label that names no file)
+            let mut c: tbi_solver::Case = tbi_study::input::parse_json(&file, t)?;
+            let dir = file
+                .parent()
+                .filter(|d| d.is_dir())
+                .map(PathBuf::from)
+                .unwrap_or_else(|| PathBuf::from("."));
+            tbi_study::input::read_profile_file(&mut c, &dir, &file)?;
+            c
+        }
         None => tbi_study::input::load_case(Some(&file))?,
     };
     Ok(case.resolve().map_err(|e| InputError::at(&file, e))?)

@@ -513,6 +513,18 @@ pub struct TrackSpec {
     /// Stiffness of one rail seat (pad, sleeper, ballast) \[N/m\] (five_point). Default 100e6.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rail_seat_stiffness_n_m: Option<f64>,
+    /// A measured longitudinal level of the rail: a CSV file with the columns `x_m` (position,
+    /// the bridge's left end at 0) and `z_m` (the level, positive downward), read by tbi's
+    /// command line, studies and Python (relative to the case or study file) into
+    /// `track.profile`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile_file: Option<String>,
+    /// A measured level given inline (what `profile_file` is read into).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile: Option<MeasuredProfileSpec>,
+    /// The wavelengths \[λ_min, λ_max\] kept of the measured level \[m\]. Default \[1, 70\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile_band_m: Option<[f64; 2]>,
     /// A track between wheel and deck: the rail a beam on discrete rail seats (pad, sleeper,
     /// ballast) over the bridge and its approaches (needs `contact.model` linear or hertz).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -549,6 +561,14 @@ pub struct TrackStructureSpec {
     /// needs, every wheel at least 15 m from a free rail end).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub approach_m: Option<f64>,
+}
+
+/// A measured level of the rail: positions (increasing) and levels (positive downward) \[m\].
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasuredProfileSpec {
+    pub x_m: Vec<f64>,
+    pub z_m: Vec<f64>,
 }
 
 /// The kind of track structure.

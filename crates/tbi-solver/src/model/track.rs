@@ -15,7 +15,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::input::params::{
-    DefectParams, RandomParams, Spectrum, TrackParams, FRA_US_K, FRA_US_OMEGA_C,
+    DefectParams, MeasuredParams, RandomParams, Spectrum, TrackParams, FRA_US_K, FRA_US_OMEGA_C,
 };
 use crate::numeric::simd::{Baseline, Lanes};
 
@@ -423,9 +423,14 @@ impl DefectParams {
 
 /// [`Track::band_sigma_m`] of harmonics `h` faded in over (start, length), on \[x0, x1\]
 /// (the batched integration calls it with a job's own harmonics, so both paths agree to the bit).
-pub fn band_sigma_m(
-    h: &Harmonics,
-    (fade_start_m, fade_len_m): (f64, f64),
+pub fn band_sigma_m(h: &Harmonics, fade: (f64, f64), range: (f64, f64), band: (f64, f64)) -> f64 {
+    band_sigma_of_sum(&[(h, fade)], range, band)
+}
+
+/// The standard deviation on \[x0, x1\] of the sum of several faded harmonic sums, each
+/// band-passed to \[λ_lo, λ_hi\] (a random and a measured level together).
+pub fn band_sigma_of_sum(
+    parts: &[(&Harmonics, (f64, f64))],
     (x0, x1): (f64, f64),
     (lambda_lo, lambda_hi): (f64, f64),
 ) -> f64 {
@@ -433,36 +438,60 @@ pub fn band_sigma_m(
         2.0 * std::f64::consts::PI / lambda_hi,
         2.0 * std::f64::consts::PI / lambda_lo,
     );
-    let band: Vec<usize> = (0..h.wavenumber.len())
-        .filter(|&k| (k_lo..=k_hi).contains(&h.wavenumber[k]))
-        .collect();
     let cells = (((x1 - x0) / (lambda_lo / 20.0)).ceil() as usize).max(20);
     let dx = (x1 - x0) / cells as f64;
-    // each harmonic as a phasor turned by e^{iκ dx} from point to point
-    let mut z: Vec<(f64, f64)> = band
+    // per part: the harmonics of the band, each as a phasor turned by e^{iκ dx} from point to
+    // point
+    struct Part<'a> {
+        h: &'a Harmonics,
+        fade: (f64, f64),
+        band: Vec<usize>,
+        z: Vec<(f64, f64)>,
+        turn: Vec<(f64, f64)>,
+    }
+    let mut ps: Vec<Part> = parts
         .iter()
-        .map(|&k| libm::sincos(h.wavenumber[k] * x0 + h.phase[k]))
-        .map(|(s, c)| (c, s))
-        .collect();
-    let turn: Vec<(f64, f64)> = band
-        .iter()
-        .map(|&k| libm::sincos(h.wavenumber[k] * dx))
-        .map(|(s, c)| (c, s))
+        .map(|&(h, fade)| {
+            let band: Vec<usize> = (0..h.wavenumber.len())
+                .filter(|&k| (k_lo..=k_hi).contains(&h.wavenumber[k]))
+                .collect();
+            let z = band
+                .iter()
+                .map(|&k| libm::sincos(h.wavenumber[k] * x0 + h.phase[k]))
+                .map(|(s, c)| (c, s))
+                .collect();
+            let turn = band
+                .iter()
+                .map(|&k| libm::sincos(h.wavenumber[k] * dx))
+                .map(|(s, c)| (c, s))
+                .collect();
+            Part {
+                h,
+                fade,
+                band,
+                z,
+                turn,
+            }
+        })
         .collect();
     let (mut sum, mut sum_sq, mut weight) = (0.0, 0.0, 0.0);
     for i in 0..=cells {
         let x = x0 + i as f64 * dx;
-        let r: f64 = band
-            .iter()
-            .zip(&z)
-            .map(|(&k, &(c, _))| h.amplitude[k] * c)
-            .sum::<f64>()
-            * window(x, fade_start_m, fade_len_m).0;
+        let mut r = 0.0;
+        for p in ps.iter_mut() {
+            r += p
+                .band
+                .iter()
+                .zip(&p.z)
+                .map(|(&k, &(c, _))| p.h.amplitude[k] * c)
+                .sum::<f64>()
+                * window(x, p.fade.0, p.fade.1).0;
+            for (zk, &(tc, ts)) in p.z.iter_mut().zip(&p.turn) {
+                *zk = (zk.0 * tc - zk.1 * ts, zk.0 * ts + zk.1 * tc);
+            }
+        }
         let w = if i == 0 || i == cells { 0.5 } else { 1.0 };
         (sum, sum_sq, weight) = (sum + w * r, sum_sq + w * r * r, weight + w);
-        for (zk, &(tc, ts)) in z.iter_mut().zip(&turn) {
-            *zk = (zk.0 * tc - zk.1 * ts, zk.0 * ts + zk.1 * tc);
-        }
     }
     let mean = sum / weight;
     (sum_sq / weight - mean * mean).max(0.0).sqrt()
@@ -476,7 +505,93 @@ pub const D1_WAVELENGTHS_M: (f64, f64) = (3.0, 25.0);
 #[derive(Debug, Clone, Default)]
 pub struct Track {
     pub random: Option<RandomProfile>,
+    /// A measured level, band-passed, as a sum of harmonics (faded in over its first metres).
+    pub measured: Option<RandomProfile>,
     pub defects: Vec<DefectParams>,
+}
+
+/// The harmonics of a measured level in its band, with the record's first position and the
+/// length it is tapered over at each end \[m\].
+///
+/// The record is cropped to the wheels' range `(x_lo, x_hi)` with 2 λ_max on each side (what
+/// the record has of it), resampled by linear interpolation every h = min(λ_min/8, the median
+/// spacing), its least-squares line removed, tapered over T = min(10 m, 5 % of its length) at
+/// each end by the C² window 10s³ − 15s⁴ + 6s⁵, and transformed (a direct DFT of the N samples
+/// at the harmonics k/(N h) whose wavelengths lie in \[λ_min, λ_max\]): z(x) = Σ_k a_k
+/// cos(2π k (x − x₀)/(N h) + φ_k), an ideal band-pass of the record.
+pub fn measured_harmonics(m: &MeasuredParams, (x_lo, x_hi): (f64, f64)) -> (Harmonics, f64, f64) {
+    use std::f64::consts::PI;
+    let margin = 2.0 * m.max_wavelength_m;
+    let (from, to) = (
+        (x_lo - margin).max(m.x_m[0]),
+        (x_hi + margin).min(m.x_m[m.x_m.len() - 1]),
+    );
+    let mut gaps: Vec<f64> = m.x_m.windows(2).map(|w| w[1] - w[0]).collect();
+    gaps.sort_by(f64::total_cmp);
+    let median = gaps[gaps.len() / 2];
+    let h = (m.min_wavelength_m / 8.0).min(median);
+    let n = (((to - from) / h).floor() as usize).max(8);
+    // linear interpolation at x₀ + j h
+    let mut z = Vec::with_capacity(n);
+    let mut i = 0;
+    for j in 0..n {
+        let x = from + j as f64 * h;
+        while i + 2 < m.x_m.len() && m.x_m[i + 1] < x {
+            i += 1;
+        }
+        let (xa, xb) = (m.x_m[i], m.x_m[i + 1]);
+        let s = ((x - xa) / (xb - xa)).clamp(0.0, 1.0);
+        z.push(m.z_m[i] + s * (m.z_m[i + 1] - m.z_m[i]));
+    }
+    // the least-squares line
+    let nf = n as f64;
+    let (mut sx, mut sz, mut sxx, mut sxz) = (0.0, 0.0, 0.0, 0.0);
+    for (j, &v) in z.iter().enumerate() {
+        let t = j as f64;
+        sx += t;
+        sz += v;
+        sxx += t * t;
+        sxz += t * v;
+    }
+    let slope = (nf * sxz - sx * sz) / (nf * sxx - sx * sx);
+    let icpt = (sz - slope * sx) / nf;
+    let len = nf * h;
+    let taper = (10.0f64).min(0.05 * len);
+    for (j, v) in z.iter_mut().enumerate() {
+        let x = j as f64 * h;
+        let w = window(x, 0.0, taper).0 * window(len - h - x, 0.0, taper).0;
+        *v = (*v - (icpt + slope * j as f64)) * w;
+    }
+    // the harmonics of the band
+    let (k_lo, k_hi) = (
+        (len / m.max_wavelength_m).ceil().max(1.0) as usize,
+        (len / m.min_wavelength_m).floor() as usize,
+    );
+    let mut out = Harmonics {
+        amplitude: Vec::new(),
+        wavenumber: Vec::new(),
+        phase: Vec::new(),
+    };
+    for k in k_lo..=k_hi.min(n / 2 - 1) {
+        // Σ z_j e^{−2πi k j/N}, the phasor turned sample by sample and reset every 64
+        let (mut re, mut im) = (0.0, 0.0);
+        let (ts, tc) = libm::sincos(-2.0 * PI * k as f64 / nf);
+        let (mut c, mut s) = (1.0, 0.0);
+        for (j, &v) in z.iter().enumerate() {
+            if j % 64 == 0 {
+                (s, c) = libm::sincos(-2.0 * PI * ((k * j) % n) as f64 / nf);
+            }
+            re += v * c;
+            im += v * s;
+            (c, s) = (c * tc - s * ts, c * ts + s * tc);
+        }
+        let (re, im) = (2.0 * re / nf, 2.0 * im / nf);
+        let kappa = 2.0 * PI * k as f64 / len;
+        out.amplitude.push(re.hypot(im));
+        out.wavenumber.push(kappa);
+        out.phase.push(libm::atan2(im, re) - kappa * from);
+    }
+    (out, from, taper)
 }
 
 impl Track {
@@ -487,8 +602,13 @@ impl Track {
             .roughness
             .random()
             .map(|r| RandomProfile::new(Harmonics::new(r), fade_start_m, r.fade_in_m, x_hi));
+        let measured = p.measured.as_ref().map(|m| {
+            let (h, from, taper) = measured_harmonics(m, m.wheel_range_m);
+            RandomProfile::new(h, from, taper, x_hi)
+        });
         Track {
             random,
+            measured,
             defects: p.defects.clone(),
         }
     }
@@ -500,26 +620,32 @@ impl Track {
             Some(p) => p.eval(x),
             None => (0.0, 0.0, 0.0),
         };
+        if let Some(m) = &self.measured {
+            let (r, r1, r2) = m.eval(x);
+            out = (out.0 + r, out.1 + r1, out.2 + r2);
+        }
         for d in &self.defects {
             d.add(x, side, &mut out);
         }
         out
     }
 
-    /// The standard deviation \[m\] over \[x0, x1\] of the random profile's harmonics whose
+    /// The standard deviation \[m\] over \[x0, x1\] of the random and measured profiles' harmonics whose
     /// wavelengths lie in \[λ_lo, λ_hi\] (EN 13848-1's D1 band of the longitudinal level is
     /// 3–25 m): an ideal band-pass of the harmonic sum (the standard's filter has finite
     /// slopes), with the fade-in window, sampled at 20 points per λ_lo at least and integrated by
     /// the trapezoidal rule; the mean over the interval removed. Defects are not part of it.
-    /// None without a random profile.
+    /// None without a random or measured profile.
     pub fn band_sigma_m(&self, x0: f64, x1: f64, lambda_lo: f64, lambda_hi: f64) -> Option<f64> {
-        let p = self.random.as_ref()?;
-        Some(band_sigma_m(
-            &p.harmonics,
-            (p.fade_start_m, p.fade_len_m),
-            (x0, x1),
-            (lambda_lo, lambda_hi),
-        ))
+        let parts: Vec<(&Harmonics, (f64, f64))> = [&self.random, &self.measured]
+            .into_iter()
+            .flatten()
+            .map(|p| (&p.harmonics, (p.fade_start_m, p.fade_len_m)))
+            .collect();
+        if parts.is_empty() {
+            return None;
+        }
+        Some(band_sigma_of_sum(&parts, (x0, x1), (lambda_lo, lambda_hi)))
     }
 
     /// Positions where r″ is discontinuous (defect edges).

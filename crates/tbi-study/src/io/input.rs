@@ -109,5 +109,79 @@ pub fn load_case(path: Option<&PathBuf>) -> Result<Case, InputError> {
             ));
         }
     }
-    parse_json(path, &text)
+    let mut case: Case = parse_json(path, &text)?;
+    let dir = if path.as_os_str() == "-" {
+        PathBuf::from(".")
+    } else {
+        path.parent().map(Path::to_path_buf).unwrap_or_default()
+    };
+    read_profile_file(&mut case, &dir, path)?;
+    Ok(case)
+}
+
+/// Read `track.profile_file` (relative to `dir`, the folder of the case or study file `from`)
+/// into `track.profile`: a CSV file with a header naming the columns `x_m` (position) and `z_m`
+/// (level, positive downward), one point per row. Errors name the file, the row and the column.
+pub fn read_profile_file(case: &mut Case, dir: &Path, from: &Path) -> Result<(), InputError> {
+    let Some(name) = case.track.profile_file.clone() else {
+        return Ok(());
+    };
+    if case.track.profile.is_some() {
+        return Err(InputError::at(
+            from,
+            "field `track.profile_file` given next to `track.profile`: give one",
+        ));
+    }
+    let file = dir.join(&name);
+    let mut rd = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(&file)
+        .map_err(|e| {
+            InputError::at(
+                from,
+                format!("track.profile_file {}: cannot read: {e}", file.display()),
+            )
+        })?;
+    let at = |m: String| InputError::at(&file, m);
+    let headers = rd
+        .headers()
+        .map_err(|e| at(format!("cannot read the header: {e}")))?
+        .clone();
+    let col = |h: &str| {
+        headers.iter().position(|c| c == h).ok_or_else(|| {
+            at(format!(
+                "no column `{h}` in the header ({}): a measured level has the columns x_m \
+                 (position, m) and z_m (level, m, positive downward)",
+                headers.iter().collect::<Vec<_>>().join(", ")
+            ))
+        })
+    };
+    let (cx, cz) = (col("x_m")?, col("z_m")?);
+    let (mut x, mut z) = (Vec::new(), Vec::new());
+    for (i, rec) in rd.records().enumerate() {
+        let row = i + 2;
+        let rec = rec.map_err(|e| at(format!("row {row}: {e}")))?;
+        let get = |c: usize, name: &str| -> Result<f64, InputError> {
+            let t = rec.get(c).unwrap_or("");
+            let v: f64 = t
+                .parse()
+                .map_err(|_| at(format!("row {row}, column {name}: `{t}` is not a number")))?;
+            if !v.is_finite() {
+                return Err(at(format!("row {row}, column {name}: {t} is not finite")));
+            }
+            Ok(v)
+        };
+        let (xi, zi) = (get(cx, "x_m")?, get(cz, "z_m")?);
+        if let Some(&prev) = x.last() {
+            if xi <= prev {
+                return Err(at(format!(
+                    "row {row}, column x_m: {xi} after {prev}: positions must increase"
+                )));
+            }
+        }
+        x.push(xi);
+        z.push(zi);
+    }
+    case.track.profile = Some(tbi_solver::case::MeasuredProfileSpec { x_m: x, z_m: z });
+    Ok(())
 }

@@ -291,7 +291,10 @@ impl Study {
         // The base must be a valid case by itself; it and every grid value are kept in their
         // schema types (a float field as a float, `60` → `60.0`), so the records and the
         // header read anywhere and `60` and `60.0` are the same study.
-        let base_case: Case = from_value(file, "base: ", spec.base.clone())?;
+        let mut base_case: Case = from_value(file, "base: ", spec.base.clone())?;
+        // a measured level is read once, into the base (the study's header then holds it)
+        let dir = file.parent().map(Path::to_path_buf).unwrap_or_default();
+        crate::io::input::read_profile_file(&mut base_case, &dir, file)?;
         spec.base = serde_json::to_value(&base_case).unwrap_or(spec.base);
         for a in spec.grid.iter_mut() {
             canonical_axis(a, &spec.base);
@@ -312,6 +315,14 @@ impl Study {
         let mut seen = BTreeMap::new();
         for a in &axes {
             for p in &a.paths {
+                if p == "track.profile_file"
+                    || p.starts_with("track.profile.")
+                    || p == "track.profile"
+                {
+                    return Err(err(format!(
+                        "axis `{p}`: a measured level is read once, from the base; run one study per record (an axis over `track.profile_band_m` is fine)"
+                    )));
+                }
                 if p == "track.random.seed" {
                     return Err(err(format!(
                         "axis `{p}`: the roughness seed is set by the study (from `seed` and the sample index); vary `seed` or `samples` instead"

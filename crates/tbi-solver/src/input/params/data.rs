@@ -416,6 +416,22 @@ pub struct TrackParams {
     /// The track between wheel and deck (rail on discrete seats), or none (the wheels on the
     /// deck, the paper's model).
     pub structure: Option<TrackStructureParams>,
+    /// A measured level of the rail, or none.
+    pub measured: Option<MeasuredParams>,
+}
+
+/// A measured level of the rail (`track.profile`), checked: positions strictly increasing,
+/// every value finite, the record covering every wheel over the passage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeasuredParams {
+    pub x_m: Vec<f64>,
+    /// Level, positive downward \[m\].
+    pub z_m: Vec<f64>,
+    /// The wavelengths kept \[m\].
+    pub min_wavelength_m: f64,
+    pub max_wavelength_m: f64,
+    /// The positions the wheels take over the passage \[m\].
+    pub wheel_range_m: (f64, f64),
 }
 
 /// A spring and a dashpot in parallel, per rail seat.

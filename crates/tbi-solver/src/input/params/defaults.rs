@@ -148,3 +148,6 @@ pub const TRACK_END_MARGIN_M: f64 = 15.0;
 /// the rail under a load at half the critical speed within 2e-3 of its steady state 5–10 m
 /// after the start, 5.7e-2 over the first 5 m).
 pub const TRACK_SETTLE_M: f64 = 10.0;
+/// The wavelengths kept of a measured level \[m\]: from 1 m (four samples of a recording at
+/// the usual 0.25 m) to 70 m (the upper end of EN 13848-1's D2 band; recalled): tbi's choice.
+pub const PROFILE_BAND_M: [f64; 2] = [1.0, 70.0];

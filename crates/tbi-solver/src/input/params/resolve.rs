@@ -71,6 +71,18 @@ pub(super) fn resolve(case: &Case) -> Result<Params, ParamError> {
     let contact = resolve_contact(case.contact.as_ref(), &vehicle)?;
     let wheel_defects = resolve_wheel_defects(case.contact.as_ref(), &contact, &vehicle)?;
     let mut track = track;
+    {
+        // every wheel's positions over the passage: the rear axle from −lead-in − train
+        // length, the front one to L + train length + v·tail
+        let len = vehicle.length_m();
+        let lead = if case.track.structure.is_some() && case.track.lead_in_m.is_none() {
+            track.lead_in_m.max(defaults::TRACK_SETTLE_M)
+        } else {
+            track.lead_in_m
+        };
+        let range = (-lead - len, bridge.length_m() + len + speed * solver.tail_s);
+        track.measured = resolve_measured(&case.track, range)?;
+    }
     if let Some(spec) = &case.track.structure {
         if contact == ContactParams::Rigid {
             return Err(ParamError::invalid(
@@ -1154,7 +1166,108 @@ fn resolve_track(t: &TrackSpec, span_m: f64) -> Result<TrackParams, ParamError> 
         defects,
         load_points: resolve_load_points(t)?,
         structure: None,
+        measured: None,
     })
+}
+
+/// `track.profile` (with `profile_band_m`), checked; `range` the positions every wheel takes
+/// over the passage, which the record must cover.
+fn resolve_measured(
+    t: &TrackSpec,
+    range: (f64, f64),
+) -> Result<Option<MeasuredParams>, ParamError> {
+    let Some(m) = &t.profile else {
+        if t.profile_file.is_some() {
+            return Err(ParamError::invalid(
+                "track.profile_file",
+                "is read by tbi's command line, studies and Python (relative to the case or \
+                 study file); a library caller gives the level itself as track.profile \
+                 {\"x_m\": [...], \"z_m\": [...]}",
+            ));
+        }
+        if t.profile_band_m.is_some() {
+            return Err(ParamError::invalid(
+                "track.profile_band_m",
+                "applies with a measured level (track.profile_file)",
+            ));
+        }
+        return Ok(None);
+    };
+    let name = if t.profile_file.is_some() {
+        format!(
+            "track.profile_file ({})",
+            t.profile_file.as_deref().unwrap_or("")
+        )
+    } else {
+        "track.profile".to_string()
+    };
+    if m.x_m.len() != m.z_m.len() {
+        return Err(ParamError::invalid(
+            &name,
+            format!("{} positions but {} levels", m.x_m.len(), m.z_m.len()),
+        ));
+    }
+    if m.x_m.len() < 8 {
+        return Err(ParamError::invalid(
+            &name,
+            format!("{} points: a measured level needs at least 8", m.x_m.len()),
+        ));
+    }
+    for (i, (&x, &z)) in m.x_m.iter().zip(&m.z_m).enumerate() {
+        if !x.is_finite() {
+            return Err(ParamError::range(&format!("{name}: x_m[{i}]"), x, "finite"));
+        }
+        if !z.is_finite() {
+            return Err(ParamError::range(&format!("{name}: z_m[{i}]"), z, "finite"));
+        }
+        if i > 0 && x <= m.x_m[i - 1] {
+            return Err(ParamError::range(
+                &format!("{name}: x_m[{i}]"),
+                x,
+                &format!(
+                    "> x_m[{}] = {} (positions must increase)",
+                    i - 1,
+                    m.x_m[i - 1]
+                ),
+            ));
+        }
+    }
+    let [lo, hi] = t.profile_band_m.unwrap_or(defaults::PROFILE_BAND_M);
+    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
+        return Err(ParamError::invalid(
+            "track.profile_band_m",
+            format!("[{lo}, {hi}]: give 0 < λ_min < λ_max in m"),
+        ));
+    }
+    let spacing = m.x_m.windows(2).map(|w| w[1] - w[0]).fold(0.0f64, f64::max);
+    if lo < 2.0 * spacing {
+        return Err(ParamError::invalid(
+            "track.profile_band_m",
+            format!(
+                "λ_min = {lo} m is shorter than twice the record's largest spacing ({spacing} m): \
+                 the record cannot carry it; give λ_min >= {} m",
+                2.0 * spacing
+            ),
+        ));
+    }
+    let (first, last) = (m.x_m[0], m.x_m[m.x_m.len() - 1]);
+    if first > range.0 || last < range.1 {
+        return Err(ParamError::invalid(
+            &name,
+            format!(
+                "covers {first} … {last} m, but the wheels run over {:.2} … {:.2} m in this \
+                 passage (the record must cover them)",
+                range.0, range.1
+            ),
+        ));
+    }
+    Ok(Some(MeasuredParams {
+        x_m: m.x_m.clone(),
+        z_m: m.z_m.clone(),
+        min_wavelength_m: lo,
+        max_wavelength_m: hi,
+        wheel_range_m: range,
+    }))
 }
 
 /// `track.structure` with every default; `need` the approach the passage needs \[m\].

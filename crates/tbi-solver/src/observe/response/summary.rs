@@ -185,8 +185,8 @@ pub struct Summary {
     pub running_safety: Option<RunningSafety>,
     /// The standard deviation of the rail's longitudinal level over the bridge in the D1 band
     /// of EN 13848-1 (wavelengths 3–25 m) \[m\], for reading an FRA class against the track
-    /// quality levels: the random profile's harmonics of those wavelengths (an ideal band-pass),
-    /// defects excluded. Absent without random roughness.
+    /// quality levels: the random and measured profiles' harmonics of those wavelengths (an
+    /// ideal band-pass), defects excluded. Absent without random roughness or a measured level.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub track_sigma_d1_m: Option<f64>,
     /// The track layer's peaks (`track.structure`; absent without one).

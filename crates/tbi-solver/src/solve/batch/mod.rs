@@ -282,6 +282,7 @@ fn simulate_batch_hooked(
     if shared.solver.integrator == Integrator::ExactModal
         || shared.contact != crate::input::params::ContactParams::Rigid
         || shared.track.structure.is_some()
+        || shared.track.measured.is_some()
         || shared.solver.force_outputs
     {
         // moving forces: no rail enters, and each passage is cheap alone; a contact law: the
