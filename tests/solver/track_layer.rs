@@ -260,7 +260,7 @@ fn a_train_at_rest_on_the_track_stays_at_rest() {
     let h = o.history.expect("a history");
     let loads = &o.summary.static_axle_loads_n;
     let (mut force, mut rail, mut body) = (0.0f64, 0.0f64, 0.0f64);
-    for w in 0..4 {
+    for (w, &load) in loads.iter().enumerate().take(4) {
         let f = h
             .column(&format!("wheel{}_contact_n", w + 1))
             .expect("force");
@@ -268,7 +268,7 @@ fn a_train_at_rest_on_the_track_stays_at_rest() {
             .column(&format!("wheel{}_rail_deflection_m", w + 1))
             .expect("rail");
         for (fi, ri) in f.iter().zip(&r) {
-            force = force.max((fi - loads[w]).abs() / loads[w]);
+            force = force.max((fi - load).abs() / load);
             rail = rail.max((ri - r[0]).abs() / r[0]);
         }
     }

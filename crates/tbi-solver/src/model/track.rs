@@ -720,6 +720,7 @@ mod tests {
         };
         let track = Track {
             random: Some(RandomProfile::new(harmonics, -100.0, 0.0, 200.0)),
+            measured: None,
             defects: Vec::new(),
         };
         let sigma = track

@@ -151,9 +151,7 @@ impl Bordered {
             return false;
         }
         rq.copy_from_slice(x.as_slice());
-        for j in 0..n {
-            let xj = rq[j];
-            let (lo, hi) = self.y_rows[j];
+        for (j, (&xj, &(lo, hi))) in rq.iter().zip(&self.y_rows).enumerate() {
             if xj != 0.0 {
                 for (r, y) in rt[lo..hi].iter_mut().zip(&self.y[j * nt + lo..j * nt + hi]) {
                     *r -= y * xj;
