@@ -510,6 +510,14 @@ pub struct Track {
     pub defects: Vec<DefectParams>,
 }
 
+/// out += the measured level at x (kept out of line: the batched integration inlines
+/// [`Track::eval`] and never has a measured level).
+#[inline(never)]
+fn add_measured(m: &RandomProfile, x: f64, out: &mut (f64, f64, f64)) {
+    let (r, r1, r2) = m.eval(x);
+    *out = (out.0 + r, out.1 + r1, out.2 + r2);
+}
+
 /// The harmonics of a measured level in its band, with the record's first position and the
 /// length it is tapered over at each end \[m\].
 ///
@@ -621,8 +629,7 @@ impl Track {
             None => (0.0, 0.0, 0.0),
         };
         if let Some(m) = &self.measured {
-            let (r, r1, r2) = m.eval(x);
-            out = (out.0 + r, out.1 + r1, out.2 + r2);
+            add_measured(m, x, &mut out);
         }
         for d in &self.defects {
             d.add(x, side, &mut out);
