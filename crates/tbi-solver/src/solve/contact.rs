@@ -118,6 +118,64 @@ fn slots(kin: &Kinematics, slot_of: &mut [Option<usize>]) {
     }
 }
 
+/// The wheels' running safety over a passage with a contact law: ΔQ/Q₀ and, per wheel, the
+/// current and longest flight and the total time off the rail (the contact and the track
+/// passages both keep it).
+pub(crate) struct SafetyTally {
+    lost: bool,
+    unloading: f64,
+    flight: Vec<f64>,
+    longest: Vec<f64>,
+    total: Vec<f64>,
+}
+
+impl SafetyTally {
+    pub(crate) fn new(wheels: usize) -> SafetyTally {
+        SafetyTally {
+            lost: false,
+            unloading: 0.0,
+            flight: vec![0.0; wheels],
+            longest: vec![0.0; wheels],
+            total: vec![0.0; wheels],
+        }
+    }
+
+    /// A step of length h ending with contact forces `force` (static loads `loads`).
+    pub(crate) fn step(&mut self, h: f64, loads: &[f64], force: &[f64]) {
+        self.lost |= force.iter().any(|&f| f <= 0.0);
+        for (k, (&r, &f)) in loads.iter().zip(force).enumerate() {
+            if r > 0.0 {
+                self.unloading = self.unloading.max((r - f) / r);
+            }
+            // a wheel off the rail over the step (counted whole when it is off at its end)
+            if f <= 0.0 {
+                self.flight[k] += h;
+                self.total[k] += h;
+                self.longest[k] = self.longest[k].max(self.flight[k]);
+            } else {
+                self.flight[k] = 0.0;
+            }
+        }
+    }
+
+    /// Into the summary of `rec`.
+    pub(crate) fn finish(self, rec: &mut Recorder) {
+        if self.lost {
+            rec.summary.contact_loss = true;
+        }
+        let nw = self.total.len();
+        rec.summary.running_safety = Some(crate::observe::response::RunningSafety {
+            max_wheel_unloading_ratio: self.unloading,
+            longest_contact_loss_s: self.longest.iter().fold(0.0, |a: f64, b| a.max(*b)),
+            total_contact_loss_s: self.total.iter().sum(),
+            wheels_losing_contact: (0..nw)
+                .filter(|&k| self.total[k] > 0.0)
+                .map(|k| k + 1)
+                .collect(),
+        });
+    }
+}
+
 /// Integrate a passage with a contact law, feeding every step to `rec`.
 pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, SolveError> {
     let nv = model.dofs();
@@ -151,10 +209,7 @@ pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, Solv
             }
         }
     };
-    let mut lost = false;
-    // running safety: ΔQ/Q₀, and per wheel the current and longest flight and the total
-    let mut unloading = 0.0f64;
-    let (mut flight, mut longest, mut total) = (vec![0.0; nw], vec![0.0f64; nw], vec![0.0; nw]);
+    let mut safety = SafetyTally::new(nw);
     let mut u = DVector::zeros(nd);
     let mut vel = DVector::zeros(nd);
     // the initial accelerations from the equations of motion
@@ -301,31 +356,10 @@ pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, Solv
         u.copy_from(&uu);
         vel.copy_from(&vv);
         acc.copy_from(&a);
-        lost |= fc.iter().any(|&f| f <= 0.0);
-        for kw in 0..nw {
-            if loads[kw] > 0.0 {
-                unloading = unloading.max((loads[kw] - fc[kw]) / loads[kw]);
-            }
-            // a wheel off the rail over the step (counted whole when it is off at its end)
-            if fc[kw] <= 0.0 {
-                flight[kw] += h;
-                total[kw] += h;
-                longest[kw] = longest[kw].max(flight[kw]);
-            } else {
-                flight[kw] = 0.0;
-            }
-        }
+        safety.step(h, &loads, &fc);
         rec.observe(model, t, u.as_slice(), acc.as_slice(), &fc, step.is_nominal)?;
         schedule.advance(&step);
     }
-    if lost {
-        rec.summary.contact_loss = true;
-    }
-    rec.summary.running_safety = Some(crate::observe::response::RunningSafety {
-        max_wheel_unloading_ratio: unloading,
-        longest_contact_loss_s: longest.iter().fold(0.0, |a: f64, b| a.max(*b)),
-        total_contact_loss_s: total.iter().sum(),
-        wheels_losing_contact: (0..nw).filter(|&k| total[k] > 0.0).map(|k| k + 1).collect(),
-    });
+    safety.finish(rec);
     Ok(steps)
 }

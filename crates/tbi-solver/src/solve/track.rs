@@ -38,7 +38,9 @@ use crate::model::track_layer::TrackLayer;
 use crate::model::Model;
 use crate::numeric::banded::{BandedCholesky, SymBanded};
 use crate::observe::response::{Recorder, TrackPeaks};
-use crate::solve::contact::{linear_parts, wheel_drop, FORCE_TOLERANCE, MAX_ITERATIONS};
+use crate::solve::contact::{
+    linear_parts, wheel_drop, SafetyTally, FORCE_TOLERANCE, MAX_ITERATIONS,
+};
 use crate::solve::newmark::Schedule;
 
 /// The track block \[q; t\] of c_m M + c_c C + c_k K, factored: a band bordered by the modes.
@@ -473,9 +475,7 @@ pub(crate) fn integrate(
         rec, &mut u_obs, &mut a_obs, &q, &aq, &xz, &axz, &force, 0.0, true,
     )?;
 
-    let mut lost = false;
-    let mut unloading = 0.0f64;
-    let (mut flight, mut longest, mut total) = (vec![0.0; nw], vec![0.0f64; nw], vec![0.0; nw]);
+    let mut safety = SafetyTally::new(nw);
     let mut schedule = Schedule::new();
     let mut steps = 0;
     let mut nominal: Option<Factors> = None;
@@ -696,19 +696,7 @@ pub(crate) fn integrate(
                 step: steps,
             });
         }
-        lost |= force.iter().any(|&f| f <= 0.0);
-        for k in 0..nw {
-            if loads[k] > 0.0 {
-                unloading = unloading.max((loads[k] - force[k]) / loads[k]);
-            }
-            if force[k] <= 0.0 {
-                flight[k] += h;
-                total[k] += h;
-                longest[k] = longest[k].max(flight[k]);
-            } else {
-                flight[k] = 0.0;
-            }
-        }
+        safety.step(h, &loads, &force);
         record_track(rec, &mut peaks, &t, &vt, &q, &vq, &kin, t_next);
         observe(
             rec,
@@ -724,15 +712,7 @@ pub(crate) fn integrate(
         )?;
         schedule.advance(&step);
     }
-    if lost {
-        rec.summary.contact_loss = true;
-    }
-    rec.summary.running_safety = Some(crate::observe::response::RunningSafety {
-        max_wheel_unloading_ratio: unloading,
-        longest_contact_loss_s: longest.iter().fold(0.0, |a: f64, b| a.max(*b)),
-        total_contact_loss_s: total.iter().sum(),
-        wheels_losing_contact: (0..nw).filter(|&k| total[k] > 0.0).map(|k| k + 1).collect(),
-    });
+    safety.finish(rec);
     rec.summary.track = Some(peaks);
     Ok(steps)
 }
