@@ -26,7 +26,10 @@ fn structure(s: Value) -> TrackStructureParams {
 
 fn run(v: Value, dt: f64) -> Outcome {
     let mut v = v;
-    v["solver"] = json!({"dt_s": dt});
+    if v.get("solver").is_none() {
+        v["solver"] = json!({});
+    }
+    v["solver"]["dt_s"] = json!(dt);
     simulate_with(
         &params(v),
         &Options {
@@ -366,11 +369,6 @@ fn track_settings_that_cannot_apply_are_refused() {
     .unwrap_err()
     .to_string();
     assert!(unknown.contains("unknown field `mass`"), "{unknown}");
-    let e = err(
-        json!({"contact": {"model": "hertz"}, "solver": {"force_outputs": true},
-        "track": {"structure": {}}}),
-    );
-    assert!(e.contains("solver.force_outputs"), "{e}");
 }
 
 #[test]
@@ -442,4 +440,97 @@ fn the_default_track_is_zhai_2004_as_two_transcriptions_give_it() {
         close(slab.deck_layer.stiffness_n_m, 2.0 * kd)
             && close(slab.deck_layer.damping_n_s_m, 2.0 * cd)
     );
+}
+
+#[test]
+fn moments_shears_and_reactions_under_a_track_are_those_of_the_seat_loads() {
+    // a sprung mass crawling at 2 m/s over a stiff 20 m span on the default ballasted track:
+    // the deck carries the seats' forces, so the mid-span moment's peak is that of the static
+    // seat loads of the rail under the wheel (a rail on the same seats on rigid ground, the
+    // load at every position near mid-span), below PL/4, and the reaction that of the seat
+    // loads on the span, below the load (part of them rest on the approach)
+    let span = 20.0;
+    let o = run(
+        json!({"speed_m_s": 2.0,
+            "bridge": {"span_m": span, "first_frequency_hz": 30.0, "mass_per_length_kg_m": 2e4,
+                       "modes": 12},
+            "vehicle": {"model": "sprung_mass", "mass_kg": 10000.0, "stiffness_n_m": 1e6,
+                        "damping_n_s_m": 2e4, "unsprung_mass_kg": 1000.0},
+            "contact": {"model": "linear", "stiffness_n_m": 1e9},
+            "track": {"structure": {}}, "solver": {"force_outputs": true}}),
+        2e-3,
+    );
+    let load = 11_000.0 * 9.81;
+    let p = structure(json!({}));
+    let layer = TrackLayer::new(&p, None);
+    let zero = vec![0.0; layer.dofs()];
+    // the static seat loads' mid-span moment, the load every 1 cm from 9 to 11 m
+    let mut m_ref = 0.0f64;
+    for i in 0..=200 {
+        let x = 9.0 + 0.01 * i as f64;
+        let u = static_track_deflection(&layer, &[(x, load)]);
+        let mut m = 0.0;
+        layer.seat_forces(
+            &u,
+            &zero,
+            |_| (0.0, 0.0),
+            |si, _, under| {
+                let xs = layer.seats[si].x_m;
+                if (0.0..=span).contains(&xs) {
+                    m += under
+                        * if xs <= 0.5 * span {
+                            xs * 0.5
+                        } else {
+                            (span - xs) * 0.5
+                        };
+                }
+            },
+        );
+        m_ref = m_ref.max(m);
+    }
+    // the reaction at the first support: Σ F_s (L − x_s)/L of the seats on the span, the load
+    // every 1 cm from −2 to 4 m (part of its seat loads are on the approach near the end)
+    let mut r_ref = 0.0f64;
+    for i in 0..=600 {
+        let x = -2.0 + 0.01 * i as f64;
+        let u = static_track_deflection(&layer, &[(x, load)]);
+        let mut r = 0.0;
+        layer.seat_forces(
+            &u,
+            &zero,
+            |_| (0.0, 0.0),
+            |si, _, under| {
+                let xs = layer.seats[si].x_m;
+                if (0.0..=span).contains(&xs) {
+                    r += under * (span - xs) / span;
+                }
+            },
+        );
+        r_ref = r_ref.max(r);
+    }
+    let get = |id: &str| {
+        o.summary
+            .forces
+            .iter()
+            .find(|f| f.id == id)
+            .unwrap_or_else(|| panic!("{id}: {:?}", o.summary.forces))
+            .clone()
+    };
+    let m = get("bending_moment_span1");
+    let r = get("reaction_support1");
+    let pl4 = load * span / 4.0;
+    println!(
+        "under a track: mid-span moment {:.6e} N·m, static seat loads {m_ref:.6e} ({:+.1e}), \
+         PL/4 {pl4:.6e}; reaction {:.6e} N, static seat loads {r_ref:.6e} ({:+.1e}), P {load:.6e}",
+        m.max,
+        m.max / m_ref - 1.0,
+        r.max,
+        r.max / r_ref - 1.0
+    );
+    // measured −1.6e-5 and −1.5e-4 (the stiff deck's own deflection, the 1 cm scan)
+    assert!(m_ref < pl4 && r_ref < load);
+    assert!((m.max / m_ref - 1.0).abs() < 2e-4, "{} vs {m_ref}", m.max);
+    assert!((r.max / r_ref - 1.0).abs() < 2e-3, "{} vs {r_ref}", r.max);
+    // the static extremes are those of the axle load itself
+    assert!((m.static_max / pl4 - 1.0).abs() < 1e-9, "{}", m.static_max);
 }

@@ -453,6 +453,17 @@ pub(crate) fn integrate(
             *r = layer.rail_at(t, x);
         }
         rec.set_rail_deflections(&rail_under);
+        // the seats' pull on the deck, k_d (y_b − w_d) + c_d (ẏ_b − ẇ_d) (the force outputs' loads)
+        rec.set_deck_loads(layer.deck_seats.iter().map(|(si, phi)| {
+            let s = &layer.seats[*si];
+            let low = s.lowest();
+            let wd: f64 = phi.iter().zip(q).map(|(p, x)| p * x).sum();
+            let vd: f64 = phi.iter().zip(vq).map(|(p, x)| p * x).sum();
+            (
+                s.x_m,
+                s.bottom.stiffness_n_m * (t[low] - wd) + s.bottom.damping_n_s_m * (vt[low] - vd),
+            )
+        }));
         // the peaks once the train has settled from its static start
         if t_sim < settle_s {
             return;

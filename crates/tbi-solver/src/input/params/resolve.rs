@@ -91,13 +91,6 @@ pub(super) fn resolve(case: &Case) -> Result<Params, ParamError> {
                  contact.model \"hertz\" or \"linear\"",
             ));
         }
-        if solver.force_outputs {
-            return Err(ParamError::invalid(
-                "solver.force_outputs",
-                "moments, shears and reactions are not computed under a track structure yet \
-                 (the deck is loaded through the rail seats, not at the wheels)",
-            ));
-        }
         // every wheel stays TRACK_END_MARGIN_M from the rail's free ends: the rear axle
         // starts lead-in + train length before the bridge, the front one ends train length
         // + v·tail past it

@@ -192,6 +192,51 @@ impl ForceObs {
         (self.loads, self.static_loads, self.fe) = (loads, statics, fe);
     }
 
+    /// Observe an instant of a passage on a track layer: the deck carries the forces of the
+    /// seats on it, `deck` (position, force, positive downward); the static extremes are those
+    /// of the train's static axle loads on the bridge at the same instant.
+    pub(crate) fn observe_deck_loads(
+        &mut self,
+        model: &Model,
+        t_sim: f64,
+        q: &[f64],
+        deck: &[(f64, f64)],
+    ) {
+        let br = &model.bridge;
+        let length = br.length_m;
+        self.loads.clear();
+        self.static_loads.clear();
+        self.fe.iter_mut().for_each(|f| *f = 0.0);
+        for (k, wh) in model.train.wheels.iter().enumerate() {
+            let x = model.wheel_x(k, t_sim);
+            if (-1e-9..=length + 1e-9).contains(&x) {
+                self.static_loads
+                    .push((x.clamp(0.0, length), wh.static_load_n));
+            }
+        }
+        for &(x, f) in deck {
+            self.loads.push((x, f));
+            br.shapes(x, &mut self.phi);
+            for (fe, p) in self.fe.iter_mut().zip(&self.phi) {
+                *fe += f * p;
+            }
+        }
+        let (loads, statics, fe) = (
+            std::mem::take(&mut self.loads),
+            std::mem::take(&mut self.static_loads),
+            std::mem::take(&mut self.fe),
+        );
+        self.observe(
+            model,
+            t_sim - model.t_shift_s,
+            q,
+            &fe,
+            &loads,
+            Some(&statics),
+        );
+        (self.loads, self.static_loads, self.fe) = (loads, statics, fe);
+    }
+
     /// What the exact modal solver needs to form the outputs itself: the influence lines, each
     /// output's row over the modes (r_ij) and whether the static correction applies.
     pub(crate) fn parts(&self) -> (&InfluenceLines, &[Vec<f64>], bool) {

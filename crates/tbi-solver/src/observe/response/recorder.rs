@@ -143,6 +143,9 @@ pub struct Recorder {
     pub contact_n: Vec<f64>,
     /// The rail's deflection under each wheel (a track layer; its history columns).
     rail_m: Option<Vec<f64>>,
+    /// The forces of the seats on the deck at the instant observed next (a track layer: the
+    /// force outputs' loads), (position, force).
+    deck_loads: Option<Vec<(f64, f64)>>,
     /// Per car: (Sperling meter, W_k meter, unweighted meter, window \[t_in, t_out\] in t_sim).
     pub(super) meters: Vec<(Meter, Meter, Meter, f64, f64)>,
     /// State indices of each car body's bounce and pitch.
@@ -353,6 +356,7 @@ impl Recorder {
                 .track_layer
                 .as_ref()
                 .map(|_| vec![0.0; model.train.wheels.len()]),
+            deck_loads: model.track_layer.as_ref().map(|_| Vec::new()),
             summary,
         };
         rec.proj = vec![0.0; rec.projections()];
@@ -422,7 +426,10 @@ impl Recorder {
     ) -> Result<(), SolveError> {
         let n = self.n;
         if let Some(f) = &mut self.forces {
-            f.observe_wheels(model, t_sim, &u[..n], contact);
+            match &self.deck_loads {
+                Some(deck) => f.observe_deck_loads(model, t_sim, &u[..n], deck),
+                None => f.observe_wheels(model, t_sim, &u[..n], contact),
+            }
         }
         let mut proj = std::mem::take(&mut self.proj);
         self.project(lanes, &u[..n], &a[..n], &mut proj);
@@ -905,6 +912,14 @@ impl Recorder {
                     }
                 }
             }
+        }
+    }
+
+    /// The forces of the seats on the deck at the instant observed next (a track layer).
+    pub(crate) fn set_deck_loads(&mut self, loads: impl Iterator<Item = (f64, f64)>) {
+        if let Some(d) = &mut self.deck_loads {
+            d.clear();
+            d.extend(loads);
         }
     }
 
