@@ -125,3 +125,38 @@ fn measured_records_that_cannot_apply_are_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn the_wheels_follow_a_measured_level() {
+    // a moving mass on a rigid contact over a stiff short span, a measured level of one 10 m
+    // cosine of 2 mm: the wheel follows the rail, N = m g − m v² r″, so the contact force swings
+    // by m v² a κ² about the weight once the level is faded in (over the 40 m lead-in's first
+    // 20 m)
+    let (a, lambda, v, m) = (0.002, 10.0, 20.0, 5000.0);
+    let kappa = 2.0 * PI / lambda;
+    let x: Vec<f64> = (0..=4000).map(|i| -200.0 + 0.1 * i as f64).collect();
+    let z: Vec<f64> = x.iter().map(|x| a * (kappa * x).cos()).collect();
+    let mut c: Case = serde_json::from_value(json!({"speed_m_s": v,
+        "bridge": {"span_m": 10.0, "first_frequency_hz": 80.0, "mass_per_length_kg_m": 1e5,
+                   "modes": 1},
+        "vehicle": {"model": "moving_mass", "mass_kg": m}}))
+    .unwrap();
+    c.track.profile = Some(MeasuredProfileSpec { x_m: x, z_m: z });
+    let p = c.resolve().expect("valid");
+    assert_eq!(p.track.lead_in_m, 40.0);
+    let o = tbi_solver::simulate_with(&p, &Default::default()).expect("runs");
+    let g = 9.81;
+    let swing = m * v * v * a * kappa * kappa;
+    let (hi, lo) = (o.summary.max_contact_force_n, o.summary.min_contact_force_n);
+    println!(
+        "a moving mass over a measured 10 m wave: contact force {lo:.2} … {hi:.2} N against \
+         {:.2} … {:.2} N ({:+.1e}, {:+.1e} of the swing)",
+        m * g - swing,
+        m * g + swing,
+        (lo - (m * g - swing)) / swing,
+        (hi - (m * g + swing)) / swing
+    );
+    // measured 4.6e-4 and 7.7e-6 of the swing (the stiff deck's own motion)
+    assert!((hi - (m * g + swing)).abs() < 5e-3 * swing, "{hi}");
+    assert!((lo - (m * g - swing)).abs() < 5e-3 * swing, "{lo}");
+}

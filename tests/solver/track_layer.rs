@@ -354,6 +354,14 @@ fn track_settings_that_cannot_apply_are_refused() {
         e.contains("track.structure.ballast") && e.contains("slab"),
         "{e}"
     );
+    let e = err(json!({"contact": {"model": "hertz"},
+        "track": {"lead_in_m": 5.0, "structure": {}}}));
+    assert!(e.contains("track.lead_in_m") && e.contains(">= 10"), "{e}");
+    let e = err(hz(json!({"approach_m": 1e5})));
+    assert!(
+        e.contains("track.structure.approach_m") && e.contains("5000"),
+        "{e}"
+    );
     let e = err(hz(json!({"sleeper": {"spacing_m": 5.0}})));
     assert!(e.contains("track.structure.sleeper.spacing_m"), "{e}");
     // the five cars (116 m) start 10 m before the bridge and every wheel stays 15 m from a

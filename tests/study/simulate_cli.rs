@@ -827,6 +827,30 @@ fn a_measured_level_is_read_from_its_file_and_bad_records_are_refused() {
         .arg(&sd)
         .assert()
         .success();
+    // the folder reopens from its header (which holds the numbers next to the file's name)
+    tbi().args(["summarize"]).arg(&sd).assert().success();
+    // resuming the study after its record changed is running another study: refused
+    let mut changed: Vec<&str> = rows.lines().collect();
+    changed[1] = "-150.000,0.01";
+    write(
+        &tmp.path().join("rec"),
+        "line.csv",
+        &(changed.join("\n") + "\n"),
+    );
+    let a = tbi()
+        .args(["run", study_path.to_str().unwrap(), "-q", "--out"])
+        .arg(&sd)
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(err.contains("`base` differs"), "{err}");
+    println!("resumed after the record changed: {err}");
+    write(&tmp.path().join("rec"), "line.csv", &rows);
+    tbi()
+        .args(["run", study_path.to_str().unwrap(), "-q", "--out"])
+        .arg(&sd)
+        .assert()
+        .success();
     let axis = r#"{"name": "m", "seed": 1, "base": {"track": {"profile_file": "rec/line.csv"}},
         "grid": [{"path": "track.profile_file", "values": ["a.csv", "b.csv"]}]}"#;
     let axis_path = write(tmp.path(), "axis.json", axis);

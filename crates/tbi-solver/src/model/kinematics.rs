@@ -165,7 +165,9 @@ impl Kinematics {
     fn place_wheels(&mut self, model: &Model, t_sim: f64, side: Side) {
         self.on.clear();
         // a smooth rail stays zero under every wheel (`rail` is zero from `new`)
-        let flat = model.track.random.is_none() && model.track.defects.is_empty();
+        let flat = model.track.random.is_none()
+            && model.track.measured.is_none()
+            && model.track.defects.is_empty();
         for k in 0..self.x.len() {
             let x = model.wheel_x(k, t_sim);
             self.x[k] = x;

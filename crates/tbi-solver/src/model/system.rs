@@ -51,8 +51,13 @@ impl Model {
         let t_shift = if v > 0.0 { lead / v } else { 0.0 };
         let track = Track::new(&p.track, x0, track_end_m(x0, v, t_end));
         let events = if v > 0.0 && p.solver.split_events {
-            // every support: a wheel's φ′ (a series) or φ‴ (continuous) jumps there
-            let mut positions = support_positions(&bridge);
+            // every support: a wheel's φ′ (a series) or φ‴ (continuous) jumps there (on a track
+            // layer the wheels never meet the deck: only the rail's defect edges)
+            let mut positions = if p.track.structure.is_some() {
+                Vec::new()
+            } else {
+                support_positions(&bridge)
+            };
             positions.extend(track.edges());
             crossing_times(&train, &positions, x0, v, t_end)
         } else {

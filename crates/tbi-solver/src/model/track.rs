@@ -610,9 +610,16 @@ impl Track {
             .roughness
             .random()
             .map(|r| RandomProfile::new(Harmonics::new(r), fade_start_m, r.fade_in_m, x_hi));
+        // a measured level, like the random one, faded in from the front axle's start over the
+        // lead-in (at most 20 m): the train starts on a level rail in static equilibrium
         let measured = p.measured.as_ref().map(|m| {
-            let (h, from, taper) = measured_harmonics(m, m.wheel_range_m);
-            RandomProfile::new(h, from, taper, x_hi)
+            let (h, _, _) = measured_harmonics(m, m.wheel_range_m);
+            RandomProfile::new(
+                h,
+                fade_start_m,
+                p.lead_in_m.min(crate::input::params::defaults::FADE_IN_M),
+                x_hi,
+            )
         });
         Track {
             random,

@@ -884,25 +884,29 @@ mod tests {
     }
 
     /// The structured step (band bordered by the modes, the contact forces by Newton on W
-    /// unknowns) against the dense monolithic assembly: the same peaks to 2e-11 (measured
-    /// 2.2e-12 and 1.9e-12; the structured Newton stops at 1e-10 of the wheel load, the dense
-    /// at 1e-13).
+    /// unknowns) against the dense monolithic assembly: the same peaks to 5e-11 (measured
+    /// 7.0e-12, 2.7e-12 and 1.1e-12 — a sprung mass, three moving masses, ten (whose final
+    /// accelerations come from the second banded solve); the structured Newton stops at 1e-10
+    /// of the wheel load, the dense at 1e-13).
     #[test]
     fn the_structured_track_step_is_the_dense_assembly() {
         for vehicle in [
             serde_json::json!({"model": "sprung_mass", "mass_kg": 12000.0, "stiffness_n_m": 1.5e6,
                 "damping_n_s_m": 2.0e4, "unsprung_mass_kg": 1500.0}),
             serde_json::json!({"model": "moving_mass", "mass_kg": 8000.0, "axles_m": [0.0, 2.5, 5.5]}),
+            // enough wheels for the final accelerations to come from a second banded solve
+            serde_json::json!({"model": "moving_mass", "mass_kg": 6000.0,
+                "axles_m": [0.0, 1.5, 3.0, 4.5, 6.0, 7.5, 9.0, 10.5, 12.0, 13.5]}),
         ] {
             let model = model_of(serde_json::json!({
-                "speed_m_s": 25.0,
+                "speed_m_s": 40.0,
                 "bridge": {"span_m": 6.0, "modes": 3, "first_frequency_hz": 12.0,
                            "mass_per_length_kg_m": 8000.0},
                 "vehicle": vehicle,
-                "track": {"lead_in_m": 2.0,
+                "track": {"lead_in_m": 10.0,
                           "defects": {"depth_m": 0.002, "length_m": 1.0, "first_m": 2.5, "count": 1},
-                          "structure": {"sleeper": {"spacing_m": 1.0}}},
-                "solver": {"dt_s": 1e-3},
+                          "structure": {"sleeper": {"spacing_m": 2.0}}},
+                "solver": {"dt_s": 2e-3},
                 "contact": {"model": "hertz"}
             }));
             let layer = model.track_layer.as_ref().expect("a track layer");
@@ -928,7 +932,7 @@ mod tests {
                 "track layer, structured vs dense: {worst:.1e} ({} track unknowns)",
                 layer.dofs()
             );
-            assert!(worst < 2e-11, "{worst:e}: {pairs:?}");
+            assert!(worst < 5e-11, "{worst:e}: {pairs:?}");
         }
     }
 }

@@ -126,13 +126,29 @@ pub fn read_profile_file(case: &mut Case, dir: &Path, from: &Path) -> Result<(),
     let Some(name) = case.track.profile_file.clone() else {
         return Ok(());
     };
-    if case.track.profile.is_some() {
-        return Err(InputError::at(
-            from,
-            "field `track.profile_file` given next to `track.profile`: give one",
-        ));
-    }
     let file = dir.join(&name);
+    if let Some(inline) = &case.track.profile {
+        // already read (a study's header holds the numbers next to the name): the file, where
+        // it can still be read, must hold the same numbers; a folder moved away from its record
+        // keeps what it was run with
+        if !file.exists() {
+            return Ok(());
+        }
+        let mut again = case.clone();
+        again.track.profile = None;
+        read_profile_file(&mut again, dir, from)?;
+        if again.track.profile.as_ref() != Some(inline) {
+            return Err(InputError::at(
+                from,
+                format!(
+                    "field `track.profile_file` ({}) differs from the `track.profile` next to it \
+                     (the file changed after the study was run, or both were given): give one",
+                    file.display()
+                ),
+            ));
+        }
+        return Ok(());
+    }
     let mut rd = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_path(&file)

@@ -95,9 +95,19 @@ pub(super) fn resolve(case: &Case) -> Result<Params, ParamError> {
         // starts lead-in + train length before the bridge, the front one ends train length
         // + v·tail past it
         // the train starts from its static state on the track and settles within a few
-        // metres (measured: docs/validation.md): off the bridge by default
+        // metres (measured: docs/validation.md): off the bridge
         if case.track.lead_in_m.is_none() {
             track.lead_in_m = track.lead_in_m.max(defaults::TRACK_SETTLE_M);
+        } else if track.lead_in_m < defaults::TRACK_SETTLE_M {
+            return Err(ParamError::range(
+                "track.lead_in_m",
+                track.lead_in_m,
+                &format!(
+                    ">= {} m with track.structure: the train starts from its static state on \
+                     the track and settles over that distance before it reaches the bridge",
+                    defaults::TRACK_SETTLE_M
+                ),
+            ));
         }
         let len = vehicle.length_m();
         let need =
@@ -1129,7 +1139,7 @@ fn resolve_car10(v: &Car10Fields, at: &str) -> Result<Car10Params, ParamError> {
 }
 
 fn resolve_track(t: &TrackSpec, span_m: f64) -> Result<TrackParams, ParamError> {
-    let default_lead = if t.random.is_some() {
+    let default_lead = if t.random.is_some() || t.profile.is_some() || t.profile_file.is_some() {
         defaults::LEAD_IN_ROUGH_M
     } else {
         defaults::LEAD_IN_SMOOTH_M
@@ -1244,6 +1254,16 @@ fn resolve_measured(
         ));
     }
     let (first, last) = (m.x_m[0], m.x_m[m.x_m.len() - 1]);
+    let used = (last.min(range.1 + 2.0 * hi) - first.max(range.0 - 2.0 * hi)).max(0.0);
+    if used < hi {
+        return Err(ParamError::invalid(
+            "track.profile_band_m",
+            format!(
+                "λ_max = {hi} m is longer than the {used:.1} m of record used (the wheels' range \
+                 ± 2 λ_max): give a shorter λ_max or a longer record"
+            ),
+        ));
+    }
     if first > range.0 || last < range.1 {
         return Err(ParamError::invalid(
             &name,
@@ -1354,7 +1374,10 @@ fn resolve_structure(
     };
     let approach = match s.approach_m {
         None => need,
-        Some(a) if a.is_finite() && a >= need => a,
+        Some(a) if a.is_finite() && a >= need && a <= 5000.0 => a,
+        Some(a) if a.is_finite() && a > 5000.0 => {
+            return Err(ParamError::range(&f("approach_m"), a, "<= 5000 m"))
+        }
         Some(a) => {
             return Err(ParamError::range(
                 &f("approach_m"),
