@@ -54,9 +54,9 @@ fn case_with(profile: MeasuredProfileSpec) -> Case {
 fn the_model_follows_the_band_of_the_measured_record() {
     let mut line = String::new();
     // (spacing, ripple, allowed level, slope and curvature error of the largest value):
-    // measured 6.1e-3, 4.1e-3, 5.8e-3 at 0.05 m with the ripple (4.3e-3, 1.2e-3, 1.3e-3
-    // without: the linear resampling of an irregular record), 2.8e-2, 2.5e-2, 2.7e-2 at 0.25 m
-    // without (with it 9.2e-2 … 1.5e-1: a 0.5 m wave sampled every 0.25 m aliases into the band)
+    // measured 5.7e-3, 3.3e-3, 5.3e-3 at 0.05 m with the ripple (the linear resampling of an
+    // irregular record), 2.6e-2, 2.5e-2, 2.7e-2 at 0.25 m without (with it about 1e-1: a 0.5 m
+    // wave sampled every 0.25 m aliases into the band)
     for (h, ripple, tol) in [
         (0.05, 0.001, [1.2e-2, 1e-2, 1.2e-2]),
         (0.25, 0.0, [5e-2, 5e-2, 5e-2]),
@@ -68,9 +68,10 @@ fn the_model_follows_the_band_of_the_measured_record() {
             0.0045 * 2.0 * PI / 2.0,
             0.0045 * (2.0 * PI / 2.0f64).powi(2),
         );
-        // over the passage's span (the wheels run from −25 m to 55 m), away from the record's ends
-        for i in 0..=800 {
-            let x = -25.0 + 0.1 * i as f64;
+        // over the passage after the fade-in (the level is faded in from the front axle's start
+        // at −40 m over 20 m; the wheels run to 55 m), away from the record's ends
+        for i in 0..=700 {
+            let x = -15.0 + 0.1 * i as f64;
             let (r, r1, r2) = model.track.eval(x, tbi_solver::track::Side::Right);
             let (t, t1, t2) = truth(x);
             e0 = e0.max((r - t).abs() / s0);
