@@ -472,12 +472,10 @@ fn moments_shears_and_reactions_under_a_track_are_those_of_the_seat_loads() {
     let p = structure(json!({}));
     let layer = TrackLayer::new(&p, None);
     let zero = vec![0.0; layer.dofs()];
-    // the static seat loads' mid-span moment, the load every 1 cm from 9 to 11 m
-    let mut m_ref = 0.0f64;
-    for i in 0..=200 {
-        let x = 9.0 + 0.01 * i as f64;
+    // Σ F_s w(x_s) of the static seat loads on the span under the load at x, w an influence line
+    let on_span = |x: f64, w: &dyn Fn(f64) -> f64| {
         let u = static_track_deflection(&layer, &[(x, load)]);
-        let mut m = 0.0;
+        let mut sum = 0.0;
         layer.seat_forces(
             &u,
             &zero,
@@ -485,37 +483,28 @@ fn moments_shears_and_reactions_under_a_track_are_those_of_the_seat_loads() {
             |si, _, under| {
                 let xs = layer.seats[si].x_m;
                 if (0.0..=span).contains(&xs) {
-                    m += under
-                        * if xs <= 0.5 * span {
-                            xs * 0.5
-                        } else {
-                            (span - xs) * 0.5
-                        };
+                    sum += under * w(xs);
                 }
             },
         );
-        m_ref = m_ref.max(m);
-    }
-    // the reaction at the first support: Σ F_s (L − x_s)/L of the seats on the span, the load
-    // every 1 cm from −2 to 4 m (part of its seat loads are on the approach near the end)
-    let mut r_ref = 0.0f64;
-    for i in 0..=600 {
-        let x = -2.0 + 0.01 * i as f64;
-        let u = static_track_deflection(&layer, &[(x, load)]);
-        let mut r = 0.0;
-        layer.seat_forces(
-            &u,
-            &zero,
-            |_| (0.0, 0.0),
-            |si, _, under| {
-                let xs = layer.seats[si].x_m;
-                if (0.0..=span).contains(&xs) {
-                    r += under * (span - xs) / span;
-                }
-            },
-        );
-        r_ref = r_ref.max(r);
-    }
+        sum
+    };
+    let largest = |from: f64, to: f64, w: &dyn Fn(f64) -> f64| {
+        let steps = ((to - from) / 0.01).round() as usize;
+        (0..=steps)
+            .map(|i| on_span(from + 0.01 * i as f64, w))
+            .fold(0.0f64, f64::max)
+    };
+    // the mid-span moment, the load every 1 cm from 9 to 11 m; the first reaction, from −2 to
+    // 4 m (part of its seat loads are on the approach near the end)
+    let m_ref = largest(9.0, 11.0, &|xs| {
+        if xs <= 0.5 * span {
+            xs * 0.5
+        } else {
+            (span - xs) * 0.5
+        }
+    });
+    let r_ref = largest(-2.0, 4.0, &|xs| (span - xs) / span);
     let get = |id: &str| {
         o.summary
             .forces

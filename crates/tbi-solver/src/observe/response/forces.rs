@@ -176,6 +176,12 @@ impl ForceObs {
                 *f += contact[k] * p;
             }
         }
+        self.observe_gathered(model, t_sim, q);
+    }
+
+    /// [`ForceObs::observe`] of the loads, static loads and modal forces gathered in the
+    /// scratch vectors (`loads`, `static_loads`, `fe`) at simulation time `t_sim`.
+    fn observe_gathered(&mut self, model: &Model, t_sim: f64, q: &[f64]) {
         let (loads, statics, fe) = (
             std::mem::take(&mut self.loads),
             std::mem::take(&mut self.static_loads),
@@ -221,20 +227,7 @@ impl ForceObs {
                 *fe += f * p;
             }
         }
-        let (loads, statics, fe) = (
-            std::mem::take(&mut self.loads),
-            std::mem::take(&mut self.static_loads),
-            std::mem::take(&mut self.fe),
-        );
-        self.observe(
-            model,
-            t_sim - model.t_shift_s,
-            q,
-            &fe,
-            &loads,
-            Some(&statics),
-        );
-        (self.loads, self.static_loads, self.fe) = (loads, statics, fe);
+        self.observe_gathered(model, t_sim, q);
     }
 
     /// What the exact modal solver needs to form the outputs itself: the influence lines, each
