@@ -285,7 +285,7 @@ fn a_train_at_rest_on_the_track_stays_at_rest() {
         h.column("wheel1_rail_deflection_m").unwrap()[0],
         z[0]
     );
-    // measured 2.5e-14, 4.7e-14 and 0
+    // measured 3.0e-14, 4.8e-14 and 0
     assert!(
         force < 1e-12 && rail < 1e-12 && body < 1e-12,
         "{force} {rail} {body}"
@@ -409,7 +409,7 @@ fn the_rail_ends_are_far_enough_not_to_matter() {
         .iter()
         .fold(0.0f64, |m, (a, b)| m.max((a - b).abs() / b.abs()));
     println!("rail ends 15 m from the wheels against 45 m: every peak within {worst:.1e}");
-    // measured 4.3e-6 (the largest seat force; the deck deflection 1.7e-13)
+    // measured 2.6e-6 (the largest seat force; the deck deflection 1.7e-13)
     assert!(worst < 2e-5, "{pairs:?}");
 }
 

@@ -57,6 +57,8 @@ pub struct Seat {
     /// Its bottom layer: the subgrade's or (on the bridge) the deck layer's.
     pub bottom: Layer,
     pub on_bridge: bool,
+    /// Its entry in [`TrackLayer::deck_seats`] (a seat on the bridge).
+    pub deck: Option<usize>,
 }
 
 impl Seat {
@@ -94,6 +96,7 @@ impl TrackLayer {
                     ballast: p.ballast.map(|_| next + 1),
                     bottom: if on_bridge { p.deck_layer } else { p.subgrade },
                     on_bridge,
+                    deck: None,
                 });
                 next += per_seat;
             }
@@ -159,6 +162,9 @@ impl TrackLayer {
                 }
                 deck_seats.push((si, phi));
             }
+        }
+        for (i, (si, _)) in deck_seats.iter().enumerate() {
+            seats[*si].deck = Some(i);
         }
         TrackLayer {
             params: *p,

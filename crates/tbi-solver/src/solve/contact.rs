@@ -99,6 +99,19 @@ fn contact_forces(
     }
 }
 
+/// Every wheel's static load R_k \[N\], its static compression δ₀,k \[m\] and Newton's force
+/// tolerance ([`FORCE_TOLERANCE`] × the largest load, at least 1 N).
+pub(crate) fn static_loads(model: &Model) -> (Vec<f64>, Vec<f64>, f64) {
+    let loads: Vec<f64> = model.train.wheels.iter().map(|w| w.static_load_n).collect();
+    let preload = loads
+        .iter()
+        .enumerate()
+        .map(|(i, &r)| model.contact.preload_m(i, r))
+        .collect();
+    let tol = FORCE_TOLERANCE * loads.iter().fold(0.0f64, |a, &r| a.max(r.abs())).max(1.0);
+    (loads, preload, tol)
+}
+
 /// How far wheel `k`'s centre is lowered by the defects of its own tread at the position in
 /// `kin` (an out-of-round wheel; 0 for a round one).
 pub(crate) fn wheel_drop(model: &Model, kin: &Kinematics, k: usize) -> f64 {
@@ -183,13 +196,7 @@ pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, Solv
     let nd = nv + nw;
     let (beta, gamma) = (model.solver.newmark_beta, model.solver.newmark_gamma);
     let (m, c, k) = linear_parts(model);
-    let loads: Vec<f64> = model.train.wheels.iter().map(|w| w.static_load_n).collect();
-    let preload: Vec<f64> = loads
-        .iter()
-        .enumerate()
-        .map(|(i, &r)| model.contact.preload_m(i, r))
-        .collect();
-    let tol = FORCE_TOLERANCE * loads.iter().fold(0.0f64, |a, &r| a.max(r.abs())).max(1.0);
+    let (loads, preload, tol) = static_loads(model);
     // the external loads: every wheel's static load
     let mut f_ext = DVector::zeros(nd);
     for (kw, &r) in loads.iter().enumerate() {

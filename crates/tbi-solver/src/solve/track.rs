@@ -39,7 +39,7 @@ use crate::model::Model;
 use crate::numeric::banded::{BandedCholesky, SymBanded};
 use crate::observe::response::{Recorder, TrackPeaks};
 use crate::solve::contact::{
-    linear_parts, wheel_drop, SafetyTally, FORCE_TOLERANCE, MAX_ITERATIONS,
+    linear_parts, static_loads, wheel_drop, SafetyTally, FORCE_TOLERANCE, MAX_ITERATIONS,
 };
 use crate::solve::newmark::Schedule;
 
@@ -148,11 +148,10 @@ impl Bordered {
                 rq[j] += kappa * phi[j] * yd;
             }
         }
-        let mut x = DVector::from_column_slice(rq);
+        let mut x = nalgebra::DVectorViewMut::from_slice(rq, n);
         if !self.schur.solve_mut(&mut x) {
             return false;
         }
-        rq.copy_from_slice(x.as_slice());
         for (j, (&xj, &(lo, hi))) in rq.iter().zip(&self.y_rows).enumerate() {
             if xj != 0.0 {
                 for (r, y) in rt[lo..hi].iter_mut().zip(&self.y[j * nt + lo..j * nt + hi]) {
@@ -299,14 +298,8 @@ pub(crate) fn integrate(
     let (m_all, c_all, k_all) = linear_parts(model);
     let sub = |a: &DMatrix<f64>| a.view((n, n), (nxz, nxz)).into_owned();
     let (mxz, cxz, kxz) = (sub(&m_all), sub(&c_all), sub(&k_all));
-    let loads: Vec<f64> = model.train.wheels.iter().map(|w| w.static_load_n).collect();
-    let preload: Vec<f64> = loads
-        .iter()
-        .enumerate()
-        .map(|(i, &r)| model.contact.preload_m(i, r))
-        .collect();
-    let rmax = loads.iter().fold(0.0f64, |a, &r| a.max(r.abs())).max(1.0);
-    let tol = FORCE_TOLERANCE * rmax;
+    let (loads, preload, tol) = static_loads(model);
+    let rmax = tol / FORCE_TOLERANCE;
     let mut f_xz = DVector::zeros(nxz);
     for (k, &r) in loads.iter().enumerate() {
         f_xz[nu + k] = r;
@@ -423,64 +416,62 @@ pub(crate) fn integrate(
         rec.observe(model, t_sim, u_obs, a_obs, force, nominal)
     };
     let mut peaks = TrackPeaks::default();
-    let deck_under = |q: &[f64], vq: &[f64], seat: usize| -> (f64, f64) {
-        // seat → its deck-seat entry (the deck seats are in seat order)
-        let i = layer
-            .deck_seats
-            .binary_search_by(|(s, _)| s.cmp(&seat))
-            .expect("a deck seat");
-        let phi = &layer.deck_seats[i].1;
-        (
-            phi.iter().zip(q).map(|(p, x)| p * x).sum(),
-            phi.iter().zip(vq).map(|(p, x)| p * x).sum(),
-        )
-    };
+    // the deck's deflection and velocity under each deck seat, once per observed instant
+    let mut deck_wv = vec![(0.0, 0.0); layer.deck_seats.len()];
     let mut rail_under = vec![0.0; nw];
     let settle_s = if model.speed_m_s > 0.0 {
         crate::input::params::defaults::TRACK_SETTLE_M / model.speed_m_s
     } else {
         0.0
     };
-    let mut record_track = |rec: &mut Recorder,
-                            peaks: &mut TrackPeaks,
-                            t: &[f64],
-                            vt: &[f64],
-                            q: &[f64],
-                            vq: &[f64],
-                            kin: &Kinematics,
-                            t_sim: f64| {
-        for (r, &x) in rail_under.iter_mut().zip(&kin.x) {
-            *r = layer.rail_at(t, x);
-        }
-        rec.set_rail_deflections(&rail_under);
-        // the seats' pull on the deck, k_d (y_b − w_d) + c_d (ẏ_b − ẇ_d) (the force outputs' loads)
-        rec.set_deck_loads(layer.deck_seats.iter().map(|(si, phi)| {
-            let s = &layer.seats[*si];
-            let low = s.lowest();
-            let wd: f64 = phi.iter().zip(q).map(|(p, x)| p * x).sum();
-            let vd: f64 = phi.iter().zip(vq).map(|(p, x)| p * x).sum();
-            (
-                s.x_m,
-                s.bottom.stiffness_n_m * (t[low] - wd) + s.bottom.damping_n_s_m * (vt[low] - vd),
-            )
-        }));
-        // the peaks once the train has settled from its static start
-        if t_sim < settle_s {
-            return;
-        }
-        for &r in &rail_under {
-            peaks.max_rail_deflection_m = peaks.max_rail_deflection_m.max(r);
-        }
-        layer.seat_forces(
-            t,
-            vt,
-            |s| deck_under(q, vq, s),
-            |_, pad, under| {
-                peaks.max_rail_seat_force_n = peaks.max_rail_seat_force_n.max(pad);
-                peaks.max_ballast_force_n = peaks.max_ballast_force_n.max(under);
-            },
-        );
-    };
+    let mut record_track =
+        |rec: &mut Recorder,
+         peaks: &mut TrackPeaks,
+         t: &[f64],
+         vt: &[f64],
+         q: &[f64],
+         vq: &[f64],
+         kin: &Kinematics,
+         t_sim: f64| {
+            for (r, &x) in rail_under.iter_mut().zip(&kin.x) {
+                *r = layer.rail_at(t, x);
+            }
+            rec.set_rail_deflections(&rail_under);
+            for (wv, (_, phi)) in deck_wv.iter_mut().zip(&layer.deck_seats) {
+                *wv = (
+                    phi.iter().zip(q).map(|(p, x)| p * x).sum(),
+                    phi.iter().zip(vq).map(|(p, x)| p * x).sum(),
+                );
+            }
+            // the seats' pull on the deck, k_d (y_b − w_d) + c_d (ẏ_b − ẇ_d) (the force outputs' loads)
+            rec.set_deck_loads(layer.deck_seats.iter().zip(&deck_wv).map(
+                |((si, _), &(wd, vd))| {
+                    let s = &layer.seats[*si];
+                    let low = s.lowest();
+                    (
+                        s.x_m,
+                        s.bottom.stiffness_n_m * (t[low] - wd)
+                            + s.bottom.damping_n_s_m * (vt[low] - vd),
+                    )
+                },
+            ));
+            // the peaks once the train has settled from its static start
+            if t_sim < settle_s {
+                return;
+            }
+            for &r in &rail_under {
+                peaks.max_rail_deflection_m = peaks.max_rail_deflection_m.max(r);
+            }
+            layer.seat_forces(
+                t,
+                vt,
+                |s| deck_wv[layer.seats[s].deck.expect("a seat on the bridge")],
+                |_, pad, under| {
+                    peaks.max_rail_seat_force_n = peaks.max_rail_seat_force_n.max(pad);
+                    peaks.max_ballast_force_n = peaks.max_ballast_force_n.max(under);
+                },
+            );
+        };
     record_track(rec, &mut peaks, &t, &vt, &q, &vq, &kin, 0.0);
     observe(
         rec, &mut u_obs, &mut a_obs, &q, &aq, &xz, &axz, &force, 0.0, true,
@@ -502,8 +493,17 @@ pub(crate) fn integrate(
     // length n + n_t) or by a second solve of the block (about (2p + 2) n_t plus the modes'
     // border): whichever costs fewer operations
     let band_cost = (2 * layer.stiffness.half_bandwidth() + 2) * nt + 2 * n * nt;
-    let resolve_track = 4 * nw * (n + nt) > band_cost;
+    let second_solve = 4 * nw * (n + nt) > band_cost;
     let (mut bq_keep, mut bt_keep) = (vec![0.0; n], vec![0.0; nt]);
+    // the step's work vectors, allocated once
+    let (mut xzs, mut vxzs, mut bxz) = (
+        DVector::zeros(nxz),
+        DVector::zeros(nxz),
+        DVector::zeros(nxz),
+    );
+    let mut sh: Vec<([usize; 4], [f64; 4])> = Vec::with_capacity(nw);
+    let (mut fl, mut kt, mut r_newton) = (vec![0.0; nw], vec![0.0; nw], vec![0.0; nw]);
+    let mut jac = vec![0.0; nw * nw];
     let jxz_of = |h: f64| &mxz + gamma * h * &cxz + beta * h * h * &kxz;
     while let Some(step) = schedule.next_in(model.solver.dt_s, model.t_end_s, &model.events_s) {
         let h = step.h;
@@ -534,8 +534,13 @@ pub(crate) fn integrate(
         };
         pred(&q, &vq, &aq, &mut qs, &mut vqs);
         pred(&t, &vt, &at, &mut ts, &mut vts);
-        let xzs = &xz + h * &vxz + h * h * (0.5 - beta) * &axz;
-        let vxzs = &vxz + h * (1.0 - gamma) * &axz;
+        pred(
+            xz.as_slice(),
+            vxz.as_slice(),
+            axz.as_slice(),
+            xzs.as_mut_slice(),
+            vxzs.as_mut_slice(),
+        );
         // b = f − C v* − K u*, block by block
         for j in 0..n {
             let (w, mj) = (br.omega[j], br.modal_mass_kg[j]);
@@ -559,20 +564,24 @@ pub(crate) fn integrate(
             }
             bt[low] += cd * vd + kd * wd;
         }
-        let mut bxz = &f_xz - &cxz * &vxzs - &kxz * &xzs;
+        bxz.copy_from(&f_xz);
+        bxz.gemv(-1.0, &cxz, &vxzs, 1.0);
+        bxz.gemv(-1.0, &kxz, &xzs, 1.0);
         // a₀ (the track block's right-hand side kept when a second solve is the cheaper way
         // to the final accelerations)
-        if resolve_track {
+        if second_solve {
             bq_keep.copy_from_slice(&bq);
             bt_keep.copy_from_slice(&bt);
         }
         if !fac.xz.solve_mut(&mut bxz) || !fac.track.solve(layer, &mut bq, &mut bt) {
             return Err(fail_singular());
         }
-        let (a0xz, a0q, a0t) = (bxz, bq.clone(), bt.clone());
+        // a₀, solved in place
+        let (a0xz, a0q, a0t) = (&bxz, &bq, &bt);
         // the wheels over the rail at the step's end
         kin.update(model, t_next, Side::Left);
-        let sh = shapes(&kin);
+        sh.clear();
+        sh.extend(kin.x.iter().map(|&x| layer.rail_shape(x)));
         needed.clear();
         for (d, _) in &sh {
             needed.extend_from_slice(d);
@@ -607,8 +616,6 @@ pub(crate) fn integrate(
         // Newton on the contact forces
         let mut converged = false;
         let mut residual = f64::INFINITY;
-        let mut fl = vec![0.0; nw];
-        let mut kt = vec![0.0; nw];
         for it in 0..=MAX_ITERATIONS {
             for k in 0..nw {
                 let mut d = delta_free[k];
@@ -625,18 +632,19 @@ pub(crate) fn integrate(
                 converged = true;
                 break;
             }
-            let mut jac = DMatrix::identity(nw, nw);
+            // the W×W Jacobian I + βh² diag(F′) A, row-major, solved in place
             for k in 0..nw {
                 for l in 0..nw {
-                    jac[(k, l)] += s * kt[k] * a_mat[(k, l)];
+                    let e = s * kt[k] * a_mat[(k, l)];
+                    jac[k * nw + l] = if k == l { 1.0 + e } else { e };
                 }
+                r_newton[k] = force[k] - fl[k];
             }
-            let mut r = DVector::from_iterator(nw, force.iter().zip(&fl).map(|(f, g)| f - g));
-            if !jac.lu().solve_mut(&mut r) {
+            if !crate::numeric::small_lu::solve_small(&mut jac, nw, &mut r_newton) {
                 return Err(fail_singular());
             }
             for k in 0..nw {
-                force[k] -= r[k];
+                force[k] -= r_newton[k];
             }
             if !force.iter().all(|f| f.is_finite()) {
                 return Err(SolveError::NonFinite {
@@ -654,9 +662,11 @@ pub(crate) fn integrate(
             });
         }
         // a = a₀ − Σ_l F_l J₀⁻¹ g_l
-        axz.copy_from(&a0xz);
-        aq.copy_from_slice(&a0q);
-        at.copy_from_slice(&a0t);
+        axz.copy_from(a0xz);
+        if !second_solve {
+            aq.copy_from_slice(a0q);
+            at.copy_from_slice(a0t);
+        }
         for l in 0..nw {
             let fk = force[l];
             if fk == 0.0 {
@@ -666,7 +676,7 @@ pub(crate) fn integrate(
                 *a -= fk * c;
             }
             let (dl, nl) = &sh[l];
-            if resolve_track {
+            if second_solve {
                 // the contact loads on the rail, to solve the track block once more
                 for j in 0..4 {
                     bt_keep[dl[j]] += fk * nl[j];
@@ -684,7 +694,7 @@ pub(crate) fn integrate(
                 }
             }
         }
-        if resolve_track {
+        if second_solve {
             aq.copy_from_slice(&bq_keep);
             at.copy_from_slice(&bt_keep);
             if !fac.track.solve(layer, &mut aq, &mut at) {
@@ -699,8 +709,13 @@ pub(crate) fn integrate(
         };
         corr(&qs, &vqs, &aq, &mut q, &mut vq);
         corr(&ts, &vts, &at, &mut t, &mut vt);
-        xz = &xzs + s * &axz;
-        vxz = &vxzs + gamma * h * &axz;
+        corr(
+            xzs.as_slice(),
+            vxzs.as_slice(),
+            axz.as_slice(),
+            xz.as_mut_slice(),
+            vxz.as_mut_slice(),
+        );
         if !(q.iter().chain(&t).all(|x| x.is_finite()) && xz.iter().all(|x| x.is_finite())) {
             return Err(SolveError::NonFinite {
                 time_s: t_next - model.t_shift_s,

@@ -157,20 +157,13 @@ impl ForceObs {
     /// downward); their modal forces F_j = Σ_k N_k φ_j(x_k).
     pub(crate) fn observe_wheels(&mut self, model: &Model, t_sim: f64, q: &[f64], contact: &[f64]) {
         let br = &model.bridge;
-        let length = br.length_m;
         self.loads.clear();
         self.static_loads.clear();
         self.fe.iter_mut().for_each(|f| *f = 0.0);
-        for (k, wh) in model.train.wheels.iter().enumerate() {
-            // a wheel at a bridge end (the instant of an event, within rounding) counts as on
-            // it: its influence is the limit from inside, as the exact solver takes it there
-            let x = model.wheel_x(k, t_sim);
-            if !(-1e-9..=length + 1e-9).contains(&x) {
-                continue;
-            }
-            let x = x.clamp(0.0, length);
+        for (k, x) in wheels_on_bridge(model, t_sim) {
             self.loads.push((x, contact[k]));
-            self.static_loads.push((x, wh.static_load_n));
+            self.static_loads
+                .push((x, model.train.wheels[k].static_load_n));
             br.shapes(x, &mut self.phi);
             for (f, p) in self.fe.iter_mut().zip(&self.phi) {
                 *f += contact[k] * p;
@@ -209,16 +202,12 @@ impl ForceObs {
         deck: &[(f64, f64)],
     ) {
         let br = &model.bridge;
-        let length = br.length_m;
         self.loads.clear();
         self.static_loads.clear();
         self.fe.iter_mut().for_each(|f| *f = 0.0);
-        for (k, wh) in model.train.wheels.iter().enumerate() {
-            let x = model.wheel_x(k, t_sim);
-            if (-1e-9..=length + 1e-9).contains(&x) {
-                self.static_loads
-                    .push((x.clamp(0.0, length), wh.static_load_n));
-            }
+        for (k, x) in wheels_on_bridge(model, t_sim) {
+            self.static_loads
+                .push((x, model.train.wheels[k].static_load_n));
         }
         for &(x, f) in deck {
             self.loads.push((x, f));
@@ -247,4 +236,17 @@ impl ForceObs {
     pub(crate) fn into_peaks(self) -> Vec<crate::observe::response::ForcePeak> {
         self.peaks
     }
+}
+
+/// The wheels on the bridge at simulation time `t_sim`, with their positions: a wheel at a bridge
+/// end (the instant of an event, within rounding) counts as on it, at the end — its influence is
+/// the limit from inside, as the exact solver takes it there.
+fn wheels_on_bridge(model: &Model, t_sim: f64) -> impl Iterator<Item = (usize, f64)> + '_ {
+    let length = model.bridge.length_m;
+    (0..model.train.wheels.len()).filter_map(move |k| {
+        let x = model.wheel_x(k, t_sim);
+        (-1e-9..=length + 1e-9)
+            .contains(&x)
+            .then(|| (k, x.clamp(0.0, length)))
+    })
 }
