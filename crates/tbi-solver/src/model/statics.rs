@@ -504,6 +504,16 @@ pub struct StaticTrace {
     cubics: Vec<[f64; 4]>,
 }
 
+/// Where a walk along a [`StaticTrace`] stands: its piece (None before the first), the piece's
+/// bounds and cubic.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct TraceCursor {
+    piece: Option<usize>,
+    start_m: f64,
+    end_m: f64,
+    cubic: [f64; 4],
+}
+
 impl StaticTrace {
     /// Output `i` of `lines` under the axles (offset behind the front \[m\], load \[N\]).
     pub fn new(lines: &InfluenceLines, i: usize, axles: &[(f64, f64)]) -> StaticTrace {
@@ -556,18 +566,52 @@ impl StaticTrace {
         }
     }
 
-    /// The piece holding s at or after piece `from` (a cursor for increasing s), or None before
-    /// the first.
-    #[inline]
-    pub fn piece_from(&self, from: usize, s: f64) -> Option<usize> {
-        if self.starts_m.first().is_none_or(|&s0| s < s0) {
-            return None;
+    /// A cursor before the trace's first piece, for [`StaticTrace::value_along`].
+    pub fn cursor(&self) -> TraceCursor {
+        TraceCursor {
+            piece: None,
+            start_m: f64::NEG_INFINITY,
+            end_m: self.starts_m.first().copied().unwrap_or(f64::INFINITY),
+            cubic: [0.0; 4],
         }
-        let mut b = from;
+    }
+
+    /// The value at s as [`StaticTrace::value`] of the piece holding s, the cursor moved there
+    /// (forward from where it stands; a walk along increasing s costs a comparison a call).
+    #[inline(always)]
+    pub fn value_along(&self, cur: &mut TraceCursor, s: f64) -> f64 {
+        if !(s < cur.end_m && s >= cur.start_m) {
+            self.seek(cur, s);
+        }
+        let (c, x) = (&cur.cubic, s - cur.start_m);
+        match cur.piece {
+            Some(_) => c[0] + x * (c[1] + x * (c[2] + x * c[3])),
+            None => 0.0,
+        }
+    }
+
+    /// The cursor moved to the piece holding s.
+    #[cold]
+    fn seek(&self, cur: &mut TraceCursor, s: f64) {
+        let mut b = match cur.piece {
+            Some(b) if self.starts_m[b] <= s => b,
+            _ => {
+                *cur = self.cursor();
+                if self.starts_m.first().is_none_or(|&s0| s < s0) {
+                    return;
+                }
+                0
+            }
+        };
         while b + 1 < self.starts_m.len() && self.starts_m[b + 1] <= s {
             b += 1;
         }
-        Some(b)
+        *cur = TraceCursor {
+            piece: Some(b),
+            start_m: self.starts_m[b],
+            end_m: self.starts_m.get(b + 1).copied().unwrap_or(f64::INFINITY),
+            cubic: self.cubics[b],
+        };
     }
 
     /// The piece holding s, or None before the first.

@@ -76,6 +76,55 @@ pub trait Lanes: Copy {
         let (e, o) = self.pair_sums(v);
         e + o
     }
+
+    // Masks: a lane with every bit set is true, a lane of zero bits false.
+
+    /// The mask of a > b lane by lane (false where either is NaN).
+    #[inline(always)]
+    fn gt(self, a: Self::V, b: Self::V) -> Self::V {
+        let (a, b) = (self.to_array(a), self.to_array(b));
+        self.vector(std::array::from_fn(|i| bool_lane(a[i] > b[i])))
+    }
+    /// !m & v, bit by bit (v where m is false, zero where it is true; with m = −0.0 in a lane,
+    /// v's sign bit cleared there).
+    #[inline(always)]
+    fn and_not(self, m: Self::V, v: Self::V) -> Self::V {
+        let (m, v) = (self.to_array(m), self.to_array(v));
+        self.vector(std::array::from_fn(|i| {
+            f64::from_bits(!m[i].to_bits() & v[i].to_bits())
+        }))
+    }
+    /// a | b, bit by bit.
+    #[inline(always)]
+    fn or(self, a: Self::V, b: Self::V) -> Self::V {
+        let (a, b) = (self.to_array(a), self.to_array(b));
+        self.vector(std::array::from_fn(|i| {
+            f64::from_bits(a[i].to_bits() | b[i].to_bits())
+        }))
+    }
+    /// x where mask m is true, else y.
+    #[inline(always)]
+    fn blend(self, m: Self::V, x: Self::V, y: Self::V) -> Self::V {
+        let (m, x, y) = (self.to_array(m), self.to_array(x), self.to_array(y));
+        self.vector(std::array::from_fn(|i| {
+            if m[i].to_bits() >> 63 == 1 {
+                x[i]
+            } else {
+                y[i]
+            }
+        }))
+    }
+    /// Whether any lane of mask m is true.
+    #[inline(always)]
+    fn any(self, m: Self::V) -> bool {
+        self.to_array(m).iter().any(|x| x.to_bits() >> 63 == 1)
+    }
+}
+
+/// A mask lane: every bit set for true.
+#[inline(always)]
+fn bool_lane(b: bool) -> f64 {
+    f64::from_bits(if b { u64::MAX } else { 0 })
 }
 
 /// Plain arrays: any target.
@@ -201,6 +250,36 @@ mod x86 {
                 (_mm_cvtsd_f64(p), _mm_cvtsd_f64(_mm_unpackhi_pd(p, p)))
             }
         }
+        #[inline(always)]
+        fn gt(self, a: Self::V, b: Self::V) -> Self::V {
+            // SAFETY: SSE2 is baseline on x86-64.
+            unsafe { (_mm_cmpgt_pd(a.0, b.0), _mm_cmpgt_pd(a.1, b.1)) }
+        }
+        #[inline(always)]
+        fn and_not(self, m: Self::V, v: Self::V) -> Self::V {
+            // SAFETY: SSE2 is baseline on x86-64.
+            unsafe { (_mm_andnot_pd(m.0, v.0), _mm_andnot_pd(m.1, v.1)) }
+        }
+        #[inline(always)]
+        fn or(self, a: Self::V, b: Self::V) -> Self::V {
+            // SAFETY: SSE2 is baseline on x86-64.
+            unsafe { (_mm_or_pd(a.0, b.0), _mm_or_pd(a.1, b.1)) }
+        }
+        #[inline(always)]
+        fn blend(self, m: Self::V, x: Self::V, y: Self::V) -> Self::V {
+            // SAFETY: SSE2 is baseline on x86-64 (no blendv there: and/andnot/or).
+            unsafe {
+                (
+                    _mm_or_pd(_mm_and_pd(m.0, x.0), _mm_andnot_pd(m.0, y.0)),
+                    _mm_or_pd(_mm_and_pd(m.1, x.1), _mm_andnot_pd(m.1, y.1)),
+                )
+            }
+        }
+        #[inline(always)]
+        fn any(self, m: Self::V) -> bool {
+            // SAFETY: SSE2 is baseline on x86-64.
+            unsafe { _mm_movemask_pd(_mm_or_pd(m.0, m.1)) != 0 }
+        }
     }
 
     /// One AVX register. Only [`Avx::detect`] makes one, so holding it proves the CPU has AVX.
@@ -278,6 +357,31 @@ mod x86 {
         fn select_gt(self, a: __m256d, b: __m256d, x: __m256d, y: __m256d) -> __m256d {
             // SAFETY: the token proves AVX.
             unsafe { _mm256_blendv_pd(y, x, _mm256_cmp_pd::<_CMP_GT_OQ>(a, b)) }
+        }
+        #[inline(always)]
+        fn gt(self, a: __m256d, b: __m256d) -> __m256d {
+            // SAFETY: the token proves AVX.
+            unsafe { _mm256_cmp_pd::<_CMP_GT_OQ>(a, b) }
+        }
+        #[inline(always)]
+        fn and_not(self, m: __m256d, v: __m256d) -> __m256d {
+            // SAFETY: the token proves AVX.
+            unsafe { _mm256_andnot_pd(m, v) }
+        }
+        #[inline(always)]
+        fn or(self, a: __m256d, b: __m256d) -> __m256d {
+            // SAFETY: the token proves AVX.
+            unsafe { _mm256_or_pd(a, b) }
+        }
+        #[inline(always)]
+        fn blend(self, m: __m256d, x: __m256d, y: __m256d) -> __m256d {
+            // SAFETY: the token proves AVX.
+            unsafe { _mm256_blendv_pd(y, x, m) }
+        }
+        #[inline(always)]
+        fn any(self, m: __m256d) -> bool {
+            // SAFETY: the token proves AVX.
+            unsafe { _mm256_movemask_pd(m) != 0 }
         }
     }
 }
@@ -449,6 +553,10 @@ mod tests {
             l.min(x, y),
             l.select_gt(x, y, l.splat(1.0), l.splat(2.0)),
             l.max(l.abs(l.vector([-0.0, 0.0, -3.0, 1.0])), l.splat(0.0)),
+            l.blend(l.gt(x, y), x, y),
+            l.and_not(l.vector([-0.0, 0.0, -0.0, 0.0]), l.sub(y, x)),
+            l.blend(l.or(l.gt(x, y), l.gt(y, l.splat(0.0))), y, l.splat(7.0)),
+            l.and_not(l.gt(x, y), l.splat(1.0)),
         ] {
             out.extend(l.to_array(v));
             out.push(l.sum(v));
@@ -461,6 +569,9 @@ mod tests {
             (&mut s[1..]).try_into().unwrap(),
         );
         out.extend(s);
+        for (a, b) in [(x, y), (y, x), (x, x)] {
+            out.push(if l.any(l.gt(a, b)) { 1.0 } else { 0.0 });
+        }
         for n in [0, 3, 4, 9, 23] {
             let [d0, d1, d2] = dots(l, &a[..n], [&b[..n], &a[..n], &b[..n]]);
             assert_eq!(

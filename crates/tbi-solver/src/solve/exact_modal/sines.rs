@@ -32,7 +32,7 @@ use nalgebra::Complex;
 
 use super::Correction;
 use crate::error::SolveError;
-use crate::model::statics::StaticTrace;
+use crate::model::statics::{StaticTrace, TraceCursor};
 use crate::model::track::{inside, Side, EDGE_TOL_M};
 use crate::model::Model;
 use crate::numeric::simd::{self, Lanes};
@@ -169,6 +169,147 @@ impl SineMode {
     }
 }
 
+/// The phasors of every mode component by component, four modes a chunk (padded with zero
+/// modes), for the nominal step's loop on [`Lanes`] ([`Ph`] elsewhere).
+struct PhasorLanes {
+    n: usize,
+    pr: Vec<[f64; 4]>,
+    pi: Vec<[f64; 4]>,
+    hr: Vec<[f64; 4]>,
+    hi: Vec<[f64; 4]>,
+}
+
+/// Each mode's nominal step factors and sample constants component by component, as
+/// [`PhasorLanes`] holds the phasors (zero for the padding).
+struct StepFactors {
+    spr: Vec<[f64; 4]>,
+    spi: Vec<[f64; 4]>,
+    shr: Vec<[f64; 4]>,
+    shi: Vec<[f64; 4]>,
+    /// −Ω².
+    nb2: Vec<[f64; 4]>,
+    l2r: Vec<[f64; 4]>,
+    l2i: Vec<[f64; 4]>,
+    gr: Vec<[f64; 4]>,
+    gi: Vec<[f64; 4]>,
+}
+
+/// `x` of each mode in chunks of four, padded with zeros.
+fn chunked(modes: &[SineMode], x: fn(&SineMode) -> f64) -> Vec<[f64; 4]> {
+    let mut out = vec![[0.0; 4]; modes.len().div_ceil(4)];
+    for (j, m) in modes.iter().enumerate() {
+        out[j / 4][j % 4] = x(m);
+    }
+    out
+}
+
+impl StepFactors {
+    fn new(modes: &[SineMode]) -> StepFactors {
+        StepFactors {
+            spr: chunked(modes, |m| m.step_p.re),
+            spi: chunked(modes, |m| m.step_p.im),
+            shr: chunked(modes, |m| m.step_h.re),
+            shi: chunked(modes, |m| m.step_h.im),
+            nb2: chunked(modes, |m| -m.big * m.big),
+            l2r: chunked(modes, |m| m.lambda2.re),
+            l2i: chunked(modes, |m| m.lambda2.im),
+            gr: chunked(modes, |m| m.inv_gain.re),
+            gi: chunked(modes, |m| m.inv_gain.im),
+        }
+    }
+}
+
+impl PhasorLanes {
+    fn from(ph: &[Ph]) -> PhasorLanes {
+        let c = ph.len().div_ceil(4);
+        let mut l = PhasorLanes {
+            n: ph.len(),
+            pr: vec![[0.0; 4]; c],
+            pi: vec![[0.0; 4]; c],
+            hr: vec![[0.0; 4]; c],
+            hi: vec![[0.0; 4]; c],
+        };
+        l.write(ph);
+        l
+    }
+
+    fn get(&self, j: usize) -> Ph {
+        let (c, k) = (j / 4, j % 4);
+        Ph {
+            p: Complex::new(self.pr[c][k], self.pi[c][k]),
+            h: Complex::new(self.hr[c][k], self.hi[c][k]),
+        }
+    }
+
+    fn set(&mut self, j: usize, ph: Ph) {
+        let (c, k) = (j / 4, j % 4);
+        (self.pr[c][k], self.pi[c][k], self.hr[c][k], self.hi[c][k]) =
+            (ph.p.re, ph.p.im, ph.h.re, ph.h.im);
+    }
+
+    fn read(&self, out: &mut [Ph]) {
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = self.get(j);
+        }
+    }
+
+    fn write(&mut self, ph: &[Ph]) {
+        for (j, &p) in ph.iter().enumerate() {
+            self.set(j, p);
+        }
+    }
+
+    /// Every mode advanced by the nominal step and sampled into (q, q̈, F) (chunks of four,
+    /// as the phasors): the operations of [`SineMode::advance`] and [`SineMode::sample`], in
+    /// their order, four modes at a time.
+    #[inline(always)]
+    fn advance_sample<L: Lanes>(
+        &mut self,
+        l: L,
+        k: &StepFactors,
+        (q, qdd, fe): (&mut [[f64; 4]], &mut [[f64; 4]], &mut [[f64; 4]]),
+    ) {
+        let c = self.pr.len();
+        let (pr, pi, hr, hi) = (
+            &mut self.pr[..c],
+            &mut self.pi[..c],
+            &mut self.hr[..c],
+            &mut self.hi[..c],
+        );
+        let (spr, spi, shr, shi) = (&k.spr[..c], &k.spi[..c], &k.shr[..c], &k.shi[..c]);
+        let (nb2, l2r, l2i, gr, gi) = (
+            &k.nb2[..c],
+            &k.l2r[..c],
+            &k.l2i[..c],
+            &k.gr[..c],
+            &k.gi[..c],
+        );
+        let (q, qdd, fe) = (&mut q[..c], &mut qdd[..c], &mut fe[..c]);
+        for j in 0..c {
+            let (a, b) = (l.load(&pr[j]), l.load(&pi[j]));
+            let (sr, si) = (l.load(&spr[j]), l.load(&spi[j]));
+            let p_re = l.sub(l.mul(a, sr), l.mul(b, si));
+            let p_im = l.add(l.mul(a, si), l.mul(b, sr));
+            let (a, b) = (l.load(&hr[j]), l.load(&hi[j]));
+            let (sr, si) = (l.load(&shr[j]), l.load(&shi[j]));
+            let h_re = l.sub(l.mul(a, sr), l.mul(b, si));
+            let h_im = l.add(l.mul(a, si), l.mul(b, sr));
+            l.store(p_re, &mut pr[j]);
+            l.store(p_im, &mut pi[j]);
+            l.store(h_re, &mut hr[j]);
+            l.store(h_im, &mut hi[j]);
+            let h2 = l.sub(l.mul(l.load(&l2r[j]), h_re), l.mul(l.load(&l2i[j]), h_im));
+            l.store(
+                l.add(l.mul(p_re, l.load(&gi[j])), l.mul(p_im, l.load(&gr[j]))),
+                &mut fe[j],
+            );
+            l.store(l.add(p_im, h_re), &mut q[j]);
+            l.store(l.add(l.mul(l.load(&nb2[j]), p_im), h2), &mut qdd[j]);
+        }
+        debug_assert!(self.n <= 4 * c);
+    }
+}
+
 /// The wheels on each span just after t (`Side::Right`: a wheel on a support enters the span
 /// to its right), as (wheel, span).
 fn wheels_on(model: &Model, t: f64, on: &mut Vec<(usize, usize)>) {
@@ -207,12 +348,16 @@ struct Intervals {
     n: usize,
     t: Vec<f64>,
     ph: Vec<Ph>,
+    /// Each mode's [`SineMode::curvature_bounds`] over the interval.
+    bounds: Vec<(f64, f64, f64)>,
 }
 
 impl Intervals {
-    fn push(&mut self, t: f64, ph: &[Ph]) {
+    fn push(&mut self, modes: &[SineMode], t: f64, ph: &[Ph]) {
         self.t.push(t);
         self.ph.extend_from_slice(ph);
+        self.bounds
+            .extend(modes.iter().zip(ph).map(|(m, &p)| m.curvature_bounds(p)));
     }
 
     /// The phasors at t in interval e.
@@ -330,6 +475,65 @@ impl Columns {
         exact: &[f64],
         proj: &mut [[f64; 4]],
     ) {
+        // the common mode counts with the loop over the modes unrolled (the same operations in
+        // the same order)
+        match self.n {
+            1 => self.project_modes::<L, 1>(l, q, qdd, proj),
+            2 => self.project_modes::<L, 2>(l, q, qdd, proj),
+            3 => self.project_modes::<L, 3>(l, q, qdd, proj),
+            4 => self.project_modes::<L, 4>(l, q, qdd, proj),
+            5 => self.project_modes::<L, 5>(l, q, qdd, proj),
+            6 => self.project_modes::<L, 6>(l, q, qdd, proj),
+            7 => self.project_modes::<L, 7>(l, q, qdd, proj),
+            8 => self.project_modes::<L, 8>(l, q, qdd, proj),
+            9 => self.project_modes::<L, 9>(l, q, qdd, proj),
+            10 => self.project_modes::<L, 10>(l, q, qdd, proj),
+            11 => self.project_modes::<L, 11>(l, q, qdd, proj),
+            12 => self.project_modes::<L, 12>(l, q, qdd, proj),
+            _ => self.project_any(l, q, qdd, proj),
+        }
+        for (k, e) in self.corrected.iter().zip(exact) {
+            proj[k.slot / 4][k.slot % 4] +=
+                e - k.row.iter().zip(fe).map(|(r, f)| r * f).sum::<f64>();
+        }
+    }
+}
+
+impl Columns {
+    /// Σ_j col_a\[j\] q̈_j + col_q\[j\] q_j of every chunk, for N modes.
+    #[inline(always)]
+    fn project_modes<L: Lanes, const N: usize>(
+        &self,
+        l: L,
+        q: &[f64],
+        qdd: &[f64],
+        proj: &mut [[f64; 4]],
+    ) {
+        let (q, qdd): (&[f64; N], &[f64; N]) = (
+            q[..N].try_into().expect("N modes"),
+            qdd[..N].try_into().expect("N modes"),
+        );
+        let (xa, xq) = (qdd.map(|x| l.splat(x)), q.map(|x| l.splat(x)));
+        for (out, cols) in proj.iter_mut().zip(self.col_a.as_chunks::<N>().0) {
+            let mut acc = l.zero();
+            for (col, &x) in cols.iter().zip(&xa) {
+                acc = l.add(acc, l.mul(l.load(col), x));
+            }
+            l.store(acc, out);
+        }
+        // the chunks that read q (the first `ncq`)
+        for (out, cols) in proj.iter_mut().zip(self.col_q.as_chunks::<N>().0) {
+            let mut acc = l.load(out);
+            for (col, &x) in cols.iter().zip(&xq) {
+                acc = l.add(acc, l.mul(l.load(col), x));
+            }
+            l.store(acc, out);
+        }
+    }
+
+    /// [`Columns::project_modes`] for any number of modes.
+    #[inline(always)]
+    fn project_any<L: Lanes>(&self, l: L, q: &[f64], qdd: &[f64], proj: &mut [[f64; 4]]) {
         let n = self.n;
         let (qdd, q) = (&qdd[..n], &q[..n]);
         for (out, cols) in proj.iter_mut().zip(self.col_a.chunks_exact(n)) {
@@ -339,17 +543,12 @@ impl Columns {
             }
             l.store(acc, out);
         }
-        // the chunks that read q (the first `ncq`)
         for (out, cols) in proj.iter_mut().zip(self.col_q.chunks_exact(n)) {
             let mut acc = l.load(out);
             for (col, &x) in cols.iter().zip(q) {
                 acc = l.add(acc, l.mul(l.load(col), l.splat(x)));
             }
             l.store(acc, out);
-        }
-        for (k, e) in self.corrected.iter().zip(exact) {
-            proj[k.slot / 4][k.slot % 4] +=
-                e - k.row.iter().zip(fe).map(|(r, f)| r * f).sum::<f64>();
         }
     }
 }
@@ -540,16 +739,16 @@ fn integrate_sines_on<L: Lanes>(
     };
     let np = groups.len();
     let chunks = np / 4;
-    // a projection's value as its group compares it: max(x, c x) (c = −1: its magnitude);
-    // projections no peak reads start at +∞ and never take part
-    let c_abs: Vec<[f64; 4]> = groups
+    // a projection's value as its group compares it: x, or its magnitude (the sign bit cleared
+    // by a mask of −0.0); projections no peak reads start at +∞ and never take part
+    let sign: Vec<[f64; 4]> = groups
         .chunks_exact(4)
         .map(|g| {
             std::array::from_fn(|k| {
                 if matches!(g[k], Some((_, true))) {
-                    -1.0
+                    -0.0
                 } else {
-                    1.0
+                    0.0
                 }
             })
         })
@@ -576,16 +775,26 @@ fn integrate_sines_on<L: Lanes>(
     // a new interval at t: the wheels on each span just after t, each mode's force coefficient
     // c_j = Σ P_k e^{iθ_kj}, θ_kj = k_j (x₀ − d_k − x_s), and the modes restarted from (q, q̇)
     let mut on: Vec<(usize, usize)> = Vec::new();
+    // each wheel's term P_k e^{iθ_kj} of each mode's coefficient, once a passage (it depends on
+    // the positions only)
+    let span_of_ref = &span_of;
+    let terms: Vec<Complex<f64>> = wheels
+        .iter()
+        .flat_map(|w| {
+            (0..n).map(move |j| {
+                let sp = &br.spans[span_of_ref[j]];
+                let theta = br.wavenumber[j] * (model.x_front0_m - w.offset_m - sp.start_m);
+                Complex::new(0.0, theta).exp() * w.static_load_n
+            })
+        })
+        .collect();
     let restart = |t: f64, on: &mut Vec<(usize, usize)>, ph: &mut [Ph]| {
         wheels_on(model, t, on);
         for (j, (m, ph)) in modes.iter().zip(ph.iter_mut()).enumerate() {
-            let sp = &br.spans[span_of[j]];
             let mut c = Complex::new(0.0, 0.0);
             for &(k, s) in on.iter() {
                 if s == span_of[j] {
-                    let theta =
-                        br.wavenumber[j] * (model.x_front0_m - wheels[k].offset_m - sp.start_m);
-                    c += Complex::new(0.0, theta).exp() * wheels[k].static_load_n;
+                    c += terms[k * n + j];
                 }
             }
             let (q, qd, _, _) = m.state(*ph);
@@ -598,6 +807,7 @@ fn integrate_sines_on<L: Lanes>(
         n,
         t: Vec::new(),
         ph: Vec::new(),
+        bounds: Vec::new(),
     };
     let mut candidates: Vec<Candidate> = Vec::new();
     // samples n − 1, n and n + 1, and the phasors at n (valid over the step after it) and n + 1
@@ -607,9 +817,18 @@ fn integrate_sines_on<L: Lanes>(
         vec![[0.0; 4]; chunks],
     );
     let mut proj = vec![[0.0; 4]; chunks];
+    let mut flags = vec![[0.0; 4]; chunks];
     let mut exact = vec![0.0; cols.corrected.len()];
-    let mut cursor: Vec<Option<usize>> = vec![None; cols.corrected.len()];
-    let statics = |t: f64, cursor: &mut [Option<usize>], exact: &mut [f64]| {
+    let mut cursor: Vec<TraceCursor> = cols
+        .corrected
+        .iter()
+        .map(|k| {
+            k.trace
+                .as_ref()
+                .map_or_else(TraceCursor::default, |tr| tr.cursor())
+        })
+        .collect();
+    let statics = |t: f64, cursor: &mut [TraceCursor], exact: &mut [f64]| {
         let s = model.x_front0_m + v * t;
         for ((k, c), e) in cols
             .corrected
@@ -618,18 +837,35 @@ fn integrate_sines_on<L: Lanes>(
             .zip(exact.iter_mut())
         {
             if let Some(tr) = &k.trace {
-                *c = tr.piece_from(c.unwrap_or(0), s);
-                *e = tr.value(*c, s);
+                *e = tr.value_along(c, s);
             }
         }
     };
     let mut loads: Vec<(f64, f64)> = Vec::new();
     let mut ph_now = vec![Ph::default(); n];
-    let mut ph_next = vec![Ph::default(); n];
-    let (mut q, mut qdd, mut fe) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let factors = StepFactors::new(&modes);
+    let finite_at = |ph: &[Ph], t: f64, steps: usize| {
+        let sum: f64 = ph.iter().map(|p| p.p.re + p.p.im + p.h.re + p.h.im).sum();
+        if sum.is_finite() {
+            Ok(())
+        } else {
+            Err(SolveError::NonFinite {
+                time_s: t - model.t_shift_s,
+                step: steps,
+            })
+        }
+    };
+    // (q, q̈, F) of the modes in chunks of four (as the phasor lanes; the padding stays zero)
+    let (mut q4, mut qdd4, mut fe4) = (
+        vec![[0.0; 4]; n.div_ceil(4)],
+        vec![[0.0; 4]; n.div_ceil(4)],
+        vec![[0.0; 4]; n.div_ceil(4)],
+    );
 
     restart(0.0, &mut on, &mut ph_now);
-    intervals.push(0.0, &ph_now);
+    finite_at(&ph_now, 0.0, 0)?;
+    let mut lanes = PhasorLanes::from(&ph_now);
+    intervals.push(&modes, 0.0, &ph_now);
     ev.state(model, (0.0, Side::Right), &modes, &ph_now, &on);
     // the first instant (the constant contact forces are taken there)
     correction.observe(model, rec, 0.0, &ev.q, &ev.qdd, &ev.fe, &ev.loads, true)?;
@@ -638,7 +874,11 @@ fn integrate_sines_on<L: Lanes>(
     for c in 0..chunks {
         for k in 0..4 {
             let p = proj[c][k];
-            y_now[c][k] = p.max(c_abs[c][k] * p);
+            y_now[c][k] = if sign[c][k].is_sign_negative() {
+                p.abs()
+            } else {
+                p
+            };
             best[c][k] = best[c][k].max(y_now[c][k]);
         }
     }
@@ -651,19 +891,27 @@ fn integrate_sines_on<L: Lanes>(
     while let Some(step) = schedule.next_in(dt, model.t_end_s, &events) {
         let nominal_h = step.h == dt;
         let e_now = intervals.t.len() - 1;
-        for ((((m, next), &now), qj), (qddj, fj)) in modes
-            .iter()
-            .zip(ph_next.iter_mut())
-            .zip(&ph_now)
-            .zip(q.iter_mut())
-            .zip(qdd.iter_mut().zip(fe.iter_mut()))
-        {
-            *next = m.advance(now, step.h, nominal_h);
-            (*qj, *qddj, *fj) = m.sample(*next);
+        if nominal_h {
+            lanes.advance_sample(l, &factors, (&mut q4, &mut qdd4, &mut fe4));
+        } else {
+            for (j, m) in modes.iter().enumerate() {
+                let ph = m.advance(lanes.get(j), step.h, false);
+                lanes.set(j, ph);
+                let (c, k) = (j / 4, j % 4);
+                (q4[c][k], qdd4[c][k], fe4[c][k]) = m.sample(ph);
+            }
         }
+        let (q, qdd, fe) = (
+            &q4.as_flattened()[..n],
+            &qdd4.as_flattened()[..n],
+            &fe4.as_flattened()[..n],
+        );
         let t = step.t_next;
         steps += 1;
-        if !q.iter().chain(&qdd).sum::<f64>().is_finite() {
+        // (a nominal step multiplies by factors of modulus at most one: the phasors stay
+        // finite from one restart to the next, so they are checked there and after the other
+        // steps)
+        if !nominal_h && !q.iter().chain(qdd).sum::<f64>().is_finite() {
             return Err(SolveError::NonFinite {
                 time_s: t - model.t_shift_s,
                 step: steps,
@@ -671,48 +919,57 @@ fn integrate_sines_on<L: Lanes>(
         }
         if every {
             loads_at(model, (t, Side::Right), &on, &mut loads);
-            correction.observe(model, rec, t, &q, &qdd, &fe, &loads, step.is_nominal)?;
+            correction.observe(model, rec, t, q, qdd, fe, &loads, step.is_nominal)?;
         }
         statics(t, &mut cursor, &mut exact);
-        cols.project(l, (&q, &qdd, &fe), &exact, &mut proj);
+        cols.project(l, (q, qdd, fe), &exact, &mut proj);
         // the samples as their groups compare them, each projection's largest, and whether
         // sample n is a local maximum within the band of its projection's largest, four
         // projections at a time; at a crossing the rate jumps (the force's slope does), and a
         // crest may follow it whatever the samples
-        let (one, zero) = (l.splat(1.0), l.zero());
         let (keep_v, t_v) = (l.splat(keep), l.splat(t));
-        let event_v = l.splat(if now_is_event { 1.0 } else { 0.0 });
+        let event_m = if now_is_event {
+            l.gt(l.splat(1.0), l.zero())
+        } else {
+            l.zero()
+        };
         {
             // (equal lengths stated once: no bounds check in the loop)
-            let (proj, c_abs, y_now, y_prev) = (
+            let (proj, sign, y_now, y_prev) = (
                 &proj[..chunks],
-                &c_abs[..chunks],
+                &sign[..chunks],
                 &y_now[..chunks],
                 &y_prev[..chunks],
             );
-            let (y_next, best, t_best) = (
+            let (y_next, best, t_best, flags) = (
                 &mut y_next[..chunks],
                 &mut best[..chunks],
                 &mut t_best[..chunks],
+                &mut flags[..chunks],
             );
+            let mut any = l.zero();
             for c in 0..chunks {
-                let p = l.load(&proj[c]);
-                let m = l.mul(l.load(&c_abs[c]), p);
-                let y1 = l.select_gt(m, p, m, p);
+                // the sample as its group compares it (its magnitude: the sign bit cleared)
+                let y1 = l.and_not(l.load(&sign[c]), l.load(&proj[c]));
                 l.store(y1, &mut y_next[c]);
                 let (y, yp, b) = (l.load(&y_now[c]), l.load(&y_prev[c]), l.load(&best[c]));
-                // (y ≥ yp)·(y > y1), or 1 at a crossing; then · (y ≥ b − keep |b|)
-                let local = l.mul(l.select_gt(yp, y, zero, one), l.select_gt(y, y1, one, zero));
-                let local = l.max(local, event_v);
+                // (y ≥ yp and y > y1) or at a crossing, and y ≥ b − keep |b|
+                let local = l.or(l.and_not(l.gt(yp, y), l.gt(y, y1)), event_m);
                 let thr = l.sub(b, l.mul(keep_v, l.abs(b)));
-                let flag = l.mul(local, l.select_gt(thr, y, zero, one));
+                let flag = l.and_not(l.gt(thr, y), local);
                 // the largest sample and when
-                l.store(l.select_gt(y1, b, y1, b), &mut best[c]);
-                l.store(l.select_gt(y1, b, t_v, l.load(&t_best[c])), &mut t_best[c]);
-                if l.sum(flag) > 0.0 {
-                    if let Some((t_prev, h_prev, e_prev)) = prev_step {
-                        for (k, &f) in l.to_array(flag).iter().enumerate() {
-                            if f > 0.0 {
+                let up = l.gt(y1, b);
+                l.store(l.blend(up, y1, b), &mut best[c]);
+                l.store(l.blend(up, t_v, l.load(&t_best[c])), &mut t_best[c]);
+                l.store(flag, &mut flags[c]);
+                any = l.or(any, flag);
+            }
+            // (the flags are rare: one test a sample, the chunks scanned only then)
+            if l.any(any) {
+                if let Some((t_prev, h_prev, e_prev)) = prev_step {
+                    for (c, f) in flags.iter().enumerate() {
+                        for (k, &f) in f.iter().enumerate() {
+                            if f.to_bits() != 0 {
                                 candidates.push(Candidate {
                                     i: 4 * c + k,
                                     y: [y_prev[c][k], y_now[c][k], y_next[c][k]],
@@ -728,10 +985,12 @@ fn integrate_sines_on<L: Lanes>(
             }
         }
         schedule.advance(&step);
-        std::mem::swap(&mut ph_now, &mut ph_next);
         if step.is_event {
+            lanes.read(&mut ph_now);
             restart(t, &mut on, &mut ph_now);
-            intervals.push(t, &ph_now);
+            finite_at(&ph_now, t, steps)?;
+            lanes.write(&ph_now);
+            intervals.push(&modes, t, &ph_now);
         }
         std::mem::swap(&mut y_prev, &mut y_now);
         std::mem::swap(&mut y_now, &mut y_next);
@@ -775,10 +1034,10 @@ fn integrate_sines_on<L: Lanes>(
             // the output's curvature there (from the interval's phasors): no crest inside can
             // reach the group's largest below that
             let corrected = corrected_at[c.i];
-            let start_ph = &intervals.ph[e * n..(e + 1) * n];
             let mut curv = 0.0;
-            for (j, (m, &ph)) in modes.iter().zip(start_ph).enumerate() {
-                let (qdd_b, snap_b, ff_b) = m.curvature_bounds(ph);
+            for (j, &(qdd_b, snap_b, ff_b)) in
+                intervals.bounds[e * n..(e + 1) * n].iter().enumerate()
+            {
                 let (cq, ca) = cols.coef(c.i, j);
                 curv += cq.abs() * qdd_b + ca.abs() * snap_b;
                 if let Some(k) = corrected {
