@@ -643,3 +643,118 @@ fn en1991_gives_the_case_contact_law_to_the_interaction_trains_only() {
         );
     }
 }
+
+/// The rough-track increment: the sheet's numbers recomputed from the two studies' records,
+/// the analysis on the smooth track, and the increment proportional to the roughness'
+/// amplitude as it goes to zero (A × 4: amplitudes × 2).
+#[test]
+fn en1991_rough_track_increment_agrees_with_its_records_and_scales_with_the_roughness() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |a: f64, name: &str| {
+        let case = write_json(
+            dir.path(),
+            &format!("{name}.json"),
+            &json!({"bridge": {"span_m": 15.0, "first_frequency_hz": 7.0,
+                "mass_per_length_kg_m": 12000.0, "modes": 4},
+                "track": {"random": {"spectrum": "custom", "roughness_coefficient_m3_cycle": a}}}),
+        );
+        let out = dir.path().join(name);
+        let o = tbi()
+            .args(["en1991", case.to_str().unwrap(), "--line-speed-km-h", "150"])
+            .args(["--bridge-type", "reinforced-concrete", "--quiet"])
+            .args(["--train", "Shinkansen", "--roughness-samples", "3"])
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .get_output()
+            .clone();
+        assert!(matches!(o.status.code(), Some(0 | 1)), "{o:?}");
+        out
+    };
+    let out = run(1e-12, "small");
+    let sheet = read(&out.join("en1991.json"));
+    let rt = &sheet["rough_track"];
+    assert_eq!(rt["samples"], json!(3));
+    assert_eq!(rt["samples_used"], json!(3));
+    assert_eq!(rt["jobs_failed"], json!(0));
+    // the analysis' own study has no roughness; the rough one has it, Shinkansen only
+    let study = read(&out.join("en1991_study.json"));
+    assert!(study["base"]["track"].get("random").is_none(), "{study}");
+    let smooth = records(&out.join("jobs.jsonl"));
+    let rough = records(&out.join("rough_track/jobs.jsonl"));
+    assert!(rough.iter().all(|r| r["params"]["vehicle.train"] == json!("Shinkansen")));
+    let speeds = smooth
+        .iter()
+        .filter(|r| r["params"]["vehicle.train"] == json!("Shinkansen"))
+        .count();
+    assert_eq!(rough.len(), 3 * speeds);
+    // the deflection's increment from the records: per realisation the largest DAF less the
+    // smooth track's largest (same train)
+    let largest = |it: &mut dyn Iterator<Item = &Value>| {
+        it.map(|r| r["summary"]["daf"].as_f64().unwrap())
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let phi_smooth = largest(
+        &mut smooth
+            .iter()
+            .filter(|r| r["params"]["vehicle.train"] == json!("Shinkansen")),
+    ) - 1.0;
+    let inc: Vec<f64> = (0..3)
+        .map(|s| largest(&mut rough.iter().filter(|r| r["sample"] == json!(s))) - 1.0 - phi_smooth)
+        .collect();
+    let rows = rt["rows"].as_array().unwrap();
+    let row = |id: &str| {
+        rows.iter()
+            .find(|r| r["id"] == json!(id))
+            .unwrap_or_else(|| panic!("row {id}"))
+    };
+    let d = row("deflection");
+    assert_eq!(d["smooth"].as_f64().unwrap(), phi_smooth);
+    let mean = inc.iter().sum::<f64>() / 3.0;
+    assert!((d["increment_mean"].as_f64().unwrap() - mean).abs() <= 1e-15);
+    let max = inc.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(d["increment_max"].as_f64().unwrap(), max);
+    // a small roughness gives a small increment, and four times the PSD (twice the
+    // amplitudes, the same phases) twice the increment
+    assert!(mean.abs() < 1e-3, "{mean}");
+    let out4 = run(4e-12, "four");
+    let rt4 = read(&out4.join("en1991.json"))["rough_track"].clone();
+    for r in rows {
+        let r4 = rt4["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["id"] == r["id"])
+            .unwrap();
+        let (m, m4) = (
+            r["increment_mean"].as_f64().unwrap(),
+            r4["increment_mean"].as_f64().unwrap(),
+        );
+        // measured: within 5.5e-3 of 2 (the mid-span deflection; 1e-10 for the deck
+        // acceleration and the mid-span moment)
+        assert!((m4 / m - 2.0).abs() < 1e-2, "{}: {m} → {m4}", r["id"]);
+    }
+    // --roughness-samples without roughness, or out of range: exit 2, nothing written
+    let plain = write_json(
+        dir.path(),
+        "plain.json",
+        &json!({"bridge": {"span_m": 15.0, "first_frequency_hz": 7.0,
+            "mass_per_length_kg_m": 12000.0, "modes": 4}}),
+    );
+    for (case, n, words) in [
+        (&plain, "3", "no random roughness"),
+        (&dir.path().join("small.json"), "2", "out of range [3, 1000]"),
+    ] {
+        let bad = dir.path().join("bad");
+        let a = tbi()
+            .args(["en1991", case.to_str().unwrap(), "--line-speed-km-h", "150"])
+            .args(["--bridge-type", "reinforced-concrete", "--roughness-samples", n])
+            .arg("--out")
+            .arg(&bad)
+            .assert()
+            .code(2);
+        let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(err.contains("--roughness-samples") && err.contains(words), "{err}");
+        assert!(!bad.exists());
+    }
+}

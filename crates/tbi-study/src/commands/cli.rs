@@ -185,7 +185,7 @@ pub enum Command {
         out: Option<PathBuf>,
         /// Only the decision of EN 1991-2 Fig. 6.9, whether a dynamic analysis is required
         /// (no time integration): printed, and written to DIR/screen.json with --out.
-        #[arg(long, conflicts_with_all = ["deck", "mass_kg_m", "trains", "hslm_b", "speed_step_km_h",
+        #[arg(long, conflicts_with_all = ["deck", "mass_kg_m", "trains", "hslm_b", "speed_step_km_h", "roughness_samples",
             "study_only", "pdf", "alpha", "cover_depth_m", "comfort",
             "end_rotation_limit_rad", "deck_end_overhang_m", "damping_length", "threads"])]
         screen: bool,
@@ -242,6 +242,11 @@ pub enum Command {
         /// Step of the speed series [km/h], at most 5.
         #[arg(long, value_name = "KM_H", default_value_t = 5.0)]
         speed_step_km_h: f64,
+        /// Track realisations of the case's random roughness (`track.random`) for the
+        /// simulated rough-track increment next to φ'' (interaction trains; 3 … 1000, default
+        /// 10); the analysis itself runs on the smooth track.
+        #[arg(long, value_name = "N")]
+        roughness_samples: Option<usize>,
         /// Write DIR/en1991_study.json and stop (to run it with `tbi slurm`; then run this
         /// command again for the sheet).
         #[arg(long)]
@@ -392,6 +397,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             trains,
             hslm_b,
             speed_step_km_h,
+            roughness_samples,
             study_only,
             pdf,
             threads,
@@ -407,6 +413,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
                 trains,
                 hslm_b,
                 step_km_h: speed_step_km_h,
+                roughness_samples,
                 study_only,
                 alpha,
                 maintenance,

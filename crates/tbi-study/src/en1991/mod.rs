@@ -23,6 +23,7 @@
 //! sheet's report section.
 
 mod report;
+mod rough;
 mod screen;
 mod setup;
 mod sheet;
@@ -31,6 +32,7 @@ mod statics;
 mod tests;
 
 use report::*;
+pub use rough::*;
 pub use screen::*;
 pub use setup::*;
 pub use sheet::*;

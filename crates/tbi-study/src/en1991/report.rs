@@ -253,6 +253,49 @@ pub(crate) fn write_report(
             .collect(),
         left_cols: 2,
     });
+    if let Some(rt) = &sheet.rough_track {
+        doc.table(Table {
+            title: "Rough track: the simulated increment next to λφ''".into(),
+            note: format!(
+                "The analysis above runs on the smooth track (φ'' stands for the irregularities, EN 1991-2 §6.4.6.5(3)). Here the interaction trains ran at the same speeds and masses on {} realisations of the case's random roughness ({} used: a realisation with a failed job is left out; {} of {} jobs failed). Increment: the realisation's φ (largest over speeds and masses) − φ'dyn of the smooth track; for the deck acceleration its relative growth. λφ'' = {}.",
+                rt.samples,
+                rt.samples_used,
+                rt.jobs_failed,
+                rt.jobs,
+                sig4(rt.lambda_phi_dd)
+            ),
+            head: [
+                "train",
+                "quantity",
+                "smooth",
+                "increment mean",
+                "95 %",
+                "98 %",
+                "largest",
+                "mean / λφ''",
+            ]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+            rows: rt
+                .rows
+                .iter()
+                .map(|r| {
+                    vec![
+                        r.train.clone(),
+                        r.quantity.clone(),
+                        sig4(r.smooth),
+                        sig4(r.increment_mean),
+                        sig4(r.increment_p95),
+                        sig4(r.increment_p98),
+                        sig4(r.increment_max),
+                        sig4(r.mean_over_lambda_phi_dd),
+                    ]
+                })
+                .collect(),
+            left_cols: 2,
+        });
+    }
     // curves against speed, one per train and mass variant
     // (train rank, curve name) → (speed [km/h], deck acceleration, φ'dyn)
     type Curves = std::collections::BTreeMap<(usize, String), Vec<(f64, f64, f64)>>;

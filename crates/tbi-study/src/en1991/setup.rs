@@ -75,6 +75,9 @@ pub struct Options {
     /// HSLM-B's N and d \[m\] for the simply supported spans below 7 m (from Fig. 6.14).
     pub hslm_b: Option<(usize, f64)>,
     pub step_km_h: f64,
+    /// Track realisations for the simulated rough-track increment (None: the default,
+    /// [`DEFAULT_ROUGHNESS_SAMPLES`], when the case has random roughness).
+    pub roughness_samples: Option<usize>,
     /// Write the study (DIR/en1991_study.json) and stop: for `tbi slurm`.
     pub study_only: bool,
     /// The classification factor α of LM71 and SW/0.
@@ -148,6 +151,9 @@ impl Options {
     }
 }
 
+/// Track realisations of the rough-track study by default.
+pub const DEFAULT_ROUGHNESS_SAMPLES: usize = 10;
+
 /// The lowest speed of the series \[m/s\] (§6.4.6.2(3): dynamic analyses from 40 m/s).
 pub const V_MIN_M_S: f64 = 40.0;
 
@@ -187,6 +193,9 @@ pub struct Setup {
     pub statics: super::StaticPart,
     /// The decision of Fig. 6.9, or why it could not be taken.
     pub screening: Result<super::ScreenReport, String>,
+    /// The study of the interaction trains on the case's random roughness (the same speeds
+    /// and masses, `samples` track realisations), or why there is none.
+    pub rough: Result<StudySpec, String>,
 }
 
 pub(crate) fn bad(file: &Path, msg: impl std::fmt::Display) -> InputError {
@@ -312,6 +321,27 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
         .as_object_mut()
         .and_then(|m| m.remove("contact"))
         .filter(|c| !c.is_null());
+    // the analysis runs on the smooth track (φ'' stands for the irregularities, §6.4.6.5(3));
+    // the case's random roughness goes to a study of its own, for the simulated increment
+    let random_roughness = base
+        .get_mut("track")
+        .and_then(Value::as_object_mut)
+        .and_then(|t| t.remove("random"))
+        .filter(|r| !r.is_null());
+    let samples = match (o.roughness_samples, &random_roughness) {
+        (Some(n), None) => {
+            return Err(bad(
+                file,
+                format!("--roughness-samples {n}: the case has no random roughness (track.random) to sample"),
+            ))
+        }
+        (Some(n), Some(_)) if !(3..=1000).contains(&n) => {
+            return Err(InputError(format!(
+                "--roughness-samples: {n} is out of range [3, 1000] (percentiles need at least 3 realisations)"
+            )))
+        }
+        (n, _) => n.unwrap_or(DEFAULT_ROUGHNESS_SAMPLES),
+    };
     let hslm_b = o.hslm_b;
     let hslm_b_spec = |n: usize, d: f64| json!({"forces": n, "spacing_m": d});
     let with_train = |b: &Value, train: &str| -> Value {
@@ -728,7 +758,12 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
             "deck acceleration: the modes up to max(30 Hz, 1.5 f₁, f₃) (EN 1991-2 §6.4.6.3.3(3)), limit EN 1990 A2.4.4.2.1(4)P".into(),
             "φ'dyn = max y_dyn / y_stat − 1 at mid-span, same train (EN 1991-2 Eq. 6.14)".into(),
             "speeds: 40 m/s to 1.2 × line speed (§6.4.6.2), refined at v = f₀ D / k for each train".into(),
-        ],
+        ]
+        .into_iter()
+        .chain(random_roughness.is_some().then(|| {
+            "track: the case's random roughness is taken out of this study (φ'dyn on the smooth track, §6.4.6.5(3)); the interaction trains run on it in rough_track/ for the simulated increment next to λφ''".to_string()
+        }))
+        .collect(),
         seed: 1,
         samples: crate::study::Samples::Fixed(1),
         random_parameters: Vec::new(),
@@ -737,7 +772,9 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
         grid,
         keep_history: Vec::new(),
     };
+    let rough = rough_spec(&spec, &trains, random_roughness, samples, file);
     Ok(Setup {
+        rough,
         spec,
         trains,
         speeds_m_s: speeds,
@@ -749,4 +786,51 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
         statics,
         screening,
     })
+}
+
+/// The rough-track study: `spec` for its interaction trains only, with the case's random
+/// roughness back in the base and `samples` realisations at every point (the same
+/// realisation, sample s, at every speed and mass: its envelope is that track's); or why there
+/// is none.
+fn rough_spec(
+    spec: &StudySpec,
+    trains: &[TrainSetup],
+    random: Option<Value>,
+    samples: usize,
+    file: &Path,
+) -> Result<StudySpec, String> {
+    let Some(random) = random else {
+        return Err(format!(
+            "the case ({}) has no random roughness (track.random): give one for the simulated rough-track increment",
+            file.display()
+        ));
+    };
+    let keep: Vec<usize> = (0..trains.len())
+        .filter(|&i| !trains[i].moving_forces)
+        .collect();
+    if keep.is_empty() {
+        return Err(
+            "every train of the analysis is a moving-force model, which the roughness does not reach: add an interaction train (--train)"
+                .into(),
+        );
+    }
+    let mut rough = spec.clone();
+    let pick = |v: &Vec<Value>| keep.iter().map(|&i| v[i].clone()).collect::<Vec<Value>>();
+    let train_axis = &mut rough.grid[0];
+    if let Some(l) = &mut train_axis.labels {
+        *l = keep.iter().map(|&i| l[i].clone()).collect();
+    }
+    for a in train_axis.zip.iter_mut().flatten() {
+        if let Some(v) = &mut a.values {
+            *v = pick(v);
+        }
+    }
+    rough.base["track"]["random"] = random;
+    rough.name = "en1991_rough_track".into();
+    rough.description = format!(
+        "{}; the interaction trains on {samples} realisations of the case's random roughness (the simulated rough-track increment)",
+        spec.description
+    );
+    rough.samples = crate::study::Samples::Fixed(samples as u64);
+    Ok(rough)
 }

@@ -145,6 +145,9 @@ pub struct Sheet {
     /// (a missing input, a model tbi does not have).
     pub not_assessed: Vec<NotAssessed>,
     pub per_train: Vec<TrainRow>,
+    /// The simulated rough-track increment next to λφ'' (the case's random roughness on the
+    /// interaction trains; None: not assessed, the reason in `not_assessed`).
+    pub rough_track: Option<super::RoughTrack>,
     pub pass: bool,
     /// Wall time of this invocation \[s\] (a resumed run counts only what it ran).
     pub wall_time_s: f64,
@@ -167,7 +170,29 @@ pub fn run(
     let study = Study::from_spec(&study_file, setup.spec.clone())?;
     // refuse a folder of another study before writing anything into it
     ResultsDir::new(out).prepare(&study)?;
+    // the rough-track study in a folder of its own (refused there the same way)
+    let rough_dir = out.join(ROUGH_DIR);
+    let rough_file = rough_dir.join("en1991_rough_study.json");
+    let rough = match &setup.rough {
+        Ok(spec) => {
+            let r = Study::from_spec(&rough_file, spec.clone())?;
+            ResultsDir::new(&rough_dir).prepare(&r)?;
+            Some(r)
+        }
+        Err(_) => None,
+    };
     crate::io::output::write_json_atomic(&study_file, &setup.spec)?;
+    if let (Some(r), Ok(spec)) = (&rough, &setup.rough) {
+        crate::io::output::write_json_atomic(&rough_file, spec)?;
+        if o.study_only {
+            eprintln!(
+                "wrote {} ({} jobs, the rough track); run it into {} too",
+                rough_file.display(),
+                r.job_count(),
+                rough_dir.display()
+            );
+        }
+    }
     if o.study_only {
         eprintln!(
             "wrote {} ({} jobs); run it with `tbi run` or `tbi slurm`, then this command again for the sheet",
@@ -186,13 +211,31 @@ pub fn run(
     if code == 130 {
         return Ok(code);
     }
+    let mut code = code;
+    let rough_records = match &rough {
+        Some(r) => {
+            let c = crate::run::runner::run_loaded(
+                r,
+                &rough_dir,
+                threads,
+                quiet,
+                crate::run::runner::DEFAULT_BATCH,
+            )?;
+            if c == 130 {
+                return Ok(c);
+            }
+            code = code.max(c);
+            Some(read_all(&ResultsDir::new(&rough_dir).jobs())?)
+        }
+        None => None,
+    };
     let dir = ResultsDir::new(out);
     let records = read_all(&dir.jobs())?;
     let sheet = verify(
         &study,
         &setup,
         &dir,
-        &records,
+        (&records, rough_records.as_deref()),
         o,
         t0.elapsed().as_secs_f64(),
     )?;
@@ -240,11 +283,17 @@ pub(crate) fn read_timings(path: &Path) -> f64 {
         .sum()
 }
 
+/// The folder of the rough-track study inside the analysis' folder.
+pub const ROUGH_DIR: &str = "rough_track";
+
 pub(crate) fn verify(
     study: &Study,
     setup: &Setup,
     dir: &ResultsDir,
-    records: &[crate::files::records::JobRecord],
+    (records, rough): (
+        &[crate::files::records::JobRecord],
+        Option<&[crate::files::records::JobRecord]>,
+    ),
     o: &Options,
     wall_time_s: f64,
 ) -> anyhow::Result<Sheet> {
@@ -780,6 +829,35 @@ pub(crate) fn verify(
         Rule::DeckTwist,
         "the bridge is a vertical line beam: tbi has no lateral model of the deck".into(),
     );
+    // the simulated rough-track increment next to λφ''
+    let rough_track = match (&setup.rough, rough) {
+        (Ok(_), Some(rough)) => {
+            let interaction: Vec<String> = setup
+                .trains
+                .iter()
+                .filter(|t| !t.moving_forces)
+                .map(|t| t.name.clone())
+                .collect();
+            Some(super::rough_track(
+                setup.spans_m.len(),
+                lam_dd,
+                &interaction,
+                train_of,
+                records,
+                rough,
+            ))
+        }
+        (Err(reason), _) => {
+            skip(
+                "rough_track_increment",
+                "simulated rough-track increment next to λφ''",
+                Rule::PhiDd,
+                reason.clone(),
+            );
+            None
+        }
+        (Ok(_), None) => None,
+    };
     let per_train = setup
         .trains
         .iter()
@@ -855,6 +933,7 @@ pub(crate) fn verify(
         checks,
         not_assessed,
         per_train,
+        rough_track,
         pass,
         wall_time_s,
         job_time_s: read_timings(&dir.timings()),
