@@ -1461,12 +1461,58 @@ fn force_outputs_and_running_safety_reach_the_statistics() {
                 assert!(st["max_shear_n"]["mean"].as_f64().unwrap() > 0.0);
                 // one span: no inner support
                 assert!(st["min_support_bending_moment_n_m"]["mean"].is_null());
+                // and every output's own extremes, each a metric of its own with its unit
+                for x in f {
+                    let (id, unit) = (x["id"].as_str().unwrap(), x["unit"].as_str().unwrap());
+                    let u = if unit == "N" { "n" } else { "n_m" };
+                    for side in ["max", "min"] {
+                        assert_eq!(
+                            st[format!("{id}_{side}_{u}")]["mean"],
+                            x[side],
+                            "{id} {side}"
+                        );
+                    }
+                }
             }
-            None => assert!(st["max_span_bending_moment_n_m"]["mean"].is_null(), "{p}"),
+            None => {
+                assert!(st["max_span_bending_moment_n_m"]["mean"].is_null(), "{p}");
+                assert!(st["bending_moment_span1_max_n_m"]["mean"].is_null(), "{p}");
+            }
         }
         assert!(st["max_wheel_unloading_ratio"]["mean"].is_null());
     }
     assert_eq!(seen, 2);
+    // the force outputs' metrics follow the registry's, in the summary's order of the outputs
+    let names: Vec<&str> = summary["metrics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m.as_str().unwrap())
+        .collect();
+    let first = names
+        .iter()
+        .position(|n| *n == "bending_moment_span1_max_n_m")
+        .expect("a force output's metric");
+    assert_eq!(names[first + 1], "bending_moment_span1_min_n_m");
+    assert_eq!(first, tbi_solver::metrics::METRICS.len());
+    // their columns in summary.csv, and the envelope's worst over the study
+    let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().contains("shear_span1_left_min_n_mean"));
+    let env = summary["envelope"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["metric"] == "reaction_support2_max_n")
+        .unwrap();
+    let worst = recs
+        .values()
+        .filter_map(|r| r["summary"]["forces"].as_array())
+        .flatten()
+        .filter(|x| x["id"] == "reaction_support2")
+        .map(|x| x["max"].as_f64().unwrap())
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(env["value"].as_f64().unwrap(), worst);
+    assert_eq!(env["worst"], "max");
     // a contact law: the running safety's numbers
     let study = json!({
         "name": "running safety", "seed": 1,

@@ -195,13 +195,48 @@ type Worst = (f64, usize, Option<f64>, Option<String>);
 /// The records of `files` that belong to the study's jobs (the first record of a key counts),
 /// gathered per grid point, with the failures counted by kind and each metric's worst value.
 struct Collected {
-    /// Per point: (sample, metric values in registry order) of the successful jobs.
+    /// The metrics of the statistics: the registry's, then each force output's largest and
+    /// smallest found in the records ([`force_metric_name`]).
+    metrics: Vec<StatMetric>,
+    /// Per point: (sample, metric values in `metrics` order, NaN where a job has none) of the
+    /// successful jobs.
     ok: Vec<Vec<(u64, Vec<f64>)>>,
     /// Per point: (sample, message) of the failed jobs.
     failed: Vec<Vec<(u64, String)>>,
     failures_by_kind: BTreeMap<String, usize>,
     /// Per metric: the worst value so far with its job, time and place.
     env: Vec<Option<Worst>>,
+}
+
+/// A metric of the statistics: (name, whether its worst value is the smallest).
+#[derive(Debug, Clone, PartialEq)]
+struct StatMetric {
+    name: String,
+    worst_is_min: bool,
+}
+
+/// The statistics' name of a force output's extreme (`solver.force_outputs`): its id, `max`
+/// or `min`, and its unit (`bending_moment_span1_max_n_m`, `shear_span1_left_min_n`).
+pub fn force_metric_name(id: &str, extreme: &str, unit: &str) -> String {
+    let unit = match unit {
+        "N·m" | "N m" | "Nm" => "n_m",
+        "N" => "n",
+        _ => "si",
+    };
+    format!("{id}_{extreme}_{unit}")
+}
+
+/// A successful job's force-output extremes: (name, value, time, worst is the smallest).
+fn force_values(s: &tbi_solver::Summary) -> Vec<(String, f64, f64, bool)> {
+    s.forces
+        .iter()
+        .flat_map(|f| {
+            [
+                (force_metric_name(&f.id, "max", &f.unit), f.max, f.time_of_max_s, false),
+                (force_metric_name(&f.id, "min", &f.unit), f.min, f.time_of_min_s, true),
+            ]
+        })
+        .collect()
 }
 
 /// Stage 1 of [`aggregate`]: read the records.
@@ -216,6 +251,10 @@ fn collect(study: &Study, files: &[&Path]) -> anyhow::Result<Collected> {
     // per metric: (value, job index, time, place) of the worst so far; ties keep the first job
     // in job order, so the envelope does not depend on the order of the records
     let mut env: Vec<Option<Worst>> = vec![None; METRICS.len()];
+    // the force outputs' extremes of each successful job: (point, slot in `ok`, job, values);
+    // their metrics are ordered by the first job (in job order) that has them and their place
+    // in its summary, so that the columns do not depend on the order of the records
+    let mut forces: Vec<(usize, usize, usize, Vec<(String, f64, f64, bool)>)> = Vec::new();
     for f in files {
         records::for_each(f, |r| {
             let Some(&ji) = index.get(r.key.as_str()) else {
@@ -244,6 +283,10 @@ fn collect(study: &Study, files: &[&Path]) -> anyhow::Result<Collected> {
                             *e = Some((v, ji, m.time.map(|t| t(&s)), m.place.map(|p| p(&s))));
                         }
                     }
+                    let fv = force_values(&s);
+                    if !fv.is_empty() {
+                        forces.push((point, ok[point].len(), ji, fv));
+                    }
                     ok[point].push((sample, vals));
                 }
                 _ => {
@@ -254,7 +297,57 @@ fn collect(study: &Study, files: &[&Path]) -> anyhow::Result<Collected> {
             }
         })?;
     }
+    let mut metrics: Vec<StatMetric> = METRICS
+        .iter()
+        .map(|m| StatMetric {
+            name: m.name.to_string(),
+            worst_is_min: m.worst_is_min,
+        })
+        .collect();
+    let mut first: HashMap<&str, ((usize, usize), bool)> = HashMap::new();
+    for (_, _, ji, fv) in &forces {
+        for (k, (name, _, _, is_min)) in fv.iter().enumerate() {
+            let e = first.entry(name.as_str()).or_insert(((*ji, k), *is_min));
+            e.0 = e.0.min((*ji, k));
+        }
+    }
+    let mut order: Vec<(&str, ((usize, usize), bool))> = first.into_iter().collect();
+    order.sort_by_key(|(_, (at, _))| *at);
+    let column: HashMap<String, usize> = order
+        .iter()
+        .enumerate()
+        .map(|(i, (n, _))| (n.to_string(), METRICS.len() + i))
+        .collect();
+    metrics.extend(order.iter().map(|(n, (_, is_min))| StatMetric {
+        name: n.to_string(),
+        worst_is_min: *is_min,
+    }));
+    for v in ok.iter_mut().flatten() {
+        v.1.resize(metrics.len(), f64::NAN);
+    }
+    env.resize(metrics.len(), None);
+    for (point, slot, ji, fv) in forces {
+        for (name, v, t, is_min) in fv {
+            let c = column[&name];
+            ok[point][slot].1[c] = v;
+            if !v.is_finite() {
+                continue;
+            }
+            let e = &mut env[c];
+            let better = match e {
+                None => true,
+                Some((w, j, _, _)) => {
+                    let strictly = if is_min { v < *w } else { v > *w };
+                    strictly || (v == *w && ji < *j)
+                }
+            };
+            if better {
+                *e = Some((v, ji, Some(t), None));
+            }
+        }
+    }
     Ok(Collected {
+        metrics,
         ok,
         failed,
         failures_by_kind,
@@ -266,6 +359,7 @@ fn collect(study: &Study, files: &[&Path]) -> anyhow::Result<Collected> {
 /// Sobol indices from its jobs (`n_jobs` of them in the study).
 fn point_summary(
     study: &Study,
+    metrics: &[StatMetric],
     p: usize,
     ok: &mut [(u64, Vec<f64>)],
     failed: &mut [(u64, String)],
@@ -278,18 +372,18 @@ fn point_summary(
     // AB rows of a row share its roughness, and parameters, with it)
     let k = study.jobs_per_sample();
     let independent: Vec<&(u64, Vec<f64>)> = ok.iter().filter(|(smp, _)| smp % k == 0).collect();
-    for (mi, m) in METRICS.iter().enumerate() {
+    for (mi, m) in metrics.iter().enumerate() {
         let vals: Vec<f64> = independent
             .iter()
             .map(|(_, v)| v[mi])
             .filter(|x| x.is_finite())
             .collect();
-        st.insert(m.name.to_string(), metric_stats(&vals, m.worst_is_min));
+        st.insert(m.name.clone(), metric_stats(&vals, m.worst_is_min));
     }
     // Spearman rank correlation of every metric with every random parameter
     let sensitivity = (!study.spec.random_parameters.is_empty()).then(|| {
         let mut out = Map::new();
-        for (mi, m) in METRICS.iter().enumerate() {
+        for (mi, m) in metrics.iter().enumerate() {
             let pairs: Vec<(&[f64], f64)> = independent
                 .iter()
                 .filter(|(_, v)| v[mi].is_finite())
@@ -304,7 +398,7 @@ fn point_summary(
                     crate::analysis::extremes::spearman(&x, &y).map_or(Value::Null, Value::from),
                 );
             }
-            out.insert(m.name.to_string(), Value::Object(per));
+            out.insert(m.name.clone(), Value::Object(per));
         }
         out
     });
@@ -354,7 +448,7 @@ fn point_summary(
         _ => None,
     };
     let sobol = (study.spec.design == crate::study::design::Design::Saltelli)
-        .then(|| sobol_of_point(study, ok));
+        .then(|| sobol_of_point(study, metrics, ok));
     PointSummary {
         index: p,
         labels: study.point_labels(p),
@@ -376,15 +470,15 @@ fn point_summary(
 }
 
 /// Stage 3 of [`aggregate`]: every metric's worst value over the study, with its job.
-fn envelope(study: &Study, env: Vec<Option<Worst>>) -> Vec<EnvelopeEntry> {
-    METRICS
+fn envelope(study: &Study, metrics: &[StatMetric], env: Vec<Option<Worst>>) -> Vec<EnvelopeEntry> {
+    metrics
         .iter()
         .zip(env)
         .filter_map(|(m, e)| {
             let (value, ji, time_s, place) = e?;
             let job = study.job(ji);
             Some(EnvelopeEntry {
-                metric: m.name.to_string(),
+                metric: m.name.clone(),
                 worst: if m.worst_is_min { "min" } else { "max" },
                 value,
                 key: job.key,
@@ -403,6 +497,7 @@ fn envelope(study: &Study, env: Vec<Option<Worst>>) -> Vec<EnvelopeEntry> {
 /// grid point's summary, then the study's envelope.
 pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary> {
     let Collected {
+        metrics,
         mut ok,
         mut failed,
         failures_by_kind,
@@ -411,7 +506,7 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
     let points: Vec<PointSummary> = (0..study.point_count())
         .map(|p| {
             let n = study.point_job_count(p) as usize;
-            point_summary(study, p, &mut ok[p], &mut failed[p], n)
+            point_summary(study, &metrics, p, &mut ok[p], &mut failed[p], n)
         })
         .collect();
     let jobs_ok = points.iter().map(|p| p.n_ok).sum();
@@ -428,20 +523,24 @@ pub fn aggregate(study: &Study, files: &[&Path]) -> anyhow::Result<StudySummary>
                 labels: a.labels.clone(),
             })
             .collect(),
-        metrics: METRICS.iter().map(|m| m.name.to_string()).collect(),
+        metrics: metrics.iter().map(|m| m.name.clone()).collect(),
         jobs: study.job_count(),
         jobs_ok,
         jobs_failed,
         failures_by_kind,
         jobs_missing: study.job_count() - jobs_ok - jobs_failed,
         points,
-        envelope: envelope(study, env),
+        envelope: envelope(study, &metrics, env),
     })
 }
 
 /// The Sobol indices of every metric at one point from its successful jobs (sample, values):
 /// the rows of the Saltelli design whose d + 2 jobs all succeeded with finite values.
-fn sobol_of_point(study: &Study, ok: &[(u64, Vec<f64>)]) -> Map<String, Value> {
+fn sobol_of_point(
+    study: &Study,
+    metrics: &[StatMetric],
+    ok: &[(u64, Vec<f64>)],
+) -> Map<String, Value> {
     let d = study.spec.random_parameters.len();
     let k = d + 2;
     let by_sample: HashMap<u64, &Vec<f64>> = ok.iter().map(|(s, v)| (*s, v)).collect();
@@ -451,7 +550,7 @@ fn sobol_of_point(study: &Study, ok: &[(u64, Vec<f64>)]) -> Map<String, Value> {
         .max()
         .map_or(0, |r| r + 1);
     let mut out = Map::new();
-    for (mi, m) in METRICS.iter().enumerate() {
+    for (mi, m) in metrics.iter().enumerate() {
         let (mut ya, mut yb) = (Vec::new(), Vec::new());
         let mut yab: Vec<Vec<f64>> = vec![Vec::new(); d];
         for r in 0..rows {
