@@ -14,6 +14,7 @@ fn opts(v: f64) -> Options {
         trains: Vec::new(),
         hslm_b: None,
         step_km_h: 5.0,
+        roughness_samples: None,
         study_only: false,
         alpha: 1.0,
         maintenance: MaintenanceArg::Careful,

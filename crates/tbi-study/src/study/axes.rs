@@ -35,11 +35,9 @@ pub fn value_label(v: &Value) -> String {
     match v {
         Value::Null => "none".into(),
         Value::String(s) => s.clone(),
-        // a whole float reads as the integer (60.0 → "60")
-        Value::Number(n) => match n.as_f64() {
-            Some(x) if n.is_f64() && x.fract() == 0.0 && x.abs() < 1e15 => format!("{}", x as i64),
-            _ => n.to_string(),
-        },
+        // as written: a float as a float (60.0 → "60.0", 6e7 → "60000000.0"), an integer as
+        // an integer (a class, a count)
+        Value::Number(n) => n.to_string(),
         other => other.to_string(),
     }
 }

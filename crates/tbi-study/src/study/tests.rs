@@ -103,6 +103,10 @@ fn labels_of_values() {
     assert_eq!(value_label(&Value::Null), "none");
     assert_eq!(value_label(&json!("class 4")), "class 4");
     assert_eq!(value_label(&json!(77.5)), "77.5");
+    // floats always read as floats, integers as integers
+    assert_eq!(value_label(&json!(60.0)), "60.0");
+    assert_eq!(value_label(&json!(6.0e7)), "60000000.0");
+    assert_eq!(value_label(&json!(4)), "4");
     assert_eq!(value_label(&json!({"class": 4})), r#"{"class":4}"#);
     assert_eq!(decimals(0.125), 3);
     assert_eq!(decimals(5.0), 0);
