@@ -281,11 +281,12 @@ fn a_series_and_a_continuous_deck_agree_with_newmark_at_fine_steps() {
             }
         }
         // measured: the extrapolated Newmark histories within 5.3e-8 (series, sine modes in
-        // closed form) and 1.5e-10 (continuous, cubic Hermite sub-steps; 2.6e-8 with the
-        // linear sub-steps they replaced) of the peak, plain Newmark at Δt = 1e-5 s within
-        // 1.6e-4 / 7e-6
+        // closed form) and 2.2e-8 (continuous: the load table's cubic Hermite pieces, nodes up
+        // to the sub-step apart whatever Δt, (Δs β)⁴/384 ≤ 1e-8 of the highest mode's force;
+        // 1.5e-10 when the sub-steps were cut at every Δt = 1e-5 s, 2.6e-8 with linear ones)
+        // of the peak, plain Newmark at Δt = 1e-5 s within 1.6e-4 / 7e-6
         let tol = if continuity == "continuous" {
-            2e-9
+            2e-7
         } else {
             5e-7
         };
@@ -803,4 +804,125 @@ fn moments_and_shears_at_given_sections_follow_their_influence_lines() {
         let e = c.resolve().unwrap_err().to_string();
         assert!(e.contains(says), "{e}");
     }
+}
+
+/// The load table of a continuous deck against the axle sums Σ P φ_j(s − d_k) evaluated
+/// directly, between its nodes; the same table at every speed; the rate's jump where an axle
+/// crosses a support, and the cubic's error shrinking as the fourth power of the node spacing.
+#[test]
+fn the_load_table_interpolates_the_axle_sums_and_serves_every_speed() {
+    use tbi_solver::solve::exact_modal::{max_advance_m, ModalLoad};
+    let model_at = |v: f64| {
+        let mut c = deck_case("continuous", json!({"method": "exact_modal"}));
+        c["speed_m_s"] = json!(v);
+        tbi_solver::Model::new(&params(c))
+    };
+    let model = model_at(62.0);
+    let ds = max_advance_m(&model);
+    let table = ModalLoad::new(&model, ds);
+    // the same table at another speed (it is a function of the position only)
+    assert_eq!(ModalLoad::new(&model_at(95.0), ds), table);
+    let br = &model.bridge;
+    let n = model.modes();
+    // the axle sums, computed here from the bridge's shapes (a wheel on a support: φ = 0)
+    let direct = |s: f64| {
+        let (mut f, mut d) = (vec![0.0; n], vec![0.0; n]);
+        let (mut phi, mut dphi, mut dd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for w in &model.train.wheels {
+            let x = s - w.offset_m;
+            if x <= 0.0 || x >= br.length_m {
+                continue;
+            }
+            br.shapes3_in_span(br.span_at(x), x, &mut phi, &mut dphi, &mut dd);
+            for j in 0..n {
+                f[j] += w.static_load_n * phi[j];
+                d[j] += w.static_load_n * dphi[j];
+            }
+        }
+        (f, d)
+    };
+    let p_max = model
+        .train
+        .wheels
+        .iter()
+        .map(|w| w.static_load_n)
+        .sum::<f64>();
+    let (mut f, mut d) = (vec![0.0; n], vec![0.0; n]);
+    // the largest errors of F and F′ over every piece (three points each), per N of the train
+    let errors = |t: &ModalLoad| {
+        let (mut f, mut d) = (vec![0.0; n], vec![0.0; n]);
+        let (mut wf, mut wd) = (0.0f64, 0.0f64);
+        let nodes = t.nodes_m();
+        for k in 0..nodes.len() - 1 {
+            for u in [0.13, 0.5, 0.87] {
+                let s = nodes[k] + u * (nodes[k + 1] - nodes[k]);
+                t.eval(Some(k), s, &mut f, &mut d);
+                let (fe, de) = direct(s);
+                for j in 0..n {
+                    wf = wf.max((f[j] - fe[j]).abs() / p_max);
+                    wd = wd.max((d[j] - de[j]).abs() / p_max);
+                }
+            }
+        }
+        (wf, wd)
+    };
+    let (worst_f, worst_d) = errors(&table);
+    println!("table: F {worst_f:.2e}, F' {worst_d:.2e} per m of the total load");
+    // measured: 4.6e-9 of the train's total load in F, 1.3e-7 per m in F′ (the bound is 1e-8
+    // of the highest mode's force, which is below the total load)
+    assert!(worst_f < 1e-8 && worst_d < 1e-6);
+    let nodes = table.nodes_m();
+    // where the front axle reaches the left support the first axle enters: the rate jumps
+    // from 0 to P φ′(0⁺) while F stays 0
+    let first = nodes
+        .iter()
+        .position(|&s| s.abs() < 1e-12)
+        .expect("a node at s = 0");
+    assert!(table.is_event(first));
+    table.eval(Some(first), 0.0, &mut f, &mut d);
+    assert!(f.iter().all(|x| x.abs() < 1e-6 * p_max));
+    let (_, d_in) = direct(1e-9);
+    assert!(d_in.iter().any(|x| x.abs() > 1e-3 * p_max));
+    for j in 0..n {
+        assert!(
+            (d[j] - d_in[j]).abs() <= 1e-6 * p_max,
+            "mode {j}: {} {}",
+            d[j],
+            d_in[j]
+        );
+    }
+    table.eval(first.checked_sub(1), 0.0, &mut f, &mut d);
+    assert!(d.iter().all(|&x| x == 0.0));
+    // a node spacing halved: the interpolation error down about 16 times
+    let (worst_fine, _) = errors(&ModalLoad::new(&model, ds / 2.0));
+    let ratio = worst_f / worst_fine;
+    println!("halved spacing: F error ratio {ratio:.1}");
+    // measured 16.0
+    assert!((14.0..18.0).contains(&ratio), "{ratio}");
+}
+
+/// A speed sweep on a continuous deck through one load cache: one table for every speed, and
+/// every passage the bits it has without the cache.
+#[test]
+fn a_sweep_shares_one_load_table_with_the_same_bits() {
+    let cache = tbi_solver::LoadCache::new(4);
+    for v in [48.0, 62.0, 77.5] {
+        let mut c = deck_case("continuous", json!({"method": "exact_modal"}));
+        c["speed_m_s"] = json!(v);
+        let p = params(c);
+        let o = Options::default();
+        let shared = tbi_solver::simulate_with_loads(&p, &o, &cache).expect("runs");
+        let alone = simulate_with(&p, &o).expect("runs");
+        assert_eq!(
+            serde_json::to_string(&shared.summary).unwrap(),
+            serde_json::to_string(&alone.summary).unwrap(),
+            "{v} m/s"
+        );
+    }
+    assert_eq!(cache.len(), 1);
+    // another train: a table of its own
+    let mut c = deck_case("continuous", json!({"method": "exact_modal"}));
+    c["vehicle"]["force_n"] = json!(200e3);
+    tbi_solver::simulate_with_loads(&params(c), &Options::default(), &cache).expect("runs");
+    assert_eq!(cache.len(), 2);
 }

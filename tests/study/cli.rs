@@ -1497,7 +1497,11 @@ fn force_outputs_and_running_safety_reach_the_statistics() {
     assert_eq!(first, tbi_solver::metrics::METRICS.len());
     // their columns in summary.csv, and the envelope's worst over the study
     let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
-    assert!(csv.lines().next().unwrap().contains("shear_span1_left_min_n_mean"));
+    assert!(csv
+        .lines()
+        .next()
+        .unwrap()
+        .contains("shear_span1_left_min_n_mean"));
     let env = summary["envelope"]
         .as_array()
         .unwrap()

@@ -682,7 +682,9 @@ fn en1991_rough_track_increment_agrees_with_its_records_and_scales_with_the_roug
     assert!(study["base"]["track"].get("random").is_none(), "{study}");
     let smooth = records(&out.join("jobs.jsonl"));
     let rough = records(&out.join("rough_track/jobs.jsonl"));
-    assert!(rough.iter().all(|r| r["params"]["vehicle.train"] == json!("Shinkansen")));
+    assert!(rough
+        .iter()
+        .all(|r| r["params"]["vehicle.train"] == json!("Shinkansen")));
     let speeds = smooth
         .iter()
         .filter(|r| r["params"]["vehicle.train"] == json!("Shinkansen"))
@@ -743,18 +745,30 @@ fn en1991_rough_track_increment_agrees_with_its_records_and_scales_with_the_roug
     );
     for (case, n, words) in [
         (&plain, "3", "no random roughness"),
-        (&dir.path().join("small.json"), "2", "out of range [3, 1000]"),
+        (
+            &dir.path().join("small.json"),
+            "2",
+            "out of range [3, 1000]",
+        ),
     ] {
         let bad = dir.path().join("bad");
         let a = tbi()
             .args(["en1991", case.to_str().unwrap(), "--line-speed-km-h", "150"])
-            .args(["--bridge-type", "reinforced-concrete", "--roughness-samples", n])
+            .args([
+                "--bridge-type",
+                "reinforced-concrete",
+                "--roughness-samples",
+                n,
+            ])
             .arg("--out")
             .arg(&bad)
             .assert()
             .code(2);
         let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
-        assert!(err.contains("--roughness-samples") && err.contains(words), "{err}");
+        assert!(
+            err.contains("--roughness-samples") && err.contains(words),
+            "{err}"
+        );
         assert!(!bad.exists());
     }
 }

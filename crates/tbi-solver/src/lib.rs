@@ -79,6 +79,9 @@ pub use error::{Error, ParamError, SolveError};
 pub use model::Model;
 pub use params::Params;
 pub use response::{History, Summary};
-pub use solve::{critical_speeds_m_s, simulate, simulate_with, Method, Options, Outcome};
+pub use solve::{
+    critical_speeds_m_s, simulate, simulate_with, simulate_with_loads, LoadCache, Method, Options,
+    Outcome,
+};
 #[doc(hidden)]
 pub use solve::{simulate_model, uses_avx2};

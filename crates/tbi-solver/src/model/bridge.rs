@@ -60,7 +60,7 @@ impl BridgeSpan {
 
 /// Tabulated mode shapes: per span, knots x_i = a_s + i h_s; at each knot the exact φ, φ′ and
 /// φ″ of every mode, knot-major (`data\[(knot · 3 + d) · n + j\]`, d = 0, 1, 2 the derivative).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 struct ShapeTable {
     n: usize,
     /// (first knot, cells, h) of every span.
@@ -73,7 +73,7 @@ struct ShapeTable {
 }
 
 /// How the mode shapes are evaluated.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 enum Shapes {
     /// Sines of each span.
     Sines,
@@ -395,6 +395,21 @@ impl Bridge {
     }
 
     /// One simply supported span (the sine recurrences of the fast paths apply).
+    /// Whether `other` has the same mode shapes along the same spans, bit for bit (what a
+    /// train's modal load as a function of its position depends on; the frequencies, modal
+    /// masses and damping may differ).
+    pub fn same_shapes(&self, other: &Bridge) -> bool {
+        self.shapes == other.shapes
+            && self.wavenumber == other.wavenumber
+            && self.length_m.to_bits() == other.length_m.to_bits()
+            && self.spans.len() == other.spans.len()
+            && self.spans.iter().zip(&other.spans).all(|(a, b)| {
+                a.start_m.to_bits() == b.start_m.to_bits()
+                    && a.length_m.to_bits() == b.length_m.to_bits()
+                    && a.modes == b.modes
+            })
+    }
+
     pub fn is_single_span(&self) -> bool {
         self.spans.len() == 1
     }

@@ -9,6 +9,7 @@ use crate::input::params::Params;
 use crate::model::{self as model_layer, bridge, statics, vehicle, Model};
 use crate::numeric::simd;
 use crate::observe::response::{self, History, Summary};
+use crate::solve::exact_modal::LoadCache;
 use crate::solve::{contact, exact_modal, monolithic, newmark, structured};
 use crate::Error;
 
@@ -66,6 +67,17 @@ pub fn simulate_with(params: &Params, options: &Options) -> Result<Outcome, Solv
     simulate_model(&model, options.history, options.kernel)
 }
 
+/// [`simulate_with`], a continuous deck's load table read from (or kept in) `loads`: the
+/// passages of a speed sweep share one (the same bits as without the cache).
+pub fn simulate_with_loads(
+    params: &Params,
+    options: &Options,
+    loads: &LoadCache,
+) -> Result<Outcome, SolveError> {
+    let model = Model::new(params);
+    simulate_model_with(&model, options.history, options.kernel, Some(loads))
+}
+
 /// Whether the production step loop runs on AVX2 on this CPU (else on the baseline lanes;
 /// both give the same bits).
 #[doc(hidden)]
@@ -83,6 +95,16 @@ pub fn uses_avx2() -> bool {
 /// Simulate a built model.
 #[doc(hidden)]
 pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Outcome, SolveError> {
+    simulate_model_with(model, history, method, None)
+}
+
+/// [`simulate_model`] with the load tables of `loads`.
+fn simulate_model_with(
+    model: &Model,
+    history: bool,
+    method: Method,
+    loads: Option<&LoadCache>,
+) -> Result<Outcome, SolveError> {
     let exact_static = model.solver.integrator == Integrator::ExactModal
         && model.solver.static_correction
         && model.speed_m_s > 0.0;
@@ -133,7 +155,7 @@ pub fn simulate_model(model: &Model, history: bool, method: Method) -> Result<Ou
         return Ok(Outcome { summary, history });
     }
     if model.solver.integrator == Integrator::ExactModal {
-        let steps = exact_modal::integrate(model, &mut rec)?;
+        let steps = exact_modal::integrate(model, &mut rec, loads)?;
         let (summary, history) = rec.finish(model, &static_max, steps);
         return Ok(Outcome { summary, history });
     }

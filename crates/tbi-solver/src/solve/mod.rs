@@ -13,6 +13,7 @@ pub mod structured;
 pub mod track;
 
 pub use driver::{
-    critical_speeds_m_s, simulate, simulate_model, simulate_with, uses_avx2, Method, Options,
-    Outcome,
+    critical_speeds_m_s, simulate, simulate_model, simulate_with, simulate_with_loads, uses_avx2,
+    Method, Options, Outcome,
 };
+pub use exact_modal::LoadCache;

@@ -232,8 +232,18 @@ fn force_values(s: &tbi_solver::Summary) -> Vec<(String, f64, f64, bool)> {
         .iter()
         .flat_map(|f| {
             [
-                (force_metric_name(&f.id, "max", &f.unit), f.max, f.time_of_max_s, false),
-                (force_metric_name(&f.id, "min", &f.unit), f.min, f.time_of_min_s, true),
+                (
+                    force_metric_name(&f.id, "max", &f.unit),
+                    f.max,
+                    f.time_of_max_s,
+                    false,
+                ),
+                (
+                    force_metric_name(&f.id, "min", &f.unit),
+                    f.min,
+                    f.time_of_min_s,
+                    true,
+                ),
             ]
         })
         .collect()

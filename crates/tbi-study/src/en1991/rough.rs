@@ -86,14 +86,24 @@ fn quantities(spans: usize, smooth: &[(&JobRecord, &Summary)]) -> Vec<(Quantity,
     let mut q: Vec<(Quantity, usize)> = (0..spans)
         .map(|k| {
             let (id, label) = if spans == 1 {
-                ("deflection".to_string(), "φ'dyn, mid-span deflection".to_string())
+                (
+                    "deflection".to_string(),
+                    "φ'dyn, mid-span deflection".to_string(),
+                )
             } else {
                 (
                     format!("deflection_span{}", k + 1),
                     format!("φ'dyn, mid-span deflection, span {}", k + 1),
                 )
             };
-            ((id, label, deflection_phi as fn(&Summary, usize, &str) -> Option<f64>), k)
+            (
+                (
+                    id,
+                    label,
+                    deflection_phi as fn(&Summary, usize, &str) -> Option<f64>,
+                ),
+                k,
+            )
         })
         .collect();
     q.push((
@@ -107,7 +117,9 @@ fn quantities(spans: usize, smooth: &[(&JobRecord, &Summary)]) -> Vec<(Quantity,
     let mut forces: BTreeMap<String, String> = BTreeMap::new();
     for (_, s) in smooth {
         for f in &s.forces {
-            forces.entry(f.id.clone()).or_insert_with(|| f.id.replace('_', " "));
+            forces
+                .entry(f.id.clone())
+                .or_insert_with(|| f.id.replace('_', " "));
         }
     }
     for (id, label) in forces {
@@ -155,7 +167,10 @@ pub fn rough_track(
                 continue;
             }
             let mut per_sample = vec![f64::NEG_INFINITY; samples];
-            for r in rough.iter().filter(|r| ok(r) && &train_of(&r.params) == train) {
+            for r in rough
+                .iter()
+                .filter(|r| ok(r) && &train_of(&r.params) == train)
+            {
                 if let Some(x) = r.summary.as_ref().and_then(|s| value(s, span, &id)) {
                     let e = &mut per_sample[r.sample as usize];
                     *e = e.max(x);

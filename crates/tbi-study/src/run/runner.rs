@@ -124,6 +124,12 @@ pub fn default_threads() -> usize {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
+/// The load tables of the moving-force passages on decks whose modes are not sines, shared
+/// by the jobs of this process (the same train on the same deck at every speed reads one;
+/// a table is a function of what it is keyed by, so no job's numbers depend on another's).
+static LOADS: std::sync::LazyLock<tbi_solver::LoadCache> =
+    std::sync::LazyLock::new(tbi_solver::LoadCache::default);
+
 /// Run one job, catching panics: its record, its history when kept, and its wall time in s.
 pub fn execute(study: &Study, job: &Job) -> (JobRecord, Option<tbi_solver::History>, f64) {
     execute_with(study, job, false)
@@ -154,7 +160,8 @@ fn execute_with(
                     history: job.keep_history,
                     ..Default::default()
                 };
-                return tbi_solver::simulate_with(&params, &opts).map_err(Failure::solve);
+                return tbi_solver::simulate_with_loads(&params, &opts, &LOADS)
+                    .map_err(Failure::solve);
             }
             // the batched engine on a batch of one: the bits the job has in any batch
             let out =

@@ -14,8 +14,11 @@
 //!   X = (f − i g)/(M (ω² − Ω² + 2iζωΩ));
 //! * on other modes (a continuous deck; and an undamped sine mode in exact resonance, Ω = ω,
 //!   which has no harmonic particular solution), F_j is taken as the cubic Hermite
-//!   interpolant of its values and rates at the ends of each sub-step (Ḟ_j = v Σ P φ′_j, from
-//!   the same shape evaluation), with the exact particular solution of a cubic force
+//!   interpolant of its values and rates at the ends of each sub-step (Ḟ_j = v F′_j), read
+//!   from the train's load table ([`ModalLoad`]: F_j(s) and F′_j(s) = Σ P φ′_j along the front
+//!   axle's position s, cubic Hermite between nodes at most the sub-step apart, built once for
+//!   a train on a deck and shared by every speed through a [`LoadCache`]), with the exact
+//!   particular solution of a cubic force
 //!   a₀ + a₁τ + a₂τ² + a₃τ³ (per unit modal mass): q_p = c₀ + c₁τ + c₂τ² + c₃τ³,
 //!   c₃ = a₃/ω², c₂ = (a₂ − 6ζω c₃)/ω², c₁ = (a₁ − 4ζω c₂ − 6c₃)/ω²,
 //!   c₀ = (a₀ − 2ζω c₁ − 2c₂)/ω². The error of a cubic Hermite interpolant over a sub-step of
@@ -35,15 +38,17 @@
 //! value Σ_j φ_j(a) F_j/(M_j ω_j²).
 
 use crate::error::SolveError;
-use crate::model::kinematics::Kinematics;
 use crate::model::statics::InfluenceLines;
-use crate::model::track::Side;
+use crate::model::track::{inside, Side};
 use crate::model::Model;
 use crate::observe::response::forces::ForceObs;
 use crate::observe::response::Recorder;
+mod load_table;
+mod sines;
+
 use crate::solve::newmark::Schedule;
 
-mod sines;
+pub use load_table::{LoadCache, ModalLoad};
 
 /// The largest relative error (v h β)⁴/384 of the cubic force of a sub-step on modes that are
 /// not sines: one part in 10⁸ of the force of the highest mode.
@@ -179,35 +184,56 @@ impl Correction {
     }
 }
 
-/// Integrate a passage of moving forces exactly, feeding every step to `rec`.
-pub(crate) fn integrate(model: &Model, rec: &mut Recorder) -> Result<usize, SolveError> {
+/// Integrate a passage of moving forces exactly, feeding every step to `rec`; the load table
+/// of a deck whose modes are not sines from `loads` when given (shared by the passages of a
+/// study), else built for this passage.
+pub(crate) fn integrate(
+    model: &Model,
+    rec: &mut Recorder,
+    loads: Option<&LoadCache>,
+) -> Result<usize, SolveError> {
     rec.set_contact_constant();
     if model.bridge.has_sine_modes() {
         if let Some(steps) = sines::integrate_sines(model, rec)? {
             return Ok(steps);
         }
     }
-    integrate_steps(model, rec)
+    let spacing = max_advance_m(model);
+    match loads {
+        Some(cache) => integrate_on(model, rec, &cache.get(model, spacing)),
+        None => integrate_on(model, rec, &ModalLoad::new(model, spacing)),
+    }
 }
 
-/// [`integrate`] step by step, the modal force linear over each sub-step (continuous decks;
-/// an undamped sine mode in exact resonance).
-fn integrate_steps(model: &Model, rec: &mut Recorder) -> Result<usize, SolveError> {
+/// The sub-step along the deck: (Δs β_max)⁴/384 ≤ [`FORCE_TOLERANCE`], β = (ω² m/EI)^¼ of
+/// the highest mode on the softest span.
+pub fn max_advance_m(model: &Model) -> f64 {
     let br = &model.bridge;
-    let n = model.modes();
-    let v = model.speed_m_s;
-    let dt = model.solver.dt_s;
-    let (omega, zeta, mass) = (&br.omega, &br.xi, &br.modal_mass_kg);
-    let loads: Vec<f64> = model.train.wheels.iter().map(|w| w.static_load_n).collect();
-    // the sub-steps: (v h β_max)⁴/384 ≤ FORCE_TOLERANCE, β = (ω² m/EI)^¼ of the highest mode
-    // on the softest span
-    let omega_max = omega.iter().fold(0.0f64, |m, &w| m.max(w));
+    let omega_max = br.omega.iter().fold(0.0f64, |m, &w| m.max(w));
     let beta = br
         .spans
         .iter()
         .map(|s| (omega_max * omega_max * s.mass_per_length_kg_m / s.ei_n_m2).powf(0.25))
         .fold(0.0, f64::max);
-    let max_advance_m = (384.0 * FORCE_TOLERANCE).powf(0.25) / beta;
+    (384.0 * FORCE_TOLERANCE).powf(0.25) / beta
+}
+
+/// [`integrate`] on a given load table (continuous decks; an undamped sine mode in exact
+/// resonance) (the same train on the same deck at any speed):
+/// the nominal steps, cut at every support crossing, in equal sub-steps of at most the table's
+/// node spacing in travel, the load's values and rates at their ends read from the table.
+pub(crate) fn integrate_on(
+    model: &Model,
+    rec: &mut Recorder,
+    load: &ModalLoad,
+) -> Result<usize, SolveError> {
+    let br = &model.bridge;
+    let n = model.modes();
+    let v = model.speed_m_s;
+    let dt = model.solver.dt_s;
+    let (omega, zeta, mass) = (&br.omega, &br.xi, &br.modal_mass_kg);
+    let x0 = model.x_front0_m;
+    let max_advance = max_advance_m(model);
     let events = model.support_events_s();
     let mut correction = Correction::new(model, rec);
 
@@ -216,31 +242,24 @@ fn integrate_steps(model: &Model, rec: &mut Recorder) -> Result<usize, SolveErro
     let mut qdd = vec![0.0; n];
     let (mut f, mut f_end) = (vec![0.0; n], vec![0.0; n]);
     let (mut df, mut df_end) = (vec![0.0; n], vec![0.0; n]);
-    let mut kin = Kinematics::new(model);
     let mut on_loads: Vec<(f64, f64)> = Vec::new();
     // Φ(h) of every mode for the last sub-step length (the nominal one, mostly)
     let mut free: (f64, Vec<[[f64; 2]; 2]>) = (f64::NAN, vec![[[0.0; 2]; 2]; n]);
-
-    // the modal forces of the axles on the bridge at t on `side`, and their rates
-    let forces = |kin: &mut Kinematics, t: f64, side: Side, f: &mut [f64], df: &mut [f64]| {
-        kin.update(model, t, side);
-        f.fill(0.0);
-        df.fill(0.0);
-        for (slot, &k) in kin.on.iter().enumerate() {
-            for ((fj, dfj), (phi, dphi)) in f
-                .iter_mut()
-                .zip(df.iter_mut())
-                .zip(kin.phi(slot).iter().zip(kin.dphi(slot)))
-            {
-                *fj += loads[k] * phi;
-                *dfj += loads[k] * v * dphi;
-            }
+    // the load's values and time rates at t, an axle on a support on `side` of it
+    let mut hint = 0;
+    let mut forces = |t: f64, side: Side, f: &mut [f64], df: &mut [f64]| {
+        let s = x0 + v * t;
+        let piece = load.piece_at(&mut hint, s, side);
+        load.eval(piece, s, f, df);
+        for d in df.iter_mut() {
+            *d *= v;
         }
     };
-    // the observation at t of (q, q̇) under the modal force `fe` of the axles on the bridge
+    // the observation at t of (q, q̇) under the modal force `fe`, the axles on the deck on
+    // `side` of a support
     let mut observe = |rec: &mut Recorder,
-                       kin: &Kinematics,
                        t: f64,
+                       side: Side,
                        q: &[f64],
                        qd: &[f64],
                        fe: &[f64],
@@ -252,24 +271,29 @@ fn integrate_steps(model: &Model, rec: &mut Recorder) -> Result<usize, SolveErro
                 fe[j] / mass[j] - 2.0 * zeta[j] * omega[j] * qd[j] - omega[j] * omega[j] * q[j];
         }
         on_loads.clear();
-        on_loads.extend(kin.on.iter().map(|&k| (kin.x[k], loads[k])));
+        for (k, w) in model.train.wheels.iter().enumerate() {
+            let x = model.wheel_x(k, t);
+            if inside(x, 0.0, br.length_m, side) {
+                on_loads.push((x, w.static_load_n));
+            }
+        }
         correction.observe(model, rec, t, q, qdd, fe, &on_loads, nominal)
     };
 
-    forces(&mut kin, 0.0, Side::Right, &mut f, &mut df);
-    observe(rec, &kin, 0.0, &q, &qd, &f, &mut qdd, true)?;
+    forces(0.0, Side::Right, &mut f, &mut df);
+    observe(rec, 0.0, Side::Right, &q, &qd, &f, &mut qdd, true)?;
     let mut schedule = Schedule::new();
     let mut steps = 0;
     let mut t = 0.0;
-    // the forces at the step's start are those at the last step's end unless an axle crossed
-    // a support there (then the configuration after it)
+    // the load at the step's start is that at the last step's end unless an axle crossed a
+    // support there (then the configuration after it)
     let mut fresh = true;
     while let Some(step) = schedule.next_in(dt, model.t_end_s, &events) {
         let h = step.h;
         if !fresh {
-            forces(&mut kin, t, Side::Right, &mut f, &mut df);
+            forces(t, Side::Right, &mut f, &mut df);
         }
-        let parts = ((v * h / max_advance_m).ceil() as usize).max(1);
+        let parts = ((v * h / max_advance).ceil() as usize).max(1);
         let hs = h / parts as f64;
         if hs != free.0 {
             free.0 = hs;
@@ -283,7 +307,7 @@ fn integrate_steps(model: &Model, rec: &mut Recorder) -> Result<usize, SolveErro
             } else {
                 t + p as f64 * hs
             };
-            forces(&mut kin, t1, Side::Left, &mut f_end, &mut df_end);
+            forces(t1, Side::Left, &mut f_end, &mut df_end);
             for j in 0..n {
                 let z = cubic_step(
                     omega[j],
@@ -309,8 +333,8 @@ fn integrate_steps(model: &Model, rec: &mut Recorder) -> Result<usize, SolveErro
         }
         observe(
             rec,
-            &kin,
             step.t_next,
+            Side::Left,
             &q,
             &qd,
             &f_end,
