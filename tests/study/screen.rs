@@ -1,7 +1,7 @@
 //! `tbi screen`: the two stages against each other, determinism over threads, and the
 //! catalogue errors (exit 2 naming file, row and column, nothing written).
 
-use serde_json::Value;
+use serde_json::{json, Value};
 
 use crate::common::{tbi, write_text as write};
 
@@ -201,4 +201,89 @@ fn three_shards_merged_are_the_unsharded_matrix_byte_for_byte() {
     std::fs::remove_file(tmp.path().join("sharded/shards/1.json")).unwrap();
     let a = screen("sharded", &["--merge"]).code(2);
     assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("shard 1 of 3 missing"));
+}
+
+/// Catalogues as study axes: every bridge of a bridge CSV × every formation of a train
+/// catalogue, each job the exact passage of that formation on that bridge (its peak against a
+/// case written out by hand), labelled by id and name; a bad catalogue is exit 2 naming the
+/// file, row and column, nothing written.
+#[test]
+fn catalogues_are_study_axes() {
+    use crate::common::{records, run_study, write_text};
+    let tmp = tempfile::tempdir().unwrap();
+    write_text(
+        tmp.path(),
+        "bridges.csv",
+        "id,span_m,mass_per_length_kg_m,first_frequency_hz,damping_ratio\n\
+         B1,12.0,9000.0,8.0,0.02\nB2,21.5,14000.0,4.6,0.015\n",
+    );
+    write_text(
+        tmp.path(),
+        "trains.csv",
+        "formation,position_m,load_n\nT1,0.0,180000.0\nT1,2.5,180000.0\nT1,14.0,160000.0\n\
+         T2,0.0,200000.0\nT2,3.0,200000.0\n",
+    );
+    let study = json!({
+        "name": "catalogues", "seed": 1,
+        "base": {"bridge": {"modes": 4}},
+        "grid": [
+            {"path": "bridge", "catalogue": "bridges.csv"},
+            {"path": "vehicle.train", "catalogue": "trains.csv"},
+            {"path": "speed_m_s", "values": [55.0]}
+        ]
+    });
+    let out = tmp.path().join("out");
+    run_study(tmp.path(), "cat.json", &study, &out).success();
+    let recs = records(&out.join("jobs.jsonl"));
+    assert_eq!(recs.len(), 4);
+    let summary: Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["axes"][0]["labels"], json!(["B1", "B2"]));
+    assert_eq!(summary["axes"][1]["labels"], json!(["T1", "T2"]));
+    // B2 × T1 by hand
+    let rec = recs
+        .iter()
+        .find(|r| {
+            r["params"]["bridge"]["span_m"] == json!(21.5)
+                && r["params"]["vehicle"]["units"][0]["axles_m"] == json!([0.0, 2.5, 14.0])
+        })
+        .expect("the B2 × T1 job");
+    let case: tbi_solver::Case = serde_json::from_value(json!({
+        "speed_m_s": 55.0,
+        "bridge": {"modes": 4, "span_m": 21.5, "mass_per_length_kg_m": 14000.0,
+                   "first_frequency_hz": 4.6, "damping_ratio": 0.015},
+        "vehicle": {"model": "train", "units": [{"type": "axles", "axles_m": [0.0, 2.5, 14.0],
+                    "loads_n": [180000.0, 180000.0, 160000.0]}]}
+    }))
+    .unwrap();
+    let want = tbi_solver::simulate(&case).unwrap();
+    assert_eq!(
+        rec["summary"]["max_deck_accel_en1990_m_s2"]
+            .as_f64()
+            .unwrap(),
+        want.max_deck_accel_en1990_m_s2
+    );
+    // a catalogue without its `damping_ratio` column, and one on a path it cannot fill
+    write_text(
+        tmp.path(),
+        "bad.csv",
+        "id,span_m,mass_per_length_kg_m,first_frequency_hz\nB1,12.0,9000.0,8.0\n",
+    );
+    for (axis, words) in [
+        (
+            json!({"path": "bridge", "catalogue": "bad.csv"}),
+            "damping_ratio",
+        ),
+        (
+            json!({"path": "speed_m_s", "catalogue": "bridges.csv"}),
+            "fills `bridge`",
+        ),
+    ] {
+        let study = json!({"name": "bad", "seed": 1, "base": {}, "grid": [axis]});
+        let bad = tmp.path().join("bad_out");
+        let a = run_study(tmp.path(), "bad.json", &study, &bad).code(2);
+        let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(err.contains(words), "{err}");
+        assert!(!bad.exists());
+    }
 }

@@ -149,9 +149,10 @@ pub(crate) fn resolve_axis(
 ) -> Result<Axis, InputError> {
     let err = |m: String| InputError::at(file, format!("{at}: {m}"));
     if let Some(zip) = &a.zip {
-        if a.path.is_some() || a.values.is_some() || a.range.is_some() {
+        if a.path.is_some() || a.values.is_some() || a.range.is_some() || a.catalogue.is_some() {
             return Err(err(
-                "an axis has either `zip` or `path` with `values`/`range`, not both".into(),
+                "an axis has either `zip` or `path` with `values`/`range`/`catalogue`, not both"
+                    .into(),
             ));
         }
         if zip.is_empty() {
@@ -211,6 +212,14 @@ pub(crate) fn resolve_axis(
         .ok_or_else(|| err("an axis needs a `path` (or a `zip` of axes)".into()))?;
     if path.is_empty() || path.split('.').any(|p| p.is_empty()) {
         return Err(err(format!("path `{path}` is not a dotted path")));
+    }
+    if let Some(c) = &a.catalogue {
+        if a.values.is_some() || a.range.is_some() {
+            return Err(err(format!(
+                "axis `{path}`: give `catalogue`, `values` or `range`, one of them"
+            )));
+        }
+        return catalogue_axis(file, at, a, &path, c, base);
     }
     let values: Vec<Value> = match (&a.values, &a.range) {
         (Some(_), Some(_)) => {
@@ -278,4 +287,88 @@ pub(crate) fn check_labels(
         ));
     }
     Ok(l.to_vec())
+}
+
+/// An axis whose values come from a catalogue file (`AxisSpec::catalogue`): the bridges of a
+/// bridge CSV on `bridge`, or the formations of a train catalogue on `vehicle`, each value
+/// checked against the case schema like any other.
+fn catalogue_axis(
+    file: &Path,
+    at: &str,
+    a: &AxisSpec,
+    path: &str,
+    catalogue: &str,
+    base: &Value,
+) -> Result<Axis, InputError> {
+    let err = |m: String| InputError::at(file, format!("{at}: {m}"));
+    let source = file.parent().unwrap_or(Path::new(".")).join(catalogue);
+    let (path, values, labels): (String, Vec<Value>, Vec<String>) = match path {
+        "bridge" => {
+            let rows = crate::study::catalogue::read_bridges(&source)?;
+            (
+                path.to_string(),
+                rows.iter()
+                    .map(|b| {
+                        serde_json::json!({
+                            "span_m": b.span_m,
+                            "mass_per_length_kg_m": b.mass_per_length_kg_m,
+                            "first_frequency_hz": b.first_frequency_hz,
+                            "damping_ratio": b.damping_ratio,
+                        })
+                    })
+                    .collect(),
+                rows.iter().map(|b| b.id.clone()).collect(),
+            )
+        }
+        "vehicle" | "vehicle.train" => {
+            let trains = crate::study::catalogue::read_trains(&source)?;
+            (
+                "vehicle".to_string(),
+                trains
+                    .iter()
+                    .map(|t| {
+                        let x0 = t.axles.first().map_or(0.0, |a| a.0);
+                        serde_json::json!({"model": "train", "units": [{
+                            "type": "axles",
+                            "axles_m": t.axles.iter().map(|a| a.0 - x0).collect::<Vec<f64>>(),
+                            "loads_n": t.axles.iter().map(|a| a.1).collect::<Vec<f64>>(),
+                        }]})
+                    })
+                    .collect(),
+                trains.iter().map(|t| t.name.clone()).collect(),
+            )
+        }
+        other => {
+            return Err(err(format!(
+                "axis `{other}`: a `catalogue` fills `bridge` (a bridge CSV) or `vehicle` (train formations), not `{other}`"
+            )))
+        }
+    };
+    if values.is_empty() {
+        return Err(err(format!(
+            "axis `{path}`: the catalogue {} has no entries",
+            source.display()
+        )));
+    }
+    for (v, l) in values.iter().zip(&labels) {
+        let mut c = base.clone();
+        set_path(&mut c, &path, v);
+        if let Err(e) = from_value::<Case>(file, "", c) {
+            return Err(err(format!(
+                "axis `{path}` = {l} of {}: {}",
+                source.display(),
+                strip_file(file, &e.0)
+            )));
+        }
+    }
+    let labels = match &a.labels {
+        Some(l) => check_labels(file, at, l, values.len())?,
+        None => labels,
+    };
+    Ok(Axis {
+        name: a.name.clone().unwrap_or_else(|| path.clone()),
+        paths: vec![path],
+        values: values.into_iter().map(|v| vec![v]).collect(),
+        labels,
+    })
 }

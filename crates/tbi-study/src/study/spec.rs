@@ -187,6 +187,13 @@ pub struct AxisSpec {
     /// Display labels of the values (as many as values).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub labels: Option<Vec<String>>,
+    /// The values from a catalogue file (relative to the study file): with `path: "bridge"` a
+    /// bridge CSV (one simply supported span per row, labelled by its `id`), with
+    /// `path: "vehicle"` (or `"vehicle.train"`) train formations as axle lists (a CSV with a
+    /// `formation` column or a folder of CSV files), each a train of moving axle loads
+    /// labelled by its name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub catalogue: Option<String>,
 }
 
 /// An inclusive range from, from + step, …, ≤ to (exact in decimal).
