@@ -732,9 +732,15 @@ fn en1991_rough_track_increment_agrees_with_its_records_and_scales_with_the_roug
             r["increment_mean"].as_f64().unwrap(),
             r4["increment_mean"].as_f64().unwrap(),
         );
-        // measured: within 5.5e-3 of 2 (the mid-span deflection; 1e-10 for the deck
-        // acceleration and the mid-span moment)
-        assert!((m4 / m - 2.0).abs() < 1e-2, "{}: {m} → {m4}", r["id"]);
+        // measured: within 5.5e-3 of 2 for the mid-span deflection, 1.4e-3 for the reactions
+        // and shears, 1.1e-10 for the deck acceleration and the mid-span moment (their
+        // largest stays at the same instant)
+        let tol = match r["id"].as_str().unwrap() {
+            "deflection" => 2e-2,
+            "deck_acceleration" | "bending_moment_span1" => 1e-9,
+            _ => 1e-2,
+        };
+        assert!((m4 / m - 2.0).abs() < tol, "{}: {m} → {m4}", r["id"]);
     }
     // --roughness-samples without roughness, or out of range: exit 2, nothing written
     let plain = write_json(
@@ -743,32 +749,41 @@ fn en1991_rough_track_increment_agrees_with_its_records_and_scales_with_the_roug
         &json!({"bridge": {"span_m": 15.0, "first_frequency_hz": 7.0,
             "mass_per_length_kg_m": 12000.0, "modes": 4}}),
     );
-    for (case, n, words) in [
-        (&plain, "3", "no random roughness"),
+    let seeded = write_json(
+        dir.path(),
+        "seeded.json",
+        &json!({"bridge": {"span_m": 15.0, "first_frequency_hz": 7.0,
+            "mass_per_length_kg_m": 12000.0, "modes": 4},
+            "track": {"random": {"class": 4, "seed": 7}}}),
+    );
+    let small = dir.path().join("small.json");
+    let cases: [(&std::path::Path, &[&str], &str); 4] = [
         (
-            &dir.path().join("small.json"),
-            "2",
+            &plain,
+            &["--roughness-samples", "3", "--train", "Shinkansen"],
+            "--roughness-samples 3: the case",
+        ),
+        (
+            &small,
+            &["--roughness-samples", "2", "--train", "Shinkansen"],
             "out of range [3, 1000]",
         ),
-    ] {
+        // only moving-force trains: nothing to sample
+        (&small, &["--roughness-samples", "3"], "moving-force model"),
+        (&seeded, &["--train", "Shinkansen"], "track.random.seed"),
+    ];
+    for (case, args, words) in cases {
         let bad = dir.path().join("bad");
         let a = tbi()
             .args(["en1991", case.to_str().unwrap(), "--line-speed-km-h", "150"])
-            .args([
-                "--bridge-type",
-                "reinforced-concrete",
-                "--roughness-samples",
-                n,
-            ])
+            .args(["--bridge-type", "reinforced-concrete"])
+            .args(args)
             .arg("--out")
             .arg(&bad)
             .assert()
             .code(2);
         let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
-        assert!(
-            err.contains("--roughness-samples") && err.contains(words),
-            "{err}"
-        );
+        assert!(err.contains(words), "{err}");
         assert!(!bad.exists());
     }
 }

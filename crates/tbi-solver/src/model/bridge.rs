@@ -394,13 +394,17 @@ impl Bridge {
         self.omega.len()
     }
 
-    /// One simply supported span (the sine recurrences of the fast paths apply).
-    /// Whether `other` has the same mode shapes along the same spans, bit for bit (what a
+    /// Whether `other` has the same mode shapes along the same spans (equal values: what a
     /// train's modal load as a function of its position depends on; the frequencies, modal
     /// masses and damping may differ).
     pub fn same_shapes(&self, other: &Bridge) -> bool {
         self.shapes == other.shapes
-            && self.wavenumber == other.wavenumber
+            && self.wavenumber.len() == other.wavenumber.len()
+            && self
+                .wavenumber
+                .iter()
+                .zip(&other.wavenumber)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
             && self.length_m.to_bits() == other.length_m.to_bits()
             && self.spans.len() == other.spans.len()
             && self.spans.iter().zip(&other.spans).all(|(a, b)| {
@@ -410,6 +414,7 @@ impl Bridge {
             })
     }
 
+    /// One simply supported span (the sine recurrences of the fast paths apply).
     pub fn is_single_span(&self) -> bool {
         self.spans.len() == 1
     }

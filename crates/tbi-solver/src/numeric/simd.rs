@@ -102,7 +102,8 @@ pub trait Lanes: Copy {
             f64::from_bits(a[i].to_bits() | b[i].to_bits())
         }))
     }
-    /// x where mask m is true, else y.
+    /// x where mask m is true, else y; m a mask (every lane all ones or all zeros: the lanes
+    /// select on the sign bit, SSE2 bit by bit, which agree only for such masks).
     #[inline(always)]
     fn blend(self, m: Self::V, x: Self::V, y: Self::V) -> Self::V {
         let (m, x, y) = (self.to_array(m), self.to_array(x), self.to_array(y));

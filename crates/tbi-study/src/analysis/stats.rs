@@ -208,6 +208,22 @@ struct Collected {
     env: Vec<Option<Worst>>,
 }
 
+/// Whether the finite value `v` of job `ji` is worse than the worst so far `e` (the largest,
+/// or the smallest when `is_min`); ties keep the first job in job order, so the envelope does
+/// not depend on the order of the records.
+fn worse_than(e: &Option<Worst>, v: f64, ji: usize, is_min: bool) -> bool {
+    if !v.is_finite() {
+        return false;
+    }
+    match e {
+        None => true,
+        Some((w, j, _, _)) => {
+            let strictly = if is_min { v < *w } else { v > *w };
+            strictly || (v == *w && ji < *j)
+        }
+    }
+}
+
 /// A metric of the statistics: (name, whether its worst value is the smallest).
 #[derive(Debug, Clone, PartialEq)]
 struct StatMetric {
@@ -226,8 +242,15 @@ pub fn force_metric_name(id: &str, extreme: &str, unit: &str) -> String {
     format!("{id}_{extreme}_{unit}")
 }
 
-/// A successful job's force-output extremes: (name, value, time, worst is the smallest).
-fn force_values(s: &tbi_solver::Summary) -> Vec<(String, f64, f64, bool)> {
+/// A force output's extreme in a job: (metric name, value, time, worst is the smallest).
+type ForceValue = (String, f64, f64, bool);
+
+/// Where a metric first appears: (job, place in its summary), and whether its worst is the
+/// smallest.
+type FirstSeen = ((usize, usize), bool);
+
+/// A successful job's force-output extremes.
+fn force_values(s: &tbi_solver::Summary) -> Vec<ForceValue> {
     s.forces
         .iter()
         .flat_map(|f| {
@@ -264,7 +287,7 @@ fn collect(study: &Study, files: &[&Path]) -> anyhow::Result<Collected> {
     // the force outputs' extremes of each successful job: (point, slot in `ok`, job, values);
     // their metrics are ordered by the first job (in job order) that has them and their place
     // in its summary, so that the columns do not depend on the order of the records
-    let mut forces: Vec<(usize, usize, usize, Vec<(String, f64, f64, bool)>)> = Vec::new();
+    let mut forces: Vec<(usize, usize, usize, Vec<ForceValue>)> = Vec::new();
     for f in files {
         records::for_each(f, |r| {
             let Some(&ji) = index.get(r.key.as_str()) else {
@@ -279,17 +302,7 @@ fn collect(study: &Study, files: &[&Path]) -> anyhow::Result<Collected> {
                 (Status::Ok, Some(s)) => {
                     let vals: Vec<f64> = METRICS.iter().map(|m| (m.get)(&s)).collect();
                     for ((m, &v), e) in METRICS.iter().zip(&vals).zip(env.iter_mut()) {
-                        if !v.is_finite() {
-                            continue;
-                        }
-                        let better = match e {
-                            None => true,
-                            Some((w, j, _, _)) => {
-                                let strictly = if m.worst_is_min { v < *w } else { v > *w };
-                                strictly || (v == *w && ji < *j)
-                            }
-                        };
-                        if better {
+                        if worse_than(e, v, ji, m.worst_is_min) {
                             *e = Some((v, ji, m.time.map(|t| t(&s)), m.place.map(|p| p(&s))));
                         }
                     }
@@ -314,14 +327,14 @@ fn collect(study: &Study, files: &[&Path]) -> anyhow::Result<Collected> {
             worst_is_min: m.worst_is_min,
         })
         .collect();
-    let mut first: HashMap<&str, ((usize, usize), bool)> = HashMap::new();
+    let mut first: HashMap<&str, FirstSeen> = HashMap::new();
     for (_, _, ji, fv) in &forces {
         for (k, (name, _, _, is_min)) in fv.iter().enumerate() {
             let e = first.entry(name.as_str()).or_insert(((*ji, k), *is_min));
             e.0 = e.0.min((*ji, k));
         }
     }
-    let mut order: Vec<(&str, ((usize, usize), bool))> = first.into_iter().collect();
+    let mut order: Vec<(&str, FirstSeen)> = first.into_iter().collect();
     order.sort_by_key(|(_, (at, _))| *at);
     let column: HashMap<String, usize> = order
         .iter()
@@ -340,19 +353,8 @@ fn collect(study: &Study, files: &[&Path]) -> anyhow::Result<Collected> {
         for (name, v, t, is_min) in fv {
             let c = column[&name];
             ok[point][slot].1[c] = v;
-            if !v.is_finite() {
-                continue;
-            }
-            let e = &mut env[c];
-            let better = match e {
-                None => true,
-                Some((w, j, _, _)) => {
-                    let strictly = if is_min { v < *w } else { v > *w };
-                    strictly || (v == *w && ji < *j)
-                }
-            };
-            if better {
-                *e = Some((v, ji, Some(t), None));
+            if worse_than(&env[c], v, ji, is_min) {
+                env[c] = Some((v, ji, Some(t), None));
             }
         }
     }

@@ -128,14 +128,15 @@ fn quantities(spans: usize, smooth: &[(&JobRecord, &Summary)]) -> Vec<(Quantity,
     q
 }
 
-/// The section from the smooth-track records of the analysis and the rough-track records.
+/// The section from the smooth-track records of the analysis and the rough-track records of
+/// a study of `samples` realisations.
 pub fn rough_track(
     spans: usize,
     lambda_phi_dd: f64,
     interaction: &[String],
     train_of: impl Fn(&Map<String, Value>) -> String,
-    smooth: &[JobRecord],
-    rough: &[JobRecord],
+    (smooth, rough): (&[JobRecord], &[JobRecord]),
+    samples: usize,
 ) -> RoughTrack {
     let ok = |r: &JobRecord| r.summary.is_some() && r.status != Status::Failed;
     let smooth_ok: Vec<(&JobRecord, &Summary)> = smooth
@@ -143,11 +144,25 @@ pub fn rough_track(
         .filter(|r| ok(r))
         .filter_map(|r| r.summary.as_ref().map(|s| (r, s)))
         .collect();
-    let samples = rough.iter().map(|r| r.sample + 1).max().unwrap_or(0) as usize;
-    // realisations with a failed job are left out
+    // realisations with a failed job, or fewer jobs than the others, are left out
+    let samples = samples.max(
+        rough
+            .iter()
+            .map(|r| r.sample as usize + 1)
+            .max()
+            .unwrap_or(0),
+    );
     let mut failed_sample = vec![false; samples];
-    for r in rough.iter().filter(|r| !ok(r)) {
-        failed_sample[r.sample as usize] = true;
+    let mut count = vec![0usize; samples];
+    for r in rough {
+        count[r.sample as usize] += 1;
+        if !ok(r) {
+            failed_sample[r.sample as usize] = true;
+        }
+    }
+    let full = count.iter().copied().max().unwrap_or(0);
+    for (f, &c) in failed_sample.iter_mut().zip(&count) {
+        *f |= c < full || c == 0;
     }
     let used = failed_sample.iter().filter(|f| !**f).count();
     let mut rows = Vec::new();

@@ -342,6 +342,15 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
         }
         (n, _) => n.unwrap_or(DEFAULT_ROUGHNESS_SAMPLES),
     };
+    if random_roughness
+        .as_ref()
+        .is_some_and(|r| r.get("seed").is_some_and(|s| !s.is_null()))
+    {
+        return Err(bad(
+            file,
+            "track.random.seed: tbi en1991 runs the case's roughness as realisations whose seeds it sets (from the sample index); remove the seed",
+        ));
+    }
     let hslm_b = o.hslm_b;
     let hslm_b_spec = |n: usize, d: f64| json!({"forces": n, "spacing_m": d});
     let with_train = |b: &Value, train: &str| -> Value {
@@ -761,7 +770,7 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
         ]
         .into_iter()
         .chain(random_roughness.is_some().then(|| {
-            "track: the case's random roughness is taken out of this study (φ'dyn on the smooth track, §6.4.6.5(3)); the interaction trains run on it in rough_track/ for the simulated increment next to λφ''".to_string()
+            "track: the case's random roughness is taken out of this study (φ'dyn on the smooth track, §6.4.6.5(3))".to_string()
         }))
         .collect(),
         seed: 1,
@@ -772,7 +781,17 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
         grid,
         keep_history: Vec::new(),
     };
+    let had_roughness = random_roughness.is_some();
     let rough = rough_spec(&spec, &trains, random_roughness, samples, file);
+    if let (Some(n), Err(reason)) = (o.roughness_samples, &rough) {
+        return Err(bad(file, format!("--roughness-samples {n}: {reason}")));
+    }
+    let mut spec = spec;
+    if had_roughness && rough.is_ok() {
+        spec.assumptions.push(
+            "track: the interaction trains run on the case's random roughness in rough_track/ (the simulated increment next to λφ'')".into(),
+        );
+    }
     Ok(Setup {
         rough,
         spec,
@@ -826,6 +845,13 @@ fn rough_spec(
         }
     }
     rough.base["track"]["random"] = random;
+    for a in &mut rough.assumptions {
+        if a.starts_with("track: the case's random roughness is taken out") {
+            *a = format!(
+                "track: the case's random roughness, {samples} realisations (one per sample, the same at every speed and mass), the interaction trains only"
+            );
+        }
+    }
     rough.name = "en1991_rough_track".into();
     rough.description = format!(
         "{}; the interaction trains on {samples} realisations of the case's random roughness (the simulated rough-track increment)",

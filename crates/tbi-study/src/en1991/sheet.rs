@@ -168,19 +168,22 @@ pub fn run(
     let setup = setup(file, case, o)?;
     let study_file = out.join("en1991_study.json");
     let study = Study::from_spec(&study_file, setup.spec.clone())?;
-    // refuse a folder of another study before writing anything into it
-    ResultsDir::new(out).prepare(&study)?;
-    // the rough-track study in a folder of its own (refused there the same way)
+    // the rough-track study in a folder of its own
     let rough_dir = out.join(ROUGH_DIR);
     let rough_file = rough_dir.join("en1991_rough_study.json");
     let rough = match &setup.rough {
-        Ok(spec) => {
-            let r = Study::from_spec(&rough_file, spec.clone())?;
-            ResultsDir::new(&rough_dir).prepare(&r)?;
-            Some(r)
-        }
+        Ok(spec) => Some(Study::from_spec(&rough_file, spec.clone())?),
         Err(_) => None,
     };
+    // refuse a folder of another study (either) before writing anything into one
+    ResultsDir::new(out).check(&study)?;
+    if let Some(r) = &rough {
+        ResultsDir::new(&rough_dir).check(r)?;
+    }
+    ResultsDir::new(out).prepare(&study)?;
+    if let Some(r) = &rough {
+        ResultsDir::new(&rough_dir).prepare(r)?;
+    }
     crate::io::output::write_json_atomic(&study_file, &setup.spec)?;
     if let (Some(r), Ok(spec)) = (&rough, &setup.rough) {
         crate::io::output::write_json_atomic(&rough_file, spec)?;
@@ -831,7 +834,11 @@ pub(crate) fn verify(
     );
     // the simulated rough-track increment next to λφ''
     let rough_track = match (&setup.rough, rough) {
-        (Ok(_), Some(rough)) => {
+        (Ok(spec), Some(rough)) => {
+            let samples = match spec.samples {
+                crate::study::Samples::Fixed(n) => n as usize,
+                crate::study::Samples::Adaptive(_) => 0,
+            };
             let interaction: Vec<String> = setup
                 .trains
                 .iter()
@@ -843,8 +850,8 @@ pub(crate) fn verify(
                 lam_dd,
                 &interaction,
                 train_of,
-                records,
-                rough,
+                (records, rough),
+                samples,
             ))
         }
         (Err(reason), _) => {
@@ -900,8 +907,13 @@ pub(crate) fn verify(
         .max_by(|a, b| a.utilisation.unwrap().total_cmp(&b.utilisation.unwrap()));
     let governing_check = governing.map(|c| c.id.clone());
     let governing_span = governing.and_then(|c| c.span);
+    // (the rough-track study's jobs count too: a failed or missing one fails the sheet, as in
+    // the analysis, though the increment itself is not judged)
     let pass = failed == 0
         && records.len() == study.job_count()
+        && rough_track
+            .as_ref()
+            .is_none_or(|r| r.jobs_failed == 0 && r.samples_used == r.samples)
         && checks.iter().all(|c| c.pass != Some(false));
     Ok(Sheet {
         standard: match o.edition {

@@ -243,26 +243,41 @@ impl ResultsDir {
         Ok(true)
     }
 
+    /// What [`ResultsDir::prepare`] checks, writing nothing: the study can run, and the folder
+    /// is absent or holds the same study.
+    pub fn check(&self, study: &Study) -> anyhow::Result<()> {
+        study.check_runnable()?;
+        if self.header().exists() {
+            self.check_header(study)?;
+        }
+        Ok(())
+    }
+
     fn create_or_check(&self, study: &Study) -> anyhow::Result<()> {
         std::fs::create_dir_all(&self.root)
             .with_context(|| format!("cannot create {}", self.root.display()))?;
         let head_path = self.header();
         if head_path.exists() {
-            let head = self.read_header()?;
-            if head.study_hash != study.hash {
-                return Err(InputError(format!(
-                    "{} holds the results of a different study (`{}`, hash {}…), not of {} (hash {}…); use another --out folder or remove it",
-                    self.root.display(),
-                    head.study.name,
-                    &head.study_hash[..12],
-                    study.file.display(),
-                    &study.hash[..12]
-                ))
-                .into());
-            }
-            return Ok(());
+            return self.check_header(study);
         }
         write_json_atomic(&head_path, &StudyHeader::of(study, Vec::new()))
+    }
+
+    /// The folder's header is that of `study`.
+    fn check_header(&self, study: &Study) -> anyhow::Result<()> {
+        let head = self.read_header()?;
+        if head.study_hash != study.hash {
+            return Err(InputError(format!(
+                "{} holds the results of a different study (`{}`, hash {}…), not of {} (hash {}…); use another --out folder or remove it",
+                self.root.display(),
+                head.study.name,
+                &head.study_hash[..12],
+                study.file.display(),
+                &study.hash[..12]
+            ))
+            .into());
+        }
+        Ok(())
     }
 
     /// Read the header.

@@ -86,7 +86,8 @@ impl ModalLoad {
                 &mut t.d_after[rows.clone()],
             );
             if t.event[k] {
-                // the rate on the piece before (F itself is continuous: φ = 0 at a support)
+                // the rate on the piece before (F itself is continuous, φ = 0 at a support:
+                // only the rate is kept)
                 axle_sums(
                     model,
                     s,
@@ -119,7 +120,11 @@ impl ModalLoad {
     pub fn piece_at(&self, hint: &mut usize, s: f64, side: Side) -> Option<usize> {
         let nodes = &self.s_m;
         let mut k = (*hint).min(nodes.len());
-        while k > 0 && nodes[k - 1] > s + EDGE_TOL_M {
+        // back over every node above s (and, for the left side, at it)
+        while k > 0
+            && (nodes[k - 1] > s + EDGE_TOL_M
+                || (side == Side::Left && nodes[k - 1] >= s - EDGE_TOL_M))
+        {
             k -= 1;
         }
         // the first node above s (Right) or at or above it (Left)
@@ -207,7 +212,8 @@ fn axle_sums(model: &Model, s: f64, side: Side, scratch: &mut [f64], f: &mut [f6
 }
 
 /// What a load table is a function of: the deck's shapes, the axles (distance behind the
-/// front, static load) and the node spacing, compared bit for bit.
+/// front, static load) and the node spacing (the axles and the spacing compared bit for bit,
+/// the shapes as equal values, [`Bridge::same_shapes`]).
 #[derive(Debug, Clone)]
 struct LoadKey {
     bridge: Bridge,
@@ -229,10 +235,16 @@ impl LoadKey {
         }
     }
 
-    fn matches(&self, other: &LoadKey) -> bool {
-        self.axles == other.axles
-            && self.spacing == other.spacing
-            && self.bridge.same_shapes(&other.bridge)
+    /// Whether the table of `model` with nodes `spacing_m` apart is this key's.
+    fn matches(&self, model: &Model, spacing_m: f64) -> bool {
+        self.spacing == spacing_m.to_bits()
+            && self.axles.len() == model.train.wheels.len()
+            && self
+                .axles
+                .iter()
+                .zip(&model.train.wheels)
+                .all(|(a, w)| *a == (w.offset_m.to_bits(), w.static_load_n.to_bits()))
+            && self.bridge.same_shapes(&model.bridge)
     }
 }
 
@@ -264,10 +276,9 @@ impl LoadCache {
     /// The table of `model`'s train on its deck with nodes `spacing_m` apart: the kept one,
     /// else built (outside the lock) and kept.
     pub(crate) fn get(&self, model: &Model, spacing_m: f64) -> Arc<ModalLoad> {
-        let key = LoadKey::of(model, spacing_m);
         {
             let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
-            if let Some(i) = e.iter().position(|(k, _)| k.matches(&key)) {
+            if let Some(i) = e.iter().position(|(k, _)| k.matches(model, spacing_m)) {
                 let hit = e.remove(i).expect("present");
                 let table = hit.1.clone();
                 e.push_front(hit);
@@ -276,8 +287,8 @@ impl LoadCache {
         }
         let table = Arc::new(ModalLoad::new(model, spacing_m));
         let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
-        if !e.iter().any(|(k, _)| k.matches(&key)) {
-            e.push_front((key, table.clone()));
+        if !e.iter().any(|(k, _)| k.matches(model, spacing_m)) {
+            e.push_front((LoadKey::of(model, spacing_m), table.clone()));
             e.truncate(self.capacity);
         }
         table
@@ -291,5 +302,46 @@ impl LoadCache {
     /// Whether no table is kept.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The piece of a position does not depend on where the last search ended.
+    #[test]
+    fn the_piece_of_a_position_is_the_same_from_any_hint() {
+        let t = ModalLoad {
+            n: 1,
+            s_m: vec![0.0, 1.0, 2.0, 3.0],
+            event: vec![true, false, true, true],
+            f: vec![0.0; 4],
+            d_before: vec![0.0; 4],
+            d_after: vec![0.0; 4],
+        };
+        let cases = [
+            (-0.5, Side::Right, None),
+            (0.0, Side::Left, None),
+            (0.0, Side::Right, Some(0)),
+            (0.5, Side::Left, Some(0)),
+            (1.0, Side::Left, Some(0)),
+            (1.0, Side::Right, Some(1)),
+            (1.0 + 1e-12, Side::Left, Some(0)),
+            (2.5, Side::Right, Some(2)),
+            (3.0, Side::Left, Some(2)),
+            (3.0, Side::Right, None),
+            (4.0, Side::Left, None),
+        ];
+        for (s, side, want) in cases {
+            for hint in 0..=5 {
+                let mut h = hint;
+                assert_eq!(
+                    t.piece_at(&mut h, s, side),
+                    want,
+                    "s {s}, {side:?}, hint {hint}"
+                );
+            }
+        }
     }
 }

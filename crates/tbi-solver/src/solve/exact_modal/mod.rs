@@ -25,7 +25,9 @@
 //!   length h is at most h⁴/384 · max|F⁗|; a mode's force varies along the deck no faster
 //!   than its shape, with wavenumber β_j = (ω_j² m/EI)^¼, so the relative error is at most
 //!   (v h β_max)⁴/384, and the sub-steps are cut so that it stays below
-//!   [`FORCE_TOLERANCE`]. (A linear interpolant, the recurrence CALDINTAV and BeamDyn use,
+//!   [`FORCE_TOLERANCE`]; the load table's own interpolation (nodes as far apart, the same
+//!   bound) adds as much again at most, so the force is within about twice that tolerance
+//!   (2.2e-8 of the peak acceleration against extrapolated Newmark). (A linear interpolant, the recurrence CALDINTAV and BeamDyn use,
 //!   would need (v h β)²/8 below the same tolerance: about 150 times as many sub-steps at
 //!   1e-8.)
 //!

@@ -169,6 +169,9 @@ impl SineMode {
     }
 }
 
+/// Four modes' values.
+type Chunk = [f64; 4];
+
 /// The phasors of every mode component by component, four modes a chunk (padded with zero
 /// modes), for the nominal step's loop on [`Lanes`] ([`Ph`] elsewhere).
 struct PhasorLanes {
@@ -267,7 +270,7 @@ impl PhasorLanes {
         &mut self,
         l: L,
         k: &StepFactors,
-        (q, qdd, fe): (&mut [[f64; 4]], &mut [[f64; 4]], &mut [[f64; 4]]),
+        (q, qdd, fe): (&mut [Chunk], &mut [Chunk], &mut [Chunk]),
     ) {
         let c = self.pr.len();
         let (pr, pi, hr, hi) = (
@@ -910,7 +913,7 @@ fn integrate_sines_on<L: Lanes>(
         steps += 1;
         // (a nominal step multiplies by factors of modulus at most one: the phasors stay
         // finite from one restart to the next, so they are checked there and after the other
-        // steps)
+        // steps; a non-finite state is reported at the restart's step, not the next one)
         if !nominal_h && !q.iter().chain(qdd).sum::<f64>().is_finite() {
             return Err(SolveError::NonFinite {
                 time_s: t - model.t_shift_s,
