@@ -437,6 +437,23 @@ impl Bridge {
             .collect()
     }
 
+    /// The span holding x, a point at an inner support (within the edge tolerance: an event's
+    /// x lands a few ulps either side) counted in the span on `side` of it.
+    pub fn span_on_side(&self, x: f64, side: crate::model::track::Side) -> usize {
+        use crate::model::track::{Side, EDGE_TOL_M};
+        let s = self.span_at(x);
+        if side == Side::Right
+            && s + 1 < self.spans.len()
+            && (x - self.spans[s].end_m()).abs() <= EDGE_TOL_M
+        {
+            s + 1
+        } else if side == Side::Left && s > 0 && (x - self.spans[s].start_m).abs() <= EDGE_TOL_M {
+            s - 1
+        } else {
+            s
+        }
+    }
+
     /// The span holding x (the left one at an inner support; the first/last beyond the ends).
     pub fn span_at(&self, x: f64) -> usize {
         self.spans

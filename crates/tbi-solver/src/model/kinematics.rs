@@ -190,18 +190,8 @@ impl Kinematics {
             if inside(x, 0.0, l, side) {
                 let i = self.on.len();
                 self.on.push(k);
-                // at an inner support (within the edge tolerance: an event's x lands a few ulps
-                // either side), the span on `side` of it
-                let mut s = br.span_at(x);
-                let tol = crate::model::track::EDGE_TOL_M;
-                if side == Side::Right
-                    && s + 1 < br.spans.len()
-                    && (x - br.spans[s].end_m()).abs() <= tol
-                {
-                    s += 1;
-                } else if side == Side::Left && s > 0 && (x - br.spans[s].start_m).abs() <= tol {
-                    s -= 1;
-                }
+                // at an inner support, the span on `side` of it
+                let s = br.span_on_side(x, side);
                 self.window[i] = if br.has_sine_modes() {
                     (br.spans[s].modes.start, br.spans[s].modes.end)
                 } else {

@@ -244,21 +244,36 @@ pub(crate) fn resolve_axis(
         .into_iter()
         .map(|v| typed_value(base, &path, &v).unwrap_or(v))
         .collect();
-    // The path must exist in the case schema: every value applied to the base must parse.
-    for v in &values {
+    let labels = values.iter().map(value_label).collect();
+    checked_axis(file, at, a, (path, values, labels), None, base)
+}
+
+/// The axis of `values` on `path` (labelled `labels` unless the spec gives its own): the path
+/// must exist in the case schema, every value applied to the base must parse (an error names
+/// the value by its label, and the catalogue `source` it came from).
+fn checked_axis(
+    file: &Path,
+    at: &str,
+    a: &AxisSpec,
+    (path, values, labels): (String, Vec<Value>, Vec<String>),
+    source: Option<&Path>,
+    base: &Value,
+) -> Result<Axis, InputError> {
+    let err = |m: String| InputError::at(file, format!("{at}: {m}"));
+    let of = source.map_or(String::new(), |s| format!(" of {}", s.display()));
+    for (v, l) in values.iter().zip(&labels) {
         let mut c = base.clone();
         set_path(&mut c, &path, v);
         if let Err(e) = from_value::<Case>(file, "", c) {
             return Err(err(format!(
-                "axis `{path}` = {}: {}",
-                value_label(v),
+                "axis `{path}` = {l}{of}: {}",
                 strip_file(file, &e.0)
             )));
         }
     }
     let labels = match &a.labels {
         Some(l) => check_labels(file, at, l, values.len())?,
-        None => values.iter().map(value_label).collect(),
+        None => labels,
     };
     Ok(Axis {
         name: a.name.clone().unwrap_or_else(|| path.clone()),
@@ -350,25 +365,5 @@ fn catalogue_axis(
             source.display()
         )));
     }
-    for (v, l) in values.iter().zip(&labels) {
-        let mut c = base.clone();
-        set_path(&mut c, &path, v);
-        if let Err(e) = from_value::<Case>(file, "", c) {
-            return Err(err(format!(
-                "axis `{path}` = {l} of {}: {}",
-                source.display(),
-                strip_file(file, &e.0)
-            )));
-        }
-    }
-    let labels = match &a.labels {
-        Some(l) => check_labels(file, at, l, values.len())?,
-        None => labels,
-    };
-    Ok(Axis {
-        name: a.name.clone().unwrap_or_else(|| path.clone()),
-        paths: vec![path],
-        values: values.into_iter().map(|v| vec![v]).collect(),
-        labels,
-    })
+    checked_axis(file, at, a, (path, values, labels), Some(&source), base)
 }

@@ -194,16 +194,7 @@ fn axle_sums(model: &Model, s: f64, side: Side, scratch: &mut [f64], f: &mut [f6
         if !inside(x, 0.0, br.length_m, side) {
             continue;
         }
-        let mut sp = br.span_at(x);
-        if side == Side::Right
-            && sp + 1 < br.spans.len()
-            && (x - br.spans[sp].end_m()).abs() <= EDGE_TOL_M
-        {
-            sp += 1;
-        } else if side == Side::Left && sp > 0 && (x - br.spans[sp].start_m).abs() <= EDGE_TOL_M {
-            sp -= 1;
-        }
-        br.shapes3_in_span(sp, x, phi, dphi, ddphi);
+        br.shapes3_in_span(br.span_on_side(x, side), x, phi, dphi, ddphi);
         for j in 0..n {
             f[j] += w.static_load_n * phi[j];
             d[j] += w.static_load_n * dphi[j];
