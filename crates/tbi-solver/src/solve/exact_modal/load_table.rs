@@ -241,8 +241,9 @@ impl LoadKey {
 
 /// Load tables shared by the passages of a study: the same train on the same deck at every
 /// speed (and every mass variant whose shapes come out the same bits) reads one table. The
-/// `capacity` tables used last are kept. A table is a function of its key alone, so a passage's
-/// numbers do not depend on which passage built it, nor on the order they ran in.
+/// `capacity` tables used last are kept, within [`LoadCache::BUDGET_BYTES`] (a table larger
+/// than that serves its own passage only). A table is a function of its key alone, so a
+/// passage's numbers do not depend on which passage built it, nor on the order they ran in.
 #[derive(Debug)]
 pub struct LoadCache {
     capacity: usize,
@@ -255,7 +256,18 @@ impl Default for LoadCache {
     }
 }
 
+impl ModalLoad {
+    /// The memory the table holds \[bytes\].
+    pub fn bytes(&self) -> usize {
+        8 * (self.s_m.len() + self.f.len() + self.d_before.len() + self.d_after.len())
+            + self.event.len()
+    }
+}
+
 impl LoadCache {
+    /// The most memory the kept tables hold together \[bytes\].
+    pub const BUDGET_BYTES: usize = 256 << 20;
+
     /// A cache of at most `capacity` tables (at least one).
     pub fn new(capacity: usize) -> LoadCache {
         LoadCache {
@@ -278,9 +290,15 @@ impl LoadCache {
         }
         let table = Arc::new(ModalLoad::new(model, spacing_m));
         let mut e = self.entries.lock().unwrap_or_else(|p| p.into_inner());
-        if !e.iter().any(|(k, _)| k.matches(model, spacing_m)) {
+        if table.bytes() <= Self::BUDGET_BYTES
+            && !e.iter().any(|(k, _)| k.matches(model, spacing_m))
+        {
             e.push_front((LoadKey::of(model, spacing_m), table.clone()));
             e.truncate(self.capacity);
+            // the oldest out until the rest fits the budget
+            while e.iter().map(|(_, t)| t.bytes()).sum::<usize>() > Self::BUDGET_BYTES {
+                e.pop_back();
+            }
         }
         table
     }
