@@ -60,6 +60,13 @@ pub(super) struct SineMode {
     step_h: Complex<f64>,
 }
 
+/// e^{ix} = cos x + i sin x (the bits of `Complex::new(0.0, x).exp()`, whose e^0 is 1 exactly,
+/// without computing it).
+#[inline]
+fn cis(x: f64) -> Complex<f64> {
+    Complex::new(x.cos(), x.sin())
+}
+
 /// A sine mode's two phasors at an instant: P (harmonic) and H (free).
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Ph {
@@ -85,7 +92,7 @@ impl SineMode {
             lambda3: lambda * lambda * lambda,
             gain: Complex::new(1.0, 0.0) / d,
             inv_gain: d,
-            step_p: Complex::new(0.0, big * dt).exp(),
+            step_p: cis(big * dt),
             step_h: (lambda * dt).exp(),
         })
     }
@@ -93,7 +100,7 @@ impl SineMode {
     /// The phasors of a new interval at t, where the force becomes Im(c e^{iΩt}), from the
     /// state (q, q̇).
     fn restart(&self, t: f64, c: Complex<f64>, q: f64, qd: f64) -> Ph {
-        let p = c * self.gain * Complex::new(0.0, self.big * t).exp();
+        let p = c * self.gain * cis(self.big * t);
         let a = q - p.im;
         let b = (qd - self.big * p.re + self.zeta_omega * a) / self.wd;
         Ph {
@@ -119,7 +126,7 @@ impl SineMode {
     #[inline]
     fn at(&self, ph: Ph, s: f64) -> Ph {
         Ph {
-            p: ph.p * Complex::new(0.0, self.big * s).exp(),
+            p: ph.p * cis(self.big * s),
             h: ph.h * (self.lambda * s).exp(),
         }
     }
@@ -787,7 +794,7 @@ fn integrate_sines_on<L: Lanes>(
             (0..n).map(move |j| {
                 let sp = &br.spans[span_of_ref[j]];
                 let theta = br.wavenumber[j] * (model.x_front0_m - w.offset_m - sp.start_m);
-                Complex::new(0.0, theta).exp() * w.static_load_n
+                cis(theta) * w.static_load_n
             })
         })
         .collect();
