@@ -531,3 +531,74 @@ fn moments_shears_and_reactions_under_a_track_are_those_of_the_seat_loads() {
     // the static extremes are those of the axle load itself
     assert!((m.static_max / pl4 - 1.0).abs() < 1e-9, "{}", m.static_max);
 }
+
+/// A wheel that leaves the rail of the track over a deep dip and lands again: the order in Δt
+/// before the contact opens, around the flight, and after the landing.
+#[test]
+fn the_track_passage_in_dt_before_around_and_after_a_contact_loss() {
+    // a sprung mass at 30 m/s on the default ballasted track, Hertz contact; a dip of 3 mm over
+    // 0.3 m 8 m into the span (v² r″ ≈ 590 m/s² ≫ g: the wheel flies, 3.8 ms)
+    let case = json!({"speed_m_s": 30.0, "contact": {"model": "hertz"},
+        "bridge": {"span_m": 20.0, "modes": 2},
+        "vehicle": {"model": "sprung_mass", "mass_kg": 20000.0, "stiffness_n_m": 2.0e6,
+                    "damping_n_s_m": 4.0e4, "unsprung_mass_kg": 1500.0},
+        "track": {"structure": {},
+                  "defects": {"depth_m": 3e-3, "length_m": 0.3, "first_m": 8.0, "count": 1}}});
+    let dts = [1e-4, 5e-5, 2.5e-5, 1.25e-5];
+    let outs: Vec<Outcome> = dts.iter().map(|&dt| run(case.clone(), dt)).collect();
+    assert!(
+        outs.iter().all(|o| o.summary.contact_loss),
+        "the wheel leaves the rail"
+    );
+    let hist: Vec<&tbi_solver::History> = outs
+        .iter()
+        .map(|o| o.history.as_ref().expect("a history"))
+        .collect();
+    let t = hist[0].column("t_s").expect("t_s");
+    let force: Vec<Vec<f64>> = hist
+        .iter()
+        .map(|h| h.column("wheel1_contact_n").unwrap())
+        .collect();
+    // the instants without contact on the finest run, at the coarse instants (its every 8th row)
+    let lost: Vec<usize> = (0..t.len())
+        .filter(|&r| force[3].get(8 * r).is_some_and(|&f| f <= 0.0))
+        .collect();
+    let (first, last) = (lost[0], *lost.last().unwrap());
+    // before the take-off (to 5 ms before it), around the flight (to 20 ms after the landing)
+    // and after it
+    let window = |r: usize| {
+        if r + 50 < first {
+            0
+        } else if r <= last + 200 {
+            1
+        } else {
+            2
+        }
+    };
+    let scale = force[3].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let diff = |i: usize, w: usize| {
+        let step = 1 << i;
+        (0..t.len() - 1)
+            .filter(|&r| window(r) == w)
+            .map(|r| (force[i][r * step] - force[i + 1][2 * r * step]).abs())
+            .fold(0.0f64, f64::max)
+            / scale
+    };
+    let order = |w: usize| {
+        let (d1, d2, d3) = (diff(0, w), diff(1, w), diff(2, w));
+        ((d1 / d2).log2(), (d2 / d3).log2(), d3)
+    };
+    let (before, around, after) = (order(0), order(1), order(2));
+    println!(
+        "contact force in Δt, orders (change at the finest pair): before the loss {:.2}, {:.2} ({:.1e}); around it {:.2}, {:.2} ({:.1e}); after it {:.2}, {:.2} ({:.1e}); lost {:.4}–{:.4} s",
+        before.0, before.1, before.2, around.0, around.1, around.2, after.0, after.1, after.2, t[first], t[last]
+    );
+    // measured: before the loss 1.55, 1.59 (changes of 7.7e-6 of the peak force, near the
+    // contact iterations' tolerance); around it 1.07, 1.80; after the landing 0.06, 0.94 with
+    // 9.9e-4 of the peak left: the steps do not locate the instants the contact opens and
+    // closes, so the landing's O(Δt) error in time stays in the response after it (first
+    // order there, as over the flight)
+    assert!(before.0 > 1.4 && before.1 > 1.4, "before {before:?}");
+    assert!(around.0 > 0.8 && around.1 > 1.5, "around {around:?}");
+    assert!(after.1 > 0.7 && after.2 < 5e-3, "after {after:?}");
+}
