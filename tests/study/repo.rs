@@ -17,7 +17,7 @@ type Layers = &'static [(&'static str, &'static [&'static str])];
 const SOLVER_LAYERS: Layers = &[
     ("error", &[]),
     ("numeric", &[]),
-    ("beam", &["error"]),
+    ("beam", &["error", "numeric"]),
     ("input", &["error", "beam"]),
     ("model", &["error", "numeric", "beam", "input"]),
     ("observe", &["error", "numeric", "beam", "input", "model"]),

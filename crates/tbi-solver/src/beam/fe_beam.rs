@@ -8,6 +8,7 @@
 //! Not used by the time integration (the analytic modes of `bridge.rs` and `continuous.rs`
 //! are): the independent check of those modes and of the static deflections.
 
+use crate::numeric::hermite;
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 pub use crate::beam::span::{Continuity, Span};
@@ -232,17 +233,6 @@ impl BeamFe {
             .map(|(n, d)| d.map_or(0.0, |i| n * u[i]))
             .sum()
     }
-}
-
-/// The Hermite shape functions at s = ξ/h ∈ [0, 1] of an element of length h.
-fn hermite(s: f64, h: f64) -> [f64; 4] {
-    let (s2, s3) = (s * s, s * s * s);
-    [
-        1.0 - 3.0 * s2 + 2.0 * s3,
-        h * (s - 2.0 * s2 + s3),
-        3.0 * s2 - 2.0 * s3,
-        h * (s3 - s2),
-    ]
 }
 
 #[cfg(test)]

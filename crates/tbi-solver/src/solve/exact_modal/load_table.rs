@@ -19,6 +19,7 @@ use std::sync::{Arc, Mutex};
 use crate::model::bridge::Bridge;
 use crate::model::track::{inside, Side, EDGE_TOL_M};
 use crate::model::Model;
+use crate::numeric::{hermite, hermite_rates};
 
 /// The modal forces F_j(s) and their rates F′_j(s) = dF_j/ds at the nodes (module docs).
 #[derive(Debug, Clone, PartialEq)]
@@ -150,21 +151,8 @@ impl ModalLoad {
             return;
         };
         let (s0, s1) = (self.s_m[p], self.s_m[p + 1]);
-        let h = s1 - s0;
-        let u = (s - s0) / h;
-        let (u2, u3) = (u * u, u * u * u);
-        let (h00, h10, h01, h11) = (
-            2.0 * u3 - 3.0 * u2 + 1.0,
-            u3 - 2.0 * u2 + u,
-            -2.0 * u3 + 3.0 * u2,
-            u3 - u2,
-        );
-        let (g00, g10, g01, g11) = (
-            6.0 * u2 - 6.0 * u,
-            3.0 * u2 - 4.0 * u + 1.0,
-            -6.0 * u2 + 6.0 * u,
-            3.0 * u2 - 2.0 * u,
-        );
+        let (h, u) = (s1 - s0, (s - s0) / (s1 - s0));
+        let (w, g) = (hermite(u, h), hermite_rates(u, h));
         let (fa, da) = (
             &self.f[p * n..(p + 1) * n],
             &self.d_after[p * n..(p + 1) * n],
@@ -174,8 +162,8 @@ impl ModalLoad {
             &self.d_before[(p + 1) * n..(p + 2) * n],
         );
         for j in 0..n {
-            f[j] = h00 * fa[j] + h10 * h * da[j] + h01 * fb[j] + h11 * h * db[j];
-            d[j] = (g00 * fa[j] + g01 * fb[j]) / h + g10 * da[j] + g11 * db[j];
+            f[j] = w[0] * fa[j] + w[1] * da[j] + w[2] * fb[j] + w[3] * db[j];
+            d[j] = g[0] * fa[j] + g[1] * da[j] + g[2] * fb[j] + g[3] * db[j];
         }
     }
 }
