@@ -4,6 +4,7 @@
 //! * `physics` — the model against closed forms, influence lines, FE modes, convergence, limits
 //! * `multispan` — series of spans and continuous decks
 //! * `batch` — the lane engine against the one-job engine
+//! * `car_schema` — every car parameter read, checked, refused and documented where it belongs
 //! * `exact_modal` — the exact solver of moving forces against closed forms and Newmark
 //! * `signature` — train signatures and the DER estimate against exact passages
 //! * `load_models` — LM71 and SW/0 on the influence lines against closed forms
@@ -13,6 +14,8 @@
 
 #[path = "solver/batch.rs"]
 mod batch;
+#[path = "solver/car_schema.rs"]
+mod car_schema;
 #[path = "solver/contact.rs"]
 mod contact;
 #[path = "solver/exact_modal.rs"]

@@ -213,91 +213,144 @@ impl VehicleModel {
     }
 }
 
-/// Vehicle parameters as written. Which fields apply depends on `model`; a field given for a
-/// model it does not belong to is an error.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct VehicleSpec {
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub model: Option<VehicleModel>,
-    /// A train of the library (`tbi trains`), e.g. "HSLM-A4", in its own model; with
-    /// `model: "moving_force"` its static axle loads as moving forces.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub train: Option<String>,
-    /// The units of a `train` model, front to rear.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub units: Option<Vec<UnitSpec>>,
-    /// The N forces and their spacing d of `train: "HSLM-B"` (EN 1991-2 Fig. 6.14 gives them
-    /// from the span; tbi takes them as given).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub hslm_b: Option<HslmBSpec>,
-    // --- moving_force / moving_mass ---
-    /// Axle force \[N\] (moving_force).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub force_n: Option<f64>,
-    /// Axle positions behind the first axle \[m\] (moving_force, moving_mass).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub axles_m: Option<Vec<f64>>,
-    // --- moving_mass / sprung_mass ---
-    /// Mass per axle (moving_mass) or sprung mass (sprung_mass) \[kg\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub mass_kg: Option<f64>,
-    /// Suspension stiffness \[N/m\] (sprung_mass).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub stiffness_n_m: Option<f64>,
-    /// Suspension damping \[N·s/m\] (sprung_mass).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub damping_n_s_m: Option<f64>,
-    /// Unsprung (wheel) mass \[kg\] (sprung_mass).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub unsprung_mass_kg: Option<f64>,
-    // --- car10 ---
-    /// Number of identical cars N_v.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub cars: Option<usize>,
-    /// Distance from the rear axle of one car to the front axle of the next \[m\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub gap_m: Option<f64>,
-    /// Car body mass m₀ \[kg\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub body_mass_kg: Option<f64>,
-    /// Car body pitch inertia I₀ \[kg·m²\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub body_pitch_inertia_kg_m2: Option<f64>,
-    /// Bogie mass m₁ = m₂ \[kg\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub bogie_mass_kg: Option<f64>,
-    /// Bogie pitch inertia I₁ = I₂ \[kg·m²\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub bogie_pitch_inertia_kg_m2: Option<f64>,
-    /// Wheelset mass m_w \[kg\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub wheelset_mass_kg: Option<f64>,
-    /// Secondary (body–bogie) stiffness per bogie \[N/m\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub secondary_stiffness_n_m: Option<f64>,
-    /// Secondary (body–bogie) damping per bogie \[N·s/m\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub secondary_damping_n_s_m: Option<f64>,
-    /// Primary (bogie–wheelset) stiffness per axle \[N/m\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub primary_stiffness_n_m: Option<f64>,
-    /// Primary (bogie–wheelset) damping per axle \[N·s/m\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub primary_damping_n_s_m: Option<f64>,
-    /// Distance between the bogie centres l₀ \[m\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub bogie_distance_m: Option<f64>,
-    /// Axle spacing within a bogie l₁ = l₂ \[m\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub axle_spacing_m: Option<f64>,
-    /// a₀: distance from the front bogie centre to the body centre of gravity, over l₀.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub body_cg_ratio: Option<f64>,
-    /// a₁ = a₂: distance from the front axle to the bogie centre of gravity, over l₁.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub bogie_cg_ratio: Option<f64>,
+/// A spec struct of the schema with the car parameters of [`car_schema`](crate::input::car_schema)
+/// appended (all optional, left out of the JSON when absent) and its `car10_fields()`:
+/// `shared` appends the parameters an articulated set takes, `car10` those of a 10-DOF car.
+macro_rules! spec_with_car_fields {
+    (
+        ($(#[$sm:meta])* pub struct $name:ident { $($(#[$fm:meta])* pub $f:ident: $t:ty,)* },
+         $which:ident)
+        shared [$($s:ident: $sk:ident = $sd:ident, $sdoc:literal;)*]
+        car10 [$($c:ident: $ck:ident = $cd:ident, $cdoc:literal;)*]
+    ) => {
+        spec_with_car_fields!(@struct $which ($(#[$sm])*) $name [$($(#[$fm])* pub $f: $t,)*]
+            [$($s $sdoc)*] [$($c $cdoc)*]);
+    };
+    (@struct car10 ($($sm:tt)*) $name:ident [$($field:tt)*] [$($s:ident $sdoc:literal)*]
+        [$($c:ident $cdoc:literal)*]) => {
+        $($sm)*
+        pub struct $name {
+            $($field)*
+            $(
+                #[doc = $sdoc]
+                #[serde(skip_serializing_if = "Option::is_none")]
+                pub $s: Option<f64>,
+            )*
+            $(
+                #[doc = $cdoc]
+                #[serde(skip_serializing_if = "Option::is_none")]
+                pub $c: Option<f64>,
+            )*
+        }
+
+        impl $name {
+            /// Its car parameters as written.
+            pub fn car10_fields(&self) -> Car10Fields {
+                Car10Fields {
+                    $($s: self.$s,)*
+                    $($c: self.$c,)*
+                }
+            }
+        }
+    };
+    (@struct shared ($($sm:tt)*) $name:ident [$($field:tt)*] [$($s:ident $sdoc:literal)*]
+        [$($c:ident $cdoc:literal)*]) => {
+        $($sm)*
+        pub struct $name {
+            $($field)*
+            $(
+                #[doc = $sdoc]
+                #[serde(skip_serializing_if = "Option::is_none")]
+                pub $s: Option<f64>,
+            )*
+        }
+
+        impl $name {
+            /// Its car parameters as written (those of a 10-DOF car only absent).
+            pub fn car10_fields(&self) -> Car10Fields {
+                Car10Fields {
+                    $($s: self.$s,)*
+                    $($c: None,)*
+                }
+            }
+        }
+    };
 }
+
+/// The car parameters as written (a car10 unit's, an articulated unit's or the car10
+/// shorthand's), one field per entry of the car table.
+macro_rules! car_fields_struct {
+    (() shared [$($s:ident: $sk:ident = $sd:ident, $sdoc:literal;)*]
+        car10 [$($c:ident: $ck:ident = $cd:ident, $cdoc:literal;)*]) => {
+        /// The car parameters as written (a car10 unit's, an articulated unit's or the car10
+        /// shorthand's).
+        #[derive(Debug, Clone, Default, PartialEq)]
+        pub struct Car10Fields {
+            $(#[doc = $sdoc] pub $s: Option<f64>,)*
+            $(#[doc = $cdoc] pub $c: Option<f64>,)*
+        }
+
+        impl Car10Fields {
+            /// Each parameter's schema name and whether it is given.
+            pub fn given(&self) -> impl Iterator<Item = (&'static str, bool)> {
+                [$((stringify!($s), self.$s.is_some()),)* $((stringify!($c), self.$c.is_some()),)*]
+                    .into_iter()
+            }
+        }
+    };
+}
+
+crate::input::car_schema::car_table!(car_fields_struct!());
+
+crate::input::car_schema::car_table!(spec_with_car_fields!(
+    /// Vehicle parameters as written. Which fields apply depends on `model`; a field given for a
+    /// model it does not belong to is an error.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct VehicleSpec {
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub model: Option<VehicleModel>,
+        /// A train of the library (`tbi trains`), e.g. "HSLM-A4", in its own model; with
+        /// `model: "moving_force"` its static axle loads as moving forces.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub train: Option<String>,
+        /// The units of a `train` model, front to rear.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub units: Option<Vec<UnitSpec>>,
+        /// The N forces and their spacing d of `train: "HSLM-B"` (EN 1991-2 Fig. 6.14 gives them
+        /// from the span; tbi takes them as given).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub hslm_b: Option<HslmBSpec>,
+        // --- moving_force / moving_mass ---
+        /// Axle force \[N\] (moving_force).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub force_n: Option<f64>,
+        /// Axle positions behind the first axle \[m\] (moving_force, moving_mass).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub axles_m: Option<Vec<f64>>,
+        // --- moving_mass / sprung_mass ---
+        /// Mass per axle (moving_mass) or sprung mass (sprung_mass) \[kg\].
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub mass_kg: Option<f64>,
+        /// Suspension stiffness \[N/m\] (sprung_mass).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub stiffness_n_m: Option<f64>,
+        /// Suspension damping \[N·s/m\] (sprung_mass).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub damping_n_s_m: Option<f64>,
+        /// Unsprung (wheel) mass \[kg\] (sprung_mass).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub unsprung_mass_kg: Option<f64>,
+        // --- car10 ---
+        /// Number of identical cars N_v.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub cars: Option<usize>,
+        /// Distance from the rear axle of one car to the front axle of the next \[m\].
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub gap_m: Option<f64>,
+    },
+    car10
+));
 
 /// HSLM-B: N point forces of 170 kN at a uniform spacing d.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -324,88 +377,41 @@ pub enum UnitSpec {
     Axles(AxlesUnitSpec),
 }
 
-/// An articulated set as a train unit, `count` times.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ArticulatedUnitSpec {
-    /// How many of this unit in a row.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub count: Option<usize>,
-    /// From this unit's rear axle to the next unit's front axle \[m\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub gap_m: Option<f64>,
-    /// Number of bodies n (n + 1 bogies).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub bodies: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub body_mass_kg: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub body_pitch_inertia_kg_m2: Option<f64>,
-    /// Distance between the two bogie pivots of one body \[m\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub pivot_spacing_m: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub bogie_mass_kg: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub bogie_pitch_inertia_kg_m2: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub wheelset_mass_kg: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub axle_spacing_m: Option<f64>,
-    /// Per axle.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub primary_stiffness_n_m: Option<f64>,
-    /// Per axle.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub primary_damping_n_s_m: Option<f64>,
-    /// Per body–bogie connection.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub secondary_stiffness_n_m: Option<f64>,
-    /// Per body–bogie connection.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub secondary_damping_n_s_m: Option<f64>,
-    /// Front pivot to body centre of gravity, over the pivot spacing.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub body_cg_ratio: Option<f64>,
-}
+crate::input::car_schema::car_table!(spec_with_car_fields!(
+    /// An articulated set as a train unit, `count` times.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct ArticulatedUnitSpec {
+        /// How many of this unit in a row.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub count: Option<usize>,
+        /// From this unit's rear axle to the next unit's front axle \[m\].
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub gap_m: Option<f64>,
+        /// Number of bodies n (n + 1 bogies).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub bodies: Option<usize>,
+        /// Distance between the two bogie pivots of one body \[m\].
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub pivot_spacing_m: Option<f64>,
+    },
+    shared
+));
 
-/// A 10-DOF car as a train unit, `count` times.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Car10UnitSpec {
-    /// How many of this unit in a row.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub count: Option<usize>,
-    /// From this unit's rear axle to the next unit's front axle \[m\].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub gap_m: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub body_mass_kg: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub body_pitch_inertia_kg_m2: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub bogie_mass_kg: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub bogie_pitch_inertia_kg_m2: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub wheelset_mass_kg: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub secondary_stiffness_n_m: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub secondary_damping_n_s_m: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub primary_stiffness_n_m: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub primary_damping_n_s_m: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub bogie_distance_m: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub axle_spacing_m: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub body_cg_ratio: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub bogie_cg_ratio: Option<f64>,
-}
+crate::input::car_schema::car_table!(spec_with_car_fields!(
+    /// A 10-DOF car as a train unit, `count` times.
+    #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct Car10UnitSpec {
+        /// How many of this unit in a row.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub count: Option<usize>,
+        /// From this unit's rear axle to the next unit's front axle \[m\].
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub gap_m: Option<f64>,
+    },
+    car10
+));
 
 /// Moving axle loads as a train unit, `count` times.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -423,66 +429,6 @@ pub struct AxlesUnitSpec {
     /// Load of each axle \[N\] (one value for all, or one per axle).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub loads_n: Option<Vec<f64>>,
-}
-
-/// The car10 parameters as written (a car10 unit's or the car10 shorthand's).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Car10Fields {
-    pub body_mass_kg: Option<f64>,
-    pub body_pitch_inertia_kg_m2: Option<f64>,
-    pub bogie_mass_kg: Option<f64>,
-    pub bogie_pitch_inertia_kg_m2: Option<f64>,
-    pub wheelset_mass_kg: Option<f64>,
-    pub secondary_stiffness_n_m: Option<f64>,
-    pub secondary_damping_n_s_m: Option<f64>,
-    pub primary_stiffness_n_m: Option<f64>,
-    pub primary_damping_n_s_m: Option<f64>,
-    pub bogie_distance_m: Option<f64>,
-    pub axle_spacing_m: Option<f64>,
-    pub body_cg_ratio: Option<f64>,
-    pub bogie_cg_ratio: Option<f64>,
-}
-
-impl Car10UnitSpec {
-    /// Its car10 parameters.
-    pub fn car10_fields(&self) -> Car10Fields {
-        Car10Fields {
-            body_mass_kg: self.body_mass_kg,
-            body_pitch_inertia_kg_m2: self.body_pitch_inertia_kg_m2,
-            bogie_mass_kg: self.bogie_mass_kg,
-            bogie_pitch_inertia_kg_m2: self.bogie_pitch_inertia_kg_m2,
-            wheelset_mass_kg: self.wheelset_mass_kg,
-            secondary_stiffness_n_m: self.secondary_stiffness_n_m,
-            secondary_damping_n_s_m: self.secondary_damping_n_s_m,
-            primary_stiffness_n_m: self.primary_stiffness_n_m,
-            primary_damping_n_s_m: self.primary_damping_n_s_m,
-            bogie_distance_m: self.bogie_distance_m,
-            axle_spacing_m: self.axle_spacing_m,
-            body_cg_ratio: self.body_cg_ratio,
-            bogie_cg_ratio: self.bogie_cg_ratio,
-        }
-    }
-}
-
-impl VehicleSpec {
-    /// The car10 parameters of the shorthand model.
-    pub fn car10_fields(&self) -> Car10Fields {
-        Car10Fields {
-            body_mass_kg: self.body_mass_kg,
-            body_pitch_inertia_kg_m2: self.body_pitch_inertia_kg_m2,
-            bogie_mass_kg: self.bogie_mass_kg,
-            bogie_pitch_inertia_kg_m2: self.bogie_pitch_inertia_kg_m2,
-            wheelset_mass_kg: self.wheelset_mass_kg,
-            secondary_stiffness_n_m: self.secondary_stiffness_n_m,
-            secondary_damping_n_s_m: self.secondary_damping_n_s_m,
-            primary_stiffness_n_m: self.primary_stiffness_n_m,
-            primary_damping_n_s_m: self.primary_damping_n_s_m,
-            bogie_distance_m: self.bogie_distance_m,
-            axle_spacing_m: self.axle_spacing_m,
-            body_cg_ratio: self.body_cg_ratio,
-            bogie_cg_ratio: self.bogie_cg_ratio,
-        }
-    }
 }
 
 /// Track: random roughness and/or deterministic defects, both optional (absent = smooth).

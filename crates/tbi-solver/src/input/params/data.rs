@@ -274,70 +274,58 @@ pub enum UnitModel {
     Axles(AxleLoads),
 }
 
-/// The 10-DOF car. Defaults: Wu & Yang (2003), a Shinkansen car.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Car10Params {
-    /// Car body mass m₀ \[kg\], > 0. 41 750 kg.
-    pub body_mass_kg: f64,
-    /// Car body pitch inertia I₀ \[kg·m²\], > 0. 2.08e6 kg·m².
-    pub body_pitch_inertia_kg_m2: f64,
-    /// Bogie mass m₁ = m₂ \[kg\], > 0. 3 040 kg.
-    pub bogie_mass_kg: f64,
-    /// Bogie pitch inertia I₁ = I₂ \[kg·m²\], > 0. 3 930 kg·m².
-    pub bogie_pitch_inertia_kg_m2: f64,
-    /// Wheelset mass m_w \[kg\], ≥ 0. 1 780 kg.
-    pub wheelset_mass_kg: f64,
-    /// Secondary (body–bogie) stiffness per bogie \[N/m\], > 0. 530 kN/m.
-    pub secondary_stiffness_n_m: f64,
-    /// Secondary damping per bogie \[N·s/m\], ≥ 0. 90.2 kN·s/m.
-    pub secondary_damping_n_s_m: f64,
-    /// Primary (bogie–wheelset) stiffness per axle \[N/m\], > 0. 1 180 kN/m.
-    pub primary_stiffness_n_m: f64,
-    /// Primary damping per axle \[N·s/m\], ≥ 0. 39.2 kN·s/m.
-    pub primary_damping_n_s_m: f64,
-    /// Bogie centre distance l₀ \[m\], > 0. 17.5 m.
-    pub bogie_distance_m: f64,
-    /// Axle spacing in a bogie l₁ = l₂ \[m\], > 0. 2.5 m.
-    pub axle_spacing_m: f64,
-    /// a₀ in (0, 1): front bogie centre to body centre of gravity, over l₀. 0.5.
-    pub body_cg_ratio: f64,
-    /// a₁ = a₂ in (0, 1): front axle to bogie centre of gravity, over l₁. 0.5.
-    pub bogie_cg_ratio: f64,
+/// The checked car structs, one field per entry of the car table
+/// ([`car_schema`](crate::input::car_schema)): `Car10Params` with every entry and its defaults,
+/// `ArticulatedParams` with the shared entries and its own two.
+macro_rules! car_params_structs {
+    (() shared [$($s:ident: $sk:ident = $sd:ident, $sdoc:literal;)*]
+        car10 [$($c:ident: $ck:ident = $cd:ident, $cdoc:literal;)*]) => {
+        /// The 10-DOF car. Defaults: Wu & Yang (2003), a Shinkansen car.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Car10Params {
+            $(#[doc = $sdoc] pub $s: f64,)*
+            $(#[doc = $cdoc] pub $c: f64,)*
+        }
+
+        impl Default for Car10Params {
+            /// Wu & Yang (2003), a Shinkansen car.
+            fn default() -> Self {
+                Car10Params {
+                    $($s: defaults::$sd,)*
+                    $($c: defaults::$cd,)*
+                }
+            }
+        }
+
+        /// An articulated set of n bodies on n + 1 two-axle bogies: body i rests on bogies i
+        /// and i + 1 (front to rear), so the inner bogies carry the ends of two bodies. Absent
+        /// parameters take the default car's values (a Shinkansen car; the pivot spacing its
+        /// bogie distance).
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct ArticulatedParams {
+            /// Number of bodies n, 1…30.
+            pub bodies: usize,
+            /// Distance between the two pivots (bogie centres) of one body \[m\], > 0; also
+            /// the distance between consecutive bogie centres.
+            pub pivot_spacing_m: f64,
+            $(#[doc = $sdoc] pub $s: f64,)*
+        }
+
+        impl ArticulatedParams {
+            /// The set of `bodies` bodies at `pivot_spacing_m` with the shared parameters of
+            /// `car`.
+            pub fn from_car(bodies: usize, pivot_spacing_m: f64, car: &Car10Params) -> Self {
+                ArticulatedParams {
+                    bodies,
+                    pivot_spacing_m,
+                    $($s: car.$s,)*
+                }
+            }
+        }
+    };
 }
 
-/// An articulated set of n bodies on n + 1 two-axle bogies: body i rests on bogies i and
-/// i + 1 (front to rear), so the inner bogies carry the ends of two bodies. Absent parameters
-/// take the default car's values (a Shinkansen car; the pivot spacing its bogie distance).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ArticulatedParams {
-    /// Number of bodies n, 1…30.
-    pub bodies: usize,
-    /// Body mass \[kg\], > 0.
-    pub body_mass_kg: f64,
-    /// Body pitch inertia \[kg·m²\], > 0.
-    pub body_pitch_inertia_kg_m2: f64,
-    /// Distance between the two pivots (bogie centres) of one body \[m\], > 0; also the
-    /// distance between consecutive bogie centres.
-    pub pivot_spacing_m: f64,
-    /// Bogie mass \[kg\], > 0.
-    pub bogie_mass_kg: f64,
-    /// Bogie pitch inertia \[kg·m²\], > 0.
-    pub bogie_pitch_inertia_kg_m2: f64,
-    /// Wheelset mass \[kg\], ≥ 0.
-    pub wheelset_mass_kg: f64,
-    /// Axle spacing in a bogie \[m\], > 0 (the bogie's centre of gravity midway).
-    pub axle_spacing_m: f64,
-    /// Primary stiffness per axle \[N/m\], > 0.
-    pub primary_stiffness_n_m: f64,
-    /// Primary damping per axle \[N·s/m\], ≥ 0.
-    pub primary_damping_n_s_m: f64,
-    /// Secondary stiffness per body–bogie connection \[N/m\], > 0 (an inner bogie has two).
-    pub secondary_stiffness_n_m: f64,
-    /// Secondary damping per body–bogie connection \[N·s/m\], ≥ 0.
-    pub secondary_damping_n_s_m: f64,
-    /// a in (0, 1): front pivot to body centre of gravity, over the pivot spacing.
-    pub body_cg_ratio: f64,
-}
+crate::input::car_schema::car_table!(car_params_structs!());
 
 impl ArticulatedParams {
     /// Static load of each axle \[N\], front to rear: a bogie carries its own weight and, from
@@ -376,28 +364,6 @@ impl ArticulatedParams {
     /// Distance from the front axle to the rear axle of the set \[m\].
     pub fn axle_span_m(&self) -> f64 {
         self.bodies as f64 * self.pivot_spacing_m + self.axle_spacing_m
-    }
-}
-
-impl Default for Car10Params {
-    /// Wu & Yang (2003), a Shinkansen car.
-    fn default() -> Self {
-        use defaults as d;
-        Car10Params {
-            body_mass_kg: d::BODY_MASS_KG,
-            body_pitch_inertia_kg_m2: d::BODY_PITCH_INERTIA_KG_M2,
-            bogie_mass_kg: d::BOGIE_MASS_KG,
-            bogie_pitch_inertia_kg_m2: d::BOGIE_PITCH_INERTIA_KG_M2,
-            wheelset_mass_kg: d::WHEELSET_MASS_KG,
-            secondary_stiffness_n_m: d::SECONDARY_STIFFNESS_N_M,
-            secondary_damping_n_s_m: d::SECONDARY_DAMPING_N_S_M,
-            primary_stiffness_n_m: d::PRIMARY_STIFFNESS_N_M,
-            primary_damping_n_s_m: d::PRIMARY_DAMPING_N_S_M,
-            bogie_distance_m: d::BOGIE_DISTANCE_M,
-            axle_spacing_m: d::AXLE_SPACING_M,
-            body_cg_ratio: d::BODY_CG_RATIO,
-            bogie_cg_ratio: d::BOGIE_CG_RATIO,
-        }
     }
 }
 

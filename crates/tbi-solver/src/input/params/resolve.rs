@@ -27,6 +27,15 @@ fn non_negative(field: &str, v: f64) -> Result<f64, ParamError> {
     }
 }
 
+/// A ratio strictly between 0 and 1 (a centre of gravity between its two supports).
+fn ratio(field: &str, v: f64) -> Result<f64, ParamError> {
+    if v.is_finite() && v > 0.0 && v < 1.0 {
+        Ok(v)
+    } else {
+        Err(ParamError::range(field, v, "in (0, 1)"))
+    }
+}
+
 fn damping_ok(field: &str, x: f64) -> Result<f64, ParamError> {
     if x.is_finite() && (0.0..1.0).contains(&x) {
         Ok(x)
@@ -674,37 +683,11 @@ fn resolve_bridge(b: &BridgeSpec) -> Result<BridgeParams, ParamError> {
     Ok(params)
 }
 
-/// The car10 fields of a vehicle spec, as (name, given).
-fn car_fields(v: &VehicleSpec) -> [(&'static str, bool); 15] {
-    [
-        ("cars", v.cars.is_some()),
-        ("gap_m", v.gap_m.is_some()),
-        ("body_mass_kg", v.body_mass_kg.is_some()),
-        (
-            "body_pitch_inertia_kg_m2",
-            v.body_pitch_inertia_kg_m2.is_some(),
-        ),
-        ("bogie_mass_kg", v.bogie_mass_kg.is_some()),
-        (
-            "bogie_pitch_inertia_kg_m2",
-            v.bogie_pitch_inertia_kg_m2.is_some(),
-        ),
-        ("wheelset_mass_kg", v.wheelset_mass_kg.is_some()),
-        (
-            "secondary_stiffness_n_m",
-            v.secondary_stiffness_n_m.is_some(),
-        ),
-        (
-            "secondary_damping_n_s_m",
-            v.secondary_damping_n_s_m.is_some(),
-        ),
-        ("primary_stiffness_n_m", v.primary_stiffness_n_m.is_some()),
-        ("primary_damping_n_s_m", v.primary_damping_n_s_m.is_some()),
-        ("bogie_distance_m", v.bogie_distance_m.is_some()),
-        ("axle_spacing_m", v.axle_spacing_m.is_some()),
-        ("body_cg_ratio", v.body_cg_ratio.is_some()),
-        ("bogie_cg_ratio", v.bogie_cg_ratio.is_some()),
-    ]
+/// The car10 shorthand's fields of a vehicle spec, as (name, given).
+fn car_fields(v: &VehicleSpec) -> impl Iterator<Item = (&'static str, bool)> {
+    [("cars", v.cars.is_some()), ("gap_m", v.gap_m.is_some())]
+        .into_iter()
+        .chain(v.car10_fields().given())
 }
 
 fn resolve_axles(v: &VehicleSpec) -> Result<Vec<f64>, ParamError> {
@@ -739,7 +722,7 @@ fn resolve_vehicle(v: &VehicleSpec) -> Result<VehicleParams, ParamError> {
     if kind != VehicleModel::Train {
         not_for("vehicle.units", v.units.is_some(), model)?;
     }
-    let car_field = car_fields(v).iter().find(|(_, p)| *p).map(|(n, _)| *n);
+    let car_field = car_fields(v).find(|(_, p)| *p).map(|(n, _)| n);
     // the moving-load and sprung-mass fields, which a car or a train of units does not take
     let no_load_fields = |why: &str| -> Result<(), ParamError> {
         for (f, present) in [
@@ -895,24 +878,7 @@ fn resolve_articulated(a: &ArticulatedUnitSpec, at: &str) -> Result<ArticulatedP
         return Err(ParamError::range(&f("bodies"), bodies, "in 1..=30"));
     }
     // the shared parameters resolve exactly as a car10's (same names, ranges and defaults)
-    let car = resolve_car10(
-        &Car10Fields {
-            body_mass_kg: a.body_mass_kg,
-            body_pitch_inertia_kg_m2: a.body_pitch_inertia_kg_m2,
-            bogie_mass_kg: a.bogie_mass_kg,
-            bogie_pitch_inertia_kg_m2: a.bogie_pitch_inertia_kg_m2,
-            wheelset_mass_kg: a.wheelset_mass_kg,
-            secondary_stiffness_n_m: a.secondary_stiffness_n_m,
-            secondary_damping_n_s_m: a.secondary_damping_n_s_m,
-            primary_stiffness_n_m: a.primary_stiffness_n_m,
-            primary_damping_n_s_m: a.primary_damping_n_s_m,
-            bogie_distance_m: None,
-            axle_spacing_m: a.axle_spacing_m,
-            body_cg_ratio: a.body_cg_ratio,
-            bogie_cg_ratio: None,
-        },
-        at,
-    )?;
+    let car = resolve_car10(&a.car10_fields(), at)?;
     let pivot_spacing_m = positive(
         &f("pivot_spacing_m"),
         a.pivot_spacing_m.unwrap_or(defaults::BOGIE_DISTANCE_M),
@@ -927,21 +893,7 @@ fn resolve_articulated(a: &ArticulatedUnitSpec, at: &str) -> Result<ArticulatedP
             ),
         ));
     }
-    Ok(ArticulatedParams {
-        bodies,
-        body_mass_kg: car.body_mass_kg,
-        body_pitch_inertia_kg_m2: car.body_pitch_inertia_kg_m2,
-        pivot_spacing_m,
-        bogie_mass_kg: car.bogie_mass_kg,
-        bogie_pitch_inertia_kg_m2: car.bogie_pitch_inertia_kg_m2,
-        wheelset_mass_kg: car.wheelset_mass_kg,
-        axle_spacing_m: car.axle_spacing_m,
-        primary_stiffness_n_m: car.primary_stiffness_n_m,
-        primary_damping_n_s_m: car.primary_damping_n_s_m,
-        secondary_stiffness_n_m: car.secondary_stiffness_n_m,
-        secondary_damping_n_s_m: car.secondary_damping_n_s_m,
-        body_cg_ratio: car.body_cg_ratio,
-    })
+    Ok(ArticulatedParams::from_car(bodies, pivot_spacing_m, &car))
 }
 
 /// An `axles` unit: positions ≥ 0, one load for all axles or one per axle, finite.
@@ -1074,69 +1026,24 @@ fn resolve_library_train(v: &VehicleSpec, name: &str) -> Result<VehicleParams, P
     }
 }
 
-/// The car10 parameters of `v` (fields under `at`), defaults filled, ranges checked.
-fn resolve_car10(v: &Car10Fields, at: &str) -> Result<Car10Params, ParamError> {
-    let d = Car10Params::default();
-    let f = |name: &str| format!("{at}.{name}");
-    let c = Car10Params {
-        body_mass_kg: positive(&f("body_mass_kg"), v.body_mass_kg.unwrap_or(d.body_mass_kg))?,
-        body_pitch_inertia_kg_m2: positive(
-            &f("body_pitch_inertia_kg_m2"),
-            v.body_pitch_inertia_kg_m2
-                .unwrap_or(d.body_pitch_inertia_kg_m2),
-        )?,
-        bogie_mass_kg: positive(
-            &f("bogie_mass_kg"),
-            v.bogie_mass_kg.unwrap_or(d.bogie_mass_kg),
-        )?,
-        bogie_pitch_inertia_kg_m2: positive(
-            &f("bogie_pitch_inertia_kg_m2"),
-            v.bogie_pitch_inertia_kg_m2
-                .unwrap_or(d.bogie_pitch_inertia_kg_m2),
-        )?,
-        wheelset_mass_kg: non_negative(
-            &f("wheelset_mass_kg"),
-            v.wheelset_mass_kg.unwrap_or(d.wheelset_mass_kg),
-        )?,
-        secondary_stiffness_n_m: positive(
-            &f("secondary_stiffness_n_m"),
-            v.secondary_stiffness_n_m
-                .unwrap_or(d.secondary_stiffness_n_m),
-        )?,
-        secondary_damping_n_s_m: non_negative(
-            &f("secondary_damping_n_s_m"),
-            v.secondary_damping_n_s_m
-                .unwrap_or(d.secondary_damping_n_s_m),
-        )?,
-        primary_stiffness_n_m: positive(
-            &f("primary_stiffness_n_m"),
-            v.primary_stiffness_n_m.unwrap_or(d.primary_stiffness_n_m),
-        )?,
-        primary_damping_n_s_m: non_negative(
-            &f("primary_damping_n_s_m"),
-            v.primary_damping_n_s_m.unwrap_or(d.primary_damping_n_s_m),
-        )?,
-        bogie_distance_m: positive(
-            &f("bogie_distance_m"),
-            v.bogie_distance_m.unwrap_or(d.bogie_distance_m),
-        )?,
-        axle_spacing_m: positive(
-            &f("axle_spacing_m"),
-            v.axle_spacing_m.unwrap_or(d.axle_spacing_m),
-        )?,
-        body_cg_ratio: v.body_cg_ratio.unwrap_or(d.body_cg_ratio),
-        bogie_cg_ratio: v.bogie_cg_ratio.unwrap_or(d.bogie_cg_ratio),
-    };
-    for (name, r) in [
-        ("body_cg_ratio", c.body_cg_ratio),
-        ("bogie_cg_ratio", c.bogie_cg_ratio),
-    ] {
-        if !(r.is_finite() && r > 0.0 && r < 1.0) {
-            return Err(ParamError::range(&f(name), r, "in (0, 1)"));
+/// `resolve_car10`, written from the car table: each parameter's default filled and its range
+/// checked, in the table's order.
+macro_rules! car10_resolver {
+    (() shared [$($s:ident: $sk:ident = $sd:ident, $sdoc:literal;)*]
+        car10 [$($c:ident: $ck:ident = $cd:ident, $cdoc:literal;)*]) => {
+        /// The car10 parameters of `v` (fields under `at`), defaults filled, ranges checked.
+        fn resolve_car10(v: &Car10Fields, at: &str) -> Result<Car10Params, ParamError> {
+            let d = Car10Params::default();
+            let f = |name: &str| format!("{at}.{name}");
+            Ok(Car10Params {
+                $($s: $sk(&f(stringify!($s)), v.$s.unwrap_or(d.$s))?,)*
+                $($c: $ck(&f(stringify!($c)), v.$c.unwrap_or(d.$c))?,)*
+            })
         }
-    }
-    Ok(c)
+    };
 }
+
+crate::input::car_schema::car_table!(car10_resolver!());
 
 fn resolve_track(t: &TrackSpec, span_m: f64) -> Result<TrackParams, ParamError> {
     let default_lead = if t.random.is_some() || t.profile.is_some() || t.profile_file.is_some() {
