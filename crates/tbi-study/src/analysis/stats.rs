@@ -9,6 +9,7 @@
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
+use serde::ser::{SerializeMap, Serializer};
 use serde::Serialize;
 use serde_json::{Map, Value};
 use statrs::distribution::{ContinuousCDF, StudentsT};
@@ -33,6 +34,99 @@ pub struct Stats {
     pub max: f64,
     pub ci95_low: Option<f64>,
     pub ci95_high: Option<f64>,
+}
+
+/// The statistics and characteristic values of one metric at one point: [`Stats`], the
+/// distribution-free 95 %-confidence upper bound of the 95 % fractile (`p95_upper95`, None
+/// below 59 values) and the Gumbel fit (`gumbel_*`, None below three distinct values),
+/// [`crate::analysis::extremes`].
+///
+/// For a metric whose worst value is its minimum (a contact force) the characteristic values
+/// are those of the lower tail: the bound and the fit are those of −x, negated (the lower
+/// 95 %-confidence bound of the 5 % fractile; the 5 % and 1 % fractiles of a Gumbel fit of the
+/// minima; `gumbel_mu` and `gumbel_beta` are those of the fit of −x).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct MetricStats {
+    pub n: usize,
+    pub mean: f64,
+    pub std: Option<f64>,
+    pub min: f64,
+    pub p05: f64,
+    pub p50: f64,
+    pub p95: f64,
+    pub max: f64,
+    pub ci95_low: Option<f64>,
+    pub ci95_high: Option<f64>,
+    pub p95_upper95: Option<f64>,
+    pub gumbel_mu: Option<f64>,
+    pub gumbel_beta: Option<f64>,
+    pub gumbel_p95: Option<f64>,
+    pub gumbel_p99: Option<f64>,
+    pub gumbel_ks_d: Option<f64>,
+    pub gumbel_ppcc: Option<f64>,
+}
+
+impl MetricStats {
+    /// The columns of `summary.csv` for one metric, in order: (name, value).
+    pub fn columns(&self) -> [(&'static str, Option<f64>); 13] {
+        [
+            ("mean", Some(self.mean)),
+            ("std", self.std),
+            ("min", Some(self.min)),
+            ("p05", Some(self.p05)),
+            ("p50", Some(self.p50)),
+            ("p95", Some(self.p95)),
+            ("max", Some(self.max)),
+            ("ci95_low", self.ci95_low),
+            ("ci95_high", self.ci95_high),
+            ("p95_upper95", self.p95_upper95),
+            ("gumbel_p95", self.gumbel_p95),
+            ("gumbel_p99", self.gumbel_p99),
+            ("gumbel_ks_d", self.gumbel_ks_d),
+        ]
+    }
+}
+
+/// Values named by a metric or a random parameter, in the study's order (the registry's for
+/// metrics), looked up by name. Serialised as a JSON object with sorted keys, each value's own
+/// objects with sorted keys too, so `summary.json` has one layout whatever the field order of
+/// the types inside.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Named<T>(pub Vec<(String, T)>);
+
+impl<T> Named<T> {
+    /// The value named `name`.
+    pub fn get(&self, name: &str) -> Option<&T> {
+        self.0.iter().find(|(n, _)| n == name).map(|(_, v)| v)
+    }
+}
+
+impl<T> FromIterator<(String, T)> for Named<T> {
+    fn from_iter<I: IntoIterator<Item = (String, T)>>(it: I) -> Self {
+        Named(it.into_iter().collect())
+    }
+}
+
+impl<T: Serialize> Serialize for Named<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut sorted: Vec<&(String, T)> = self.0.iter().collect();
+        sorted.sort_by(|a, b| a.0.cmp(&b.0));
+        let mut m = s.serialize_map(Some(sorted.len()))?;
+        for (k, v) in sorted {
+            let v = serde_json::to_value(v).map_err(serde::ser::Error::custom)?;
+            m.serialize_entry(k, &v)?;
+        }
+        m.end()
+    }
+}
+
+/// The Sobol indices of one metric at one point.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SobolEntry {
+    /// The complete rows of the design used.
+    pub rows: usize,
+    /// Per random parameter (by path), None below three complete rows.
+    pub indices: Named<Option<crate::analysis::sobol::Indices>>,
 }
 
 pub use crate::analysis::extremes::percentile;
@@ -104,16 +198,17 @@ pub struct PointSummary {
     pub n_missing: usize,
     /// Up to three failure reasons.
     pub failures: Vec<String>,
-    pub stats: Map<String, Value>,
+    /// Per metric, in the study's metric order (None without a value).
+    pub stats: Named<Option<MetricStats>>,
     /// Spearman rank correlations, metric → random parameter → ρ (absent without random
-    /// parameters; null below three samples or for a constant metric).
+    /// parameters; None below three samples or for a constant metric).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub spearman: Option<Map<String, Value>>,
+    pub spearman: Option<Named<Named<Option<f64>>>>,
     /// Under the Saltelli design: metric → random parameter → first-order and total Sobol
     /// indices with bootstrap intervals ([`crate::analysis::sobol`]; null below three complete rows),
     /// and `rows`, the complete rows used.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub sobol: Option<Map<String, Value>>,
+    pub sobol: Option<Named<SobolEntry>>,
     /// Adaptive samples: the samples used and the targets reached (absent with a fixed number).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub adaptive: Option<AdaptivePoint>,
@@ -379,7 +474,7 @@ fn point_summary(
 ) -> PointSummary {
     ok.sort_by_key(|(s, _)| *s);
     failed.sort_by_key(|(s, _)| *s);
-    let mut st = Map::new();
+    let mut st = Vec::new();
     // the independent samples: under the Saltelli design only the rows of A (the B and
     // AB rows of a row share its roughness, and parameters, with it)
     let k = study.jobs_per_sample();
@@ -390,11 +485,11 @@ fn point_summary(
             .map(|(_, v)| v[mi])
             .filter(|x| x.is_finite())
             .collect();
-        st.insert(m.name.clone(), metric_stats(&vals, m.worst_is_min));
+        st.push((m.name.clone(), metric_stats(&vals, m.worst_is_min)));
     }
     // Spearman rank correlation of every metric with every random parameter
     let sensitivity = (!study.spec.random_parameters.is_empty()).then(|| {
-        let mut out = Map::new();
+        let mut out = Vec::new();
         for (mi, m) in metrics.iter().enumerate() {
             let pairs: Vec<(&[f64], f64)> = independent
                 .iter()
@@ -402,17 +497,20 @@ fn point_summary(
                 .map(|(smp, v)| (study.sample_values[*smp as usize].as_slice(), v[mi]))
                 .collect();
             let y: Vec<f64> = pairs.iter().map(|x| x.1).collect();
-            let mut per = Map::new();
-            for (k, r) in study.spec.random_parameters.iter().enumerate() {
-                let x: Vec<f64> = pairs.iter().map(|x| x.0[k]).collect();
-                per.insert(
-                    r.path.clone(),
-                    crate::analysis::extremes::spearman(&x, &y).map_or(Value::Null, Value::from),
-                );
-            }
-            out.insert(m.name.clone(), Value::Object(per));
+            let per = study
+                .spec
+                .random_parameters
+                .iter()
+                .enumerate()
+                .map(|(k, r)| {
+                    let x: Vec<f64> = pairs.iter().map(|x| x.0[k]).collect();
+                    let rho = crate::analysis::extremes::spearman(&x, &y);
+                    (r.path.clone(), rho.filter(|r| r.is_finite()))
+                })
+                .collect();
+            out.push((m.name.clone(), per));
         }
-        out
+        Named(out)
     });
     let n_ok = ok.len();
     let n_failed = failed.len();
@@ -474,7 +572,7 @@ fn point_summary(
             .take(3)
             .map(|(s, e)| format!("sample {s}: {e}"))
             .collect(),
-        stats: st,
+        stats: Named(st),
         adaptive,
         spearman: sensitivity,
         sobol,
@@ -552,7 +650,7 @@ fn sobol_of_point(
     study: &Study,
     metrics: &[StatMetric],
     ok: &[(u64, Vec<f64>)],
-) -> Map<String, Value> {
+) -> Named<SobolEntry> {
     let d = study.spec.random_parameters.len();
     let k = d + 2;
     let by_sample: HashMap<u64, &Vec<f64>> = ok.iter().map(|(s, v)| (*s, v)).collect();
@@ -561,7 +659,7 @@ fn sobol_of_point(
         .map(|(s, _)| s / k as u64)
         .max()
         .map_or(0, |r| r + 1);
-    let mut out = Map::new();
+    let mut out = Vec::new();
     for (mi, m) in metrics.iter().enumerate() {
         let (mut ya, mut yb) = (Vec::new(), Vec::new());
         let mut yab: Vec<Vec<f64>> = vec![Vec::new(); d];
@@ -583,82 +681,57 @@ fn sobol_of_point(
             }
         }
         let ix = crate::analysis::sobol::sobol_indices(&ya, &yb, &yab, study.spec.seed);
-        let per: Map<String, Value> = study
+        let indices = study
             .spec
             .random_parameters
             .iter()
             .enumerate()
-            .map(|(i, r)| {
-                let v = ix
-                    .as_ref()
-                    .and_then(|ix| serde_json::to_value(ix[i]).ok())
-                    .unwrap_or(Value::Null);
-                (r.path.clone(), v)
-            })
+            .map(|(i, r)| (r.path.clone(), ix.as_ref().map(|ix| ix[i])))
             .collect();
-        let mut entry = Map::new();
-        entry.insert("rows".into(), Value::from(ya.len()));
-        entry.insert("indices".into(), Value::Object(per));
-        out.insert(m.name.to_string(), Value::Object(entry));
+        out.push((
+            m.name.to_string(),
+            SobolEntry {
+                rows: ya.len(),
+                indices,
+            },
+        ));
     }
-    out
+    Named(out)
 }
 
-/// The statistics and characteristic values of one metric at one point as a JSON object (null
-/// without values): [`Stats`], the distribution-free 95 %-confidence upper bound of the 95 %
-/// fractile (`p95_upper95`, null below 59 values) and the Gumbel fit (`gumbel_*`, null below
-/// three distinct values), [`crate::analysis::extremes`].
-///
-/// For a metric whose worst value is its minimum (a contact force) the characteristic values
-/// are those of the lower tail: the bound and the fit are those of −x, negated (the lower
-/// 95 %-confidence bound of the 5 % fractile; the 5 % and 1 % fractiles of a Gumbel fit of the
-/// minima; `gumbel_mu` and `gumbel_beta` are those of the fit of −x).
-fn metric_stats(vals: &[f64], worst_is_min: bool) -> Value {
-    let Some(st) = stats(vals) else {
-        return Value::Null;
-    };
-    let mut o = match serde_json::to_value(st) {
-        Ok(Value::Object(o)) => o,
-        _ => return Value::Null,
-    };
+/// The [`MetricStats`] of the values `vals` of a metric (None without values); `worst_is_min`
+/// for a metric whose worst value is its minimum.
+fn metric_stats(vals: &[f64], worst_is_min: bool) -> Option<MetricStats> {
+    let st = stats(vals)?;
     let sign = if worst_is_min { -1.0 } else { 1.0 };
     let worst: Vec<f64> = vals.iter().map(|x| sign * x).collect();
     let mut sorted = worst.clone();
     sorted.sort_by(f64::total_cmp);
-    let num = |x: Option<f64>| x.filter(|x| x.is_finite()).map_or(Value::Null, Value::from);
-    o.insert(
-        "p95_upper95".into(),
-        num(crate::analysis::extremes::p95_upper95(&sorted).map(|x| sign * x)),
-    );
+    let num = |x: Option<f64>| x.filter(|x| x.is_finite());
     let g = crate::analysis::extremes::gumbel_fit(&worst);
-    o.insert("gumbel_mu".into(), num(g.map(|g| g.mu)));
-    o.insert("gumbel_beta".into(), num(g.map(|g| g.beta)));
-    o.insert("gumbel_p95".into(), num(g.map(|g| sign * g.p95)));
-    o.insert("gumbel_p99".into(), num(g.map(|g| sign * g.p99)));
-    o.insert("gumbel_ks_d".into(), num(g.map(|g| g.ks_d)));
-    o.insert("gumbel_ppcc".into(), num(g.map(|g| g.ppcc)));
-    Value::Object(o)
+    Some(MetricStats {
+        n: st.n,
+        mean: st.mean,
+        std: st.std,
+        min: st.min,
+        p05: st.p05,
+        p50: st.p50,
+        p95: st.p95,
+        max: st.max,
+        ci95_low: st.ci95_low,
+        ci95_high: st.ci95_high,
+        p95_upper95: num(crate::analysis::extremes::p95_upper95(&sorted).map(|x| sign * x)),
+        gumbel_mu: num(g.map(|g| g.mu)),
+        gumbel_beta: num(g.map(|g| g.beta)),
+        gumbel_p95: num(g.map(|g| sign * g.p95)),
+        gumbel_p99: num(g.map(|g| sign * g.p99)),
+        gumbel_ks_d: num(g.map(|g| g.ks_d)),
+        gumbel_ppcc: num(g.map(|g| g.ppcc)),
+    })
 }
 
-/// The statistics columns, in order.
-pub const STAT_FIELDS: &[&str] = &[
-    "mean",
-    "std",
-    "min",
-    "p05",
-    "p50",
-    "p95",
-    "max",
-    "ci95_low",
-    "ci95_high",
-    "p95_upper95",
-    "gumbel_p95",
-    "gumbel_p99",
-    "gumbel_ks_d",
-];
-
-fn cell(v: Option<&Value>) -> String {
-    match v.and_then(|v| v.as_f64()) {
+fn cell(v: Option<f64>) -> String {
+    match v {
         // shortest round-trip form, always with a decimal point or exponent (5.0, not 5)
         Some(x) if x.is_finite() => format!("{x:?}"),
         _ => String::new(),
@@ -685,8 +758,9 @@ pub fn write_csv(s: &StudySummary) -> anyhow::Result<Vec<u8>> {
             head.push(format!("{m}_ci95_half_width_target"));
         }
     }
+    let names = MetricStats::default().columns().map(|(name, _)| name);
     for m in &s.metrics {
-        for f in STAT_FIELDS {
+        for f in names {
             head.push(format!("{m}_{f}"));
         }
     }
@@ -701,17 +775,17 @@ pub fn write_csv(s: &StudySummary) -> anyhow::Result<Vec<u8>> {
                     row.push(a.state.to_string());
                     row.push(a.target_met.to_string());
                     for t in &a.targets {
-                        row.push(cell(t.half_width.map(Value::from).as_ref()));
-                        row.push(cell(t.target_half_width.map(Value::from).as_ref()));
+                        row.push(cell(t.half_width));
+                        row.push(cell(t.target_half_width));
                     }
                 }
                 None => row.extend(std::iter::repeat_n(String::new(), 2 + 2 * targets.len())),
             }
         }
         for m in &s.metrics {
-            let st = p.stats.get(m);
-            for f in STAT_FIELDS {
-                row.push(cell(st.and_then(|s| s.get(*f))));
+            match p.stats.get(m).copied().flatten() {
+                Some(st) => row.extend(st.columns().map(|(_, v)| cell(v))),
+                None => row.extend(names.map(|_| String::new())),
             }
         }
         w.write_record(&row)?;
@@ -763,5 +837,30 @@ mod tests {
         assert!((s.ci95_high.unwrap() - 3.0 - half).abs() < 1e-8);
         assert!((3.0 - s.ci95_low.unwrap() - half).abs() < 1e-8);
         assert_eq!((s.min, s.max, s.p50), (1.0, 5.0, 3.0));
+    }
+
+    #[test]
+    fn named_values_serialise_as_objects_with_sorted_keys_at_every_level() {
+        // inserted in the study's order (b before a), fields in the type's order (n first):
+        // written sorted at both levels, as summary.json has always been
+        let st = metric_stats(&[1.0, 2.0, 4.0], false);
+        let n = Named(vec![("b".to_string(), st), ("a".to_string(), None)]);
+        assert_eq!(n.get("b"), Some(&st));
+        assert_eq!(n.get("c"), None);
+        let text = serde_json::to_string(&n).unwrap();
+        assert!(text.starts_with(r#"{"a":null,"b":{"ci95_high":"#), "{text}");
+        let keys: Vec<&str> = text
+            .split('"')
+            .skip(5)
+            .step_by(2)
+            .filter(|k| {
+                k.chars()
+                    .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+            })
+            .collect();
+        let mut sorted = keys.clone();
+        sorted.sort_unstable();
+        assert_eq!(keys, sorted);
+        assert_eq!(keys.len(), 17);
     }
 }

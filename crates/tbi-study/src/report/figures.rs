@@ -7,7 +7,8 @@ use anyhow::Context;
 
 use tbi_solver::metrics::{self, METRICS};
 
-use crate::analysis::stats::StudySummary;
+use crate::analysis::sobol::{Index, Indices};
+use crate::analysis::stats::{MetricStats, StudySummary};
 use crate::files::records::{self, Status};
 use crate::files::results::ResultsDir;
 use crate::report::plot::{plot_svg, Series};
@@ -27,7 +28,7 @@ pub(crate) fn effect_series(
     let mut groups: BTreeMap<Vec<usize>, BTreeMap<usize, f64>> = BTreeMap::new();
     for p in 0..study.point_count() {
         let lv = study.point_levels(p);
-        let Some(v) = stat(summary, p, metric, "mean") else {
+        let Some(v) = stat(summary, p, metric).map(|x| x.mean) else {
             continue;
         };
         let key: Vec<usize> = lv
@@ -92,21 +93,19 @@ pub(crate) fn metric_figures(
                 let pts: Vec<usize> = pts
                     .iter()
                     .copied()
-                    .filter(|&p| stat(summary, p, mp.name, "mean").is_some())
+                    .filter(|&p| stat(summary, p, mp.name).map(|x| x.mean).is_some())
                     .collect();
-                let get = |f: &str| -> Vec<f64> {
+                let get = |f: fn(&MetricStats) -> f64| -> Vec<f64> {
                     pts.iter()
-                        .map(|&p| {
-                            stat(summary, p, mp.name, f).unwrap_or(f64::NAN) * mp.display_scale
-                        })
+                        .map(|&p| stat(summary, p, mp.name).map_or(f64::NAN, f) * mp.display_scale)
                         .collect()
                 };
                 Series {
                     name: name.clone(),
                     x: pts.iter().map(|&p| x_of(study, lay, p)).collect(),
-                    y: get("mean"),
-                    lo: Some(get("p05")),
-                    hi: Some(get("p95")),
+                    y: get(|x| x.mean),
+                    lo: Some(get(|x| x.p05)),
+                    hi: Some(get(|x| x.p95)),
                 }
             })
             .filter(|s| !s.x.is_empty())
@@ -273,18 +272,21 @@ pub(crate) fn sobol_figures(
     for p in point_rows(study, s).take(4) {
         let pt = &s.points[p];
         for m in KEY_METRICS {
-            let group = |which: &str, name: &str| {
-                let v: Vec<(f64, f64, f64)> = params
+            let group = |which: fn(&Indices) -> Index, name: &str| {
+                let none = Index {
+                    value: f64::NAN,
+                    ci95_low: f64::NAN,
+                    ci95_high: f64::NAN,
+                };
+                let v: Vec<Index> = params
                     .iter()
-                    .map(|r| {
-                        sobol_index(pt, m, &r.path, which).unwrap_or((f64::NAN, f64::NAN, f64::NAN))
-                    })
+                    .map(|r| sobol_index(pt, m, &r.path).map_or(none, |ix| which(&ix)))
                     .collect();
                 plot::Bars {
                     name: name.into(),
-                    y: v.iter().map(|x| x.0).collect(),
-                    lo: v.iter().map(|x| x.1).collect(),
-                    hi: v.iter().map(|x| x.2).collect(),
+                    y: v.iter().map(|x| x.value).collect(),
+                    lo: v.iter().map(|x| x.ci95_low).collect(),
+                    hi: v.iter().map(|x| x.ci95_high).collect(),
                 }
             };
             let title = format!(
@@ -296,7 +298,10 @@ pub(crate) fn sobol_figures(
                 &title,
                 "Sobol index [-]",
                 &cats,
-                &[group("first", "first order"), group("total", "total")],
+                &[
+                    group(|ix| ix.first, "first order"),
+                    group(|ix| ix.total, "total"),
+                ],
             )?;
             out.push((title, format!("sobol_{m}_{p}"), svg));
         }

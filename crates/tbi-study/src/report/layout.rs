@@ -2,7 +2,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::analysis::stats::StudySummary;
+use crate::analysis::stats::{MetricStats, StudySummary};
 use crate::study::Study;
 
 /// Axes preferred as the x axis of plots, in order.
@@ -84,8 +84,13 @@ pub fn layout(study: &Study) -> Layout {
     Layout { x_axis, series }
 }
 
-pub(crate) fn stat(summary: &StudySummary, p: usize, metric: &str, field: &str) -> Option<f64> {
-    summary.points[p].stats.get(metric)?.get(field)?.as_f64()
+/// The statistics of `metric` at point `p` (None without values).
+pub(crate) fn stat<'a>(
+    summary: &'a StudySummary,
+    p: usize,
+    metric: &str,
+) -> Option<&'a MetricStats> {
+    summary.points[p].stats.get(metric)?.as_ref()
 }
 
 pub(crate) fn x_of(study: &Study, lay: &Layout, p: usize) -> f64 {

@@ -23,18 +23,22 @@ pub(crate) fn table_peaks(
     for (name, pts) in &lay.series {
         let best = pts
             .iter()
-            .filter_map(|&p| stat(s, p, "daf", "mean").map(|v| (p, v)))
+            .filter_map(|&p| stat(s, p, "daf").map(|x| x.mean).map(|v| (p, v)))
             .max_by(|a, b| a.1.total_cmp(&b.1));
         let body = pts
             .iter()
-            .filter_map(|&p| stat(s, p, "max_car_body_accel_m_s2", "mean").map(|v| (p, v)))
+            .filter_map(|&p| {
+                stat(s, p, "max_car_body_accel_m_s2")
+                    .map(|x| x.mean)
+                    .map(|v| (p, v))
+            })
             .max_by(|a, b| a.1.total_cmp(&b.1));
         if let (Some((p, d)), Some((pb, b))) = (best, body) {
             rows.push(vec![
                 name.clone(),
                 sig4(d),
                 sig4(x_of(study, lay, p)),
-                sig4(stat(s, p, "daf", "p95").unwrap_or(f64::NAN)),
+                sig4(stat(s, p, "daf").map(|x| x.p95).unwrap_or(f64::NAN)),
                 sig4(b),
                 sig4(x_of(study, lay, pb)),
             ]);
@@ -89,7 +93,11 @@ pub(crate) fn table_comfort(
         for (m, _, lim) in &limits {
             let xs: Vec<(f64, bool)> = pts
                 .iter()
-                .filter_map(|&p| stat(s, p, m, "p95").map(|v| (x_of(study, lay, p), v <= *lim)))
+                .filter_map(|&p| {
+                    stat(s, p, m)
+                        .map(|x| x.p95)
+                        .map(|v| (x_of(study, lay, p), v <= *lim))
+                })
                 .collect();
             r.push(ranges_text(&xs));
         }
@@ -153,7 +161,7 @@ pub(crate) fn table_convergence(
         if let Some((p, _)) = pts
             .iter()
             .filter(|&&p| study.point_sampled(p))
-            .filter_map(|&p| stat(s, p, "daf", "mean").map(|v| (p, v)))
+            .filter_map(|&p| stat(s, p, "daf").map(|x| x.mean).map(|v| (p, v)))
             .max_by(|a, b| a.1.total_cmp(&b.1))
         {
             chosen.insert(p, name.clone());
@@ -309,14 +317,15 @@ pub(crate) fn table_characteristic(study: &Study, s: &StudySummary) -> Option<Ta
             r.extend(pt.labels.iter().cloned());
             r.push(pt.n_ok.to_string());
             for m in KEY_METRICS {
+                let st = stat(s, p, m);
                 for f in [
-                    "p95",
-                    "p95_upper95",
-                    "gumbel_p95",
-                    "gumbel_p99",
-                    "gumbel_ks_d",
+                    st.map(|x| x.p95),
+                    st.and_then(|x| x.p95_upper95),
+                    st.and_then(|x| x.gumbel_p95),
+                    st.and_then(|x| x.gumbel_p99),
+                    st.and_then(|x| x.gumbel_ks_d),
                 ] {
-                    r.push(fmt(stat(s, p, m, f)));
+                    r.push(fmt(f));
                 }
             }
             r
@@ -358,7 +367,8 @@ pub(crate) fn table_spearman(study: &Study, s: &StudySummary) -> Option<Table> {
                             .as_ref()
                             .and_then(|sp| sp.get(m))
                             .and_then(|v| v.get(&r.path))
-                            .and_then(|v| v.as_f64())
+                            .copied()
+                            .flatten()
                     })
                     .collect();
                 row.extend(
@@ -384,23 +394,13 @@ pub(crate) fn table_spearman(study: &Study, s: &StudySummary) -> Option<Table> {
     })
 }
 
-/// The Sobol index `which` (`first`/`total`) of a metric and parameter at a point: (value,
-/// low, high).
+/// The Sobol indices of a metric and parameter at a point (None without them).
 pub(crate) fn sobol_index(
     pt: &crate::analysis::stats::PointSummary,
     metric: &str,
     path: &str,
-    which: &str,
-) -> Option<(f64, f64, f64)> {
-    let ix = pt
-        .sobol
-        .as_ref()?
-        .get(metric)?
-        .get("indices")?
-        .get(path)?
-        .get(which)?;
-    let f = |k: &str| ix.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-    Some((f("value"), f("ci95_low"), f("ci95_high")))
+) -> Option<crate::analysis::sobol::Indices> {
+    *pt.sobol.as_ref()?.get(metric)?.indices.get(path)?
 }
 
 /// Sobol indices (Saltelli design): first-order and total per parameter, with intervals.
@@ -421,8 +421,10 @@ pub(crate) fn table_sobol(study: &Study, s: &StudySummary) -> Option<Table> {
         ]
         .map(String::from),
     );
-    let fmt = |x: Option<(f64, f64, f64)>| {
-        x.map_or("–".into(), |(v, l, h)| format!("{v:.3} [{l:.3}, {h:.3}]"))
+    let fmt = |x: Option<crate::analysis::sobol::Index>| {
+        x.map_or("–".into(), |i| {
+            format!("{:.3} [{:.3}, {:.3}]", i.value, i.ci95_low, i.ci95_high)
+        })
     };
     let mut rows = Vec::new();
     for p in point_rows(study, s) {
@@ -432,17 +434,16 @@ pub(crate) fn table_sobol(study: &Study, s: &StudySummary) -> Option<Table> {
                 .sobol
                 .as_ref()
                 .and_then(|x| x.get(m))
-                .and_then(|x| x.get("rows"))
-                .and_then(|x| x.as_u64())
-                .unwrap_or(0);
+                .map_or(0, |x| x.rows);
             for r in params {
                 let mut row = vec![p.to_string()];
                 row.extend(pt.labels.iter().cloned());
                 row.push(metric_label(m));
                 row.push(r.path.clone());
                 row.push(used.to_string());
-                row.push(fmt(sobol_index(pt, m, &r.path, "first")));
-                row.push(fmt(sobol_index(pt, m, &r.path, "total")));
+                let ix = sobol_index(pt, m, &r.path);
+                row.push(fmt(ix.map(|i| i.first)));
+                row.push(fmt(ix.map(|i| i.total)));
                 rows.push(row);
             }
         }
@@ -475,7 +476,8 @@ pub(crate) fn table_points(study: &Study, s: &StudySummary) -> Table {
             r.push(p.n_failed.to_string());
             for m in point_table_metrics() {
                 r.push(
-                    stat(s, p.index, m.name, "mean")
+                    stat(s, p.index, m.name)
+                        .map(|x| x.mean)
                         .map_or("–".into(), |v| sig4(v * m.display_scale)),
                 );
             }
