@@ -31,8 +31,9 @@ pub(super) struct Scratch {
 }
 
 /// The time loop of `crate::solve::newmark::integrate_with`, every passage of `lanes` in lock-step,
-/// every job of `jobs` observed from them. Returns the number of steps; each job's recorder
-/// holds its peaks or its error.
+/// every job of `jobs` observed from them: the plan (the integration groups, the observation
+/// groups), the step loop, and the meters' totals handed back to the jobs' recorders. Returns
+/// the number of steps; each job's recorder holds its peaks or its error.
 #[inline(always)]
 pub(super) fn integrate<L: Lanes>(
     model: &Model,
@@ -41,21 +42,47 @@ pub(super) fn integrate<L: Lanes>(
     l: L,
     hooks: Hooks,
 ) -> usize {
-    let spec = &model.solver;
-    let (beta, gamma) = (spec.newmark_beta, spec.newmark_gamma);
-    let nd = model.dofs();
     let mut sh = Shared {
         k: StructuredOn::with_lanes(model, l),
         kin: Kinematics::new(model),
         poison: None,
     };
     sh.k.per_job_capacitance = hooks.per_job_capacitance;
-    let planted = |step: usize, kind: testing::Planted| {
-        hooks
-            .fault
-            .filter(|f| f.1 == step && f.2 == kind)
-            .map(|f| (f.0 / LANES, f.0 % LANES))
+    let mut groups = integration_groups(model, lanes);
+    let plan = observation_plan(model, jobs);
+    for g in groups.iter_mut() {
+        g.proj = vec![[0.0; LANES]; plan.projections];
+    }
+    let ObservationPlan {
+        mut obs,
+        cars,
+        need,
+        projections: np,
+    } = plan;
+    for job in jobs.iter_mut() {
+        if let Some(r) = job.rec.as_mut() {
+            r.external_meters = true;
+        }
+    }
+    let mut scratch = Scratch {
+        contact: vec![0.0; model.train.wheels.len()],
+        proj: vec![0.0; np],
     };
+    let mut ob = Observer {
+        obs: &mut obs,
+        jobs,
+        s: &mut scratch,
+        cars: &cars,
+        need: &need,
+    };
+    let steps = step_loop(l, model, &mut sh, &mut groups, lanes, &mut ob, hooks);
+    hand_back(&mut ob);
+    steps
+}
+
+/// The integration groups of `lanes`, four lanes each: which lanes carry gravity and defects,
+/// and the profile cells of the lanes that share one grid.
+fn integration_groups(model: &Model, lanes: &[Lane]) -> Vec<Group> {
     let mut groups: Vec<Group> = (0..lanes.len().div_ceil(LANES))
         .map(|g| {
             Group::new(
@@ -101,11 +128,27 @@ pub(super) fn integrate<L: Lanes>(
             g.grid = Some(grid);
         }
     }
+    groups
+}
+
+/// The observation groups and what every job observes alike.
+struct ObservationPlan {
+    obs: Vec<ObsGroup>,
+    /// Each car's comfort window and bounce DOF.
+    cars: Vec<((f64, f64), usize)>,
+    /// The state entries a job's recorder reads.
+    need: Vec<usize>,
+    /// The projections of one observation.
+    projections: usize,
+}
+
+/// The jobs observed four at a time: first the fours of one scale (class) whose unit passages
+/// are the four lanes of one integration group, in lane order (combined in whole vectors), then
+/// the others in job order; each group with its lane peaks where every job's recorder allows.
+fn observation_plan(model: &Model, jobs: &[Job]) -> ObservationPlan {
+    let nd = model.dofs();
     let rec0 = jobs[0].rec.as_ref().expect("recorders before the run");
     let np = rec0.projections();
-    for g in groups.iter_mut() {
-        g.proj = vec![[0.0; LANES]; np];
-    }
     let need = rec0.state_read();
     // each car's comfort window, bounce DOF and meters (the same for every job)
     let cars: Vec<((f64, f64), usize)> = rec0.car_meters().map(|(w, d, _)| (w, d)).collect();
@@ -189,23 +232,35 @@ pub(super) fn integrate<L: Lanes>(
             g.peaks = Some(PeaksLanes::new(recs));
         }
     }
-    for job in jobs.iter_mut() {
-        if let Some(r) = job.rec.as_mut() {
-            r.external_meters = true;
-        }
+    ObservationPlan {
+        obs,
+        cars,
+        need,
+        projections: np,
     }
-    let mut scratch = Scratch {
-        contact: vec![0.0; model.train.wheels.len()],
-        proj: vec![0.0; np],
-    };
-    let mut ob = Observer {
-        obs: &mut obs,
-        jobs,
-        s: &mut scratch,
-        cars: &cars,
-        need: &need,
-    };
+}
 
+/// The step loop: the equilibrium at t = 0, then the one-job schedule's steps, every lane in
+/// lock-step; a failing lane leaves the batch, a failure of the shared kernel fails them all.
+#[inline(always)]
+fn step_loop<L: Lanes>(
+    l: L,
+    model: &Model,
+    sh: &mut Shared<L>,
+    groups: &mut [Group],
+    lanes: &mut [Lane],
+    ob: &mut Observer,
+    hooks: Hooks,
+) -> usize {
+    let spec = &model.solver;
+    let (beta, gamma) = (spec.newmark_beta, spec.newmark_gamma);
+    let nd = model.dofs();
+    let planted = |step: usize, kind: testing::Planted| {
+        hooks
+            .fault
+            .filter(|f| f.1 == step && f.2 == kind)
+            .map(|f| (f.0 / LANES, f.0 % LANES))
+    };
     let fail_all = |lanes: &mut [Lane], groups: &mut [Group], e: SolveError| {
         for g in groups.iter_mut() {
             for i in 0..LANES {
@@ -216,11 +271,11 @@ pub(super) fn integrate<L: Lanes>(
         }
     };
 
-    if let Err(e) = equilibrate(l, model, &mut sh, &mut groups, lanes, 0.0, 0) {
-        fail_all(lanes, &mut groups, e);
+    if let Err(e) = equilibrate(l, model, sh, groups, lanes, 0.0, 0) {
+        fail_all(lanes, groups, e);
         return 0;
     }
-    ob.observe(l, model, &mut groups, lanes, 0.0, true);
+    ob.observe(l, model, groups, lanes, 0.0, true);
 
     // the one-job loop's schedule: the same steps
     let mut schedule = Schedule::new();
@@ -241,7 +296,7 @@ pub(super) fn integrate<L: Lanes>(
             .set_coefficients(model, gamma * h, beta * h * h)
             .is_err()
         {
-            fail_all(lanes, &mut groups, singular);
+            fail_all(lanes, groups, singular);
             return steps;
         }
         let c1 = h * h * (0.5 - beta);
@@ -254,10 +309,10 @@ pub(super) fn integrate<L: Lanes>(
                 l.store(l.add(ud, l.mul(c2v, a)), &mut g.vt[i]);
             }
         }
-        update_kinematics(l, model, &mut sh, &mut groups, lanes, t_next, Side::Left);
+        update_kinematics(l, model, sh, groups, lanes, t_next, Side::Left);
         sh.poison = planted(steps + 1, testing::Planted::Singular);
-        if let Err(e) = solve_all(l, model, &mut sh, &mut groups, lanes, true, singular) {
-            fail_all(lanes, &mut groups, e);
+        if let Err(e) = solve_all(l, model, sh, groups, lanes, true, singular) {
+            fail_all(lanes, groups, e);
             return steps;
         }
         if let Some((g, i)) = planted(steps + 1, testing::Planted::NonFinite) {
@@ -287,17 +342,22 @@ pub(super) fn integrate<L: Lanes>(
                 }
             }
         }
-        ob.observe(l, model, &mut groups, lanes, t_next, is_nominal);
+        ob.observe(l, model, groups, lanes, t_next, is_nominal);
         schedule.advance(&step);
         let t = t_next;
         if is_event {
-            if let Err(e) = equilibrate(l, model, &mut sh, &mut groups, lanes, t, steps) {
-                fail_all(lanes, &mut groups, e);
+            if let Err(e) = equilibrate(l, model, sh, groups, lanes, t, steps) {
+                fail_all(lanes, groups, e);
                 return steps;
             }
-            ob.observe(l, model, &mut groups, lanes, t, false);
+            ob.observe(l, model, groups, lanes, t, false);
         }
     }
+    steps
+}
+
+/// The meters' totals and the lane peaks back to each living job's recorder.
+fn hand_back(ob: &mut Observer) {
     // the meters' totals back to each job's recorder
     for g in ob.obs.iter() {
         for i in 0..LANES {
@@ -318,7 +378,6 @@ pub(super) fn integrate<L: Lanes>(
             }
         }
     }
-    steps
 }
 
 /// Take lane `i` of group `g` out of the batch with error `e` (the jobs made of it fail with
