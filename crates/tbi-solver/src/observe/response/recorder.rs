@@ -166,160 +166,24 @@ pub struct Recorder {
 }
 
 impl Recorder {
+    /// The recorder of a passage of `model` (with its history when `record_history`): the
+    /// mode rows of a single span's observed points, the observers of a series' spans, the
+    /// history's columns, the empty summary, each car's comfort meters, then the recorder.
     pub fn new(model: &Model, record_history: bool) -> Recorder {
         let n = model.modes();
         let br = &model.bridge;
-        let mut mid_phi = vec![0.0; n];
-        br.shapes(br.spans[0].midspan_m(), &mut mid_phi);
-        // deck points grouped in mirror pairs about mid-span (a point without a mirror
-        // among the others stands alone)
-        let (mut deck_phi, mut deck_mirror, mut deck_x) = (Vec::new(), Vec::new(), Vec::new());
-        let pts: &[f64] = if br.is_single_span() {
-            &br.spans[0].deck_points_m
-        } else {
-            &[]
-        };
-        let span_l = br.length_m;
-        let tol = 1e-9 * span_l;
-        let mut used = vec![false; pts.len()];
-        for (p, &x) in pts.iter().enumerate() {
-            if used[p] {
-                continue;
-            }
-            used[p] = true;
-            let mirror = (0..pts.len())
-                .find(|&o| !used[o] && (pts[o] - (span_l - x)).abs() <= tol && x < pts[o]);
-            if let Some(o) = mirror {
-                used[o] = true;
-            }
-            let mut row = vec![0.0; n];
-            br.shapes(x, &mut row);
-            deck_phi.extend(row);
-            deck_mirror.push(mirror.is_some());
-            deck_x.push([x, span_l - x]);
-        }
-        let rows3 = |s: usize, x: f64| {
-            let (mut p, mut d, mut dd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-            br.shapes3_in_span(s, x, &mut p, &mut d, &mut dd);
-            (p, d)
-        };
-        let end_dphi = if br.is_single_span() {
-            rows3(0, 0.0).1
-        } else {
-            vec![]
-        };
-        let spans = if br.is_single_span() {
-            vec![]
-        } else {
-            br.spans
-                .iter()
-                .enumerate()
-                .map(|(s, sp)| {
-                    let r = sp.modes.clone();
-                    let (mut deck_all, mut deck_band) = (Vec::new(), Vec::new());
-                    for &x in &sp.deck_points_m {
-                        let p = rows3(s, x).0;
-                        deck_all.extend_from_slice(&p[r.clone()]);
-                        deck_band.extend(r.clone().map(|j| {
-                            if br.in_deck_band[j] {
-                                p[j]
-                            } else {
-                                0.0
-                            }
-                        }));
-                    }
-                    SpanObs {
-                        mid: rows3(s, sp.midspan_m()).0[r.clone()].to_vec(),
-                        deck_all,
-                        deck_band,
-                        deck_x: sp.deck_points_m.clone(),
-                        ends: [
-                            rows3(s, sp.start_m).1[r.clone()].to_vec(),
-                            rows3(s, sp.end_m()).1[r.clone()].to_vec(),
-                        ],
-                        modes: r,
-                    }
-                })
-                .collect()
-        };
+        let SingleSpanRows {
+            mid_phi,
+            deck_phi,
+            deck_mirror,
+            deck_x,
+            end_dphi,
+        } = single_span_rows(model);
+        let spans = span_observers(model);
         let has_cars = model.train.has_bodies();
-        let history = record_history.then(|| {
-            let mut cols: Vec<String> = ["t_s", "midspan_deflection_m", "midspan_accel_m_s2"]
-                .iter()
-                .map(|s| s.to_string())
-                .collect();
-            if !br.is_single_span() {
-                for i in 1..=br.spans.len() {
-                    cols.push(format!("span{i}_midspan_deflection_m"));
-                    cols.push(format!("span{i}_midspan_accel_m_s2"));
-                }
-            }
-            if has_cars {
-                for c in 1..=model.train.bodies.len() {
-                    for s in ["z_m", "accel_m_s2", "pitch_rad", "pitch_accel_rad_s2"] {
-                        cols.push(format!("car{c}_{s}"));
-                    }
-                }
-            }
-            for w in model.train.units[0].wheels.clone() {
-                cols.push(format!("wheel{}_contact_n", w + 1));
-            }
-            if model.track_layer.is_some() {
-                for w in model.train.units[0].wheels.clone() {
-                    cols.push(format!("wheel{}_rail_deflection_m", w + 1));
-                }
-            }
-            let rows = model.nominal_steps() + 2;
-            History {
-                data: Vec::with_capacity(rows * cols.len()),
-                columns: cols,
-            }
-        });
-        let nc = model.train.bodies.len();
-        let summary = Summary {
-            min_contact_force_n: f64::INFINITY,
-            max_contact_force_n: f64::NEG_INFINITY,
-            max_midspan_deflection_m: f64::NEG_INFINITY,
-            first_frequency_hz: br.first_frequency_hz(),
-            deck_accel_cutoff_hz: br.deck_cutoff_hz,
-            critical_speeds_m_s: model.critical_speeds_m_s(),
-            cars: vec![CarPeaks::default(); nc],
-            axle_positions_m: model.train.wheels.iter().map(|w| w.offset_m).collect(),
-            static_axle_loads_n: model.train.wheels.iter().map(|w| w.static_load_n).collect(),
-            modes_hz: br.frequencies_hz(),
-            spans: br
-                .spans
-                .iter()
-                .map(|sp| SpanPeaks {
-                    start_m: sp.start_m,
-                    length_m: sp.length_m,
-                    max_midspan_deflection_m: f64::NEG_INFINITY,
-                    deck_accel_cutoff_hz: sp.deck_cutoff_hz,
-                    ..SpanPeaks::default()
-                })
-                .collect(),
-            ..Summary::default()
-        };
-        let dt = model.solver.dt_s;
-        let sperling = comfort::sperling_sections();
-        let wk = comfort::iso_wk_sections();
-        // the unweighted meter runs no section (a unit section would return its input)
-        let unit: [comfort::Analog; 0] = [];
-        let v = model.speed_m_s.max(f64::MIN_POSITIVE);
-        let meters = (0..nc)
-            .map(|c| {
-                let (first, last) = model.train.bodies[c].axles_m;
-                let t_in = (first - model.x_front0_m) / v;
-                let t_out = (br.length_m + last - model.x_front0_m) / v;
-                (
-                    Meter::new(&sperling, dt),
-                    Meter::new(&wk, dt),
-                    Meter::new(&unit, dt),
-                    t_in,
-                    t_out,
-                )
-            })
-            .collect();
+        let history = record_history.then(|| history_columns(model));
+        let summary = empty_summary(model);
+        let meters = car_meters(model);
         let body_dofs = model
             .train
             .bodies
@@ -739,23 +603,43 @@ impl Recorder {
             a_mid.abs(),
             t_rep,
         );
-        let mut at = 2;
-        // the deck rows of one span (none on several: their peaks are per span)
+        if self.spans.is_empty() {
+            self.observe_single_span(&proj[2..], t_rep);
+        } else {
+            self.observe_series(&proj[2..], t_rep);
+        }
+        if self.has_cars {
+            self.observe_cars(t_sim, t_rep, u, a);
+        }
+        let s = &mut self.summary;
+        // contact forces (computed by the kernel; constant ones once, at the first instant)
+        if !(self.contact_constant && s.min_contact_force_n.is_finite()) {
+            self.observe_contact(contact, t_rep)?;
+        }
+        self.record(model, t_sim, t_rep, u, a, nominal, (w_mid, a_mid));
+        Ok(())
+    }
+
+    /// The deck and end-rotation peaks of a single span from its projections after mid-span
+    /// (`proj`: each deck point's band and all-mode accelerations with its mirror's, then the
+    /// two end rotations).
+    #[inline(always)]
+    fn observe_single_span(&mut self, proj: &[f64], t_rep: f64) {
+        let s = &mut self.summary;
+        let mut at = 0;
         let (mut band_max, mut all_max) = (0.0f64, 0.0f64);
         let mut band_at = 0.0;
-        if self.spans.is_empty() {
-            for (&paired, xs) in self.deck_mirror.iter().zip(&self.deck_x) {
-                let band = [proj[at], proj[at + 1]];
-                let all = [proj[at + 2], proj[at + 3]];
-                at += 4;
-                let k = if paired { 2 } else { 1 };
-                for ((b, x), p) in band.iter().zip(&all).zip(xs).take(k) {
-                    if b.abs() > band_max {
-                        band_max = b.abs();
-                        band_at = *p;
-                    }
-                    all_max = all_max.max(x.abs());
+        for (&paired, xs) in self.deck_mirror.iter().zip(&self.deck_x) {
+            let band = [proj[at], proj[at + 1]];
+            let all = [proj[at + 2], proj[at + 3]];
+            at += 4;
+            let k = if paired { 2 } else { 1 };
+            for ((b, x), p) in band.iter().zip(&all).zip(xs).take(k) {
+                if b.abs() > band_max {
+                    band_max = b.abs();
+                    band_at = *p;
                 }
+                all_max = all_max.max(x.abs());
             }
         }
         if band_max > s.max_deck_accel_en1990_m_s2 {
@@ -764,82 +648,84 @@ impl Recorder {
             s.position_of_max_deck_accel_en1990_m = band_at;
         }
         s.max_deck_accel_m_s2 = s.max_deck_accel_m_s2.max(all_max);
-        if self.spans.is_empty() {
-            let sp = &mut s.spans[0];
+        let sp = &mut s.spans[0];
+        let (r0, r1) = (proj[at].abs(), proj[at + 1].abs());
+        sp.max_left_end_rotation_rad = sp.max_left_end_rotation_rad.max(r0);
+        sp.max_right_end_rotation_rad = sp.max_right_end_rotation_rad.max(r1);
+    }
+
+    /// The per-span peaks of a series of spans from their projections after the bridge's
+    /// mid-span (`proj`: per span its mid-span deflection and acceleration, each deck point's
+    /// all-mode and band accelerations, its two end rotations).
+    #[inline(always)]
+    fn observe_series(&mut self, proj: &[f64], t_rep: f64) {
+        let s = &mut self.summary;
+        let mut at = 0;
+        for (i, (ob, sp)) in self.spans.iter().zip(s.spans.iter_mut()).enumerate() {
+            let (w, acc) = (proj[at], proj[at + 1]);
+            at += 2;
+            self.span_now[2 * i] = w;
+            self.span_now[2 * i + 1] = acc;
+            raise(
+                &mut sp.max_midspan_deflection_m,
+                &mut sp.time_of_max_deflection_s,
+                w,
+                t_rep,
+            );
+            raise(
+                &mut sp.max_midspan_accel_m_s2,
+                &mut sp.time_of_max_midspan_accel_s,
+                acc.abs(),
+                t_rep,
+            );
+            for &x in &ob.deck_x {
+                let (all, band) = (proj[at].abs(), proj[at + 1].abs());
+                at += 2;
+                sp.max_deck_accel_m_s2 = sp.max_deck_accel_m_s2.max(all);
+                if band > sp.max_deck_accel_en1990_m_s2 {
+                    sp.max_deck_accel_en1990_m_s2 = band;
+                    sp.time_of_max_deck_accel_en1990_s = t_rep;
+                    sp.position_of_max_deck_accel_en1990_m = x;
+                }
+            }
             let (r0, r1) = (proj[at].abs(), proj[at + 1].abs());
+            at += 2;
             sp.max_left_end_rotation_rad = sp.max_left_end_rotation_rad.max(r0);
             sp.max_right_end_rotation_rad = sp.max_right_end_rotation_rad.max(r1);
-        } else {
-            for (i, (ob, sp)) in self.spans.iter().zip(s.spans.iter_mut()).enumerate() {
-                let (w, acc) = (proj[at], proj[at + 1]);
-                at += 2;
-                self.span_now[2 * i] = w;
-                self.span_now[2 * i + 1] = acc;
-                raise(
-                    &mut sp.max_midspan_deflection_m,
-                    &mut sp.time_of_max_deflection_s,
-                    w,
-                    t_rep,
-                );
-                raise(
-                    &mut sp.max_midspan_accel_m_s2,
-                    &mut sp.time_of_max_midspan_accel_s,
-                    acc.abs(),
-                    t_rep,
-                );
-                for &x in &ob.deck_x {
-                    let (all, band) = (proj[at].abs(), proj[at + 1].abs());
-                    at += 2;
-                    sp.max_deck_accel_m_s2 = sp.max_deck_accel_m_s2.max(all);
-                    if band > sp.max_deck_accel_en1990_m_s2 {
-                        sp.max_deck_accel_en1990_m_s2 = band;
-                        sp.time_of_max_deck_accel_en1990_s = t_rep;
-                        sp.position_of_max_deck_accel_en1990_m = x;
-                    }
-                }
-                let (r0, r1) = (proj[at].abs(), proj[at + 1].abs());
-                at += 2;
-                sp.max_left_end_rotation_rad = sp.max_left_end_rotation_rad.max(r0);
-                sp.max_right_end_rotation_rad = sp.max_right_end_rotation_rad.max(r1);
+        }
+    }
+
+    /// The car bodies' peaks: over the whole run, and over each car's window on the bridge.
+    #[inline(always)]
+    fn observe_cars(&mut self, t_sim: f64, t_rep: f64, u: Strided, a: Strided) {
+        let s = &mut self.summary;
+        for (c, peaks) in s.cars.iter_mut().enumerate() {
+            let (o, op) = self.body_dofs[c];
+            let (acc, pitch_acc) = (a.get(o).abs(), op.map_or(0.0, |p| a.get(p).abs()));
+            peaks.max_body_accel_whole_run_m_s2 = peaks.max_body_accel_whole_run_m_s2.max(acc);
+            peaks.max_body_pitch_accel_whole_run_rad_s2 =
+                peaks.max_body_pitch_accel_whole_run_rad_s2.max(pitch_acc);
+            s.max_car_body_accel_whole_run_m_s2 = s.max_car_body_accel_whole_run_m_s2.max(acc);
+            s.max_car_body_pitch_accel_whole_run_rad_s2 =
+                s.max_car_body_pitch_accel_whole_run_rad_s2.max(pitch_acc);
+            // on the bridge: the car's comfort window [t_in, t_out]
+            let (t_in, t_out) = (self.meters[c].3, self.meters[c].4);
+            if t_sim < t_in - 1e-12 || t_sim > t_out + 1e-12 {
+                continue;
             }
-        }
-        if self.has_cars {
-            for (c, peaks) in s.cars.iter_mut().enumerate() {
-                let (o, op) = self.body_dofs[c];
-                let (acc, pitch_acc) = (a.get(o).abs(), op.map_or(0.0, |p| a.get(p).abs()));
-                peaks.max_body_accel_whole_run_m_s2 = peaks.max_body_accel_whole_run_m_s2.max(acc);
-                peaks.max_body_pitch_accel_whole_run_rad_s2 =
-                    peaks.max_body_pitch_accel_whole_run_rad_s2.max(pitch_acc);
-                s.max_car_body_accel_whole_run_m_s2 = s.max_car_body_accel_whole_run_m_s2.max(acc);
-                s.max_car_body_pitch_accel_whole_run_rad_s2 =
-                    s.max_car_body_pitch_accel_whole_run_rad_s2.max(pitch_acc);
-                // on the bridge: the car's comfort window [t_in, t_out]
-                let (t_in, t_out) = (self.meters[c].3, self.meters[c].4);
-                if t_sim < t_in - 1e-12 || t_sim > t_out + 1e-12 {
-                    continue;
-                }
-                peaks.max_body_displacement_m = peaks.max_body_displacement_m.max(u.get(o).abs());
-                peaks.max_body_pitch_rad = peaks
-                    .max_body_pitch_rad
-                    .max(op.map_or(0.0, |p| u.get(p).abs()));
-                peaks.max_body_accel_m_s2 = peaks.max_body_accel_m_s2.max(acc);
-                peaks.max_body_pitch_accel_rad_s2 =
-                    peaks.max_body_pitch_accel_rad_s2.max(pitch_acc);
-                if acc > s.max_car_body_accel_m_s2 {
-                    s.max_car_body_accel_m_s2 = acc;
-                    s.time_of_max_car_body_accel_s = t_rep;
-                    s.car_of_max_car_body_accel = c + 1;
-                }
-                s.max_car_body_pitch_accel_rad_s2 =
-                    s.max_car_body_pitch_accel_rad_s2.max(pitch_acc);
+            peaks.max_body_displacement_m = peaks.max_body_displacement_m.max(u.get(o).abs());
+            peaks.max_body_pitch_rad = peaks
+                .max_body_pitch_rad
+                .max(op.map_or(0.0, |p| u.get(p).abs()));
+            peaks.max_body_accel_m_s2 = peaks.max_body_accel_m_s2.max(acc);
+            peaks.max_body_pitch_accel_rad_s2 = peaks.max_body_pitch_accel_rad_s2.max(pitch_acc);
+            if acc > s.max_car_body_accel_m_s2 {
+                s.max_car_body_accel_m_s2 = acc;
+                s.time_of_max_car_body_accel_s = t_rep;
+                s.car_of_max_car_body_accel = c + 1;
             }
+            s.max_car_body_pitch_accel_rad_s2 = s.max_car_body_pitch_accel_rad_s2.max(pitch_acc);
         }
-        // contact forces (computed by the kernel; constant ones once, at the first instant)
-        if !(self.contact_constant && s.min_contact_force_n.is_finite()) {
-            self.observe_contact(contact, t_rep)?;
-        }
-        self.record(model, t_sim, t_rep, u, a, nominal, (w_mid, a_mid));
-        Ok(())
     }
 
     /// The contact forces of an instant: their extremes, and a loss of contact.
@@ -1043,4 +929,205 @@ impl Recorder {
         };
         (self.summary, self.history)
     }
+}
+
+/// The mode rows of a single span's observed points (empty for a series of spans, whose
+/// spans observe themselves): mid-span, the deck points in mirror pairs about mid-span, the
+/// slope at the left end.
+struct SingleSpanRows {
+    mid_phi: Vec<f64>,
+    deck_phi: Vec<f64>,
+    deck_mirror: Vec<bool>,
+    deck_x: Vec<[f64; 2]>,
+    end_dphi: Vec<f64>,
+}
+
+/// The mode rows, value and slope, of span `s` at `x`.
+fn rows3(br: &crate::model::bridge::Bridge, s: usize, x: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = br.modes();
+    let (mut p, mut d, mut dd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    br.shapes3_in_span(s, x, &mut p, &mut d, &mut dd);
+    (p, d)
+}
+
+fn single_span_rows(model: &Model) -> SingleSpanRows {
+    let n = model.modes();
+    let br = &model.bridge;
+    let mut mid_phi = vec![0.0; n];
+    br.shapes(br.spans[0].midspan_m(), &mut mid_phi);
+    // deck points grouped in mirror pairs about mid-span (a point without a mirror
+    // among the others stands alone)
+    let (mut deck_phi, mut deck_mirror, mut deck_x) = (Vec::new(), Vec::new(), Vec::new());
+    let pts: &[f64] = if br.is_single_span() {
+        &br.spans[0].deck_points_m
+    } else {
+        &[]
+    };
+    let span_l = br.length_m;
+    let tol = 1e-9 * span_l;
+    let mut used = vec![false; pts.len()];
+    for (p, &x) in pts.iter().enumerate() {
+        if used[p] {
+            continue;
+        }
+        used[p] = true;
+        let mirror = (0..pts.len())
+            .find(|&o| !used[o] && (pts[o] - (span_l - x)).abs() <= tol && x < pts[o]);
+        if let Some(o) = mirror {
+            used[o] = true;
+        }
+        let mut row = vec![0.0; n];
+        br.shapes(x, &mut row);
+        deck_phi.extend(row);
+        deck_mirror.push(mirror.is_some());
+        deck_x.push([x, span_l - x]);
+    }
+    let end_dphi = if br.is_single_span() {
+        rows3(br, 0, 0.0).1
+    } else {
+        vec![]
+    };
+    SingleSpanRows {
+        mid_phi,
+        deck_phi,
+        deck_mirror,
+        deck_x,
+        end_dphi,
+    }
+}
+
+/// The observers of each span of a series (none for a single span): mid-span, the deck points
+/// (all modes and the EN 1990 band), the end slopes, in the span's modes.
+fn span_observers(model: &Model) -> Vec<SpanObs> {
+    let br = &model.bridge;
+    if br.is_single_span() {
+        vec![]
+    } else {
+        br.spans
+            .iter()
+            .enumerate()
+            .map(|(s, sp)| {
+                let r = sp.modes.clone();
+                let (mut deck_all, mut deck_band) = (Vec::new(), Vec::new());
+                for &x in &sp.deck_points_m {
+                    let p = rows3(br, s, x).0;
+                    deck_all.extend_from_slice(&p[r.clone()]);
+                    deck_band.extend(r.clone().map(
+                        |j| {
+                            if br.in_deck_band[j] {
+                                p[j]
+                            } else {
+                                0.0
+                            }
+                        },
+                    ));
+                }
+                SpanObs {
+                    mid: rows3(br, s, sp.midspan_m()).0[r.clone()].to_vec(),
+                    deck_all,
+                    deck_band,
+                    deck_x: sp.deck_points_m.clone(),
+                    ends: [
+                        rows3(br, s, sp.start_m).1[r.clone()].to_vec(),
+                        rows3(br, s, sp.end_m()).1[r.clone()].to_vec(),
+                    ],
+                    modes: r,
+                }
+            })
+            .collect()
+    }
+}
+
+/// The history's columns and its storage for the passage's nominal steps.
+fn history_columns(model: &Model) -> History {
+    let br = &model.bridge;
+    let has_cars = model.train.has_bodies();
+    let mut cols: Vec<String> = ["t_s", "midspan_deflection_m", "midspan_accel_m_s2"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    if !br.is_single_span() {
+        for i in 1..=br.spans.len() {
+            cols.push(format!("span{i}_midspan_deflection_m"));
+            cols.push(format!("span{i}_midspan_accel_m_s2"));
+        }
+    }
+    if has_cars {
+        for c in 1..=model.train.bodies.len() {
+            for s in ["z_m", "accel_m_s2", "pitch_rad", "pitch_accel_rad_s2"] {
+                cols.push(format!("car{c}_{s}"));
+            }
+        }
+    }
+    for w in model.train.units[0].wheels.clone() {
+        cols.push(format!("wheel{}_contact_n", w + 1));
+    }
+    if model.track_layer.is_some() {
+        for w in model.train.units[0].wheels.clone() {
+            cols.push(format!("wheel{}_rail_deflection_m", w + 1));
+        }
+    }
+    let rows = model.nominal_steps() + 2;
+    History {
+        data: Vec::with_capacity(rows * cols.len()),
+        columns: cols,
+    }
+}
+
+/// The summary before the first observation: every peak at its identity, the passage's
+/// constants (frequencies, critical speeds, axles, spans) filled.
+fn empty_summary(model: &Model) -> Summary {
+    let br = &model.bridge;
+    let nc = model.train.bodies.len();
+    Summary {
+        min_contact_force_n: f64::INFINITY,
+        max_contact_force_n: f64::NEG_INFINITY,
+        max_midspan_deflection_m: f64::NEG_INFINITY,
+        first_frequency_hz: br.first_frequency_hz(),
+        deck_accel_cutoff_hz: br.deck_cutoff_hz,
+        critical_speeds_m_s: model.critical_speeds_m_s(),
+        cars: vec![CarPeaks::default(); nc],
+        axle_positions_m: model.train.wheels.iter().map(|w| w.offset_m).collect(),
+        static_axle_loads_n: model.train.wheels.iter().map(|w| w.static_load_n).collect(),
+        modes_hz: br.frequencies_hz(),
+        spans: br
+            .spans
+            .iter()
+            .map(|sp| SpanPeaks {
+                start_m: sp.start_m,
+                length_m: sp.length_m,
+                max_midspan_deflection_m: f64::NEG_INFINITY,
+                deck_accel_cutoff_hz: sp.deck_cutoff_hz,
+                ..SpanPeaks::default()
+            })
+            .collect(),
+        ..Summary::default()
+    }
+}
+
+/// Each car's comfort meters (Sperling, ISO W_k, unweighted) with the window its body is over
+/// the bridge.
+fn car_meters(model: &Model) -> Vec<(Meter, Meter, Meter, f64, f64)> {
+    let br = &model.bridge;
+    let nc = model.train.bodies.len();
+    let dt = model.solver.dt_s;
+    let sperling = comfort::sperling_sections();
+    let wk = comfort::iso_wk_sections();
+    // the unweighted meter runs no section (a unit section would return its input)
+    let unit: [comfort::Analog; 0] = [];
+    let v = model.speed_m_s.max(f64::MIN_POSITIVE);
+    (0..nc)
+        .map(|c| {
+            let (first, last) = model.train.bodies[c].axles_m;
+            let t_in = (first - model.x_front0_m) / v;
+            let t_out = (br.length_m + last - model.x_front0_m) / v;
+            (
+                Meter::new(&sperling, dt),
+                Meter::new(&wk, dt),
+                Meter::new(&unit, dt),
+                t_in,
+                t_out,
+            )
+        })
+        .collect()
 }
