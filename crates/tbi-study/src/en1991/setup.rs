@@ -259,396 +259,60 @@ pub(crate) fn round4(v: f64) -> f64 {
     (v * 1e4).round() / 1e4
 }
 
-/// Build the study of the analysis of `case` (the JSON of a case file).
+/// Build the study of the analysis of `case` (the JSON of a case file), in stages: the
+/// options checked, the case's contact and random roughness taken out, the bridge (with the
+/// short-span and mode checks), the damping, the mass variants and the frequencies the speeds
+/// are refined at, the trains, the speeds, then the study.
 pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError> {
     // the fields only the screen reads stay out of the study's cases
     let original = case;
     let (case, _) = super::take_extra(file, case)?;
     let case = &case;
-    check_alpha(o.alpha)?;
-    for (name, v) in [
-        ("--end-rotation-limit-rad", o.end_rotation_limit_rad),
-        ("--deck-end-overhang-m", o.deck_end_overhang_m),
-    ] {
-        if let Some(x) = v {
-            if !(x.is_finite() && x > 0.0) {
-                return Err(InputError(format!("{name}: {x} must be a positive number")));
-            }
-        }
-    }
-    let Value::Object(case_map) = case else {
-        return Err(bad(file, "a case must be a JSON object"));
-    };
-    for key in ["speed_m_s", "vehicle"] {
-        if case_map.contains_key(key) {
-            return Err(bad(
-                file,
-                format!("`{key}` is set by tbi en1991 (the HSLM trains and --train, speeds to 1.2 × --line-speed-km-h); remove it"),
-            ));
-        }
-    }
-    let v = o.line_speed_km_h;
-    if !(v.is_finite() && v > 0.0 && v <= 600.0) {
-        return Err(InputError(format!(
-            "--line-speed-km-h: {v} is out of range (0, 600] km/h"
-        )));
-    }
-    let v_max = 1.2 * v / 3.6;
-    if v_max <= V_MIN_M_S {
-        return Err(InputError(format!(
-            "--line-speed-km-h: 1.2 × {v} km/h = {:.1} m/s is not above the 40 m/s where the speed series starts (EN 1991-2 §6.4.6.2(3))",
-            v_max
-        )));
-    }
-    if !(o.step_km_h > 0.0 && o.step_km_h <= 5.0) {
-        return Err(InputError(format!(
-            "--speed-step-km-h: {} is out of range (0, 5] km/h",
-            o.step_km_h
-        )));
-    }
-    if let Some((lo, hi)) = o.mass_kg_m {
-        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
-            return Err(InputError(format!(
-                "--mass-kg-m: {lo:?},{hi:?} must be LOW,HIGH with 0 < LOW ≤ HIGH [kg/m]"
-            )));
-        }
-    }
+    let (v, v_max) = check_options(file, case, o)?;
     // the bridge as resolved with a stand-in train
     let mut base = case.clone();
-    // a contact law applies to the trains with wheels (interaction models); the moving-force
-    // trains keep the rigid model, which is theirs
-    let contact = base
-        .as_object_mut()
-        .and_then(|m| m.remove("contact"))
-        .filter(|c| !c.is_null());
-    // the analysis runs on the smooth track (φ'' stands for the irregularities, §6.4.6.5(3));
-    // the case's random roughness goes to a study of its own, for the simulated increment
-    let random_roughness = base
-        .get_mut("track")
-        .and_then(Value::as_object_mut)
-        .and_then(|t| t.remove("random"))
-        .filter(|r| !r.is_null());
-    let samples = match (o.roughness_samples, &random_roughness) {
-        (Some(n), None) => {
-            return Err(bad(
-                file,
-                format!("--roughness-samples {n}: the case has no random roughness (track.random) to sample"),
-            ))
-        }
-        (Some(n), Some(_)) if !(3..=1000).contains(&n) => {
-            return Err(InputError(format!(
-                "--roughness-samples: {n} is out of range [3, 1000] (percentiles need at least 3 realisations)"
-            )))
-        }
-        (n, _) => n.unwrap_or(DEFAULT_ROUGHNESS_SAMPLES),
-    };
-    if random_roughness
-        .as_ref()
-        .is_some_and(|r| r.get("seed").is_some_and(|s| !s.is_null()))
-    {
-        return Err(bad(
-            file,
-            "track.random.seed: tbi en1991 runs the case's roughness as realisations whose seeds it sets (from the sample index); remove the seed",
-        ));
-    }
+    let Taken {
+        contact,
+        random_roughness,
+        samples,
+    } = take_contact_and_roughness(file, &mut base, o)?;
     let hslm_b = o.hslm_b;
     let hslm_b_spec = |n: usize, d: f64| json!({"forces": n, "spacing_m": d});
-    let with_train = |b: &Value, train: &str| -> Value {
-        let mut c = b.clone();
-        c["vehicle"] = match (train, hslm_b) {
-            ("HSLM-B", Some((n, d))) => json!({ "train": train, "hslm_b": hslm_b_spec(n, d) }),
-            _ => json!({ "train": train }),
-        };
-        c
-    };
-    let resolve = |c: &Value, what: &str| -> Result<tbi_solver::Params, InputError> {
-        let case: tbi_solver::Case =
-            serde_json::from_value(c.clone()).map_err(|e| bad(file, format!("{what}: {e}")))?;
-        case.resolve()
-            .map_err(|e| bad(file, format!("{what}: {e}")))
-    };
+    let with_train = |b: &Value, train: &str| with_train(b, train, hslm_b);
+    let resolve = |c: &Value, what: &str| resolve(file, c, what);
     let p0 = resolve(&with_train(&base, "HSLM-A1"), "with HSLM-A1")?;
     let spans_m: Vec<f64> = p0.bridge.spans.iter().map(|s| s.length_m).collect();
     let continuity = p0.bridge.continuity;
     let continuous =
         spans_m.len() > 1 && continuity == tbi_solver::beam::span::Continuity::Continuous;
     let span = spans_m.iter().cloned().fold(0.0, f64::max);
-    // HSLM-B for the simply supported spans below 7 m (§6.4.6.1.1(5)): N and d from Fig. 6.14,
-    // given, not chosen
-    let short: Vec<usize> = if continuous {
-        Vec::new()
-    } else {
-        (0..spans_m.len()).filter(|&k| spans_m[k] < 7.0).collect()
-    };
-    match (short.first(), o.hslm_b) {
-        (Some(&k), None) => {
-            return Err(bad(
-                file,
-                format!(
-                    "bridge: {} is {} m long, below 7 m: EN 1991-2 §6.4.6.1.1(5) asks for HSLM-B there (N forces of 170 kN at spacing d, from Fig. 6.14 for the span and the speed). tbi has not read Fig. 6.14 in two independent sources and does not choose N and d: read them in the standard and give --hslm-b N,D",
-                    if spans_m.len() > 1 { format!("span {}", k + 1) } else { "the span".into() },
-                    sig4(spans_m[k])
-                ),
-            ))
-        }
-        (None, Some(_)) => {
-            return Err(InputError(
-                "--hslm-b: HSLM-B applies to simply supported spans below 7 m (EN 1991-2 §6.4.6.1.1(5)); this bridge has none".into(),
-            ))
-        }
-        (_, Some((n, d))) if !((1..=1000).contains(&n) && d.is_finite() && d > 0.0 && d <= 100.0) => {
-            return Err(InputError(format!(
-                "--hslm-b: N = {n}, d = {d} m: give 1 ≤ N ≤ 1000 forces at 0 < d ≤ 100 m (EN 1991-2 Fig. 6.14 has N 10 … 20, d 3.5 … 6 m)"
-            )))
-        }
-        _ => {}
-    }
+    check_short_spans(file, &spans_m, continuous, o)?;
     let bridge = tbi_solver::bridge::Bridge::new(&p0.bridge);
     let statics = super::static_part(&bridge, o.alpha, o.comfort.b_v_m_s2(), &o.screen());
     let screening = super::screen_case(file, original, &o.screen()).map_err(|e| e.0);
-    // the modes must reach the deck-acceleration cut-off max(30 Hz, 1.5 f₁, f₃), of every span
-    // of a series, of the whole continuous deck
-    for (k, bs) in bridge.spans.iter().enumerate() {
-        let top = bs.modes.end - 1;
-        let f_top = bridge.omega[top] / (2.0 * std::f64::consts::PI);
-        let cutoff = bs.deck_cutoff_hz;
-        if f_top < cutoff * (1.0 - 1e-12) {
-            let n = bs.modes.len();
-            let what = if continuous {
-                "the continuous deck".to_string()
-            } else if bridge.spans.len() > 1 {
-                format!("span {}", k + 1)
-            } else {
-                "the span".to_string()
-            };
-            let need = if continuous || bridge.spans.len() == 1 {
-                let f1 = bridge.omega[bs.modes.start] / (2.0 * std::f64::consts::PI);
-                let per = if continuous { spans_m.len() } else { 1 };
-                format!(
-                    "give at least {} (or bridge.max_frequency_hz: {cutoff:.1})",
-                    per * (cutoff / f1).sqrt().ceil() as usize
-                )
-            } else {
-                format!("give more, or bridge.max_frequency_hz: {cutoff:.1}")
-            };
-            return Err(bad(
-                file,
-                format!(
-                    "bridge.modes: {n} modes of {what} reach {f_top:.1} Hz; the deck acceleration needs the modes up to max(30 Hz, 1.5 f₁, f₃) = {cutoff:.1} Hz (EN 1991-2 §6.4.6.3.3(3)): {need}"
-                ),
-            ));
-        }
-    }
-    // damping: Table 6.6 for the bridge type (each span of a series at its own length, a
-    // continuous deck at L_Φ or at its longest span), or one value the case gives
+    check_modes(file, &bridge, continuous, &spans_m)?;
     let l_phi = statics.dynamic_factor.l_phi_m;
-    let damping_lengths: Vec<f64> = if continuous {
-        vec![match o.damping_length {
-            DampingLength::LPhi => l_phi,
-            DampingLength::Longest => span,
-        }]
-    } else {
-        spans_m.clone()
-    };
-    let user_damping = case.pointer("/bridge/damping_ratio").cloned();
-    let (zetas, damping_source): (Vec<f64>, String) = match (o.bridge_type, &user_damping) {
-        (Some(_), Some(_)) => {
-            return Err(bad(
-                file,
-                "bridge.damping_ratio and --bridge-type both give the damping; give one (--bridge-type takes EN 1991-2 Table 6.6)",
-            ))
-        }
-        (None, None) => {
-            return Err(InputError(
-                "--bridge-type is required (EN 1991-2 Table 6.6 damping), unless the case gives bridge.damping_ratio".into(),
-            ))
-        }
-        (Some(k), None) => (
-            damping_lengths
-                .iter()
-                .map(|&l| table_6_6_damping(k.table(), l))
-                .collect(),
-            format!(
-                "EN 1991-2 Table 6.6, {} bridge, L = {} m{}",
-                k.name(),
-                damping_lengths
-                    .iter()
-                    .map(|&l| sig4(l))
-                    .collect::<Vec<_>>()
-                    .join(" / "),
-                if continuous {
-                    match o.damping_length {
-                        DampingLength::LPhi => " (L_Φ of the continuous deck; --damping-length longest takes the longest span)",
-                        DampingLength::Longest => " (the longest span of the continuous deck, --damping-length longest)",
-                    }
-                } else if spans_m.len() > 1 {
-                    " (each span at its own length)"
-                } else {
-                    ""
-                }
-            ),
-        ),
-        (None, Some(d)) => match d.as_f64() {
-            Some(z) => (
-                vec![z; damping_lengths.len()],
-                "bridge.damping_ratio of the case".to_string(),
-            ),
-            None => {
-                return Err(bad(
-                    file,
-                    "bridge.damping_ratio: give one value for tbi en1991 (Δζ is added to it for moving forces), or --bridge-type",
-                ))
-            }
-        },
-    };
-    // mass variants keep the stiffness: a bridge given by f₁ gets its EI at the nominal mass
-    let mut masses: Vec<(String, f64)> = Vec::new();
-    if let Some((lo, hi)) = o.mass_kg_m {
-        if let Some(b) = base.get_mut("bridge").and_then(Value::as_object_mut) {
-            if matches!(b.get("mass_per_length_kg_m"), Some(Value::Array(a)) if a.windows(2).any(|w| w[0] != w[1]))
-            {
-                return Err(bad(
-                    file,
-                    "bridge.mass_per_length_kg_m: --mass-kg-m LOW,HIGH gives every span one mass; the case's spans have different masses (run the bounds as two cases)",
-                ));
-            }
-            if b.remove("first_frequency_hz").is_some() {
-                b.insert(
-                    "youngs_modulus_pa".into(),
-                    json!(p0.bridge.spans[0].flexural_rigidity_n_m2),
-                );
-                b.insert("second_moment_m4".into(), json!(1.0));
-            }
-        }
-        masses.push(("lower-bound mass".into(), lo));
-        masses.push(("upper-bound mass".into(), hi));
-    }
-    // the frequencies the resonances are refined at, per mass variant: each span's first
-    // bending frequency (a series), the first band of a continuous deck (modes up to 1.5 f₁,
-    // as many as the spans)
-    let resonant = |b: &tbi_solver::bridge::Bridge| -> Vec<f64> {
-        let hz = |j: usize| b.omega[j] / (2.0 * std::f64::consts::PI);
-        if continuous {
-            let f1 = hz(0);
-            (0..b.modes().min(spans_m.len()))
-                .map(hz)
-                .filter(|&f| f <= 1.5 * f1)
-                .collect()
-        } else {
-            b.spans.iter().map(|s| hz(s.modes.start)).collect()
-        }
-    };
-    let mut f0s: Vec<(String, f64)> = Vec::new();
-    let mut refine_hz: Vec<f64> = Vec::new();
-    if masses.is_empty() {
-        f0s.push(("nominal mass".into(), bridge.first_frequency_hz()));
-        refine_hz.extend(resonant(&bridge));
-    } else {
-        for (label, m) in &masses {
-            let mut c = base.clone();
-            c["bridge"]["mass_per_length_kg_m"] = json!(m);
-            let p = resolve(&with_train(&c, "HSLM-A1"), &format!("with the {label}"))?;
-            let b = tbi_solver::bridge::Bridge::new(&p.bridge);
-            f0s.push((label.clone(), b.first_frequency_hz()));
-            refine_hz.extend(resonant(&b));
-        }
-    }
-    // trains
-    let mut names: Vec<String> = tbi_solver::trains::HSLM_A
-        .iter()
-        .map(|t| t.0.to_string())
-        .collect();
-    if o.hslm_b.is_some() {
-        names.push("HSLM-B".to_string());
-    }
-    for t in &o.trains {
-        if t.eq_ignore_ascii_case("HSLM-B") {
-            return Err(InputError(
-                "--train HSLM-B: give HSLM-B's N and d with --hslm-b N,D (it is run for the simply supported spans below 7 m)".into(),
-            ));
-        }
-        let canonical = tbi_solver::trains::names()
-            .into_iter()
-            .find(|n| n.eq_ignore_ascii_case(t))
-            .ok_or_else(|| {
-                InputError(format!(
-                    "--train: `{t}` is not in the library; it has {}",
-                    tbi_solver::trains::names().join(", ")
-                ))
-            })?
-            .to_string();
-        if !names.contains(&canonical) {
-            names.push(canonical);
-        }
-    }
-    let mut trains = Vec::new();
-    for name in &names {
-        let p = resolve(&with_train(&base, name), &format!("--train {name}"))?;
-        let mf = is_moving_forces(&p.vehicle);
-        if let (Some(c), false) = (&contact, mf) {
-            let mut with = with_train(&base, name);
-            with["contact"] = c.clone();
-            resolve(&with, &format!("--train {name} with the case's contact"))?;
-        }
-        let (covered, exceeded) = if name.starts_with("HSLM-") {
-            (None, Vec::new())
-        } else {
-            let checks = tbi_solver::en1991::annex_e_checks(&p.vehicle);
-            let exceeded: Vec<String> = checks
-                .iter()
-                .filter(|c| c.covered == Some(false))
-                .map(|c| c.name.to_string())
-                .collect();
-            let all_known = checks
-                .iter()
-                .all(|c| c.covered.is_some() || c.limit == "not an integer");
-            let covered = if !exceeded.is_empty() {
-                Some(false)
-            } else {
-                all_known.then_some(true)
-            };
-            (covered, exceeded)
-        };
-        let dz: Vec<f64> = damping_lengths
-            .iter()
-            .map(|&l| if mf { additional_damping(l) } else { 0.0 })
-            .collect();
-        trains.push(TrainSetup {
-            name: name.clone(),
-            moving_forces: mf,
-            damping_ratio: zetas[0],
-            additional_damping_ratio: dz[0],
-            damping_ratio_per_span: zetas.iter().zip(&dz).map(|(z, d)| z + d).collect(),
-            load_spacing_m: match (name.as_str(), o.hslm_b) {
-                ("HSLM-B", Some((_, d))) => Some(d),
-                _ => load_spacing(name, &p.vehicle),
-            },
-            covered_by_hslm: covered,
-            hslm_limits_exceeded: exceeded,
-        });
-    }
-    // speeds: the equal series and the refinements at every train's resonances
-    let step = o.step_km_h / 3.6;
-    let cells = ((v_max - V_MIN_M_S) / step - 1e-9).ceil() as usize;
-    let mut speeds: Vec<f64> = (0..=cells)
-        .map(|i| round4(V_MIN_M_S + (v_max - V_MIN_M_S) * i as f64 / cells as f64))
-        .collect();
-    let h = 0.5 * (v_max - V_MIN_M_S) / cells as f64;
-    for t in &trains {
-        let Some(d) = t.load_spacing_m else { continue };
-        for f0 in &refine_hz {
-            for k in 1..=6 {
-                let vr = f0 * d / k as f64;
-                for x in [vr - h, vr, vr + h] {
-                    if (V_MIN_M_S..=v_max).contains(&x) {
-                        speeds.push(round4(x));
-                    }
-                }
-            }
-        }
-    }
-    speeds.sort_by(f64::total_cmp);
-    speeds.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+    let Damping {
+        lengths: damping_lengths,
+        zetas,
+        source: damping_source,
+    } = damping(file, case, o, continuous, l_phi, span, &spans_m)?;
+    let MassVariants {
+        masses,
+        f0s,
+        refine_hz,
+    } = mass_variants(file, &mut base, o, &p0, &bridge, continuous, spans_m.len())?;
+    let names = train_names(o)?;
+    let trains = train_setups(
+        file,
+        &base,
+        &names,
+        contact.as_ref(),
+        o,
+        &damping_lengths,
+        &zetas,
+    )?;
+    let speeds = speed_series(o, v_max, &trains, &refine_hz);
     // the study
     base.as_object_mut()
         .expect("an object")
@@ -805,6 +469,511 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
         statics,
         screening,
     })
+}
+
+/// The options of the analysis checked against the case; (line speed \[km/h\], the top speed
+/// 1.2 × line speed \[m/s\]).
+fn check_options(file: &Path, case: &Value, o: &Options) -> Result<(f64, f64), InputError> {
+    check_alpha(o.alpha)?;
+    for (name, v) in [
+        ("--end-rotation-limit-rad", o.end_rotation_limit_rad),
+        ("--deck-end-overhang-m", o.deck_end_overhang_m),
+    ] {
+        if let Some(x) = v {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(InputError(format!("{name}: {x} must be a positive number")));
+            }
+        }
+    }
+    let Value::Object(case_map) = case else {
+        return Err(bad(file, "a case must be a JSON object"));
+    };
+    for key in ["speed_m_s", "vehicle"] {
+        if case_map.contains_key(key) {
+            return Err(bad(
+                file,
+                format!("`{key}` is set by tbi en1991 (the HSLM trains and --train, speeds to 1.2 × --line-speed-km-h); remove it"),
+            ));
+        }
+    }
+    let v = o.line_speed_km_h;
+    if !(v.is_finite() && v > 0.0 && v <= 600.0) {
+        return Err(InputError(format!(
+            "--line-speed-km-h: {v} is out of range (0, 600] km/h"
+        )));
+    }
+    let v_max = 1.2 * v / 3.6;
+    if v_max <= V_MIN_M_S {
+        return Err(InputError(format!(
+            "--line-speed-km-h: 1.2 × {v} km/h = {:.1} m/s is not above the 40 m/s where the speed series starts (EN 1991-2 §6.4.6.2(3))",
+            v_max
+        )));
+    }
+    if !(o.step_km_h > 0.0 && o.step_km_h <= 5.0) {
+        return Err(InputError(format!(
+            "--speed-step-km-h: {} is out of range (0, 5] km/h",
+            o.step_km_h
+        )));
+    }
+    if let Some((lo, hi)) = o.mass_kg_m {
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
+            return Err(InputError(format!(
+                "--mass-kg-m: {lo:?},{hi:?} must be LOW,HIGH with 0 < LOW ≤ HIGH [kg/m]"
+            )));
+        }
+    }
+    Ok((v, v_max))
+}
+
+/// What [`setup`] takes out of the case's base: the contact law (for the interaction trains),
+/// the random roughness (for the rough-track study) and its realisations.
+struct Taken {
+    contact: Option<Value>,
+    random_roughness: Option<Value>,
+    samples: usize,
+}
+
+fn take_contact_and_roughness(
+    file: &Path,
+    base: &mut Value,
+    o: &Options,
+) -> Result<Taken, InputError> {
+    // a contact law applies to the trains with wheels (interaction models); the moving-force
+    // trains keep the rigid model, which is theirs
+    let contact = base
+        .as_object_mut()
+        .and_then(|m| m.remove("contact"))
+        .filter(|c| !c.is_null());
+    // the analysis runs on the smooth track (φ'' stands for the irregularities, §6.4.6.5(3));
+    // the case's random roughness goes to a study of its own, for the simulated increment
+    let random_roughness = base
+        .get_mut("track")
+        .and_then(Value::as_object_mut)
+        .and_then(|t| t.remove("random"))
+        .filter(|r| !r.is_null());
+    let samples = match (o.roughness_samples, &random_roughness) {
+        (Some(n), None) => {
+            return Err(bad(
+                file,
+                format!("--roughness-samples {n}: the case has no random roughness (track.random) to sample"),
+            ))
+        }
+        (Some(n), Some(_)) if !(3..=1000).contains(&n) => {
+            return Err(InputError(format!(
+                "--roughness-samples: {n} is out of range [3, 1000] (percentiles need at least 3 realisations)"
+            )))
+        }
+        (n, _) => n.unwrap_or(DEFAULT_ROUGHNESS_SAMPLES),
+    };
+    if random_roughness
+        .as_ref()
+        .is_some_and(|r| r.get("seed").is_some_and(|s| !s.is_null()))
+    {
+        return Err(bad(
+            file,
+            "track.random.seed: tbi en1991 runs the case's roughness as realisations whose seeds it sets (from the sample index); remove the seed",
+        ));
+    }
+    Ok(Taken {
+        contact,
+        random_roughness,
+        samples,
+    })
+}
+
+/// `base` with the library train `train` (HSLM-B with its N and d when given).
+fn with_train(b: &Value, train: &str, hslm_b: Option<(usize, f64)>) -> Value {
+    let mut c = b.clone();
+    c["vehicle"] = match (train, hslm_b) {
+        ("HSLM-B", Some((n, d))) => {
+            json!({ "train": train, "hslm_b": {"forces": n, "spacing_m": d} })
+        }
+        _ => json!({ "train": train }),
+    };
+    c
+}
+
+/// The case `c` resolved, its errors naming the file and `what` was being resolved.
+fn resolve(file: &Path, c: &Value, what: &str) -> Result<tbi_solver::Params, InputError> {
+    let case: tbi_solver::Case =
+        serde_json::from_value(c.clone()).map_err(|e| bad(file, format!("{what}: {e}")))?;
+    case.resolve()
+        .map_err(|e| bad(file, format!("{what}: {e}")))
+}
+
+/// HSLM-B for the simply supported spans below 7 m (§6.4.6.1.1(5)): N and d from Fig. 6.14,
+/// given, not chosen.
+fn check_short_spans(
+    file: &Path,
+    spans_m: &[f64],
+    continuous: bool,
+    o: &Options,
+) -> Result<(), InputError> {
+    let short: Vec<usize> = if continuous {
+        Vec::new()
+    } else {
+        (0..spans_m.len()).filter(|&k| spans_m[k] < 7.0).collect()
+    };
+    match (short.first(), o.hslm_b) {
+        (Some(&k), None) => {
+            return Err(bad(
+                file,
+                format!(
+                    "bridge: {} is {} m long, below 7 m: EN 1991-2 §6.4.6.1.1(5) asks for HSLM-B there (N forces of 170 kN at spacing d, from Fig. 6.14 for the span and the speed). tbi has not read Fig. 6.14 in two independent sources and does not choose N and d: read them in the standard and give --hslm-b N,D",
+                    if spans_m.len() > 1 { format!("span {}", k + 1) } else { "the span".into() },
+                    sig4(spans_m[k])
+                ),
+            ))
+        }
+        (None, Some(_)) => {
+            return Err(InputError(
+                "--hslm-b: HSLM-B applies to simply supported spans below 7 m (EN 1991-2 §6.4.6.1.1(5)); this bridge has none".into(),
+            ))
+        }
+        (_, Some((n, d))) if !((1..=1000).contains(&n) && d.is_finite() && d > 0.0 && d <= 100.0) => {
+            return Err(InputError(format!(
+                "--hslm-b: N = {n}, d = {d} m: give 1 ≤ N ≤ 1000 forces at 0 < d ≤ 100 m (EN 1991-2 Fig. 6.14 has N 10 … 20, d 3.5 … 6 m)"
+            )))
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+/// The modes must reach the deck-acceleration cut-off max(30 Hz, 1.5 f₁, f₃), of every span of
+/// a series, of the whole continuous deck.
+fn check_modes(
+    file: &Path,
+    bridge: &tbi_solver::bridge::Bridge,
+    continuous: bool,
+    spans_m: &[f64],
+) -> Result<(), InputError> {
+    // the modes must reach the deck-acceleration cut-off max(30 Hz, 1.5 f₁, f₃), of every span
+    // of a series, of the whole continuous deck
+    for (k, bs) in bridge.spans.iter().enumerate() {
+        let top = bs.modes.end - 1;
+        let f_top = bridge.omega[top] / (2.0 * std::f64::consts::PI);
+        let cutoff = bs.deck_cutoff_hz;
+        if f_top < cutoff * (1.0 - 1e-12) {
+            let n = bs.modes.len();
+            let what = if continuous {
+                "the continuous deck".to_string()
+            } else if bridge.spans.len() > 1 {
+                format!("span {}", k + 1)
+            } else {
+                "the span".to_string()
+            };
+            let need = if continuous || bridge.spans.len() == 1 {
+                let f1 = bridge.omega[bs.modes.start] / (2.0 * std::f64::consts::PI);
+                let per = if continuous { spans_m.len() } else { 1 };
+                format!(
+                    "give at least {} (or bridge.max_frequency_hz: {cutoff:.1})",
+                    per * (cutoff / f1).sqrt().ceil() as usize
+                )
+            } else {
+                format!("give more, or bridge.max_frequency_hz: {cutoff:.1}")
+            };
+            return Err(bad(
+                file,
+                format!(
+                    "bridge.modes: {n} modes of {what} reach {f_top:.1} Hz; the deck acceleration needs the modes up to max(30 Hz, 1.5 f₁, f₃) = {cutoff:.1} Hz (EN 1991-2 §6.4.6.3.3(3)): {need}"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The damping of the analysis: the lengths Table 6.6 is entered with, ζ at each, and where it
+/// comes from.
+struct Damping {
+    lengths: Vec<f64>,
+    zetas: Vec<f64>,
+    source: String,
+}
+
+/// Table 6.6 for the bridge type (each span of a series at its own length, a continuous deck at
+/// L_Φ or at its longest span), or one value the case gives.
+fn damping(
+    file: &Path,
+    case: &Value,
+    o: &Options,
+    continuous: bool,
+    l_phi: f64,
+    span: f64,
+    spans_m: &[f64],
+) -> Result<Damping, InputError> {
+    // damping: Table 6.6 for the bridge type (each span of a series at its own length, a
+    // continuous deck at L_Φ or at its longest span), or one value the case gives
+    let damping_lengths: Vec<f64> = if continuous {
+        vec![match o.damping_length {
+            DampingLength::LPhi => l_phi,
+            DampingLength::Longest => span,
+        }]
+    } else {
+        spans_m.to_vec()
+    };
+    let user_damping = case.pointer("/bridge/damping_ratio").cloned();
+    let (zetas, damping_source): (Vec<f64>, String) = match (o.bridge_type, &user_damping) {
+        (Some(_), Some(_)) => {
+            return Err(bad(
+                file,
+                "bridge.damping_ratio and --bridge-type both give the damping; give one (--bridge-type takes EN 1991-2 Table 6.6)",
+            ))
+        }
+        (None, None) => {
+            return Err(InputError(
+                "--bridge-type is required (EN 1991-2 Table 6.6 damping), unless the case gives bridge.damping_ratio".into(),
+            ))
+        }
+        (Some(k), None) => (
+            damping_lengths
+                .iter()
+                .map(|&l| table_6_6_damping(k.table(), l))
+                .collect(),
+            format!(
+                "EN 1991-2 Table 6.6, {} bridge, L = {} m{}",
+                k.name(),
+                damping_lengths
+                    .iter()
+                    .map(|&l| sig4(l))
+                    .collect::<Vec<_>>()
+                    .join(" / "),
+                if continuous {
+                    match o.damping_length {
+                        DampingLength::LPhi => " (L_Φ of the continuous deck; --damping-length longest takes the longest span)",
+                        DampingLength::Longest => " (the longest span of the continuous deck, --damping-length longest)",
+                    }
+                } else if spans_m.len() > 1 {
+                    " (each span at its own length)"
+                } else {
+                    ""
+                }
+            ),
+        ),
+        (None, Some(d)) => match d.as_f64() {
+            Some(z) => (
+                vec![z; damping_lengths.len()],
+                "bridge.damping_ratio of the case".to_string(),
+            ),
+            None => {
+                return Err(bad(
+                    file,
+                    "bridge.damping_ratio: give one value for tbi en1991 (Δζ is added to it for moving forces), or --bridge-type",
+                ))
+            }
+        },
+    };
+    Ok(Damping {
+        lengths: damping_lengths,
+        zetas,
+        source: damping_source,
+    })
+}
+
+/// The mass variants (label, mass per length), the first frequency of each (or of the nominal
+/// mass) and the frequencies the speeds are refined at.
+struct MassVariants {
+    masses: Vec<(String, f64)>,
+    f0s: Vec<(String, f64)>,
+    refine_hz: Vec<f64>,
+}
+
+/// Mass variants keep the stiffness (a bridge given by f₁ gets its EI at the nominal mass, in
+/// `base`); the resonances are refined at each span's first bending frequency (a series) or the
+/// first band of a continuous deck (modes up to 1.5 f₁, as many as the spans).
+fn mass_variants(
+    file: &Path,
+    base: &mut Value,
+    o: &Options,
+    p0: &tbi_solver::Params,
+    bridge: &tbi_solver::bridge::Bridge,
+    continuous: bool,
+    n_spans: usize,
+) -> Result<MassVariants, InputError> {
+    let with_train = |b: &Value, train: &str| with_train(b, train, o.hslm_b);
+    let resolve = |c: &Value, what: &str| resolve(file, c, what);
+    // mass variants keep the stiffness: a bridge given by f₁ gets its EI at the nominal mass
+    let mut masses: Vec<(String, f64)> = Vec::new();
+    if let Some((lo, hi)) = o.mass_kg_m {
+        if let Some(b) = base.get_mut("bridge").and_then(Value::as_object_mut) {
+            if matches!(b.get("mass_per_length_kg_m"), Some(Value::Array(a)) if a.windows(2).any(|w| w[0] != w[1]))
+            {
+                return Err(bad(
+                    file,
+                    "bridge.mass_per_length_kg_m: --mass-kg-m LOW,HIGH gives every span one mass; the case's spans have different masses (run the bounds as two cases)",
+                ));
+            }
+            if b.remove("first_frequency_hz").is_some() {
+                b.insert(
+                    "youngs_modulus_pa".into(),
+                    json!(p0.bridge.spans[0].flexural_rigidity_n_m2),
+                );
+                b.insert("second_moment_m4".into(), json!(1.0));
+            }
+        }
+        masses.push(("lower-bound mass".into(), lo));
+        masses.push(("upper-bound mass".into(), hi));
+    }
+    // the frequencies the resonances are refined at, per mass variant: each span's first
+    // bending frequency (a series), the first band of a continuous deck (modes up to 1.5 f₁,
+    // as many as the spans)
+    let resonant = |b: &tbi_solver::bridge::Bridge| -> Vec<f64> {
+        let hz = |j: usize| b.omega[j] / (2.0 * std::f64::consts::PI);
+        if continuous {
+            let f1 = hz(0);
+            (0..b.modes().min(n_spans))
+                .map(hz)
+                .filter(|&f| f <= 1.5 * f1)
+                .collect()
+        } else {
+            b.spans.iter().map(|s| hz(s.modes.start)).collect()
+        }
+    };
+    let mut f0s: Vec<(String, f64)> = Vec::new();
+    let mut refine_hz: Vec<f64> = Vec::new();
+    if masses.is_empty() {
+        f0s.push(("nominal mass".into(), bridge.first_frequency_hz()));
+        refine_hz.extend(resonant(&bridge));
+    } else {
+        for (label, m) in &masses {
+            let mut c = base.clone();
+            c["bridge"]["mass_per_length_kg_m"] = json!(m);
+            let p = resolve(&with_train(&c, "HSLM-A1"), &format!("with the {label}"))?;
+            let b = tbi_solver::bridge::Bridge::new(&p.bridge);
+            f0s.push((label.clone(), b.first_frequency_hz()));
+            refine_hz.extend(resonant(&b));
+        }
+    }
+    Ok(MassVariants {
+        masses,
+        f0s,
+        refine_hz,
+    })
+}
+
+/// The trains of the analysis: HSLM-A1 … A10, HSLM-B when given, then each `--train` of the
+/// library once.
+fn train_names(o: &Options) -> Result<Vec<String>, InputError> {
+    // trains
+    let mut names: Vec<String> = tbi_solver::trains::HSLM_A
+        .iter()
+        .map(|t| t.0.to_string())
+        .collect();
+    if o.hslm_b.is_some() {
+        names.push("HSLM-B".to_string());
+    }
+    for t in &o.trains {
+        if t.eq_ignore_ascii_case("HSLM-B") {
+            return Err(InputError(
+                "--train HSLM-B: give HSLM-B's N and d with --hslm-b N,D (it is run for the simply supported spans below 7 m)".into(),
+            ));
+        }
+        let canonical = tbi_solver::trains::names()
+            .into_iter()
+            .find(|n| n.eq_ignore_ascii_case(t))
+            .ok_or_else(|| {
+                InputError(format!(
+                    "--train: `{t}` is not in the library; it has {}",
+                    tbi_solver::trains::names().join(", ")
+                ))
+            })?
+            .to_string();
+        if !names.contains(&canonical) {
+            names.push(canonical);
+        }
+    }
+    Ok(names)
+}
+
+/// Each train's setup: its model, its damping (with Δζ for moving forces), its load spacing and
+/// whether HSLM covers it (Annex E).
+fn train_setups(
+    file: &Path,
+    base: &Value,
+    names: &[String],
+    contact: Option<&Value>,
+    o: &Options,
+    damping_lengths: &[f64],
+    zetas: &[f64],
+) -> Result<Vec<TrainSetup>, InputError> {
+    let with_train = |b: &Value, train: &str| with_train(b, train, o.hslm_b);
+    let resolve = |c: &Value, what: &str| resolve(file, c, what);
+    let mut trains = Vec::new();
+    for name in names {
+        let p = resolve(&with_train(base, name), &format!("--train {name}"))?;
+        let mf = is_moving_forces(&p.vehicle);
+        if let (Some(c), false) = (&contact, mf) {
+            let mut with = with_train(base, name);
+            with["contact"] = (*c).clone();
+            resolve(&with, &format!("--train {name} with the case's contact"))?;
+        }
+        let (covered, exceeded) = if name.starts_with("HSLM-") {
+            (None, Vec::new())
+        } else {
+            let checks = tbi_solver::en1991::annex_e_checks(&p.vehicle);
+            let exceeded: Vec<String> = checks
+                .iter()
+                .filter(|c| c.covered == Some(false))
+                .map(|c| c.name.to_string())
+                .collect();
+            let all_known = checks
+                .iter()
+                .all(|c| c.covered.is_some() || c.limit == "not an integer");
+            let covered = if !exceeded.is_empty() {
+                Some(false)
+            } else {
+                all_known.then_some(true)
+            };
+            (covered, exceeded)
+        };
+        let dz: Vec<f64> = damping_lengths
+            .iter()
+            .map(|&l| if mf { additional_damping(l) } else { 0.0 })
+            .collect();
+        trains.push(TrainSetup {
+            name: name.clone(),
+            moving_forces: mf,
+            damping_ratio: zetas[0],
+            additional_damping_ratio: dz[0],
+            damping_ratio_per_span: zetas.iter().zip(&dz).map(|(z, d)| z + d).collect(),
+            load_spacing_m: match (name.as_str(), o.hslm_b) {
+                ("HSLM-B", Some((_, d))) => Some(d),
+                _ => load_spacing(name, &p.vehicle),
+            },
+            covered_by_hslm: covered,
+            hslm_limits_exceeded: exceeded,
+        });
+    }
+    Ok(trains)
+}
+
+/// The speeds: the equal series from 40 m/s to `v_max` and the refinements at every train's
+/// resonances v = f₀ D / k (k = 1 … 6) with a half step either side.
+fn speed_series(o: &Options, v_max: f64, trains: &[TrainSetup], refine_hz: &[f64]) -> Vec<f64> {
+    // speeds: the equal series and the refinements at every train's resonances
+    let step = o.step_km_h / 3.6;
+    let cells = ((v_max - V_MIN_M_S) / step - 1e-9).ceil() as usize;
+    let mut speeds: Vec<f64> = (0..=cells)
+        .map(|i| round4(V_MIN_M_S + (v_max - V_MIN_M_S) * i as f64 / cells as f64))
+        .collect();
+    let h = 0.5 * (v_max - V_MIN_M_S) / cells as f64;
+    for t in trains {
+        let Some(d) = t.load_spacing_m else { continue };
+        for f0 in refine_hz {
+            for k in 1..=6 {
+                let vr = f0 * d / k as f64;
+                for x in [vr - h, vr, vr + h] {
+                    if (V_MIN_M_S..=v_max).contains(&x) {
+                        speeds.push(round4(x));
+                    }
+                }
+            }
+        }
+    }
+    speeds.sort_by(f64::total_cmp);
+    speeds.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+    speeds
 }
 
 /// The rough-track study: `spec` for its interaction trains only, with the case's random
