@@ -834,7 +834,7 @@ fn mass_variants(
     let mut refine_hz: Vec<f64> = Vec::new();
     if masses.is_empty() {
         f0s.push(("nominal mass".into(), bridge.first_frequency_hz()));
-        refine_hz.extend(resonant(&bridge));
+        refine_hz.extend(resonant(bridge));
     } else {
         for (label, m) in &masses {
             let mut c = base.clone();
