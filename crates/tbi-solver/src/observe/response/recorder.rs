@@ -608,10 +608,38 @@ impl Recorder {
         } else {
             self.observe_series(&proj[2..], t_rep);
         }
-        if self.has_cars {
-            self.observe_cars(t_sim, t_rep, u, a);
-        }
         let s = &mut self.summary;
+        if self.has_cars {
+            for (c, peaks) in s.cars.iter_mut().enumerate() {
+                let (o, op) = self.body_dofs[c];
+                let (acc, pitch_acc) = (a.get(o).abs(), op.map_or(0.0, |p| a.get(p).abs()));
+                peaks.max_body_accel_whole_run_m_s2 = peaks.max_body_accel_whole_run_m_s2.max(acc);
+                peaks.max_body_pitch_accel_whole_run_rad_s2 =
+                    peaks.max_body_pitch_accel_whole_run_rad_s2.max(pitch_acc);
+                s.max_car_body_accel_whole_run_m_s2 = s.max_car_body_accel_whole_run_m_s2.max(acc);
+                s.max_car_body_pitch_accel_whole_run_rad_s2 =
+                    s.max_car_body_pitch_accel_whole_run_rad_s2.max(pitch_acc);
+                // on the bridge: the car's comfort window [t_in, t_out]
+                let (t_in, t_out) = (self.meters[c].3, self.meters[c].4);
+                if t_sim < t_in - 1e-12 || t_sim > t_out + 1e-12 {
+                    continue;
+                }
+                peaks.max_body_displacement_m = peaks.max_body_displacement_m.max(u.get(o).abs());
+                peaks.max_body_pitch_rad = peaks
+                    .max_body_pitch_rad
+                    .max(op.map_or(0.0, |p| u.get(p).abs()));
+                peaks.max_body_accel_m_s2 = peaks.max_body_accel_m_s2.max(acc);
+                peaks.max_body_pitch_accel_rad_s2 =
+                    peaks.max_body_pitch_accel_rad_s2.max(pitch_acc);
+                if acc > s.max_car_body_accel_m_s2 {
+                    s.max_car_body_accel_m_s2 = acc;
+                    s.time_of_max_car_body_accel_s = t_rep;
+                    s.car_of_max_car_body_accel = c + 1;
+                }
+                s.max_car_body_pitch_accel_rad_s2 =
+                    s.max_car_body_pitch_accel_rad_s2.max(pitch_acc);
+            }
+        }
         // contact forces (computed by the kernel; constant ones once, at the first instant)
         if !(self.contact_constant && s.min_contact_force_n.is_finite()) {
             self.observe_contact(contact, t_rep)?;
@@ -692,39 +720,6 @@ impl Recorder {
             at += 2;
             sp.max_left_end_rotation_rad = sp.max_left_end_rotation_rad.max(r0);
             sp.max_right_end_rotation_rad = sp.max_right_end_rotation_rad.max(r1);
-        }
-    }
-
-    /// The car bodies' peaks: over the whole run, and over each car's window on the bridge.
-    #[inline(always)]
-    fn observe_cars(&mut self, t_sim: f64, t_rep: f64, u: Strided, a: Strided) {
-        let s = &mut self.summary;
-        for (c, peaks) in s.cars.iter_mut().enumerate() {
-            let (o, op) = self.body_dofs[c];
-            let (acc, pitch_acc) = (a.get(o).abs(), op.map_or(0.0, |p| a.get(p).abs()));
-            peaks.max_body_accel_whole_run_m_s2 = peaks.max_body_accel_whole_run_m_s2.max(acc);
-            peaks.max_body_pitch_accel_whole_run_rad_s2 =
-                peaks.max_body_pitch_accel_whole_run_rad_s2.max(pitch_acc);
-            s.max_car_body_accel_whole_run_m_s2 = s.max_car_body_accel_whole_run_m_s2.max(acc);
-            s.max_car_body_pitch_accel_whole_run_rad_s2 =
-                s.max_car_body_pitch_accel_whole_run_rad_s2.max(pitch_acc);
-            // on the bridge: the car's comfort window [t_in, t_out]
-            let (t_in, t_out) = (self.meters[c].3, self.meters[c].4);
-            if t_sim < t_in - 1e-12 || t_sim > t_out + 1e-12 {
-                continue;
-            }
-            peaks.max_body_displacement_m = peaks.max_body_displacement_m.max(u.get(o).abs());
-            peaks.max_body_pitch_rad = peaks
-                .max_body_pitch_rad
-                .max(op.map_or(0.0, |p| u.get(p).abs()));
-            peaks.max_body_accel_m_s2 = peaks.max_body_accel_m_s2.max(acc);
-            peaks.max_body_pitch_accel_rad_s2 = peaks.max_body_pitch_accel_rad_s2.max(pitch_acc);
-            if acc > s.max_car_body_accel_m_s2 {
-                s.max_car_body_accel_m_s2 = acc;
-                s.time_of_max_car_body_accel_s = t_rep;
-                s.car_of_max_car_body_accel = c + 1;
-            }
-            s.max_car_body_pitch_accel_rad_s2 = s.max_car_body_pitch_accel_rad_s2.max(pitch_acc);
         }
     }
 
