@@ -75,7 +75,111 @@ pub(super) fn integrate<L: Lanes>(
         cars: &cars,
         need: &need,
     };
-    let steps = step_loop(l, model, &mut sh, &mut groups, lanes, &mut ob, hooks);
+    // the step loop: the equilibrium at t = 0, then the one-job schedule's steps, every lane
+    // in lock-step; a failing lane leaves the batch, a failure of the shared kernel fails them
+    // all (written here, not as a function of its own: passed the plan's state by reference,
+    // the loop measured 2.9 M instructions more on a one-job rough passage, +0.8 %)
+    let spec = &model.solver;
+    let (beta, gamma) = (spec.newmark_beta, spec.newmark_gamma);
+    let nd = model.dofs();
+    let planted = |step: usize, kind: testing::Planted| {
+        hooks
+            .fault
+            .filter(|f| f.1 == step && f.2 == kind)
+            .map(|f| (f.0 / LANES, f.0 % LANES))
+    };
+    let fail_all = |lanes: &mut [Lane], groups: &mut [Group], e: SolveError| {
+        for g in groups.iter_mut() {
+            for i in 0..LANES {
+                if g.alive[i] {
+                    kill(g, lanes, i, e.clone());
+                }
+            }
+        }
+    };
+
+    if let Err(e) = equilibrate(l, model, &mut sh, &mut groups, lanes, 0.0, 0) {
+        fail_all(lanes, &mut groups, e);
+        return 0;
+    }
+    ob.observe(l, model, &mut groups, lanes, 0.0, true);
+
+    // the one-job loop's schedule: the same steps
+    let mut schedule = Schedule::new();
+    let mut steps = 0;
+    while let Some(step) = schedule.next(model).filter(|_| ob.any_alive()) {
+        let Step {
+            t_next,
+            h,
+            is_event,
+            is_nominal,
+        } = step;
+        let singular = SolveError::Singular {
+            time_s: t_next - model.t_shift_s,
+            step: steps,
+        };
+        if sh
+            .k
+            .set_coefficients(model, gamma * h, beta * h * h)
+            .is_err()
+        {
+            fail_all(lanes, &mut groups, singular);
+            return steps;
+        }
+        let c1 = h * h * (0.5 - beta);
+        let c2 = h * (1.0 - gamma);
+        let (c1v, c2v, hv) = (l.splat(c1), l.splat(c2), l.splat(h));
+        for g in groups.iter_mut() {
+            for i in 0..nd {
+                let (u, ud, a) = (l.load(&g.u[i]), l.load(&g.ud[i]), l.load(&g.a[i]));
+                l.store(l.add(l.add(u, l.mul(hv, ud)), l.mul(c1v, a)), &mut g.ut[i]);
+                l.store(l.add(ud, l.mul(c2v, a)), &mut g.vt[i]);
+            }
+        }
+        update_kinematics(l, model, &mut sh, &mut groups, lanes, t_next, Side::Left);
+        sh.poison = planted(steps + 1, testing::Planted::Singular);
+        if let Err(e) = solve_all(l, model, &mut sh, &mut groups, lanes, true, singular) {
+            fail_all(lanes, &mut groups, e);
+            return steps;
+        }
+        if let Some((g, i)) = planted(steps + 1, testing::Planted::NonFinite) {
+            groups[g].a[0][i] = f64::NAN;
+        }
+        let (bh2, gh) = (l.splat(beta * h * h), l.splat(gamma * h));
+        steps += 1;
+        let zero = l.zero();
+        for g in groups.iter_mut() {
+            // Σ 0·a is zero where every a is finite, NaN where one is not
+            let mut probe = l.zero();
+            for i in 0..nd {
+                let a = l.load(&g.a[i]);
+                l.store(l.add(l.load(&g.ut[i]), l.mul(bh2, a)), &mut g.u[i]);
+                l.store(l.add(l.load(&g.vt[i]), l.mul(gh, a)), &mut g.ud[i]);
+                probe = l.add(probe, l.mul(zero, a));
+            }
+            let mut finite = [0.0; LANES];
+            l.store(probe, &mut finite);
+            for (i, ok) in finite.map(|p| p == 0.0).into_iter().enumerate() {
+                if g.alive[i] && !ok {
+                    let e = SolveError::NonFinite {
+                        time_s: t_next - model.t_shift_s,
+                        step: steps,
+                    };
+                    kill(g, lanes, i, e);
+                }
+            }
+        }
+        ob.observe(l, model, &mut groups, lanes, t_next, is_nominal);
+        schedule.advance(&step);
+        let t = t_next;
+        if is_event {
+            if let Err(e) = equilibrate(l, model, &mut sh, &mut groups, lanes, t, steps) {
+                fail_all(lanes, &mut groups, e);
+                return steps;
+            }
+            ob.observe(l, model, &mut groups, lanes, t, false);
+        }
+    }
     hand_back(&mut ob);
     steps
 }
@@ -238,122 +342,6 @@ fn observation_plan(model: &Model, jobs: &[Job]) -> ObservationPlan {
         need,
         projections: np,
     }
-}
-
-/// The step loop: the equilibrium at t = 0, then the one-job schedule's steps, every lane in
-/// lock-step; a failing lane leaves the batch, a failure of the shared kernel fails them all.
-#[inline(always)]
-fn step_loop<L: Lanes>(
-    l: L,
-    model: &Model,
-    sh: &mut Shared<L>,
-    groups: &mut [Group],
-    lanes: &mut [Lane],
-    ob: &mut Observer,
-    hooks: Hooks,
-) -> usize {
-    let spec = &model.solver;
-    let (beta, gamma) = (spec.newmark_beta, spec.newmark_gamma);
-    let nd = model.dofs();
-    let planted = |step: usize, kind: testing::Planted| {
-        hooks
-            .fault
-            .filter(|f| f.1 == step && f.2 == kind)
-            .map(|f| (f.0 / LANES, f.0 % LANES))
-    };
-    let fail_all = |lanes: &mut [Lane], groups: &mut [Group], e: SolveError| {
-        for g in groups.iter_mut() {
-            for i in 0..LANES {
-                if g.alive[i] {
-                    kill(g, lanes, i, e.clone());
-                }
-            }
-        }
-    };
-
-    if let Err(e) = equilibrate(l, model, sh, groups, lanes, 0.0, 0) {
-        fail_all(lanes, groups, e);
-        return 0;
-    }
-    ob.observe(l, model, groups, lanes, 0.0, true);
-
-    // the one-job loop's schedule: the same steps
-    let mut schedule = Schedule::new();
-    let mut steps = 0;
-    while let Some(step) = schedule.next(model).filter(|_| ob.any_alive()) {
-        let Step {
-            t_next,
-            h,
-            is_event,
-            is_nominal,
-        } = step;
-        let singular = SolveError::Singular {
-            time_s: t_next - model.t_shift_s,
-            step: steps,
-        };
-        if sh
-            .k
-            .set_coefficients(model, gamma * h, beta * h * h)
-            .is_err()
-        {
-            fail_all(lanes, groups, singular);
-            return steps;
-        }
-        let c1 = h * h * (0.5 - beta);
-        let c2 = h * (1.0 - gamma);
-        let (c1v, c2v, hv) = (l.splat(c1), l.splat(c2), l.splat(h));
-        for g in groups.iter_mut() {
-            for i in 0..nd {
-                let (u, ud, a) = (l.load(&g.u[i]), l.load(&g.ud[i]), l.load(&g.a[i]));
-                l.store(l.add(l.add(u, l.mul(hv, ud)), l.mul(c1v, a)), &mut g.ut[i]);
-                l.store(l.add(ud, l.mul(c2v, a)), &mut g.vt[i]);
-            }
-        }
-        update_kinematics(l, model, sh, groups, lanes, t_next, Side::Left);
-        sh.poison = planted(steps + 1, testing::Planted::Singular);
-        if let Err(e) = solve_all(l, model, sh, groups, lanes, true, singular) {
-            fail_all(lanes, groups, e);
-            return steps;
-        }
-        if let Some((g, i)) = planted(steps + 1, testing::Planted::NonFinite) {
-            groups[g].a[0][i] = f64::NAN;
-        }
-        let (bh2, gh) = (l.splat(beta * h * h), l.splat(gamma * h));
-        steps += 1;
-        let zero = l.zero();
-        for g in groups.iter_mut() {
-            // Σ 0·a is zero where every a is finite, NaN where one is not
-            let mut probe = l.zero();
-            for i in 0..nd {
-                let a = l.load(&g.a[i]);
-                l.store(l.add(l.load(&g.ut[i]), l.mul(bh2, a)), &mut g.u[i]);
-                l.store(l.add(l.load(&g.vt[i]), l.mul(gh, a)), &mut g.ud[i]);
-                probe = l.add(probe, l.mul(zero, a));
-            }
-            let mut finite = [0.0; LANES];
-            l.store(probe, &mut finite);
-            for (i, ok) in finite.map(|p| p == 0.0).into_iter().enumerate() {
-                if g.alive[i] && !ok {
-                    let e = SolveError::NonFinite {
-                        time_s: t_next - model.t_shift_s,
-                        step: steps,
-                    };
-                    kill(g, lanes, i, e);
-                }
-            }
-        }
-        ob.observe(l, model, groups, lanes, t_next, is_nominal);
-        schedule.advance(&step);
-        let t = t_next;
-        if is_event {
-            if let Err(e) = equilibrate(l, model, sh, groups, lanes, t, steps) {
-                fail_all(lanes, groups, e);
-                return steps;
-            }
-            ob.observe(l, model, groups, lanes, t, false);
-        }
-    }
-    steps
 }
 
 /// The meters' totals and the lane peaks back to each living job's recorder.
