@@ -330,6 +330,77 @@ fn the_contact_passage_converges_at_second_order_away_from_contact_loss() {
     assert!(order.0 > 1.7 && order.1 > 1.7, "{order:?}");
 }
 
+/// The orders of convergence in Δt of the contact force of passages at Δt, Δt/2, Δt/4, Δt/8
+/// (`outs`, with their histories), in three windows of the coarse run's instants: before the
+/// first loss of contact of the finest run (to 50 coarse steps before it), around the flights
+/// (to 200 coarse steps after the last instant off the rail) and after them. Per window: the
+/// two orders log₂(d₁/d₂), log₂(d₂/d₃) of the largest changes d_i between runs i and i + 1 (over
+/// the finest run's largest force), and d₃; then the first and last instant off the rail.
+pub(crate) fn orders_around_a_flight(outs: &[Outcome]) -> ([(f64, f64, f64); 3], (f64, f64)) {
+    assert_eq!(outs.len(), 4);
+    let t = column(&outs[0], "t_s");
+    let force: Vec<Vec<f64>> = outs.iter().map(|o| column(o, "wheel1_contact_n")).collect();
+    // the instants without contact on the finest run, at the coarse instants (its every 8th row)
+    let lost: Vec<usize> = (0..t.len())
+        .filter(|&r| force[3].get(8 * r).is_some_and(|&f| f <= 0.0))
+        .collect();
+    let (first, last) = (lost[0], *lost.last().expect("a flight"));
+    let window = |r: usize| {
+        if r + 50 < first {
+            0
+        } else if r <= last + 200 {
+            1
+        } else {
+            2
+        }
+    };
+    let scale = force[3].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let diff = |i: usize, w: usize| {
+        let step = 1 << i;
+        (0..t.len() - 1)
+            .filter(|&r| window(r) == w)
+            .map(|r| (force[i][r * step] - force[i + 1][2 * r * step]).abs())
+            .fold(0.0f64, f64::max)
+            / scale
+    };
+    let order = |w: usize| {
+        let (d1, d2, d3) = (diff(0, w), diff(1, w), diff(2, w));
+        ((d1 / d2).log2(), (d2 / d3).log2(), d3)
+    };
+    ([order(0), order(1), order(2)], (t[first], t[last]))
+}
+
+#[test]
+fn the_contact_passage_converges_at_second_order_through_a_flight() {
+    // a sprung mass at 30 m/s on the rigid rail, Hertz contact; a dip of 3 mm over 0.3 m 8 m
+    // into the span (v² r″ ≈ 590 m/s² ≫ g): the wheel leaves the rail, lands, and hops again
+    // until its bounces die out. The steps do not end where the contact opens or closes:
+    // F = C_H δ^{3/2} is continuous with its slope at δ = 0, so a step across the instant
+    // keeps a local error of O(Δt^{5/2})
+    let outs: Vec<Outcome> = [1e-4, 5e-5, 2.5e-5, 1.25e-5]
+        .iter()
+        .map(|&dt| {
+            run(json!({"speed_m_s": 30.0, "contact": {"model": "hertz"},
+                "bridge": {"span_m": 20.0, "modes": 2},
+                "vehicle": {"model": "sprung_mass", "mass_kg": 20000.0, "stiffness_n_m": 2.0e6,
+                            "damping_n_s_m": 4.0e4, "unsprung_mass_kg": 1500.0},
+                "track": {"defects": {"depth_m": 3e-3, "length_m": 0.3, "first_m": 8.0, "count": 1}},
+                "solver": {"dt_s": dt}}))
+        })
+        .collect();
+    assert!(outs.iter().all(|o| o.summary.contact_loss));
+    let ([before, around, after], (t0, t1)) = orders_around_a_flight(&outs);
+    println!(
+        "rigid rail, contact force in Δt, orders (change at the finest pair): before the loss {:.2}, {:.2} ({:.1e}); around the flights {:.2}, {:.2} ({:.1e}); after them {:.2}, {:.2} ({:.1e}); off the rail between {t0:.4} and {t1:.4} s",
+        before.0, before.1, before.2, around.0, around.1, around.2, after.0, after.1, after.2
+    );
+    // measured: before 2.00, 2.00 (2.3e-10 of the peak force); around 1.83, 2.06 (1.1e-3);
+    // after 1.79, 1.97 (5.6e-4); off the rail between 0.2675 and 0.5242 s (several hops)
+    for (what, o) in [("before", before), ("around", around), ("after", after)] {
+        assert!(o.0 > 1.6 && o.1 > 1.8, "{what}: {o:?}");
+    }
+}
+
 #[test]
 fn contact_settings_that_cannot_apply_are_refused() {
     let err = |v: Value| {

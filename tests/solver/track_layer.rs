@@ -550,54 +550,19 @@ fn the_track_passage_in_dt_before_around_and_after_a_contact_loss() {
         outs.iter().all(|o| o.summary.contact_loss),
         "the wheel leaves the rail"
     );
-    let hist: Vec<&tbi_solver::History> = outs
-        .iter()
-        .map(|o| o.history.as_ref().expect("a history"))
-        .collect();
-    let t = hist[0].column("t_s").expect("t_s");
-    let force: Vec<Vec<f64>> = hist
-        .iter()
-        .map(|h| h.column("wheel1_contact_n").unwrap())
-        .collect();
-    // the instants without contact on the finest run, at the coarse instants (its every 8th row)
-    let lost: Vec<usize> = (0..t.len())
-        .filter(|&r| force[3].get(8 * r).is_some_and(|&f| f <= 0.0))
-        .collect();
-    let (first, last) = (lost[0], *lost.last().unwrap());
-    // before the take-off (to 5 ms before it), around the flight (to 20 ms after the landing)
-    // and after it
-    let window = |r: usize| {
-        if r + 50 < first {
-            0
-        } else if r <= last + 200 {
-            1
-        } else {
-            2
-        }
-    };
-    let scale = force[3].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let diff = |i: usize, w: usize| {
-        let step = 1 << i;
-        (0..t.len() - 1)
-            .filter(|&r| window(r) == w)
-            .map(|r| (force[i][r * step] - force[i + 1][2 * r * step]).abs())
-            .fold(0.0f64, f64::max)
-            / scale
-    };
-    let order = |w: usize| {
-        let (d1, d2, d3) = (diff(0, w), diff(1, w), diff(2, w));
-        ((d1 / d2).log2(), (d2 / d3).log2(), d3)
-    };
-    let (before, around, after) = (order(0), order(1), order(2));
+    let ([before, around, after], (t0, t1)) = super::contact::orders_around_a_flight(&outs);
     println!(
-        "contact force in Δt, orders (change at the finest pair): before the loss {:.2}, {:.2} ({:.1e}); around it {:.2}, {:.2} ({:.1e}); after it {:.2}, {:.2} ({:.1e}); lost {:.4}–{:.4} s",
-        before.0, before.1, before.2, around.0, around.1, around.2, after.0, after.1, after.2, t[first], t[last]
+        "track, contact force in Δt, orders (change at the finest pair): before the loss {:.2}, {:.2} ({:.1e}); around it {:.2}, {:.2} ({:.1e}); after it {:.2}, {:.2} ({:.1e}); off the rail between {t0:.4} and {t1:.4} s",
+        before.0, before.1, before.2, around.0, around.1, around.2, after.0, after.1, after.2
     );
-    // measured: before the loss 1.55, 1.59 (changes of 7.7e-6 of the peak force, near the
-    // contact iterations' tolerance); around it 1.07, 1.80; after the landing 0.06, 0.94 with
-    // 9.9e-4 of the peak left: the steps do not locate the instants the contact opens and
-    // closes, so the landing's O(Δt) error in time stays in the response after it (first
-    // order there, as over the flight)
+    // measured: before the loss 1.55, 1.59 (changes of 7.7e-6 of the peak force); around it
+    // 1.07, 1.80; after the landing 0.06, 0.94 with 9.9e-4 of the peak left. The loss is not
+    // the cause: the same passage over a 0.3 mm dip, without a loss, gives 1.55, 1.59 before
+    // and 0.79, 1.75 after the dip's place, and the rigid rail through the same flight is second
+    // order (`contact::the_contact_passage_converges_at_second_order_through_a_flight`). What
+    // is left is the track's: probably the rail's high modes (the rail on its pads, two Hermite
+    // elements per sleeper bay), which these steps do not resolve, so that the track passage is
+    // short of its asymptotic range here.
     assert!(before.0 > 1.4 && before.1 > 1.4, "before {before:?}");
     assert!(around.0 > 0.8 && around.1 > 1.5, "around {around:?}");
     assert!(after.1 > 0.7 && after.2 < 5e-3, "after {after:?}");
