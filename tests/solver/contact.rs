@@ -330,13 +330,16 @@ fn the_contact_passage_converges_at_second_order_away_from_contact_loss() {
     assert!(order.0 > 1.7 && order.1 > 1.7, "{order:?}");
 }
 
+/// Two orders of convergence and the change they end with.
+pub(crate) type Orders = (f64, f64, f64);
+
 /// The orders of convergence in Δt of the contact force of passages at Δt, Δt/2, Δt/4, Δt/8
 /// (`outs`, with their histories), in three windows of the coarse run's instants: before the
 /// first loss of contact of the finest run (to 50 coarse steps before it), around the flights
 /// (to 200 coarse steps after the last instant off the rail) and after them. Per window: the
 /// two orders log₂(d₁/d₂), log₂(d₂/d₃) of the largest changes d_i between runs i and i + 1 (over
 /// the finest run's largest force), and d₃; then the first and last instant off the rail.
-pub(crate) fn orders_around_a_flight(outs: &[Outcome]) -> ([(f64, f64, f64); 3], (f64, f64)) {
+pub(crate) fn orders_around_a_flight(outs: &[Outcome]) -> ([Orders; 3], (f64, f64)) {
     assert_eq!(outs.len(), 4);
     let t = column(&outs[0], "t_s");
     let force: Vec<Vec<f64>> = outs.iter().map(|o| column(o, "wheel1_contact_n")).collect();
