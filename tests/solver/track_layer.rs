@@ -534,16 +534,20 @@ fn moments_shears_and_reactions_under_a_track_are_those_of_the_seat_loads() {
 
 /// A wheel that leaves the rail of the track over a deep dip and lands again: the order in Δt
 /// before the contact opens, around the flight, and after the landing.
-#[test]
-fn the_track_passage_in_dt_before_around_and_after_a_contact_loss() {
-    // a sprung mass at 30 m/s on the default ballasted track, Hertz contact; a dip of 3 mm over
-    // 0.3 m 8 m into the span (v² r″ ≈ 590 m/s² ≫ g: the wheel flies, 3.8 ms)
-    let case = json!({"speed_m_s": 30.0, "contact": {"model": "hertz"},
+/// A sprung mass at 30 m/s on the default ballasted track, Hertz contact; a dip of 3 mm over
+/// 0.3 m 8 m into the span (v² r″ ≈ 590 m/s² ≫ g: the wheel flies, 3.8 ms).
+fn flight_case() -> Value {
+    json!({"speed_m_s": 30.0, "contact": {"model": "hertz"},
         "bridge": {"span_m": 20.0, "modes": 2},
         "vehicle": {"model": "sprung_mass", "mass_kg": 20000.0, "stiffness_n_m": 2.0e6,
                     "damping_n_s_m": 4.0e4, "unsprung_mass_kg": 1500.0},
         "track": {"structure": {},
-                  "defects": {"depth_m": 3e-3, "length_m": 0.3, "first_m": 8.0, "count": 1}}});
+                  "defects": {"depth_m": 3e-3, "length_m": 0.3, "first_m": 8.0, "count": 1}}})
+}
+
+#[test]
+fn the_track_passage_in_dt_before_around_and_after_a_contact_loss() {
+    let case = flight_case();
     let dts = [1e-4, 5e-5, 2.5e-5, 1.25e-5];
     let outs: Vec<Outcome> = dts.iter().map(|&dt| run(case.clone(), dt)).collect();
     assert!(
@@ -559,11 +563,34 @@ fn the_track_passage_in_dt_before_around_and_after_a_contact_loss() {
     // 1.07, 1.80; after the landing 0.06, 0.94 with 9.9e-4 of the peak left. The loss is not
     // the cause: the same passage over a 0.3 mm dip, without a loss, gives 1.55, 1.59 before
     // and 0.79, 1.75 after the dip's place, and the rigid rail through the same flight is second
-    // order (`contact::the_contact_passage_converges_at_second_order_through_a_flight`). What
-    // is left is the track's: probably the rail's high modes (the rail on its pads, two Hermite
-    // elements per sleeper bay), which these steps do not resolve, so that the track passage is
-    // short of its asymptotic range here.
+    // order (`contact::the_contact_passage_converges_at_second_order_through_a_flight`). These
+    // steps do not resolve the rail on its pads: ten times smaller, the same passage is second
+    // order before, around and after the flight
+    // (`the_track_passage_is_second_order_through_a_flight_once_the_rail_is_resolved`)
     assert!(before.0 > 1.4 && before.1 > 1.4, "before {before:?}");
     assert!(around.0 > 0.8 && around.1 > 1.5, "around {around:?}");
     assert!(after.1 > 0.7 && after.2 < 5e-3, "after {after:?}");
+}
+
+#[test]
+fn the_track_passage_is_second_order_through_a_flight_once_the_rail_is_resolved() {
+    // the passage of the test above at Δt ten times smaller: 1e-5 … 1.25e-6 s
+    let case = flight_case();
+    let dts = [1e-5, 5e-6, 2.5e-6, 1.25e-6];
+    let outs: Vec<Outcome> = dts.iter().map(|&dt| run(case.clone(), dt)).collect();
+    assert!(
+        outs.iter().all(|o| o.summary.contact_loss),
+        "the wheel leaves the rail"
+    );
+    let ([before, around, after], (t0, t1)) = super::contact::orders_around_a_flight(&outs);
+    println!(
+        "track, contact force in Δt, orders (change at the finest pair): before the loss {:.2}, {:.2} ({:.1e}); around it {:.2}, {:.2} ({:.1e}); after it {:.2}, {:.2} ({:.1e}); off the rail between {t0:.4} and {t1:.4} s",
+        before.0, before.1, before.2, around.0, around.1, around.2, after.0, after.1, after.2
+    );
+    // measured: before the loss 2.00, 1.95 (3.5e-7 of the peak force); around it 2.02, 1.94
+    // (5.8e-6); after it 1.86, 1.87 (1.3e-5): second order through the flight, as on the
+    // rigid rail, once the steps resolve the rail on its pads
+    for (what, o) in [("before", before), ("around", around), ("after", after)] {
+        assert!(o.0 > 1.7 && o.1 > 1.7, "{what}: {o:?}");
+    }
 }
