@@ -787,3 +787,112 @@ fn en1991_rough_track_increment_agrees_with_its_records_and_scales_with_the_roug
         assert!(!bad.exists());
     }
 }
+
+#[test]
+fn en1991_runs_trains_given_as_axle_lists_like_the_same_train_of_the_library() {
+    // HSLM-A1's axles (as `tbi trains --json` prints them) written as an axle list under
+    // another name: the sheet runs it as moving forces beside the library's HSLM-A1, with the
+    // same damping (Δζ), the same peaks and the same φ'dyn
+    let dir = tempfile::tempdir().unwrap();
+    let a = tbi()
+        .args(["trains", "HSLM-A1", "--json"])
+        .assert()
+        .success();
+    let a1: Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    let rows: String = a1["axles_m"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(a1["loads_n"].as_array().unwrap())
+        .map(|(x, p)| format!("{},{}\n", x.as_f64().unwrap(), p.as_f64().unwrap()))
+        .collect();
+    let csv = dir.path().join("a1_axles.csv");
+    std::fs::write(&csv, format!("position_m,load_n\n{rows}")).unwrap();
+    let case = write_json(
+        dir.path(),
+        "bridge.json",
+        &json!({"bridge": {"span_m": 15.0, "first_frequency_hz": 7.0,
+            "mass_per_length_kg_m": 12000.0, "modes": 4}}),
+    );
+    let out = dir.path().join("out");
+    let run = tbi()
+        .args(["en1991", case.to_str().unwrap(), "--line-speed-km-h", "160"])
+        .args([
+            "--bridge-type",
+            "reinforced-concrete",
+            "--quiet",
+            "--train-file",
+        ])
+        .arg(&csv)
+        .arg("--out")
+        .arg(&out)
+        .assert();
+    let code = run.get_output().status.code().unwrap();
+    assert!(code == 0 || code == 1, "{:?}", run.get_output());
+    let sheet = read(&out.join("en1991.json"));
+    assert_eq!(sheet["jobs_failed"], json!(0));
+    let train = |name: &str| {
+        sheet["per_train"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["train"] == json!(name))
+            .unwrap_or_else(|| panic!("{name} in {}", sheet["per_train"]))
+            .clone()
+    };
+    let (lib, list) = (train("HSLM-A1"), train("a1_axles"));
+    assert_eq!(lib["damping_ratio"], list["damping_ratio"]);
+    for k in ["max_deck_accel_m_s2", "phi_dyn"] {
+        let (x, y) = (lib[k].as_f64().unwrap(), list[k].as_f64().unwrap());
+        // measured: equal to round-off (the same axles and loads through the same solver)
+        assert!((x - y).abs() <= 1e-12 * x.abs(), "{k}: {x} vs {y}");
+    }
+    assert_eq!(
+        lib["speed_of_max_deck_accel_m_s"],
+        list["speed_of_max_deck_accel_m_s"]
+    );
+    let setup = sheet["trains"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["name"] == json!("a1_axles"))
+        .unwrap()
+        .clone();
+    assert_eq!(setup["moving_forces"], json!(true));
+    // every record of the axle list is told apart from HSLM-A1's: as many as each train has
+    let recs = records(&out.join("jobs.jsonl"));
+    let of = |units: bool| {
+        recs.iter()
+            .filter(|r| {
+                r["params"]
+                    .get("vehicle.units")
+                    .is_some_and(|u| !u.is_null())
+                    == units
+            })
+            .count()
+    };
+    assert_eq!(of(true) * 10, of(false));
+    // a formation named as a library train is refused, naming the file; nothing is written
+    let clash = dir.path().join("HSLM-A2.csv");
+    std::fs::write(&clash, format!("position_m,load_n\n{rows}")).unwrap();
+    let out2 = dir.path().join("out2");
+    let a = tbi()
+        .args(["en1991", case.to_str().unwrap(), "--line-speed-km-h", "160"])
+        .args([
+            "--bridge-type",
+            "reinforced-concrete",
+            "--quiet",
+            "--train-file",
+        ])
+        .arg(&clash)
+        .arg("--out")
+        .arg(&out2)
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("HSLM-A2.csv") && err.contains("a train of the library"),
+        "{err}"
+    );
+    assert!(!out2.exists());
+}

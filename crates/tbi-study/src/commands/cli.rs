@@ -185,7 +185,7 @@ pub enum Command {
         out: Option<PathBuf>,
         /// Only the decision of EN 1991-2 Fig. 6.9, whether a dynamic analysis is required
         /// (no time integration): printed, and written to DIR/screen.json with --out.
-        #[arg(long, conflicts_with_all = ["deck", "mass_kg_m", "trains", "hslm_b", "speed_step_km_h", "roughness_samples",
+        #[arg(long, conflicts_with_all = ["deck", "mass_kg_m", "trains", "train_files", "hslm_b", "speed_step_km_h", "roughness_samples",
             "study_only", "pdf", "alpha", "cover_depth_m", "comfort",
             "end_rotation_limit_rad", "deck_end_overhang_m", "damping_length", "threads"])]
         screen: bool,
@@ -234,6 +234,11 @@ pub enum Command {
         /// Another train of the library to analyse (repeatable).
         #[arg(long = "train", value_name = "NAME")]
         trains: Vec<String>,
+        /// Trains given as axle lists, run as moving forces (repeatable): a CSV with the
+        /// columns position_m, load_n (one formation, named after the file), a folder of such
+        /// files, or one CSV with a formation column (as `tbi screen` reads them).
+        #[arg(long = "train-file", value_name = "PATH")]
+        train_files: Vec<PathBuf>,
         /// HSLM-B for the simply supported spans below 7 m (EN 1991-2 §6.4.6.1.1(5)): N forces
         /// of 170 kN at spacing d (m), as N,D, read from EN 1991-2 Fig. 6.14 for the span and
         /// the speed (tbi does not choose them).
@@ -395,6 +400,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             deck,
             mass_kg_m,
             trains,
+            train_files,
             hslm_b,
             speed_step_km_h,
             roughness_samples,
@@ -411,6 +417,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
                 deck,
                 mass_kg_m,
                 trains,
+                train_files,
                 hslm_b,
                 step_km_h: speed_step_km_h,
                 roughness_samples,

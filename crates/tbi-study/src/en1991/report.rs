@@ -302,11 +302,7 @@ pub(crate) fn write_report(
     let mut curves = Curves::new();
     for r in records {
         let Some(s) = &r.summary else { continue };
-        let train = r
-            .params
-            .get("vehicle.train")
-            .and_then(Value::as_str)
-            .unwrap_or("?");
+        let train = super::setup::train_name(&sheet.trains, &r.params);
         let rank = sheet
             .trains
             .iter()

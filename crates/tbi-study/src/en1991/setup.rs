@@ -10,6 +10,7 @@ use tbi_solver::params::{UnitModel, VehicleParams};
 
 use crate::io::input::InputError;
 use crate::report::sig4;
+use crate::study::catalogue::Formation;
 use crate::study::{AxisSpec, StudySpec};
 
 /// Deck acceleration limit of EN 1990 A2.4.4.2.1(4)P.
@@ -72,6 +73,9 @@ pub struct Options {
     pub deck: Deck,
     pub mass_kg_m: Option<(f64, f64)>,
     pub trains: Vec<String>,
+    /// Trains given as axle lists (files or folders as `tbi screen` reads them), run as moving
+    /// forces.
+    pub train_files: Vec<std::path::PathBuf>,
     /// HSLM-B's N and d \[m\] for the simply supported spans below 7 m (from Fig. 6.14).
     pub hslm_b: Option<(usize, f64)>,
     pub step_km_h: f64,
@@ -176,6 +180,21 @@ pub struct TrainSetup {
     /// or an HSLM train itself), with the limits exceeded.
     pub covered_by_hslm: Option<bool>,
     pub hslm_limits_exceeded: Vec<String>,
+    /// The `vehicle.units` of a train given as an axle list (`--train-file`; None for a train
+    /// of the library): how its records are told apart.
+    #[serde(skip)]
+    pub(crate) units: Option<Value>,
+}
+
+/// The name of the train of a record's grid point `p`: its `vehicle.train`, or the train of
+/// `trains` given as an axle list with its `vehicle.units` ("?" if neither).
+pub(crate) fn train_name(trains: &[TrainSetup], p: &serde_json::Map<String, Value>) -> String {
+    if let Some(n) = p.get("vehicle.train").and_then(Value::as_str) {
+        return n.to_string();
+    }
+    p.get("vehicle.units")
+        .and_then(|u| trains.iter().find(|t| t.units.as_ref() == Some(u)))
+        .map_or_else(|| "?".to_string(), |t| t.name.clone())
 }
 
 /// The study of the analysis and what went into it.
@@ -278,7 +297,8 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
     } = take_contact_and_roughness(file, &mut base, o)?;
     let hslm_b = o.hslm_b;
     let hslm_b_spec = |n: usize, d: f64| json!({"forces": n, "spacing_m": d});
-    let with_train = |b: &Value, train: &str| with_train(b, train, hslm_b);
+    let (names, formations) = train_names(o)?;
+    let with_train = |b: &Value, train: &str| with_train(b, train, hslm_b, &formations);
     let resolve = |c: &Value, what: &str| resolve(file, c, what);
     let p0 = resolve(&with_train(&base, "HSLM-A1"), "with HSLM-A1")?;
     let spans_m: Vec<f64> = p0.bridge.spans.iter().map(|s| s.length_m).collect();
@@ -302,11 +322,10 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
         f0s,
         refine_hz,
     } = mass_variants(file, &mut base, o, &p0, &bridge, continuous, spans_m.len())?;
-    let names = train_names(o)?;
     let trains = train_setups(
         file,
         &base,
-        &names,
+        (&names, &formations),
         contact.as_ref(),
         o,
         &damping_lengths,
@@ -324,10 +343,44 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
         zip: Some(
             [AxisSpec {
                 path: Some("vehicle.train".into()),
-                values: Some(names.iter().map(|n| json!(n)).collect()),
+                values: Some(
+                    trains
+                        .iter()
+                        .map(|t| match t.units {
+                            Some(_) => Value::Null,
+                            None => json!(t.name),
+                        })
+                        .collect(),
+                ),
                 ..Default::default()
             }]
             .into_iter()
+            // the trains given as axle lists: a train of one unit of moving axle loads
+            .chain(
+                (!formations.is_empty())
+                    .then(|| {
+                        [
+                            (
+                                "vehicle.model",
+                                (|t| t.units.as_ref().map(|_| json!("train")))
+                                    as fn(&TrainSetup) -> Option<Value>,
+                            ),
+                            ("vehicle.units", |t| t.units.clone()),
+                        ]
+                        .map(|(path, value)| AxisSpec {
+                            path: Some(path.into()),
+                            values: Some(
+                                trains
+                                    .iter()
+                                    .map(|t| value(t).unwrap_or(Value::Null))
+                                    .collect(),
+                            ),
+                            ..Default::default()
+                        })
+                    })
+                    .into_iter()
+                    .flatten(),
+            )
             .chain(o.hslm_b.map(|(n, d)| {
                 AxisSpec {
                     path: Some("vehicle.hslm_b".into()),
@@ -581,10 +634,21 @@ fn take_contact_and_roughness(
     })
 }
 
-/// `base` with the library train `train` (HSLM-B with its N and d when given).
-fn with_train(b: &Value, train: &str, hslm_b: Option<(usize, f64)>) -> Value {
+/// `base` with the train `train`: a formation of `formations` by its name (an axle list), else
+/// the library train (HSLM-B with its N and d when given).
+fn with_train(
+    b: &Value,
+    train: &str,
+    hslm_b: Option<(usize, f64)>,
+    formations: &[Formation],
+) -> Value {
     let mut c = b.clone();
     c["vehicle"] = match (train, hslm_b) {
+        _ if formations.iter().any(|f| f.name == train) => formations
+            .iter()
+            .find(|f| f.name == train)
+            .expect("found")
+            .vehicle(),
         ("HSLM-B", Some((n, d))) => {
             json!({ "train": train, "hslm_b": {"forces": n, "spacing_m": d} })
         }
@@ -791,7 +855,7 @@ fn mass_variants(
     continuous: bool,
     n_spans: usize,
 ) -> Result<MassVariants, InputError> {
-    let with_train = |b: &Value, train: &str| with_train(b, train, o.hslm_b);
+    let with_train = |b: &Value, train: &str| with_train(b, train, o.hslm_b, &[]);
     let resolve = |c: &Value, what: &str| resolve(file, c, what);
     // mass variants keep the stiffness: a bridge given by f₁ gets its EI at the nominal mass
     let mut masses: Vec<(String, f64)> = Vec::new();
@@ -852,9 +916,10 @@ fn mass_variants(
     })
 }
 
-/// The trains of the analysis: HSLM-A1 … A10, HSLM-B when given, then each `--train` of the
-/// library once.
-fn train_names(o: &Options) -> Result<Vec<String>, InputError> {
+/// The trains of the analysis: HSLM-A1 … A10, HSLM-B when given, each `--train` of the library
+/// once, then the formations of every `--train-file` (their names must differ from the
+/// library's and from each other's).
+fn train_names(o: &Options) -> Result<(Vec<String>, Vec<Formation>), InputError> {
     // trains
     let mut names: Vec<String> = tbi_solver::trains::HSLM_A
         .iter()
@@ -883,7 +948,28 @@ fn train_names(o: &Options) -> Result<Vec<String>, InputError> {
             names.push(canonical);
         }
     }
-    Ok(names)
+    let mut formations: Vec<Formation> = Vec::new();
+    for path in &o.train_files {
+        for f in crate::study::catalogue::read_trains(path)? {
+            let clash = tbi_solver::trains::names()
+                .into_iter()
+                .any(|n| n.eq_ignore_ascii_case(&f.name))
+                || f.name.eq_ignore_ascii_case("HSLM-B");
+            if clash || names.iter().any(|n| n.eq_ignore_ascii_case(&f.name)) {
+                return Err(InputError::at(
+                    path,
+                    format!(
+                        "--train-file: formation `{}` has the name of {}; rename it (the sheet tells the trains apart by name)",
+                        f.name,
+                        if clash { "a train of the library" } else { "another train of the analysis" }
+                    ),
+                ));
+            }
+            names.push(f.name.clone());
+            formations.push(f);
+        }
+    }
+    Ok((names, formations))
 }
 
 /// Each train's setup: its model, its damping (with Δζ for moving forces), its load spacing and
@@ -891,17 +977,22 @@ fn train_names(o: &Options) -> Result<Vec<String>, InputError> {
 fn train_setups(
     file: &Path,
     base: &Value,
-    names: &[String],
+    (names, formations): (&[String], &[Formation]),
     contact: Option<&Value>,
     o: &Options,
     damping_lengths: &[f64],
     zetas: &[f64],
 ) -> Result<Vec<TrainSetup>, InputError> {
-    let with_train = |b: &Value, train: &str| with_train(b, train, o.hslm_b);
+    let with_train = |b: &Value, train: &str| with_train(b, train, o.hslm_b, formations);
     let resolve = |c: &Value, what: &str| resolve(file, c, what);
     let mut trains = Vec::new();
     for name in names {
-        let p = resolve(&with_train(base, name), &format!("--train {name}"))?;
+        let formation = formations.iter().find(|f| &f.name == name);
+        let what = match formation {
+            Some(_) => format!("--train-file formation {name}"),
+            None => format!("--train {name}"),
+        };
+        let p = resolve(&with_train(base, name), &what)?;
         let mf = is_moving_forces(&p.vehicle);
         if let (Some(c), false) = (&contact, mf) {
             let mut with = with_train(base, name);
@@ -943,6 +1034,7 @@ fn train_setups(
             },
             covered_by_hslm: covered,
             hslm_limits_exceeded: exceeded,
+            units: formation.map(|f| f.vehicle()["units"].clone()),
         });
     }
     Ok(trains)

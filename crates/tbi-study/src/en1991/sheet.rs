@@ -301,12 +301,7 @@ pub(crate) fn verify(
     wall_time_s: f64,
 ) -> anyhow::Result<Sheet> {
     let limit = o.deck.limit_m_s2();
-    let train_of = |p: &Map<String, Value>| {
-        p.get("vehicle.train")
-            .and_then(Value::as_str)
-            .unwrap_or("?")
-            .to_string()
-    };
+    let train_of = |p: &Map<String, Value>| super::setup::train_name(&setup.trains, p);
     let speed_of = |p: &Map<String, Value>| {
         p.get("speed_m_s")
             .and_then(Value::as_f64)

@@ -12,6 +12,7 @@ fn opts(v: f64) -> Options {
         deck: Deck::Ballasted,
         mass_kg_m: None,
         trains: Vec::new(),
+        train_files: Vec::new(),
         hslm_b: None,
         step_km_h: 5.0,
         roughness_samples: None,

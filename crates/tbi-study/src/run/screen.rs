@@ -69,13 +69,12 @@ fn speeds(from: f64, to: f64, step: f64) -> Vec<f64> {
 fn passage_case(bridge: &BridgeEntry, train: &Formation, v: f64) -> serde_json::Value {
     let f1 = bridge.first_frequency_hz;
     let cutoff = (30.0f64).max(9.0 * f1);
-    let (x, p): (Vec<f64>, Vec<f64>) = train.axles.iter().copied().unzip();
     serde_json::json!({
         "speed_m_s": v,
         "bridge": {"span_m": bridge.span_m, "first_frequency_hz": f1,
                    "mass_per_length_kg_m": bridge.mass_per_length_kg_m,
                    "damping_ratio": bridge.damping_ratio, "max_frequency_hz": cutoff * (1.0 + 1e-9)},
-        "vehicle": {"model": "train", "units": [{"type": "axles", "axles_m": x, "loads_n": p}]},
+        "vehicle": train.vehicle(),
     })
 }
 

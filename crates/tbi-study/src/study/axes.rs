@@ -341,14 +341,7 @@ fn catalogue_axis(
                 "vehicle".to_string(),
                 trains
                     .iter()
-                    .map(|t| {
-                        let x0 = t.axles.first().map_or(0.0, |a| a.0);
-                        serde_json::json!({"model": "train", "units": [{
-                            "type": "axles",
-                            "axles_m": t.axles.iter().map(|a| a.0 - x0).collect::<Vec<f64>>(),
-                            "loads_n": t.axles.iter().map(|a| a.1).collect::<Vec<f64>>(),
-                        }]})
-                    })
+                    .map(|t| t.vehicle())
                     .collect(),
                 trains.iter().map(|t| t.name.clone()).collect(),
             )

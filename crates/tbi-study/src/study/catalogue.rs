@@ -162,6 +162,14 @@ pub fn read_bridges(file: &Path) -> Result<Vec<BridgeEntry>, InputError> {
 
 /// Axles from (line, position, load) rows of one formation: positions non-decreasing, loads
 /// positive, shifted so that the first axle is at 0.
+impl Formation {
+    /// The formation as the `vehicle` of a case: one unit of moving axle loads.
+    pub fn vehicle(&self) -> serde_json::Value {
+        let (x, p): (Vec<f64>, Vec<f64>) = self.axles.iter().copied().unzip();
+        serde_json::json!({"model": "train", "units": [{"type": "axles", "axles_m": x, "loads_n": p}]})
+    }
+}
+
 fn formation(file: &Path, name: &str, rows: &[(u64, f64, f64)]) -> Result<Formation, InputError> {
     for w in rows.windows(2) {
         if w[1].1 < w[0].1 {
@@ -182,8 +190,9 @@ fn formation(file: &Path, name: &str, rows: &[(u64, f64, f64)]) -> Result<Format
     })
 }
 
-/// Read train formations: one CSV with columns `formation`, `position_m`, `load_n`, or a
-/// folder of CSV files (each a formation named after the file) with `position_m`, `load_n`.
+/// Read train formations: one CSV with columns `formation`, `position_m`, `load_n`; one CSV with
+/// `position_m`, `load_n` only (a formation named after the file); or a folder of CSV files
+/// (each a formation named after the file) with `position_m`, `load_n`.
 pub fn read_trains(path: &Path) -> Result<Vec<Formation>, InputError> {
     let rows_of = |t: &Table| -> Result<Vec<(u64, f64, f64)>, InputError> {
         t.rows
@@ -218,7 +227,14 @@ pub fn read_trains(path: &Path) -> Result<Vec<Formation>, InputError> {
             })
             .collect()
     } else {
-        let t = Table::read(path, &["formation", "position_m", "load_n"], &[])?;
+        let t = Table::read(path, &["position_m", "load_n"], &["formation"])?;
+        if !t.columns.contains_key("formation") {
+            // one formation, named after the file
+            let name = path
+                .file_stem()
+                .map_or(String::new(), |s| s.to_string_lossy().into());
+            return Ok(vec![formation(path, &name, &rows_of(&t)?)?]);
+        }
         let all = rows_of(&t)?;
         let mut order: Vec<String> = Vec::new();
         let mut groups: HashMap<String, Vec<(u64, f64, f64)>> = HashMap::new();
