@@ -545,20 +545,25 @@ fn flight_case() -> Value {
                   "defects": {"depth_m": 3e-3, "length_m": 0.3, "first_m": 8.0, "count": 1}}})
 }
 
-#[test]
-fn the_track_passage_in_dt_before_around_and_after_a_contact_loss() {
-    let case = flight_case();
-    let dts = [1e-4, 5e-5, 2.5e-5, 1.25e-5];
-    let outs: Vec<Outcome> = dts.iter().map(|&dt| run(case.clone(), dt)).collect();
+/// The orders in Δt of the contact force of [`flight_case`] at the four steps `dts` (halving),
+/// before, around and after the flight (`contact::orders_around_a_flight`), printed.
+fn flight_orders(dts: &[f64; 4]) -> [super::contact::Orders; 3] {
+    let outs: Vec<Outcome> = dts.iter().map(|&dt| run(flight_case(), dt)).collect();
     assert!(
         outs.iter().all(|o| o.summary.contact_loss),
         "the wheel leaves the rail"
     );
     let ([before, around, after], (t0, t1)) = super::contact::orders_around_a_flight(&outs);
     println!(
-        "track, contact force in Δt, orders (change at the finest pair): before the loss {:.2}, {:.2} ({:.1e}); around it {:.2}, {:.2} ({:.1e}); after it {:.2}, {:.2} ({:.1e}); off the rail between {t0:.4} and {t1:.4} s",
+        "track, Δt {dts:?}, contact force, orders (change at the finest pair): before the loss {:.2}, {:.2} ({:.1e}); around it {:.2}, {:.2} ({:.1e}); after it {:.2}, {:.2} ({:.1e}); off the rail between {t0:.4} and {t1:.4} s",
         before.0, before.1, before.2, around.0, around.1, around.2, after.0, after.1, after.2
     );
+    [before, around, after]
+}
+
+#[test]
+fn the_track_passage_in_dt_before_around_and_after_a_contact_loss() {
+    let [before, around, after] = flight_orders(&[1e-4, 5e-5, 2.5e-5, 1.25e-5]);
     // measured: before the loss 1.55, 1.59 (changes of 7.7e-6 of the peak force); around it
     // 1.07, 1.80; after the landing 0.06, 0.94 with 9.9e-4 of the peak left. The loss is not
     // the cause: the same passage over a 0.3 mm dip, without a loss, gives 1.55, 1.59 before
@@ -575,18 +580,7 @@ fn the_track_passage_in_dt_before_around_and_after_a_contact_loss() {
 #[test]
 fn the_track_passage_is_second_order_through_a_flight_once_the_rail_is_resolved() {
     // the passage of the test above at Δt ten times smaller: 1e-5 … 1.25e-6 s
-    let case = flight_case();
-    let dts = [1e-5, 5e-6, 2.5e-6, 1.25e-6];
-    let outs: Vec<Outcome> = dts.iter().map(|&dt| run(case.clone(), dt)).collect();
-    assert!(
-        outs.iter().all(|o| o.summary.contact_loss),
-        "the wheel leaves the rail"
-    );
-    let ([before, around, after], (t0, t1)) = super::contact::orders_around_a_flight(&outs);
-    println!(
-        "track, contact force in Δt, orders (change at the finest pair): before the loss {:.2}, {:.2} ({:.1e}); around it {:.2}, {:.2} ({:.1e}); after it {:.2}, {:.2} ({:.1e}); off the rail between {t0:.4} and {t1:.4} s",
-        before.0, before.1, before.2, around.0, around.1, around.2, after.0, after.1, after.2
-    );
+    let [before, around, after] = flight_orders(&[1e-5, 5e-6, 2.5e-6, 1.25e-6]);
     // measured: before the loss 2.00, 1.95 (3.5e-7 of the peak force); around it 2.02, 1.94
     // (5.8e-6); after it 1.86, 1.87 (1.3e-5): second order through the flight, as on the
     // rigid rail, once the steps resolve the rail on its pads

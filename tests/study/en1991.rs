@@ -814,19 +814,18 @@ fn en1991_runs_trains_given_as_axle_lists_like_the_same_train_of_the_library() {
         &json!({"bridge": {"span_m": 15.0, "first_frequency_hz": 7.0,
             "mass_per_length_kg_m": 12000.0, "modes": 4}}),
     );
+    let run_with = |file: &std::path::Path, out: &std::path::Path| {
+        tbi()
+            .args(["en1991", case.to_str().unwrap(), "--line-speed-km-h", "160"])
+            .args(["--bridge-type", "reinforced-concrete", "--quiet"])
+            .arg("--train-file")
+            .arg(file)
+            .arg("--out")
+            .arg(out)
+            .assert()
+    };
     let out = dir.path().join("out");
-    let run = tbi()
-        .args(["en1991", case.to_str().unwrap(), "--line-speed-km-h", "160"])
-        .args([
-            "--bridge-type",
-            "reinforced-concrete",
-            "--quiet",
-            "--train-file",
-        ])
-        .arg(&csv)
-        .arg("--out")
-        .arg(&out)
-        .assert();
+    let run = run_with(&csv, &out);
     let code = run.get_output().status.code().unwrap();
     assert!(code == 0 || code == 1, "{:?}", run.get_output());
     let sheet = read(&out.join("en1991.json"));
@@ -876,19 +875,7 @@ fn en1991_runs_trains_given_as_axle_lists_like_the_same_train_of_the_library() {
     let clash = dir.path().join("HSLM-A2.csv");
     std::fs::write(&clash, format!("position_m,load_n\n{rows}")).unwrap();
     let out2 = dir.path().join("out2");
-    let a = tbi()
-        .args(["en1991", case.to_str().unwrap(), "--line-speed-km-h", "160"])
-        .args([
-            "--bridge-type",
-            "reinforced-concrete",
-            "--quiet",
-            "--train-file",
-        ])
-        .arg(&clash)
-        .arg("--out")
-        .arg(&out2)
-        .assert()
-        .code(2);
+    let a = run_with(&clash, &out2).code(2);
     let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
     assert!(
         err.contains("HSLM-A2.csv") && err.contains("a train of the library"),

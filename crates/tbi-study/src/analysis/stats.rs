@@ -22,7 +22,7 @@ use crate::io::output::{write_atomic, write_json_atomic};
 use crate::study::{Samples, Study, Target};
 
 /// Statistics of one metric at one grid point.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Stats {
     pub n: usize,
     pub mean: f64,
@@ -47,16 +47,8 @@ pub struct Stats {
 /// minima; `gumbel_mu` and `gumbel_beta` are those of the fit of −x).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct MetricStats {
-    pub n: usize,
-    pub mean: f64,
-    pub std: Option<f64>,
-    pub min: f64,
-    pub p05: f64,
-    pub p50: f64,
-    pub p95: f64,
-    pub max: f64,
-    pub ci95_low: Option<f64>,
-    pub ci95_high: Option<f64>,
+    #[serde(flatten)]
+    pub stats: Stats,
     pub p95_upper95: Option<f64>,
     pub gumbel_mu: Option<f64>,
     pub gumbel_beta: Option<f64>,
@@ -70,15 +62,15 @@ impl MetricStats {
     /// The columns of `summary.csv` for one metric, in order: (name, value).
     pub fn columns(&self) -> [(&'static str, Option<f64>); 13] {
         [
-            ("mean", Some(self.mean)),
-            ("std", self.std),
-            ("min", Some(self.min)),
-            ("p05", Some(self.p05)),
-            ("p50", Some(self.p50)),
-            ("p95", Some(self.p95)),
-            ("max", Some(self.max)),
-            ("ci95_low", self.ci95_low),
-            ("ci95_high", self.ci95_high),
+            ("mean", Some(self.stats.mean)),
+            ("std", self.stats.std),
+            ("min", Some(self.stats.min)),
+            ("p05", Some(self.stats.p05)),
+            ("p50", Some(self.stats.p50)),
+            ("p95", Some(self.stats.p95)),
+            ("max", Some(self.stats.max)),
+            ("ci95_low", self.stats.ci95_low),
+            ("ci95_high", self.stats.ci95_high),
             ("p95_upper95", self.p95_upper95),
             ("gumbel_p95", self.gumbel_p95),
             ("gumbel_p99", self.gumbel_p99),
@@ -710,16 +702,7 @@ fn metric_stats(vals: &[f64], worst_is_min: bool) -> Option<MetricStats> {
     let num = |x: Option<f64>| x.filter(|x| x.is_finite());
     let g = crate::analysis::extremes::gumbel_fit(&worst);
     Some(MetricStats {
-        n: st.n,
-        mean: st.mean,
-        std: st.std,
-        min: st.min,
-        p05: st.p05,
-        p50: st.p50,
-        p95: st.p95,
-        max: st.max,
-        ci95_low: st.ci95_low,
-        ci95_high: st.ci95_high,
+        stats: st,
         p95_upper95: num(crate::analysis::extremes::p95_upper95(&sorted).map(|x| sign * x)),
         gumbel_mu: num(g.map(|g| g.mu)),
         gumbel_beta: num(g.map(|g| g.beta)),

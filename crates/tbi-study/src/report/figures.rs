@@ -28,7 +28,7 @@ pub(crate) fn effect_series(
     let mut groups: BTreeMap<Vec<usize>, BTreeMap<usize, f64>> = BTreeMap::new();
     for p in 0..study.point_count() {
         let lv = study.point_levels(p);
-        let Some(v) = stat(summary, p, metric).map(|x| x.mean) else {
+        let Some(v) = stat(summary, p, metric).map(|x| x.stats.mean) else {
             continue;
         };
         let key: Vec<usize> = lv
@@ -93,7 +93,7 @@ pub(crate) fn metric_figures(
                 let pts: Vec<usize> = pts
                     .iter()
                     .copied()
-                    .filter(|&p| stat(summary, p, mp.name).map(|x| x.mean).is_some())
+                    .filter(|&p| stat(summary, p, mp.name).map(|x| x.stats.mean).is_some())
                     .collect();
                 let get = |f: fn(&MetricStats) -> f64| -> Vec<f64> {
                     pts.iter()
@@ -103,9 +103,9 @@ pub(crate) fn metric_figures(
                 Series {
                     name: name.clone(),
                     x: pts.iter().map(|&p| x_of(study, lay, p)).collect(),
-                    y: get(|x| x.mean),
-                    lo: Some(get(|x| x.p05)),
-                    hi: Some(get(|x| x.p95)),
+                    y: get(|x| x.stats.mean),
+                    lo: Some(get(|x| x.stats.p05)),
+                    hi: Some(get(|x| x.stats.p95)),
                 }
             })
             .filter(|s| !s.x.is_empty())

@@ -23,13 +23,13 @@ pub(crate) fn table_peaks(
     for (name, pts) in &lay.series {
         let best = pts
             .iter()
-            .filter_map(|&p| stat(s, p, "daf").map(|x| x.mean).map(|v| (p, v)))
+            .filter_map(|&p| stat(s, p, "daf").map(|x| x.stats.mean).map(|v| (p, v)))
             .max_by(|a, b| a.1.total_cmp(&b.1));
         let body = pts
             .iter()
             .filter_map(|&p| {
                 stat(s, p, "max_car_body_accel_m_s2")
-                    .map(|x| x.mean)
+                    .map(|x| x.stats.mean)
                     .map(|v| (p, v))
             })
             .max_by(|a, b| a.1.total_cmp(&b.1));
@@ -38,7 +38,7 @@ pub(crate) fn table_peaks(
                 name.clone(),
                 sig4(d),
                 sig4(x_of(study, lay, p)),
-                sig4(stat(s, p, "daf").map(|x| x.p95).unwrap_or(f64::NAN)),
+                sig4(stat(s, p, "daf").map(|x| x.stats.p95).unwrap_or(f64::NAN)),
                 sig4(b),
                 sig4(x_of(study, lay, pb)),
             ]);
@@ -95,7 +95,7 @@ pub(crate) fn table_comfort(
                 .iter()
                 .filter_map(|&p| {
                     stat(s, p, m)
-                        .map(|x| x.p95)
+                        .map(|x| x.stats.p95)
                         .map(|v| (x_of(study, lay, p), v <= *lim))
                 })
                 .collect();
@@ -161,7 +161,7 @@ pub(crate) fn table_convergence(
         if let Some((p, _)) = pts
             .iter()
             .filter(|&&p| study.point_sampled(p))
-            .filter_map(|&p| stat(s, p, "daf").map(|x| x.mean).map(|v| (p, v)))
+            .filter_map(|&p| stat(s, p, "daf").map(|x| x.stats.mean).map(|v| (p, v)))
             .max_by(|a, b| a.1.total_cmp(&b.1))
         {
             chosen.insert(p, name.clone());
@@ -319,7 +319,7 @@ pub(crate) fn table_characteristic(study: &Study, s: &StudySummary) -> Option<Ta
             for m in KEY_METRICS {
                 let st = stat(s, p, m);
                 for f in [
-                    st.map(|x| x.p95),
+                    st.map(|x| x.stats.p95),
                     st.and_then(|x| x.p95_upper95),
                     st.and_then(|x| x.gumbel_p95),
                     st.and_then(|x| x.gumbel_p99),
@@ -477,7 +477,7 @@ pub(crate) fn table_points(study: &Study, s: &StudySummary) -> Table {
             for m in point_table_metrics() {
                 r.push(
                     stat(s, p.index, m.name)
-                        .map(|x| x.mean)
+                        .map(|x| x.stats.mean)
                         .map_or("–".into(), |v| sig4(v * m.display_scale)),
                 );
             }
