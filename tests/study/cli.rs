@@ -820,7 +820,8 @@ fn shards_split_by_another_rule_are_refused() {
     shard("0/2").assert().success();
     let meta_path = d.join("shards/meta.json");
     let meta: Value = serde_json::from_str(&std::fs::read_to_string(&meta_path).unwrap()).unwrap();
-    assert_eq!(meta["shard_rule"], 1);
+    let ours = tbi_study::study::SHARD_RULE_VERSION;
+    assert_eq!(meta["shard_rule"], ours);
     for (rule, says) in [(None, "an unrecorded rule"), (Some(99), "rule 99")] {
         let mut m = meta.clone();
         match rule {
@@ -834,7 +835,7 @@ fn shards_split_by_another_rule_are_refused() {
             let a = a.code(2);
             let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
             assert!(
-                err.contains(says) && err.contains("this tbi splits by rule 1"),
+                err.contains(says) && err.contains(&format!("this tbi splits by rule {ours}")),
                 "{err}"
             );
         }

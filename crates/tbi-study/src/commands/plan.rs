@@ -180,62 +180,61 @@ struct Estimate {
 fn estimate_wall_time(study: &Study, threads: usize) -> Option<Estimate> {
     let np = study.point_count();
     let cost = |p: usize| study.point_cost[p];
-    let mut by_cost: Vec<usize> = (0..np)
-        .filter(|&p| study.point_steps[p] > 0 && study.point_job_count(p) > 0)
-        .collect();
-    if by_cost.is_empty() {
+    let t0 = std::time::Instant::now();
+    // the two solvers' cost models are apart (the exact modal passages and the coupled
+    // Newmark ones): each calibrated on its own jobs
+    let mut picks = Vec::new();
+    let mut rate = [(0.0, 0.0); 2];
+    let mut any = false;
+    for exact in [false, true] {
+        let mut by_cost: Vec<usize> = (0..np)
+            .filter(|&p| {
+                study.point_exact[p] == exact
+                    && study.point_steps[p] > 0
+                    && study.point_job_count(p) > 0
+            })
+            .collect();
+        if by_cost.is_empty() {
+            continue;
+        }
+        any = true;
+        by_cost.sort_by(|&a, &b| cost(a).total_cmp(&cost(b)).then(a.cmp(&b)));
+        // the median job in cost order: the point where half the jobs are reached
+        let half = by_cost
+            .iter()
+            .map(|&p| study.point_job_count(p))
+            .sum::<u64>()
+            .div_ceil(2);
+        let mut seen = 0;
+        let median = by_cost
+            .iter()
+            .copied()
+            .find(|&p| {
+                seen += study.point_job_count(p);
+                seen >= half
+            })
+            .unwrap_or(by_cost[0]);
+        let mut these = vec![by_cost[0]];
+        if median != by_cost[0] && cost(median) * 2e-7 < 2.0 {
+            these.push(median); // (skip a median job that would take long on its own)
+        }
+        rate[usize::from(exact)] = calibrate(study, &these);
+
+        picks.extend(these);
+    }
+    if !any {
         return None;
     }
-    by_cost.sort_by(|&a, &b| cost(a).total_cmp(&cost(b)).then(a.cmp(&b)));
-    // the median job in cost order: the point where half the jobs are reached
-    let half = by_cost
-        .iter()
-        .map(|&p| study.point_job_count(p))
-        .sum::<u64>()
-        .div_ceil(2);
-    let mut seen = 0;
-    let median = by_cost
-        .iter()
-        .copied()
-        .find(|&p| {
-            seen += study.point_job_count(p);
-            seen >= half
-        })
-        .unwrap_or(by_cost[0]);
-    let mut picks = vec![by_cost[0]];
-    if median != by_cost[0] && cost(median) * 2e-7 < 2.0 {
-        picks.push(median); // (skip a median job that would take long on its own)
-    }
-    let t0 = std::time::Instant::now();
-    // each calibration job the best of up to three runs (the first pays for cold caches),
-    // within about a second of calibration
-    let runs: Vec<(f64, f64)> = picks
-        .iter()
-        .map(|&p| {
-            let j = study.make_job(p, 0);
-            let mut best = crate::run::runner::execute(study, &j).2;
-            for _ in 0..2 {
-                if best > 0.3 {
-                    break;
-                }
-                best = best.min(crate::run::runner::execute(study, &j).2);
-            }
-            (cost(p), best)
-        })
-        .collect();
-    // t = a + b·cost: with two jobs of clearly different cost, a (set-up: the model, the rail
-    // profile, the static reference) and b from both; otherwise proportional
-    let (fixed_s, seconds_per_cost) = match runs.as_slice() {
-        [(c1, t1), (c2, t2)] if *c2 > 1.5 * c1 => {
-            let b = ((t2 - t1) / (c2 - c1)).max(0.0);
-            ((t1 - b * c1).max(0.0), b)
-        }
-        _ => (
-            0.0,
-            runs.iter().map(|r| r.1).sum::<f64>() / runs.iter().map(|r| r.0).sum::<f64>().max(1.0),
-        ),
+    // seconds per unit of cost of the Newmark jobs when there are any, for the summary line
+    let seconds_per_cost = if (0..np).any(|p| !study.point_exact[p]) {
+        rate[0].1
+    } else {
+        rate[1].1
     };
-    let single = |p: usize| fixed_s + cost(p) * seconds_per_cost;
+    let single = |p: usize| {
+        let (fixed_s, per_cost) = rate[usize::from(study.point_exact[p])];
+        fixed_s + cost(p) * per_cost
+    };
     // kept histories: the time to format one value, measured on the cheapest kept job;
     // per point, the seconds its kept histories take
     let kept: Vec<(usize, u64, Option<u64>)> = if study.spec.keep_history.is_empty() {
@@ -368,6 +367,48 @@ fn estimate_wall_time(study: &Study, threads: usize) -> Option<Estimate> {
         longest_batch_s: longest,
         wall_s: makespan + report_s,
     })
+}
+
+/// Seconds per unit of cost of the jobs at the grid points `picks` (each the best of up to three
+/// runs, the first paying for cold caches, within about a second): t = a + b·cost from two jobs
+/// of clearly different cost (a the set-up: the model, the rail profile, the static reference),
+/// else proportional. Returns (a, b).
+fn calibrate(study: &Study, picks: &[usize]) -> (f64, f64) {
+    let cost = |p: usize| study.point_cost[p];
+    // each calibration job the best of up to three runs (the first pays for cold caches),
+    // within about a second of calibration
+    let runs: Vec<(f64, f64)> = picks
+        .iter()
+        .map(|&p| {
+            let j = study.make_job(p, 0);
+            let mut best = crate::run::runner::execute(study, &j).2;
+            for _ in 0..2 {
+                if best > 0.3 {
+                    break;
+                }
+                best = best.min(crate::run::runner::execute(study, &j).2);
+            }
+            (cost(p), best)
+        })
+        .collect();
+    // t = a + b·cost: with two jobs of clearly different cost, a (set-up: the model, the rail
+    // profile, the static reference) and b from both, when a ≥ 0; otherwise proportional (a
+    // negative set-up clipped to 0 would keep the line's steeper slope and price the costly
+    // jobs high: 1.6 × the measured wall time of an EN 1991 study with interaction trains)
+    let proportional =
+        runs.iter().map(|r| r.1).sum::<f64>() / runs.iter().map(|r| r.0).sum::<f64>().max(1.0);
+    match runs.as_slice() {
+        [(c1, t1), (c2, t2)] if *c2 > 1.5 * c1 => {
+            let b = ((t2 - t1) / (c2 - c1)).max(0.0);
+            let a = t1 - b * c1;
+            if a >= 0.0 {
+                (a, b)
+            } else {
+                (0.0, proportional)
+            }
+        }
+        _ => (0.0, proportional),
+    }
 }
 
 /// Jobs that the runner batches together ([`Study::batches`]: one family; with random

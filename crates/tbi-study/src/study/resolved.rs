@@ -67,6 +67,9 @@ pub struct Study {
     pub point_steps: Vec<usize>,
     /// Estimated relative cost of one job at each grid point (steps × per-step work).
     pub point_cost: Vec<f64>,
+    /// Whether each grid point's passage runs the exact modal solver (moving forces), whose
+    /// cost model is its own.
+    pub point_exact: Vec<bool>,
     /// Batch family of each grid point: points whose resolved parameters differ only in the
     /// random roughness share one (their jobs can be integrated as one batch,
     /// [`tbi_solver::batch`]); numbered in order of first appearance.
@@ -386,6 +389,7 @@ impl Study {
             axes,
             point_random: Vec::with_capacity(total),
             point_steps: Vec::with_capacity(total),
+            point_exact: Vec::with_capacity(total),
             point_cost: Vec::with_capacity(total),
             point_family: Vec::with_capacity(total),
             point_jobs: Vec::new(),
@@ -400,7 +404,7 @@ impl Study {
         let mut families: std::collections::HashMap<u128, usize> = Default::default();
         const CHUNK: usize = 1 << 16;
         for lo in (0..total).step_by(CHUNK) {
-            let chunk: Vec<(bool, usize, f64, u128)> = (lo..(lo + CHUNK).min(total))
+            let chunk: Vec<(bool, usize, f64, u128, bool)> = (lo..(lo + CHUNK).min(total))
                 .into_par_iter()
                 .map(|p| {
                     let params = study.point_params_resolved(p).map_err(|e| {
@@ -417,11 +421,13 @@ impl Study {
                         steps,
                         job_cost(&params, steps),
                         u128::from_le_bytes(head),
+                        params.solver.integrator == tbi_solver::params::Integrator::ExactModal,
                     ))
                 })
                 .collect::<Result<_, InputError>>()?;
-            for (random, steps, cost, digest) in chunk {
+            for (random, steps, cost, digest, exact) in chunk {
                 study.point_random.push(random);
+                study.point_exact.push(exact);
                 study.point_steps.push(steps);
                 study.point_cost.push(cost);
                 let next = families.len();

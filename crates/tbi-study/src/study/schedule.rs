@@ -9,23 +9,43 @@ use super::*;
 /// The version of the rule that assigns jobs to shards ([`Study::shards`] with the batches of
 /// [`Study::batches`]), recorded in `shards/meta.json`. Bump it whenever a change of either
 /// moves a job to another shard: a folder half run on each rule is then refused by name.
-pub const SHARD_RULE_VERSION: u32 = 1;
+/// Version 2: exact modal passages priced by their own cost model.
+pub const SHARD_RULE_VERSION: u32 = 2;
 
 /// Estimated relative cost of one job: its nominal steps (the passage over the whole bridge)
 /// times the per-step work, which grows with the vehicle units and with the modes times the
 /// wheels on the bridge at a time (measured with tbi-bench: a 20-mode span under 5 cars ≈ 60
-/// units of work).
+/// units of work, about 240 instructions a unit). A passage of moving forces on the exact modal
+/// solver samples every step too, at a cost of its own ([`exact_modal_cost`]).
 pub fn job_cost(params: &Params, steps: usize) -> f64 {
-    let units = match &params.vehicle {
-        tbi_solver::params::VehicleParams::Train(t) => t.units.len(),
-        _ => 1,
-    };
+    if params.solver.integrator == tbi_solver::params::Integrator::ExactModal {
+        return exact_modal_cost(params, steps);
+    }
+    // the vehicle's work grows with its degrees of freedom: 8 units per 10-DOF car (its six
+    // body and bogie DOFs), an articulated set of n bodies its 4n + 2
+    let units = (tbi_solver::vehicle::Train::new(&params.vehicle).dofs() as f64 / 6.0).max(1.0);
     let (axles, _) = params.vehicle.static_axles();
     let length = params.vehicle.length_m().max(1.0);
     let on_bridge = axles.len() as f64 * (params.bridge.length_m() / length).min(1.0);
-    let per_step =
-        20.0 + params.bridge.modes() as f64 * (1.0 + on_bridge) / 8.0 + 8.0 * units as f64;
+    let per_step = 20.0 + params.bridge.modes() as f64 * (1.0 + on_bridge) / 8.0 + 8.0 * units;
     1.0 + steps as f64 * per_step
+}
+
+/// The cost of an exact modal passage in the units of [`job_cost`], from instruction counts
+/// (callgrind, HSLM-A1 at 35 and 70 m/s; the whole process less its start): a sample of sine
+/// modes costs about 520 + 99 n instructions (n modes), one of a continuous deck's modes in
+/// cubic Hermite sub-steps about 1 600 n, and its load table about 6.5e6 n once. Not modelled:
+/// the crest refinements, which grow fast with modes far above the EN 1990 band (HSLM-A1 on a
+/// 5 Hz span: 17.9 M instructions at 8 modes, 98.9 M at 10), where the estimate is low.
+pub fn exact_modal_cost(params: &Params, steps: usize) -> f64 {
+    let n = params.bridge.modes() as f64;
+    let sines = params.bridge.spans.len() == 1
+        || params.bridge.continuity != tbi_solver::beam::span::Continuity::Continuous;
+    if sines {
+        1.0 + steps as f64 * (2.2 + 0.42 * n)
+    } else {
+        1.0 + steps as f64 * 6.8 * n + 27_000.0 * n
+    }
 }
 
 impl Study {
