@@ -335,8 +335,8 @@ pub(crate) type Orders = (f64, f64, f64);
 
 /// The orders of convergence in Δt of the contact force of passages at Δt, Δt/2, Δt/4, Δt/8
 /// (`outs`, with their histories), in three windows of the coarse run's instants: before the
-/// first loss of contact of the finest run (to 50 coarse steps before it), around the flights
-/// (to 200 coarse steps after the last instant off the rail) and after them. Per window: the
+/// first loss of contact of the finest run (to 5 ms before it), around the flights (to 20 ms
+/// after the last instant off the rail) and after them. Per window: the
 /// two orders log₂(d₁/d₂), log₂(d₂/d₃) of the largest changes d_i between runs i and i + 1 (over
 /// the finest run's largest force), and d₃; then the first and last instant off the rail.
 pub(crate) fn orders_around_a_flight(outs: &[Outcome]) -> ([Orders; 3], (f64, f64)) {
@@ -349,9 +349,9 @@ pub(crate) fn orders_around_a_flight(outs: &[Outcome]) -> ([Orders; 3], (f64, f6
         .collect();
     let (first, last) = (lost[0], *lost.last().expect("a flight"));
     let window = |r: usize| {
-        if r + 50 < first {
+        if t[r] + 5e-3 < t[first] {
             0
-        } else if r <= last + 200 {
+        } else if t[r] <= t[last] + 20e-3 {
             1
         } else {
             2

@@ -882,4 +882,18 @@ fn en1991_runs_trains_given_as_axle_lists_like_the_same_train_of_the_library() {
         "{err}"
     );
     assert!(!out2.exists());
+    // two formations with the same axles and loads cannot be told apart: refused
+    let twice: String = ["a", "b"]
+        .iter()
+        .flat_map(|f| rows.lines().map(move |r| format!("{f},{r}\n")))
+        .collect();
+    let both = dir.path().join("twice.csv");
+    std::fs::write(&both, format!("formation,position_m,load_n\n{twice}")).unwrap();
+    let a = run_with(&both, &out2).code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("twice.csv") && err.contains("`b` has the axles and loads of `a`"),
+        "{err}"
+    );
+    assert!(!out2.exists());
 }

@@ -185,7 +185,7 @@ fn estimate_wall_time(study: &Study, threads: usize) -> Option<Estimate> {
     // Newmark ones): each calibrated on its own jobs
     let mut picks = Vec::new();
     let mut rate = [(0.0, 0.0); 2];
-    let mut any = false;
+    let mut calibrated = [false; 2];
     for exact in [false, true] {
         let mut by_cost: Vec<usize> = (0..np)
             .filter(|&p| {
@@ -197,7 +197,7 @@ fn estimate_wall_time(study: &Study, threads: usize) -> Option<Estimate> {
         if by_cost.is_empty() {
             continue;
         }
-        any = true;
+        calibrated[usize::from(exact)] = true;
         by_cost.sort_by(|&a, &b| cost(a).total_cmp(&cost(b)).then(a.cmp(&b)));
         // the median job in cost order: the point where half the jobs are reached
         let half = by_cost
@@ -222,15 +222,12 @@ fn estimate_wall_time(study: &Study, threads: usize) -> Option<Estimate> {
 
         picks.extend(these);
     }
-    if !any {
+    if !calibrated.iter().any(|&c| c) {
         return None;
     }
     // seconds per unit of cost of the Newmark jobs when there are any, for the summary line
-    let seconds_per_cost = if (0..np).any(|p| !study.point_exact[p]) {
-        rate[0].1
-    } else {
-        rate[1].1
-    };
+    // the Newmark jobs' rate for the summary line when they were calibrated, else the exact ones'
+    let seconds_per_cost = if calibrated[0] { rate[0].1 } else { rate[1].1 };
     let single = |p: usize| {
         let (fixed_s, per_cost) = rate[usize::from(study.point_exact[p])];
         fixed_s + cost(p) * per_cost

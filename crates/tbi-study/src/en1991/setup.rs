@@ -965,6 +965,16 @@ fn train_names(o: &Options) -> Result<(Vec<String>, Vec<Formation>), InputError>
                     ),
                 ));
             }
+            // the sheet tells a formation's records apart by its axles
+            if let Some(same) = formations.iter().find(|g| g.axles == f.axles) {
+                return Err(InputError::at(
+                    path,
+                    format!(
+                        "--train-file: formation `{}` has the axles and loads of `{}`; give each train once",
+                        f.name, same.name
+                    ),
+                ));
+            }
             names.push(f.name.clone());
             formations.push(f);
         }
@@ -999,7 +1009,8 @@ fn train_setups(
             with["contact"] = (*c).clone();
             resolve(&with, &format!("--train {name} with the case's contact"))?;
         }
-        let (covered, exceeded) = if name.starts_with("HSLM-") {
+        // the HSLM trains of the library are the model itself (a formation's name says nothing)
+        let (covered, exceeded) = if formation.is_none() && name.starts_with("HSLM-") {
             (None, Vec::new())
         } else {
             let checks = tbi_solver::en1991::annex_e_checks(&p.vehicle);

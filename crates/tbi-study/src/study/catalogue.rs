@@ -160,8 +160,6 @@ pub fn read_bridges(file: &Path) -> Result<Vec<BridgeEntry>, InputError> {
     Ok(out)
 }
 
-/// Axles from (line, position, load) rows of one formation: positions non-decreasing, loads
-/// positive, shifted so that the first axle is at 0.
 impl Formation {
     /// The formation as the `vehicle` of a case: one unit of moving axle loads.
     pub fn vehicle(&self) -> serde_json::Value {
@@ -170,6 +168,8 @@ impl Formation {
     }
 }
 
+/// Axles from (line, position, load) rows of one formation: positions non-decreasing, loads
+/// positive, shifted so that the first axle is at 0.
 fn formation(file: &Path, name: &str, rows: &[(u64, f64, f64)]) -> Result<Formation, InputError> {
     for w in rows.windows(2) {
         if w[1].1 < w[0].1 {

@@ -22,8 +22,24 @@ pub fn job_cost(params: &Params, steps: usize) -> f64 {
         return exact_modal_cost(params, steps);
     }
     // the vehicle's work grows with its degrees of freedom: 8 units per 10-DOF car (its six
-    // body and bogie DOFs), an articulated set of n bodies its 4n + 2
-    let units = (tbi_solver::vehicle::Train::new(&params.vehicle).dofs() as f64 / 6.0).max(1.0);
+    // body and bogie DOFs), an articulated set of n bodies 8 (4n + 2)/6, a unit of axle loads
+    // (one padding DOF, no mass) 8/6; another model 8
+    use tbi_solver::params::{UnitModel, VehicleParams};
+    let units = match &params.vehicle {
+        VehicleParams::Train(t) => {
+            let dofs: usize = t
+                .units
+                .iter()
+                .map(|u| match &u.model {
+                    UnitModel::Car10(_) => 6,
+                    UnitModel::Articulated(a) => 4 * a.bodies + 2,
+                    UnitModel::Axles(_) => 1,
+                })
+                .sum();
+            (dofs as f64 / 6.0).max(1.0)
+        }
+        _ => 1.0,
+    };
     let (axles, _) = params.vehicle.static_axles();
     let length = params.vehicle.length_m().max(1.0);
     let on_bridge = axles.len() as f64 * (params.bridge.length_m() / length).min(1.0);
