@@ -279,9 +279,10 @@ pub(crate) fn round4(v: f64) -> f64 {
 }
 
 /// Build the study of the analysis of `case` (the JSON of a case file), in stages: the
-/// options checked, the case's contact and random roughness taken out, the bridge (with the
-/// short-span and mode checks), the damping, the mass variants and the frequencies the speeds
-/// are refined at, the trains, the speeds, then the study.
+/// options checked, the case's contact and random roughness taken out, the trains named, the
+/// bridge (with the short-span and mode checks), the damping, the mass variants and the
+/// frequencies the speeds are refined at, the trains set up, the speeds, the grid, then the
+/// study and its rough-track twin.
 pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError> {
     // the fields only the screen reads stay out of the study's cases
     let original = case;
@@ -295,10 +296,8 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
         random_roughness,
         samples,
     } = take_contact_and_roughness(file, &mut base, o)?;
-    let hslm_b = o.hslm_b;
-    let hslm_b_spec = |n: usize, d: f64| json!({"forces": n, "spacing_m": d});
     let (names, formations) = train_names(o)?;
-    let with_train = |b: &Value, train: &str| with_train(b, train, hslm_b, &formations);
+    let with_train = |b: &Value, train: &str| with_train(b, train, o.hslm_b, &formations);
     let resolve = |c: &Value, what: &str| resolve(file, c, what);
     let p0 = resolve(&with_train(&base, "HSLM-A1"), "with HSLM-A1")?;
     let spans_m: Vec<f64> = p0.bridge.spans.iter().map(|s| s.length_m).collect();
@@ -337,137 +336,15 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
         .expect("an object")
         .entry("bridge")
         .or_insert_with(|| json!({}));
-    let mut grid = vec![AxisSpec {
-        name: Some("train".into()),
-        labels: Some(names.clone()),
-        zip: Some(
-            [AxisSpec {
-                path: Some("vehicle.train".into()),
-                values: Some(
-                    trains
-                        .iter()
-                        .map(|t| match t.units {
-                            Some(_) => Value::Null,
-                            None => json!(t.name),
-                        })
-                        .collect(),
-                ),
-                ..Default::default()
-            }]
-            .into_iter()
-            // the trains given as axle lists: a train of one unit of moving axle loads
-            .chain(
-                (!formations.is_empty())
-                    .then(|| {
-                        [
-                            (
-                                "vehicle.model",
-                                (|t| t.units.as_ref().map(|_| json!("train")))
-                                    as fn(&TrainSetup) -> Option<Value>,
-                            ),
-                            ("vehicle.units", |t| t.units.clone()),
-                        ]
-                        .map(|(path, value)| AxisSpec {
-                            path: Some(path.into()),
-                            values: Some(
-                                trains
-                                    .iter()
-                                    .map(|t| value(t).unwrap_or(Value::Null))
-                                    .collect(),
-                            ),
-                            ..Default::default()
-                        })
-                    })
-                    .into_iter()
-                    .flatten(),
-            )
-            .chain(o.hslm_b.map(|(n, d)| {
-                AxisSpec {
-                    path: Some("vehicle.hslm_b".into()),
-                    values: Some(
-                        names
-                            .iter()
-                            .map(|t| {
-                                if t == "HSLM-B" {
-                                    hslm_b_spec(n, d)
-                                } else {
-                                    Value::Null
-                                }
-                            })
-                            .collect(),
-                    ),
-                    ..Default::default()
-                }
-            }))
-            .chain(contact.as_ref().map(|c| {
-                AxisSpec {
-                    path: Some("contact".into()),
-                    values: Some(
-                        trains
-                            .iter()
-                            .map(|t| {
-                                if t.moving_forces {
-                                    Value::Null
-                                } else {
-                                    c.clone()
-                                }
-                            })
-                            .collect(),
-                    ),
-                    ..Default::default()
-                }
-            }))
-            .chain([
-                AxisSpec {
-                    // moments, shears and reactions wherever the exact modal solver runs
-                    path: Some("solver.force_outputs".into()),
-                    values: Some(
-                        names
-                            .iter()
-                            .map(|n| {
-                                let mut c = with_train(&base, n);
-                                c["solver"]["force_outputs"] = json!(true);
-                                json!(resolve(&c, n).is_ok())
-                            })
-                            .collect(),
-                    ),
-                    ..Default::default()
-                },
-                AxisSpec {
-                    path: Some("bridge.damping_ratio".into()),
-                    values: Some(
-                        trains
-                            .iter()
-                            .map(|t| {
-                                let z = &t.damping_ratio_per_span;
-                                if z.iter().all(|x| *x == z[0]) {
-                                    json!(z[0])
-                                } else {
-                                    json!(z)
-                                }
-                            })
-                            .collect(),
-                    ),
-                    ..Default::default()
-                },
-            ])
-            .collect(),
-        ),
-        ..Default::default()
-    }];
-    grid.push(AxisSpec {
-        path: Some("speed_m_s".into()),
-        values: Some(speeds.iter().map(|v| json!(v)).collect()),
-        ..Default::default()
-    });
-    if !masses.is_empty() {
-        grid.push(AxisSpec {
-            path: Some("bridge.mass_per_length_kg_m".into()),
-            values: Some(masses.iter().map(|m| json!(m.1)).collect()),
-            labels: Some(masses.iter().map(|m| m.0.clone()).collect()),
-            ..Default::default()
-        });
-    }
+    let grid = analysis_grid(
+        file,
+        &base,
+        o,
+        (&names, &trains, &formations),
+        contact.as_ref(),
+        &speeds,
+        &masses,
+    );
     let spec = StudySpec {
         name: "en1991".into(),
         description: format!(
@@ -1077,6 +954,155 @@ fn speed_series(o: &Options, v_max: f64, trains: &[TrainSetup], refine_hz: &[f64
     speeds.sort_by(f64::total_cmp);
     speeds.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
     speeds
+}
+
+/// The grid of the analysis: the trains (each with its vehicle, HSLM-B's N and d, the case's
+/// contact law for the interaction trains, the force outputs where the exact solver runs, and
+/// its damping with Δζ), the speeds, and the mass variants.
+fn analysis_grid(
+    file: &Path,
+    base: &Value,
+    o: &Options,
+    (names, trains, formations): (&[String], &[TrainSetup], &[Formation]),
+    contact: Option<&Value>,
+    speeds: &[f64],
+    masses: &[(String, f64)],
+) -> Vec<AxisSpec> {
+    let hslm_b_spec = |n: usize, d: f64| json!({"forces": n, "spacing_m": d});
+    let with_train = |b: &Value, train: &str| with_train(b, train, o.hslm_b, formations);
+    let resolve = |c: &Value, what: &str| resolve(file, c, what);
+    let mut grid = vec![AxisSpec {
+        name: Some("train".into()),
+        labels: Some(names.to_vec()),
+        zip: Some(
+            [AxisSpec {
+                path: Some("vehicle.train".into()),
+                values: Some(
+                    trains
+                        .iter()
+                        .map(|t| match t.units {
+                            Some(_) => Value::Null,
+                            None => json!(t.name),
+                        })
+                        .collect(),
+                ),
+                ..Default::default()
+            }]
+            .into_iter()
+            // the trains given as axle lists: a train of one unit of moving axle loads
+            .chain(
+                (!formations.is_empty())
+                    .then(|| {
+                        [
+                            (
+                                "vehicle.model",
+                                (|t| t.units.as_ref().map(|_| json!("train")))
+                                    as fn(&TrainSetup) -> Option<Value>,
+                            ),
+                            ("vehicle.units", |t| t.units.clone()),
+                        ]
+                        .map(|(path, value)| AxisSpec {
+                            path: Some(path.into()),
+                            values: Some(
+                                trains
+                                    .iter()
+                                    .map(|t| value(t).unwrap_or(Value::Null))
+                                    .collect(),
+                            ),
+                            ..Default::default()
+                        })
+                    })
+                    .into_iter()
+                    .flatten(),
+            )
+            .chain(o.hslm_b.map(|(n, d)| {
+                AxisSpec {
+                    path: Some("vehicle.hslm_b".into()),
+                    values: Some(
+                        names
+                            .iter()
+                            .map(|t| {
+                                if t == "HSLM-B" {
+                                    hslm_b_spec(n, d)
+                                } else {
+                                    Value::Null
+                                }
+                            })
+                            .collect(),
+                    ),
+                    ..Default::default()
+                }
+            }))
+            .chain(contact.as_ref().map(|c| {
+                AxisSpec {
+                    path: Some("contact".into()),
+                    values: Some(
+                        trains
+                            .iter()
+                            .map(|t| {
+                                if t.moving_forces {
+                                    Value::Null
+                                } else {
+                                    (*c).clone()
+                                }
+                            })
+                            .collect(),
+                    ),
+                    ..Default::default()
+                }
+            }))
+            .chain([
+                AxisSpec {
+                    // moments, shears and reactions wherever the exact modal solver runs
+                    path: Some("solver.force_outputs".into()),
+                    values: Some(
+                        names
+                            .iter()
+                            .map(|n| {
+                                let mut c = with_train(base, n);
+                                c["solver"]["force_outputs"] = json!(true);
+                                json!(resolve(&c, n).is_ok())
+                            })
+                            .collect(),
+                    ),
+                    ..Default::default()
+                },
+                AxisSpec {
+                    path: Some("bridge.damping_ratio".into()),
+                    values: Some(
+                        trains
+                            .iter()
+                            .map(|t| {
+                                let z = &t.damping_ratio_per_span;
+                                if z.iter().all(|x| *x == z[0]) {
+                                    json!(z[0])
+                                } else {
+                                    json!(z)
+                                }
+                            })
+                            .collect(),
+                    ),
+                    ..Default::default()
+                },
+            ])
+            .collect(),
+        ),
+        ..Default::default()
+    }];
+    grid.push(AxisSpec {
+        path: Some("speed_m_s".into()),
+        values: Some(speeds.iter().map(|v| json!(v)).collect()),
+        ..Default::default()
+    });
+    if !masses.is_empty() {
+        grid.push(AxisSpec {
+            path: Some("bridge.mass_per_length_kg_m".into()),
+            values: Some(masses.iter().map(|m| json!(m.1)).collect()),
+            labels: Some(masses.iter().map(|m| m.0.clone()).collect()),
+            ..Default::default()
+        });
+    }
+    grid
 }
 
 /// The rough-track study: `spec` for its interaction trains only, with the case's random
