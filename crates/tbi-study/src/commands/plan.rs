@@ -219,13 +219,11 @@ fn estimate_wall_time(study: &Study, threads: usize) -> Option<Estimate> {
             these.push(median); // (skip a median job that would take long on its own)
         }
         rate[usize::from(exact)] = calibrate(study, &these);
-
         picks.extend(these);
     }
     if !calibrated.iter().any(|&c| c) {
         return None;
     }
-    // seconds per unit of cost of the Newmark jobs when there are any, for the summary line
     // the Newmark jobs' rate for the summary line when they were calibrated, else the exact ones'
     let seconds_per_cost = if calibrated[0] { rate[0].1 } else { rate[1].1 };
     let single = |p: usize| {
@@ -372,8 +370,6 @@ fn estimate_wall_time(study: &Study, threads: usize) -> Option<Estimate> {
 /// else proportional. Returns (a, b).
 fn calibrate(study: &Study, picks: &[usize]) -> (f64, f64) {
     let cost = |p: usize| study.point_cost[p];
-    // each calibration job the best of up to three runs (the first pays for cold caches),
-    // within about a second of calibration
     let runs: Vec<(f64, f64)> = picks
         .iter()
         .map(|&p| {
@@ -388,10 +384,9 @@ fn calibrate(study: &Study, picks: &[usize]) -> (f64, f64) {
             (cost(p), best)
         })
         .collect();
-    // t = a + b·cost: with two jobs of clearly different cost, a (set-up: the model, the rail
-    // profile, the static reference) and b from both, when a ≥ 0; otherwise proportional (a
-    // negative set-up clipped to 0 would keep the line's steeper slope and price the costly
-    // jobs high: 1.6 × the measured wall time of an EN 1991 study with interaction trains)
+    // a negative set-up clipped to 0 would keep the line's steeper slope and price the costly
+    // jobs high (1.6 × the measured wall time of an EN 1991 study with interaction trains):
+    // proportional then
     let proportional =
         runs.iter().map(|r| r.1).sum::<f64>() / runs.iter().map(|r| r.0).sum::<f64>().max(1.0);
     match runs.as_slice() {

@@ -520,13 +520,9 @@ fn with_train(
     formations: &[Formation],
 ) -> Value {
     let mut c = b.clone();
-    c["vehicle"] = match (train, hslm_b) {
-        _ if formations.iter().any(|f| f.name == train) => formations
-            .iter()
-            .find(|f| f.name == train)
-            .expect("found")
-            .vehicle(),
-        ("HSLM-B", Some((n, d))) => {
+    c["vehicle"] = match (formations.iter().find(|f| f.name == train), hslm_b) {
+        (Some(f), _) => f.vehicle(),
+        (None, Some((n, d))) if train == "HSLM-B" => {
             json!({ "train": train, "hslm_b": {"forces": n, "spacing_m": d} })
         }
         _ => json!({ "train": train }),

@@ -93,7 +93,7 @@ pub(crate) fn metric_figures(
                 let pts: Vec<usize> = pts
                     .iter()
                     .copied()
-                    .filter(|&p| stat(summary, p, mp.name).map(|x| x.stats.mean).is_some())
+                    .filter(|&p| stat(summary, p, mp.name).is_some())
                     .collect();
                 let get = |f: fn(&MetricStats) -> f64| -> Vec<f64> {
                     pts.iter()

@@ -23,15 +23,11 @@ pub(crate) fn table_peaks(
     for (name, pts) in &lay.series {
         let best = pts
             .iter()
-            .filter_map(|&p| stat(s, p, "daf").map(|x| x.stats.mean).map(|v| (p, v)))
+            .filter_map(|&p| stat(s, p, "daf").map(|x| (p, x.stats.mean)))
             .max_by(|a, b| a.1.total_cmp(&b.1));
         let body = pts
             .iter()
-            .filter_map(|&p| {
-                stat(s, p, "max_car_body_accel_m_s2")
-                    .map(|x| x.stats.mean)
-                    .map(|v| (p, v))
-            })
+            .filter_map(|&p| stat(s, p, "max_car_body_accel_m_s2").map(|x| (p, x.stats.mean)))
             .max_by(|a, b| a.1.total_cmp(&b.1));
         if let (Some((p, d)), Some((pb, b))) = (best, body) {
             rows.push(vec![
@@ -161,7 +157,7 @@ pub(crate) fn table_convergence(
         if let Some((p, _)) = pts
             .iter()
             .filter(|&&p| study.point_sampled(p))
-            .filter_map(|&p| stat(s, p, "daf").map(|x| x.stats.mean).map(|v| (p, v)))
+            .filter_map(|&p| stat(s, p, "daf").map(|x| (p, x.stats.mean)))
             .max_by(|a, b| a.1.total_cmp(&b.1))
         {
             chosen.insert(p, name.clone());

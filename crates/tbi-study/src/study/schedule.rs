@@ -9,7 +9,7 @@ use super::*;
 /// The version of the rule that assigns jobs to shards ([`Study::shards`] with the batches of
 /// [`Study::batches`]), recorded in `shards/meta.json`. Bump it whenever a change of either
 /// moves a job to another shard: a folder half run on each rule is then refused by name.
-/// Version 2: exact modal passages priced by their own cost model.
+/// Version 2: exact modal passages priced by their own cost model, vehicles by their DOFs.
 pub const SHARD_RULE_VERSION: u32 = 2;
 
 /// Estimated relative cost of one job: its nominal steps (the passage over the whole bridge)
