@@ -452,8 +452,11 @@ fn the_peaks_do_not_depend_on_the_sampling_step() {
         (52.0, "HSLM-A4", 6),
         (66.7, "HSLM-A1", 6),
         (84.0, "HSLM-A9", 6),
-        // 20 modes: the highest (2 kHz) sampled half a time a period at 1 ms
+        // 20 modes: the highest (2 kHz) sampled half a time a period at 1 ms (the search
+        // samples it five times a period); HSLM-A1 at 70 m/s had its mid-span acceleration
+        // 2.3e-3 low when the aliased modes were searched at Δt's own samples
         (73.0, "HSLM-A4", 20),
+        (70.0, "HSLM-A1", 20),
     ] {
         let at = |dt: f64| {
             peaks(
@@ -478,6 +481,35 @@ fn the_peaks_do_not_depend_on_the_sampling_step() {
             assert!(d.iter().all(|x| *x < 5e-11), "{d:?}");
         }
     }
+}
+
+#[test]
+fn a_history_keeps_its_rows_when_the_search_samples_more() {
+    // 20 modes at Δt = 1 ms: the solver takes ten samples a Δt (2 kHz sampled five times a
+    // period), and the history keeps one row a Δt — those of a run at Δt = 0.1 ms, every tenth
+    let case = |dt: f64| {
+        span_case(
+            73.0,
+            "HSLM-A4",
+            20,
+            json!({"method": "exact_modal", "dt_s": dt}),
+        )
+    };
+    let (coarse, fine) = (run(case(1e-3), true), run(case(1e-4), true));
+    assert_eq!(coarse.summary.steps, fine.summary.steps);
+    let (tc, tf) = (column(&coarse, "t_s"), column(&fine, "t_s"));
+    let rows: Vec<usize> = (0..tf.len())
+        .filter(|i| i % 10 == 0 || *i == tf.len() - 1)
+        .collect();
+    assert_eq!(tc.len(), rows.len());
+    // the same samples (1 ms / 10 is 0.1 ms to the bit): the rows are equal, bit for bit
+    for name in ["t_s", "midspan_deflection_m", "midspan_accel_m_s2"] {
+        let (c, f) = (column(&coarse, name), column(&fine, name));
+        let kept: Vec<f64> = rows.iter().map(|&i| f[i]).collect();
+        assert_eq!(c, kept, "{name}");
+    }
+    // the peaks are the same too (the same samples, the same crests)
+    assert_eq!(peaks(&coarse.summary), peaks(&fine.summary));
 }
 
 #[test]

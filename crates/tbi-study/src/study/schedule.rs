@@ -51,8 +51,9 @@ pub fn job_cost(params: &Params, steps: usize) -> f64 {
 /// (callgrind, HSLM-A1 at 35 and 70 m/s; the whole process less its start): a sample of sine
 /// modes costs about 520 + 99 n instructions (n modes), one of a continuous deck's modes in
 /// cubic Hermite sub-steps about 1 600 n, and its load table about 6.5e6 n once. Not modelled:
-/// the crest refinements, which grow fast with modes far above the EN 1990 band (HSLM-A1 on a
-/// 5 Hz span: 17.9 M instructions at 8 modes, 98.9 M at 10), where the estimate is low.
+/// the extra samples the sine solver takes where Δt samples its fastest mode under five times
+/// a period (modes far above the EN 1990 band: 20 modes of a 5 Hz span take ten a Δt of 1 ms),
+/// where the estimate is low by that factor.
 pub fn exact_modal_cost(params: &Params, steps: usize) -> f64 {
     let n = params.bridge.modes() as f64;
     let sines = params.bridge.spans.len() == 1

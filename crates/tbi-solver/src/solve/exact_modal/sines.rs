@@ -602,7 +602,10 @@ fn integrate_sines_on<L: Lanes>(
     let br = &model.bridge;
     let n = model.modes();
     let v = model.speed_m_s;
-    let dt = model.solver.dt_s;
+    // the samples: Δt's own, or `per` of them a Δt where Δt would sample the fastest component
+    // fewer than MIN_SAMPLES_PER_PERIOD times a period (the history keeps Δt's rows)
+    let per = samples_per_step(model, model.solver.dt_s);
+    let dt = model.solver.dt_s / per as f64;
     let span_of: Vec<usize> = (0..n)
         .map(|j| {
             br.spans
@@ -895,6 +898,8 @@ fn integrate_sines_on<L: Lanes>(
 
     let mut schedule = Schedule::new();
     let mut steps = 0;
+    // the nominal samples so far (a history row at every `per`-th)
+    let mut nominal_samples = 0usize;
     let mut t_now = 0.0;
     let mut prev_step: Option<(f64, f64, usize)> = None; // the step before n, its interval
     let mut now_is_event = false; // sample n is at a crossing
@@ -927,9 +932,13 @@ fn integrate_sines_on<L: Lanes>(
                 step: steps,
             });
         }
+        if step.is_nominal {
+            nominal_samples += 1;
+        }
         if every {
+            let row = step.is_nominal && (nominal_samples % per == 0 || t >= model.t_end_s);
             loads_at(model, (t, Side::Right), &on, &mut loads);
-            correction.observe(model, rec, t, q, qdd, fe, &loads, step.is_nominal)?;
+            correction.observe(model, rec, t, q, qdd, fe, &loads, row)?;
         }
         statics(t, &mut cursor, &mut exact);
         cols.project(l, (q, qdd, fe), &exact, &mut proj);
@@ -1152,23 +1161,42 @@ fn integrate_sines_on<L: Lanes>(
     Ok(Some(steps))
 }
 
-/// The share of an output's largest sampled value above which a crest between two samples is
-/// refined: a crest of a component sampled S times a period is seen at ≥ cos(π/S) of its height,
-/// so a crest that could carry the maximum is sampled at ≥ cos(π/S) of the largest sample; S is
-/// that of the fastest component (the highest mode or the fastest force), and 5 % is kept in
-/// hand. Below two samples a period every local maximum is refined.
-fn crest_band(model: &Model, dt: f64) -> f64 {
+/// The fewest samples a period of the fastest component ([`fastest_rad_s`]) the crest search
+/// takes: its band ([`crest_band`]) rests on the samples resolving every component, and at
+/// under three a period (a 180 Hz mode at Δt = 2 ms) a peak was found 2e-5 low.
+pub(crate) const MIN_SAMPLES_PER_PERIOD: f64 = 5.0;
+
+/// The fastest component of the outputs \[rad/s\]: the highest damped mode or the fastest
+/// force (Ω_j = k_j v).
+fn fastest_rad_s(model: &Model) -> f64 {
     let br = &model.bridge;
-    let fastest = (0..br.modes())
+    (0..br.modes())
         .map(|j| {
             let wd = br.omega[j] * (1.0 - br.xi[j] * br.xi[j]).sqrt();
             wd.max(br.wavenumber[j] * model.speed_m_s)
         })
-        .fold(0.0, f64::max);
+        .fold(0.0, f64::max)
+}
+
+/// How many samples a step Δt of the outputs takes: one, unless Δt samples the fastest
+/// component fewer than [`MIN_SAMPLES_PER_PERIOD`] times a period (modes far above the EN 1990
+/// band, 2 kHz at 20 modes of a 5 Hz span); then as many as bring it there.
+pub(crate) fn samples_per_step(model: &Model, dt: f64) -> usize {
+    let fastest = fastest_rad_s(model);
     let samples = 2.0 * std::f64::consts::PI / (fastest * dt);
-    if samples >= 2.0 {
-        0.95 * (std::f64::consts::PI / samples).cos()
+    if samples >= MIN_SAMPLES_PER_PERIOD {
+        1
     } else {
-        0.0
+        (MIN_SAMPLES_PER_PERIOD / samples).ceil() as usize
     }
+}
+
+/// The share of an output's largest sampled value above which a crest between two samples is
+/// refined: a crest of a component sampled S times a period is seen at ≥ cos(π/S) of its height,
+/// so a crest that could carry the maximum is sampled at ≥ cos(π/S) of the largest sample; S is
+/// that of the fastest component, at least [`MIN_SAMPLES_PER_PERIOD`] ([`samples_per_step`]),
+/// and 5 % is kept in hand.
+fn crest_band(model: &Model, dt: f64) -> f64 {
+    let samples = 2.0 * std::f64::consts::PI / (fastest_rad_s(model) * dt);
+    0.95 * (std::f64::consts::PI / samples).cos()
 }
