@@ -4,7 +4,7 @@
 //! measured ratios.
 
 use serde_json::{json, Value};
-use tbi_solver::signature::{der_influence, signature_n, DerSpan};
+use tbi_solver::signature::{der_influence, signature_n, signature_peaks_m, DerSpan};
 use tbi_solver::{simulate_with, Case, Options, Outcome};
 
 fn run(v: Value, history: bool) -> Outcome {
@@ -90,6 +90,90 @@ fn the_signature_of_a_regular_train_peaks_at_its_period_and_its_submultiples() {
     let g = signature_n(&axles, d, zeta);
     let closed = p * (1.0 - r.powi(n)) / (1.0 - r);
     assert!((g - closed).abs() / closed < 1e-12, "{g} vs {closed}");
+}
+
+/// The local maxima of G over an even grid of 1/λ in [1/hi, 1/lo] a thousandth of the
+/// signature's own step apart (no refinement): the reference of `signature_peaks_m`.
+fn dense_peaks(axles: &[(f64, f64)], zeta: f64, lo: f64, hi: f64) -> Vec<(f64, f64)> {
+    let length = axles[axles.len() - 1].0 - axles[0].0;
+    let cells = ((1.0 / lo - 1.0 / hi) * 8000.0 * length).ceil() as usize;
+    let dk = (1.0 / lo - 1.0 / hi) / cells as f64;
+    let g: Vec<f64> = (0..=cells)
+        .map(|i| signature_n(axles, 1.0 / (1.0 / hi + dk * i as f64), zeta))
+        .collect();
+    (1..cells)
+        .filter(|&i| g[i] >= g[i - 1] && g[i] > g[i + 1])
+        .map(|i| (1.0 / (1.0 / hi + dk * i as f64), g[i]))
+        .collect()
+}
+
+#[test]
+fn the_signature_peaks_are_the_resonances_of_regular_and_irregular_trains() {
+    let zeta = 0.015;
+    // a regular train, 16 coaches of 18 m with two bogies of axles 3 m apart: the peaks at
+    // 18/k
+    let coach = |x0: f64, len: f64| [0.0, 3.0, len - 5.0, len - 2.0].map(|x| (x0 + x, 170e3));
+    let regular: Vec<(f64, f64)> = (0..16).flat_map(|i| coach(18.0 * i as f64, 18.0)).collect();
+    let peaks = signature_peaks_m(&regular, zeta, (4.0, 30.0), 8, 0.1);
+    println!("regular: {peaks:?}");
+    // every harmonic whose signature is a tenth of the largest or more is found (the bogies'
+    // pattern leaves k = 3, 0.17 MN against 3.19 MN at k = 1, below); damping moves the peaks
+    // off 18/k a little (the decay between axles depends on λ)
+    let top = signature_n(&regular, 18.0, zeta);
+    for k in 1..=7 {
+        let d = 18.0 / k as f64;
+        if d < 4.0 || signature_n(&regular, d, zeta) < 0.1 * top {
+            continue;
+        }
+        let near = peaks
+            .iter()
+            .map(|l| (l - d).abs() / d)
+            .fold(f64::INFINITY, f64::min);
+        println!("18/{k}: {near:e}");
+        // measured: ≤ 2.3e-3 (k = 2)
+        assert!(near < 1e-2, "18/{k}: {near:e} in {peaks:?}");
+    }
+    // an irregular one: coaches of 14 … 26 m in a fixed pseudo-random order; every peak found
+    // is a local maximum of a grid a thousand times finer, within its spacing, and the largest
+    // of those is found
+    let lengths = [
+        21.0, 14.5, 26.0, 17.2, 23.9, 19.4, 15.8, 24.6, 20.1, 16.3, 25.2, 18.8,
+    ];
+    let mut x0 = 0.0;
+    let irregular: Vec<(f64, f64)> = lengths
+        .iter()
+        .flat_map(|&len| {
+            let c = coach(x0, len);
+            x0 += len;
+            c
+        })
+        .collect();
+    let (lo, hi) = (3.0, 40.0);
+    let peaks = signature_peaks_m(&irregular, zeta, (lo, hi), 8, 0.1);
+    let dense = dense_peaks(&irregular, zeta, lo, hi);
+    println!("irregular: {peaks:?}");
+    assert!(!peaks.is_empty() && peaks.len() <= 8);
+    let mut worst = 0.0f64;
+    for &l in &peaks {
+        let (dl, dg) = dense
+            .iter()
+            .map(|&(x, g)| ((x - l).abs() / l, g))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap();
+        let g = signature_n(&irregular, l, zeta);
+        worst = worst.max(dl);
+        // the refined peak is at least the dense grid's value there
+        assert!(g >= dg * (1.0 - 1e-12), "{l}: {g} < {dg}");
+    }
+    println!("irregular: farthest from a dense-grid maximum {worst:e}");
+    // measured: 4.9e-6 (the dense grid's own spacing is about 3e-6 of λ)
+    assert!(worst < 5e-5, "{worst:e}");
+    let top = dense.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+    assert!(
+        peaks.iter().any(|l| (l - top.0).abs() / top.0 < 1e-4),
+        "the largest at {} missing from {peaks:?}",
+        top.0
+    );
 }
 
 /// Spans 10–40 m at the lower frequency bound of EN 1991-2 Fig. 6.10 (the most resonant

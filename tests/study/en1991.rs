@@ -858,6 +858,30 @@ fn en1991_runs_trains_given_as_axle_lists_like_the_same_train_of_the_library() {
         .unwrap()
         .clone();
     assert_eq!(setup["moving_forces"], json!(true));
+    // an axle list has no load spacing: its resonances are refined at its signature's peaks,
+    // which for HSLM-A1's axles include d/3 = 6 m (d = 18 m, its coach length; the only d/k
+    // among the analysis's wavelengths v/f, up to 1.2 × 160 km/h over 7 Hz = 7.6 m), and the
+    // library's train has none, its speeds refined at f d/k
+    assert!(setup.get("load_spacing_m").is_none_or(|d| d.is_null()));
+    let peaks: Vec<f64> = setup["signature_wavelengths_m"]
+        .as_array()
+        .expect("signature peaks")
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let near = peaks
+        .iter()
+        .map(|l| (l - 6.0).abs() / 6.0)
+        .fold(f64::INFINITY, f64::min);
+    // measured: 1.7e-3 (damping moves the peak off d/3)
+    assert!(near < 1e-2, "{peaks:?}");
+    let library = sheet["trains"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["name"] == json!("HSLM-A1"))
+        .unwrap();
+    assert!(library.get("signature_wavelengths_m").is_none());
     // every record of the axle list is told apart from HSLM-A1's: as many as each train has
     let recs = records(&out.join("jobs.jsonl"));
     let of = |units: bool| {

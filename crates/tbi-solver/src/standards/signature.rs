@@ -87,3 +87,60 @@ impl DerSpan {
         best
     }
 }
+
+/// The wavelengths in [`lo_m`, `hi_m`] where the signature G(λ, ζ) of `axles` has its largest
+/// local maxima — at most `count` of them, each at least `share` of the largest, in increasing
+/// order: the speeds v = f λ at which a mode of frequency f is excited most, the resonances of a
+/// train without one regular load spacing (for a train of coaches of length D they are D/k).
+///
+/// G is scanned on an even grid in 1/λ, where a regular train's peaks are evenly spaced and
+/// have a width of about one over the train's length: the grid's step is an eighth of that.
+/// Each local maximum of the grid is refined by golden-section search between its
+/// neighbours (to 1e-10 of the wavelength).
+pub fn signature_peaks_m(
+    axles: &[(f64, f64)],
+    zeta: f64,
+    (lo_m, hi_m): (f64, f64),
+    count: usize,
+    share: f64,
+) -> Vec<f64> {
+    if axles.len() < 2 || !(lo_m > 0.0 && hi_m > lo_m) || count == 0 {
+        return Vec::new();
+    }
+    let length = axles[axles.len() - 1].0 - axles[0].0;
+    let (k_lo, k_hi) = (1.0 / hi_m, 1.0 / lo_m);
+    let cells = (((k_hi - k_lo) * 8.0 * length).ceil() as usize).max(8);
+    let dk = (k_hi - k_lo) / cells as f64;
+    let g = |k: f64| signature_n(axles, 1.0 / k, zeta);
+    let grid: Vec<f64> = (0..=cells).map(|i| g(k_lo + dk * i as f64)).collect();
+    let mut peaks: Vec<(f64, f64)> = Vec::new();
+    for i in 1..cells {
+        if grid[i] >= grid[i - 1] && grid[i] > grid[i + 1] {
+            // golden section on [k_{i−1}, k_{i+1}] for the largest G
+            let r = 0.5 * (5f64.sqrt() - 1.0);
+            let (mut a, mut b) = (k_lo + dk * (i - 1) as f64, k_lo + dk * (i + 1) as f64);
+            let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
+            let (mut gc, mut gd) = (g(c), g(d));
+            while b - a > 1e-10 * a {
+                if gc >= gd {
+                    (b, d, gd) = (d, c, gc);
+                    c = b - r * (b - a);
+                    gc = g(c);
+                } else {
+                    (a, c, gc) = (c, d, gd);
+                    d = a + r * (b - a);
+                    gd = g(d);
+                }
+            }
+            let k = 0.5 * (a + b);
+            peaks.push((g(k).max(grid[i]), 1.0 / k));
+        }
+    }
+    let largest = peaks.iter().map(|p| p.0).fold(0.0, f64::max);
+    peaks.retain(|p| p.0 >= share * largest);
+    peaks.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.total_cmp(&y.1)));
+    peaks.truncate(count);
+    let mut out: Vec<f64> = peaks.into_iter().map(|p| p.1).collect();
+    out.sort_by(f64::total_cmp);
+    out
+}

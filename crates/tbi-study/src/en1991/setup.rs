@@ -160,6 +160,12 @@ pub const DEFAULT_ROUGHNESS_SAMPLES: usize = 10;
 
 /// The lowest speed of the series \[m/s\] (§6.4.6.2(3): dynamic analyses from 40 m/s).
 pub const V_MIN_M_S: f64 = 40.0;
+/// The most signature peaks a train without a regular load spacing is refined at (a regular
+/// train's D/k, k = 1 … 6, are six a frequency).
+pub const SIGNATURE_PEAKS: usize = 8;
+/// The smallest signature peak refined, as a share of the train's largest over the analysis's
+/// wavelengths.
+pub const SIGNATURE_SHARE: f64 = 0.1;
 
 /// One train of the analysis.
 #[derive(Debug, Clone, Serialize)]
@@ -175,6 +181,12 @@ pub struct TrainSetup {
     pub damping_ratio_per_span: Vec<f64>,
     /// The regular load spacing D \[m\] its resonances are refined at (None: not regular).
     pub load_spacing_m: Option<f64>,
+    /// Without a regular load spacing: the wavelengths λ \[m\] of its signature's largest peaks
+    /// (at most [`SIGNATURE_PEAKS`], each at least [`SIGNATURE_SHARE`] of the largest, over the
+    /// wavelengths v/f of the analysis), its resonances refined at v = f λ as a regular train's
+    /// at f D/k.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub signature_wavelengths_m: Vec<f64>,
     /// For a train other than HSLM-A: whether the HSLM covers it by the limits of EN 1991-2
     /// Annex E.1 (`Some(false)`: a limit exceeded; None: not determinable from its model,
     /// or an HSLM train itself), with the limits exceeded.
@@ -327,8 +339,8 @@ pub fn setup(file: &Path, case: &Value, o: &Options) -> Result<Setup, InputError
         (&names, &formations),
         contact.as_ref(),
         o,
-        &damping_lengths,
-        &zetas,
+        (&damping_lengths, &zetas),
+        (&refine_hz, v_max),
     )?;
     let speeds = speed_series(o, v_max, &trains, &refine_hz);
     // the study
@@ -863,8 +875,8 @@ fn train_setups(
     (names, formations): (&[String], &[Formation]),
     contact: Option<&Value>,
     o: &Options,
-    damping_lengths: &[f64],
-    zetas: &[f64],
+    (damping_lengths, zetas): (&[f64], &[f64]),
+    (refine_hz, v_max): (&[f64], f64),
 ) -> Result<Vec<TrainSetup>, InputError> {
     let with_train = |b: &Value, train: &str| with_train(b, train, o.hslm_b, formations);
     let resolve = |c: &Value, what: &str| resolve(file, c, what);
@@ -906,16 +918,37 @@ fn train_setups(
             .iter()
             .map(|&l| if mf { additional_damping(l) } else { 0.0 })
             .collect();
+        let load_spacing_m = match (name.as_str(), o.hslm_b) {
+            ("HSLM-B", Some((_, d))) => Some(d),
+            _ => load_spacing(name, &p.vehicle),
+        };
+        // without one regular spacing, the resonances are the signature's peaks over the
+        // wavelengths v/f of the analysis (its damping that of the first span)
+        let signature_wavelengths_m = match load_spacing_m {
+            Some(_) => Vec::new(),
+            None => {
+                let (f_lo, f_hi) = refine_hz
+                    .iter()
+                    .fold((f64::INFINITY, 0.0f64), |(a, b), &f| (a.min(f), b.max(f)));
+                let (x, loads) = p.vehicle.static_axles();
+                let axles: Vec<(f64, f64)> = x.into_iter().zip(loads).collect();
+                tbi_solver::signature::signature_peaks_m(
+                    &axles,
+                    zetas[0] + dz[0],
+                    (V_MIN_M_S / f_hi, v_max / f_lo),
+                    SIGNATURE_PEAKS,
+                    SIGNATURE_SHARE,
+                )
+            }
+        };
         trains.push(TrainSetup {
             name: name.clone(),
             moving_forces: mf,
             damping_ratio: zetas[0],
             additional_damping_ratio: dz[0],
             damping_ratio_per_span: zetas.iter().zip(&dz).map(|(z, d)| z + d).collect(),
-            load_spacing_m: match (name.as_str(), o.hslm_b) {
-                ("HSLM-B", Some((_, d))) => Some(d),
-                _ => load_spacing(name, &p.vehicle),
-            },
+            load_spacing_m,
+            signature_wavelengths_m,
             covered_by_hslm: covered,
             hslm_limits_exceeded: exceeded,
             units: formation.map(|f| f.vehicle()["units"].clone()),
@@ -925,7 +958,8 @@ fn train_setups(
 }
 
 /// The speeds: the equal series from 40 m/s to `v_max` and the refinements at every train's
-/// resonances v = f₀ D / k (k = 1 … 6) with a half step either side.
+/// resonances — v = f₀ D / k (k = 1 … 6) with a regular load spacing D, else v = f₀ λ at its
+/// signature's peaks — with a half step either side.
 fn speed_series(o: &Options, v_max: f64, trains: &[TrainSetup], refine_hz: &[f64]) -> Vec<f64> {
     // speeds: the equal series and the refinements at every train's resonances
     let step = o.step_km_h / 3.6;
@@ -935,10 +969,13 @@ fn speed_series(o: &Options, v_max: f64, trains: &[TrainSetup], refine_hz: &[f64
         .collect();
     let h = 0.5 * (v_max - V_MIN_M_S) / cells as f64;
     for t in trains {
-        let Some(d) = t.load_spacing_m else { continue };
         for f0 in refine_hz {
-            for k in 1..=6 {
-                let vr = f0 * d / k as f64;
+            // f D/k with a regular spacing D, else f λ at the signature's peaks
+            let resonances: Vec<f64> = match t.load_spacing_m {
+                Some(d) => (1..=6).map(|k| f0 * d / k as f64).collect(),
+                None => t.signature_wavelengths_m.iter().map(|l| f0 * l).collect(),
+            };
+            for vr in resonances {
                 for x in [vr - h, vr, vr + h] {
                     if (V_MIN_M_S..=v_max).contains(&x) {
                         speeds.push(round4(x));

@@ -936,7 +936,7 @@ fn integrate_sines_on<L: Lanes>(
             nominal_samples += 1;
         }
         if every {
-            let row = step.is_nominal && (nominal_samples % per == 0 || t >= model.t_end_s);
+            let row = step.is_nominal && (nominal_samples.is_multiple_of(per) || t >= model.t_end_s);
             loads_at(model, (t, Side::Right), &on, &mut loads);
             correction.observe(model, rec, t, q, qdd, fe, &loads, row)?;
         }
