@@ -524,11 +524,22 @@ fn force_peaks_do_not_depend_on_the_sampling_step() {
     let sections = json!({"span_m": SPAN, "first_frequency_hz": F1_HZ,
                           "mass_per_length_kg_m": MASS, "damping_ratio": ZETA, "modes": 6,
                           "sections_m": [7.0, 13.0]});
-    for (speed, bridge) in [(100.0, None), (73.0, Some(series)), (88.0, Some(sections))] {
+    // three spans with a section in the first and one in the second, under HSLM-A9: the
+    // shear at 5 m peaks as an axle crosses it, the limit just after the crossing; it was 0.58 %
+    // low at 1 ms (1.2e-4 at 10 µs) when the samples took the trace's piece on the side the
+    // rounding of the axle's position gave
+    let series_sections = json!({"spans_m": [12.0, 18.0, 12.0], "modes": 9,
+                                 "damping_ratio": 0.02, "sections_m": [5.0, 20.0]});
+    for (speed, train, bridge) in [
+        (100.0, "HSLM-A4", None),
+        (73.0, "HSLM-A4", Some(series)),
+        (88.0, "HSLM-A4", Some(sections)),
+        (110.0, "HSLM-A9", Some(series_sections)),
+    ] {
         let at = |dt: f64| {
             let mut case = span_case(
                 speed,
-                "HSLM-A4",
+                train,
                 6,
                 json!({"method": "exact_modal", "force_outputs": true, "dt_s": dt}),
             );

@@ -590,6 +590,18 @@ impl StaticTrace {
         }
     }
 
+    /// The limit just after s, where s is a breakpoint to rounding (an axle on a node at a
+    /// crossing): the piece holding s + `tol` (the one the train enters), evaluated at s.
+    #[inline]
+    pub fn value_after(&self, cur: &mut TraceCursor, s: f64, tol: f64) -> f64 {
+        self.value_along(cur, s + tol);
+        let (c, x) = (&cur.cubic, s - cur.start_m);
+        match cur.piece {
+            Some(_) => c[0] + x * (c[1] + x * (c[2] + x * c[3])),
+            None => 0.0,
+        }
+    }
+
     /// The cursor moved to the piece holding s.
     #[cold]
     fn seek(&self, cur: &mut TraceCursor, s: f64) {

@@ -841,7 +841,10 @@ fn integrate_sines_on<L: Lanes>(
                 .map_or_else(TraceCursor::default, |tr| tr.cursor())
         })
         .collect();
-    let statics = |t: f64, cursor: &mut [TraceCursor], exact: &mut [f64]| {
+    // the static traces at t; at a crossing (`after`) their limits just after it, the side the
+    // samples' state and the restart take (a shear or a reaction jumps there, and the position
+    // of an axle on the node is the node only to rounding)
+    let statics = |t: f64, after: bool, cursor: &mut [TraceCursor], exact: &mut [f64]| {
         let s = model.x_front0_m + v * t;
         for ((k, c), e) in cols
             .corrected
@@ -850,7 +853,11 @@ fn integrate_sines_on<L: Lanes>(
             .zip(exact.iter_mut())
         {
             if let Some(tr) = &k.trace {
-                *e = tr.value_along(c, s);
+                *e = if after {
+                    tr.value_after(c, s, EDGE_TOL_M)
+                } else {
+                    tr.value_along(c, s)
+                };
             }
         }
     };
@@ -882,7 +889,7 @@ fn integrate_sines_on<L: Lanes>(
     ev.state(model, (0.0, Side::Right), &modes, &ph_now, &on);
     // the first instant (the constant contact forces are taken there)
     correction.observe(model, rec, 0.0, &ev.q, &ev.qdd, &ev.fe, &ev.loads, true)?;
-    statics(0.0, &mut cursor, &mut exact);
+    statics(0.0, false, &mut cursor, &mut exact);
     cols.project(l, (&ev.q, &ev.qdd, &ev.fe), &exact, &mut proj);
     for c in 0..chunks {
         for k in 0..4 {
@@ -936,11 +943,12 @@ fn integrate_sines_on<L: Lanes>(
             nominal_samples += 1;
         }
         if every {
-            let row = step.is_nominal && (nominal_samples.is_multiple_of(per) || t >= model.t_end_s);
+            let row =
+                step.is_nominal && (nominal_samples.is_multiple_of(per) || t >= model.t_end_s);
             loads_at(model, (t, Side::Right), &on, &mut loads);
             correction.observe(model, rec, t, q, qdd, fe, &loads, row)?;
         }
-        statics(t, &mut cursor, &mut exact);
+        statics(t, step.is_event, &mut cursor, &mut exact);
         cols.project(l, (q, qdd, fe), &exact, &mut proj);
         // the samples as their groups compare them, each projection's largest, and whether
         // sample n is a local maximum within the band of its projection's largest, four
