@@ -45,6 +45,7 @@ use crate::model::track::{inside, Side};
 use crate::model::Model;
 use crate::observe::response::forces::ForceObs;
 use crate::observe::response::Recorder;
+mod crest;
 mod load_table;
 mod sines;
 

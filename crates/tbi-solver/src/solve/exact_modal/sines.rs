@@ -30,9 +30,9 @@
 
 use nalgebra::Complex;
 
+use super::crest::{crest_band, samples_per_step, Projections, Rates, Traces, Tracker};
 use super::Correction;
 use crate::error::SolveError;
-use crate::model::statics::{StaticTrace, TraceCursor};
 use crate::model::track::{inside, Side, EDGE_TOL_M};
 use crate::model::Model;
 use crate::numeric::simd::{self, Lanes};
@@ -343,15 +343,6 @@ fn wheels_on_side(model: &Model, t: f64, side: Side, on: &mut Vec<(usize, usize)
     }
 }
 
-/// A local maximum of the samples of projection `i` (its samples n − 1, n, n + 1 `y`), with the
-/// two steps around it: (start, length, the interval whose phasors hold over the step, whether
-/// it ends at a crossing).
-struct Candidate {
-    i: usize,
-    y: [f64; 3],
-    windows: [(f64, f64, usize, bool); 2],
-}
-
 /// The phasors of every mode at the start of each interval between two crossings (the
 /// restarts): the state anywhere is the interval's phasors moved by the time since.
 struct Intervals {
@@ -442,123 +433,27 @@ fn loads_at(
     }));
 }
 
-/// A projection with a static part: its position, its row over the modal forces (the kept
-/// modes' static part, subtracted) and its static trace under the whole train (none without
-/// the correction).
-struct Corrected {
-    slot: usize,
-    row: Vec<f64>,
-    trace: Option<StaticTrace>,
+/// The crest search's rates on the phasors: the intervals' curvature bounds, and each mode's
+/// phasors moved from the interval's start.
+struct PhasorRates<'a> {
+    modes: &'a [SineMode],
+    intervals: &'a Intervals,
+    start: &'a mut [Ph],
 }
 
-/// The projections as columns over q and q̈, four projections at a time (padded to a multiple
-/// of four), mode by mode: chunk c's column over mode j at `c n + j`; the first `ncq` chunks
-/// hold every projection that reads q (the displacements and forces), so the others skip their
-/// zero columns over q.
-struct Columns {
-    n: usize,
-    ncq: usize,
-    col_q: Vec<[f64; 4]>,
-    col_a: Vec<[f64; 4]>,
-    corrected: Vec<Corrected>,
-}
-
-impl Columns {
-    /// Projection i's columns over q_j and q̈_j.
-    fn coef(&self, i: usize, j: usize) -> (f64, f64) {
-        let (c, l) = (i / 4, i % 4);
-        let q = if c < self.ncq {
-            self.col_q[c * self.n + j][l]
-        } else {
-            0.0
-        };
-        (q, self.col_a[c * self.n + j][l])
+impl Rates for PhasorRates<'_> {
+    fn bounds(&self, e: usize) -> Option<&[(f64, f64, f64)]> {
+        let n = self.intervals.n;
+        Some(&self.intervals.bounds[e * n..(e + 1) * n])
     }
 
-    /// The projections at (q, q̈, F) into `proj` (four at a time), the corrected ones with their
-    /// static values `exact` (in the order of `corrected`).
-    #[inline(always)]
-    fn project<L: Lanes>(
-        &self,
-        l: L,
-        (q, qdd, fe): (&[f64], &[f64], &[f64]),
-        exact: &[f64],
-        proj: &mut [[f64; 4]],
-    ) {
-        // the common mode counts with the loop over the modes unrolled (the same operations in
-        // the same order)
-        match self.n {
-            1 => self.project_modes::<L, 1>(l, q, qdd, proj),
-            2 => self.project_modes::<L, 2>(l, q, qdd, proj),
-            3 => self.project_modes::<L, 3>(l, q, qdd, proj),
-            4 => self.project_modes::<L, 4>(l, q, qdd, proj),
-            5 => self.project_modes::<L, 5>(l, q, qdd, proj),
-            6 => self.project_modes::<L, 6>(l, q, qdd, proj),
-            7 => self.project_modes::<L, 7>(l, q, qdd, proj),
-            8 => self.project_modes::<L, 8>(l, q, qdd, proj),
-            9 => self.project_modes::<L, 9>(l, q, qdd, proj),
-            10 => self.project_modes::<L, 10>(l, q, qdd, proj),
-            11 => self.project_modes::<L, 11>(l, q, qdd, proj),
-            12 => self.project_modes::<L, 12>(l, q, qdd, proj),
-            _ => self.project_any(l, q, qdd, proj),
-        }
-        for (k, e) in self.corrected.iter().zip(exact) {
-            proj[k.slot / 4][k.slot % 4] +=
-                e - k.row.iter().zip(fe).map(|(r, f)| r * f).sum::<f64>();
-        }
-    }
-}
-
-impl Columns {
-    /// Σ_j col_a\[j\] q̈_j + col_q\[j\] q_j of every chunk, for N modes.
-    #[inline(always)]
-    fn project_modes<L: Lanes, const N: usize>(
-        &self,
-        l: L,
-        q: &[f64],
-        qdd: &[f64],
-        proj: &mut [[f64; 4]],
-    ) {
-        let (q, qdd): (&[f64; N], &[f64; N]) = (
-            q[..N].try_into().expect("N modes"),
-            qdd[..N].try_into().expect("N modes"),
-        );
-        let (xa, xq) = (qdd.map(|x| l.splat(x)), q.map(|x| l.splat(x)));
-        for (out, cols) in proj.iter_mut().zip(self.col_a.as_chunks::<N>().0) {
-            let mut acc = l.zero();
-            for (col, &x) in cols.iter().zip(&xa) {
-                acc = l.add(acc, l.mul(l.load(col), x));
-            }
-            l.store(acc, out);
-        }
-        // the chunks that read q (the first `ncq`)
-        for (out, cols) in proj.iter_mut().zip(self.col_q.as_chunks::<N>().0) {
-            let mut acc = l.load(out);
-            for (col, &x) in cols.iter().zip(&xq) {
-                acc = l.add(acc, l.mul(l.load(col), x));
-            }
-            l.store(acc, out);
-        }
+    fn window(&mut self, ta: f64, _h: f64, e: usize) {
+        self.intervals.at(self.modes, e, ta, self.start);
     }
 
-    /// [`Columns::project_modes`] for any number of modes.
-    #[inline(always)]
-    fn project_any<L: Lanes>(&self, l: L, q: &[f64], qdd: &[f64], proj: &mut [[f64; 4]]) {
-        let n = self.n;
-        let (qdd, q) = (&qdd[..n], &q[..n]);
-        for (out, cols) in proj.iter_mut().zip(self.col_a.chunks_exact(n)) {
-            let mut acc = l.zero();
-            for (col, &x) in cols.iter().zip(qdd) {
-                acc = l.add(acc, l.mul(l.load(col), l.splat(x)));
-            }
-            l.store(acc, out);
-        }
-        for (out, cols) in proj.iter_mut().zip(self.col_q.chunks_exact(n)) {
-            let mut acc = l.load(out);
-            for (col, &x) in cols.iter().zip(q) {
-                acc = l.add(acc, l.mul(l.load(col), l.splat(x)));
-            }
-            l.store(acc, out);
+    fn rates(&mut self, s: f64, out: &mut [(f64, f64, f64)]) {
+        for ((o, m), &ph) in out.iter_mut().zip(self.modes).zip(self.start.iter()) {
+            *o = m.rates(m.at(ph, s));
         }
     }
 }
@@ -641,149 +536,13 @@ fn integrate_sines_on<L: Lanes>(
     let every = rec.records_history();
     let band = crest_band(model, dt);
 
-    // each projection's columns over q_j and q̈_j (the projections are linear in both), mode
-    // by mode: proj = Σ_j col_q[j] q_j + col_a[j] q̈_j (the statically corrected ones plus
-    // their correction); the projections that read q (the displacements) first, so that the
-    // accelerations' columns over q — zeros — are skipped
-    let axles = model.train.axle_loads();
-    let (cols, groups, force_statics) = {
-        let slots: Vec<usize> = rec.displacement_slots().map(|(s, _)| s).collect();
-        let mut groups = rec.peak_groups();
-        let np0 = groups.len();
-        let (mut cq, mut ca) = (vec![vec![0.0; n]; np0], vec![vec![0.0; n]; np0]);
-        let (mut unit, zero, mut col) = (vec![0.0; n], vec![0.0; n], vec![0.0; np0]);
-        for j in 0..n {
-            unit.fill(0.0);
-            unit[j] = 1.0;
-            rec.project_plain(&unit, &zero, &mut col);
-            for (c, &x) in cq.iter_mut().zip(&col) {
-                c[j] = x;
-            }
-            rec.project_plain(&zero, &unit, &mut col);
-            for (c, &x) in ca.iter_mut().zip(&col) {
-                c[j] = x;
-            }
-        }
-        // (slot, row over F, trace) of each corrected projection, before the permutation
-        let mut corrected: Vec<(usize, Vec<f64>, Option<StaticTrace>)> = slots
-            .iter()
-            .enumerate()
-            .map(|(d, &slot)| {
-                let trace = correction
-                    .lines
-                    .as_ref()
-                    .map(|lines| StaticTrace::new(lines, d, &axles));
-                let row = if trace.is_some() {
-                    correction.rows[d].clone()
-                } else {
-                    vec![0.0; n]
-                };
-                (slot, row, trace)
-            })
-            .collect();
-        // the force outputs: y = Σ_k P_k η(x_k) + Σ_j r_j (q_j − F_j/(M_j ω_j²)), twice (its
-        // largest, and its largest negated: the smallest), each a group of its own
-        let mut force_statics = Vec::new();
-        if let Some(f) = &correction.forces {
-            let (lines, rows, correct) = f.parts();
-            let mut next = groups.iter().flatten().map(|g| g.0 + 1).max().unwrap_or(0);
-            for (i, r) in rows.iter().enumerate() {
-                let trace = StaticTrace::new(lines, i, &axles);
-                let negated = trace.negated();
-                // its static extremes, exact over every position of the train
-                force_statics.push((trace.max().0, -negated.max().0));
-                for (sign, tr) in [(1.0, trace), (-1.0, negated)] {
-                    let slot = groups.len();
-                    groups.push(Some((next, false)));
-                    cq.push(r.iter().map(|x| sign * x).collect());
-                    ca.push(vec![0.0; n]);
-                    let row: Vec<f64> = (0..n)
-                        .map(|j| {
-                            let k = br.modal_mass_kg[j] * br.omega[j] * br.omega[j];
-                            if correct {
-                                sign * r[j] / k
-                            } else {
-                                0.0
-                            }
-                        })
-                        .collect();
-                    corrected.push((slot, row, correct.then_some(tr)));
-                    next += 1;
-                }
-            }
-        }
-        let np = groups.len();
-        let is_corrected = |i: usize| corrected.iter().any(|c| c.0 == i);
-        let reads_q = |i: usize| cq[i].iter().any(|&x| x != 0.0) || is_corrected(i);
-        let mut perm: Vec<usize> = (0..np).filter(|&i| reads_q(i)).collect();
-        let ncq = perm.len().div_ceil(4);
-        perm.extend((0..np).filter(|&i| !reads_q(i)));
-        let at = |i: usize| perm.iter().position(|&p| p == i).expect("a projection");
-        let chunks = np.div_ceil(4);
-        let (mut col_q, mut col_a) = (vec![[0.0; 4]; ncq * n], vec![[0.0; 4]; chunks * n]);
-        for (r, &i) in perm.iter().enumerate() {
-            for j in 0..n {
-                if r / 4 < ncq {
-                    col_q[(r / 4) * n + j][r % 4] = cq[i][j];
-                }
-                col_a[(r / 4) * n + j][r % 4] = ca[i][j];
-            }
-        }
-        let corrected = corrected
-            .into_iter()
-            .map(|(slot, row, trace)| Corrected {
-                slot: at(slot),
-                row,
-                trace,
-            })
-            .collect();
-        // padded to whole chunks with projections no peak reads
-        let mut permuted: Vec<Option<(usize, bool)>> = perm.iter().map(|&i| groups[i]).collect();
-        permuted.resize(chunks * 4, None);
-        groups = permuted;
-        let cols = Columns {
-            n,
-            ncq,
-            col_q,
-            col_a,
-            corrected,
-        };
-        (cols, groups, force_statics)
-    };
-    let np = groups.len();
-    let chunks = np / 4;
-    // a projection's value as its group compares it: x, or its magnitude (the sign bit cleared
-    // by a mask of −0.0); projections no peak reads start at +∞ and never take part
-    let sign: Vec<[f64; 4]> = groups
-        .chunks_exact(4)
-        .map(|g| {
-            std::array::from_fn(|k| {
-                if matches!(g[k], Some((_, true))) {
-                    -0.0
-                } else {
-                    0.0
-                }
-            })
-        })
-        .collect();
-    // per projection: its largest sample, when, and the interval then
-    let mut best: Vec<[f64; 4]> = groups
-        .chunks_exact(4)
-        .map(|g| {
-            std::array::from_fn(|k| {
-                if g[k].is_some() {
-                    f64::NEG_INFINITY
-                } else {
-                    f64::INFINITY
-                }
-            })
-        })
-        .collect();
-    let mut t_best = vec![[0.0; 4]; chunks];
-    let get = |v: &[[f64; 4]], i: usize| v[i / 4][i % 4];
-    // a sample within the band of a largest: at least best − (1 − band)|best|
-    let keep = 1.0 - band;
-    let within = |y: f64, best: f64| y >= best - keep * best.abs();
+    // the projections over (q, q̈) of every peak group, with their static corrections
+    let Projections {
+        cols,
+        groups,
+        force_statics,
+    } = Projections::new(model, rec, &correction);
+    let mut tracker = Tracker::new(groups, band);
 
     // a new interval at t: the wheels on each span just after t, each mode's force coefficient
     // c_j = Σ P_k e^{iθ_kj}, θ_kj = k_j (x₀ − d_k − x_s), and the modes restarted from (q, q̇)
@@ -822,45 +581,7 @@ fn integrate_sines_on<L: Lanes>(
         ph: Vec::new(),
         bounds: Vec::new(),
     };
-    let mut candidates: Vec<Candidate> = Vec::new();
-    // samples n − 1, n and n + 1, and the phasors at n (valid over the step after it) and n + 1
-    let (mut y_prev, mut y_now, mut y_next) = (
-        vec![[0.0; 4]; chunks],
-        vec![[0.0; 4]; chunks],
-        vec![[0.0; 4]; chunks],
-    );
-    let mut proj = vec![[0.0; 4]; chunks];
-    let mut flags = vec![[0.0; 4]; chunks];
-    let mut exact = vec![0.0; cols.corrected.len()];
-    let mut cursor: Vec<TraceCursor> = cols
-        .corrected
-        .iter()
-        .map(|k| {
-            k.trace
-                .as_ref()
-                .map_or_else(TraceCursor::default, |tr| tr.cursor())
-        })
-        .collect();
-    // the static traces at t; at a crossing (`after`) their limits just after it, the side the
-    // samples' state and the restart take (a shear or a reaction jumps there, and the position
-    // of an axle on the node is the node only to rounding)
-    let statics = |t: f64, after: bool, cursor: &mut [TraceCursor], exact: &mut [f64]| {
-        let s = model.x_front0_m + v * t;
-        for ((k, c), e) in cols
-            .corrected
-            .iter()
-            .zip(cursor.iter_mut())
-            .zip(exact.iter_mut())
-        {
-            if let Some(tr) = &k.trace {
-                *e = if after {
-                    tr.value_after(c, s, EDGE_TOL_M)
-                } else {
-                    tr.value_along(c, s)
-                };
-            }
-        }
-    };
+    let mut traces = Traces::new(&cols);
     let mut loads: Vec<(f64, f64)> = Vec::new();
     let mut ph_now = vec![Ph::default(); n];
     let factors = StepFactors::new(&modes);
@@ -889,27 +610,19 @@ fn integrate_sines_on<L: Lanes>(
     ev.state(model, (0.0, Side::Right), &modes, &ph_now, &on);
     // the first instant (the constant contact forces are taken there)
     correction.observe(model, rec, 0.0, &ev.q, &ev.qdd, &ev.fe, &ev.loads, true)?;
-    statics(0.0, false, &mut cursor, &mut exact);
-    cols.project(l, (&ev.q, &ev.qdd, &ev.fe), &exact, &mut proj);
-    for c in 0..chunks {
-        for k in 0..4 {
-            let p = proj[c][k];
-            y_now[c][k] = if sign[c][k].is_sign_negative() {
-                p.abs()
-            } else {
-                p
-            };
-            best[c][k] = best[c][k].max(y_now[c][k]);
-        }
-    }
+    traces.at(model, &cols, 0.0, false);
+    cols.project(
+        l,
+        (&ev.q, &ev.qdd, &ev.fe),
+        &traces.exact,
+        &mut tracker.proj,
+    );
+    tracker.first();
 
     let mut schedule = Schedule::new();
     let mut steps = 0;
     // the nominal samples so far (a history row at every `per`-th)
     let mut nominal_samples = 0usize;
-    let mut t_now = 0.0;
-    let mut prev_step: Option<(f64, f64, usize)> = None; // the step before n, its interval
-    let mut now_is_event = false; // sample n is at a crossing
     while let Some(step) = schedule.next_in(dt, model.t_end_s, &events) {
         let nominal_h = step.h == dt;
         let e_now = intervals.t.len() - 1;
@@ -948,69 +661,9 @@ fn integrate_sines_on<L: Lanes>(
             loads_at(model, (t, Side::Right), &on, &mut loads);
             correction.observe(model, rec, t, q, qdd, fe, &loads, row)?;
         }
-        statics(t, step.is_event, &mut cursor, &mut exact);
-        cols.project(l, (q, qdd, fe), &exact, &mut proj);
-        // the samples as their groups compare them, each projection's largest, and whether
-        // sample n is a local maximum within the band of its projection's largest, four
-        // projections at a time; at a crossing the rate jumps (the force's slope does), and a
-        // crest may follow it whatever the samples
-        let (keep_v, t_v) = (l.splat(keep), l.splat(t));
-        let event_m = if now_is_event {
-            l.gt(l.splat(1.0), l.zero())
-        } else {
-            l.zero()
-        };
-        {
-            // (equal lengths stated once: no bounds check in the loop)
-            let (proj, sign, y_now, y_prev) = (
-                &proj[..chunks],
-                &sign[..chunks],
-                &y_now[..chunks],
-                &y_prev[..chunks],
-            );
-            let (y_next, best, t_best, flags) = (
-                &mut y_next[..chunks],
-                &mut best[..chunks],
-                &mut t_best[..chunks],
-                &mut flags[..chunks],
-            );
-            let mut any = l.zero();
-            for c in 0..chunks {
-                // the sample as its group compares it (its magnitude: the sign bit cleared)
-                let y1 = l.and_not(l.load(&sign[c]), l.load(&proj[c]));
-                l.store(y1, &mut y_next[c]);
-                let (y, yp, b) = (l.load(&y_now[c]), l.load(&y_prev[c]), l.load(&best[c]));
-                // (y ≥ yp and y > y1) or at a crossing, and y ≥ b − keep |b|
-                let local = l.or(l.and_not(l.gt(yp, y), l.gt(y, y1)), event_m);
-                let thr = l.sub(b, l.mul(keep_v, l.abs(b)));
-                let flag = l.and_not(l.gt(thr, y), local);
-                // the largest sample and when
-                let up = l.gt(y1, b);
-                l.store(l.blend(up, y1, b), &mut best[c]);
-                l.store(l.blend(up, t_v, l.load(&t_best[c])), &mut t_best[c]);
-                l.store(flag, &mut flags[c]);
-                any = l.or(any, flag);
-            }
-            // (the flags are rare: one test a sample, the chunks scanned only then)
-            if l.any(any) {
-                if let Some((t_prev, h_prev, e_prev)) = prev_step {
-                    for (c, f) in flags.iter().enumerate() {
-                        for (k, &f) in f.iter().enumerate() {
-                            if f.to_bits() != 0 {
-                                candidates.push(Candidate {
-                                    i: 4 * c + k,
-                                    y: [y_prev[c][k], y_now[c][k], y_next[c][k]],
-                                    windows: [
-                                        (t_prev, h_prev, e_prev, now_is_event),
-                                        (t_now, step.h, e_now, step.is_event),
-                                    ],
-                                });
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        traces.at(model, &cols, t, step.is_event);
+        cols.project(l, (q, qdd, fe), &traces.exact, &mut tracker.proj);
+        tracker.sample(l, t, step.h, e_now, step.is_event);
         schedule.advance(&step);
         if step.is_event {
             lanes.read(&mut ph_now);
@@ -1019,130 +672,29 @@ fn integrate_sines_on<L: Lanes>(
             lanes.write(&ph_now);
             intervals.push(&modes, t, &ph_now);
         }
-        std::mem::swap(&mut y_prev, &mut y_now);
-        std::mem::swap(&mut y_now, &mut y_next);
-        prev_step = Some((t_now, step.h, e_now));
-        now_is_event = step.is_event;
-        t_now = t;
     }
 
-    // each group's largest: the largest of its projections', and where
-    let ng = groups.iter().flatten().map(|g| g.0 + 1).max().unwrap_or(0);
-    let mut group_best: Vec<(f64, Option<usize>)> = vec![(f64::NEG_INFINITY, None); ng];
-    for (i, g) in groups.iter().enumerate() {
-        if let Some((g, _)) = *g {
-            if get(&best, i) > group_best[g].0 {
-                group_best[g] = (get(&best, i), Some(i));
-            }
-        }
-    }
-    let group_of = |i: usize| groups[i].map(|g| g.0);
-    // a trace's piece inside the step [ta, ta + h] at s into it: where the step ends at a
-    // crossing the trace jumps (or its slope does), and the step's side is the one before
-    let piece_in_step = |tr: &StaticTrace, ta: f64, h: f64, s: f64| {
-        tr.piece(model.x_front0_m + v * (ta + s.clamp(1e-9 * h, h - 1e-9 * h)))
-    };
-
-    // the kept maxima within the band of their group's largest, refined: each output's
-    // columns over (q̇, q⃛) give its rate
-    let corrected_at: Vec<Option<&Corrected>> = (0..np)
-        .map(|i| cols.corrected.iter().find(|k| k.slot == i))
-        .collect();
+    // each group's largest sample, and the kept maxima within its band refined
+    let group_best = tracker.group_best();
     let mut start = vec![Ph::default(); n];
     // (time, interval) of every instant the recorder observes
     let mut instants: Vec<(f64, usize, Side)> = Vec::new();
-    for c in &candidates {
-        let Some(g) = group_of(c.i) else { continue };
-        if !within(c.y[1], group_best[g].0) {
-            continue;
-        }
-        for (w, &(ta, h, e, to_event)) in c.windows.iter().enumerate() {
-            // a crest inside the step is at most the larger end's value plus h²/8 of a bound of
-            // the output's curvature there (from the interval's phasors): no crest inside can
-            // reach the group's largest below that
-            let corrected = corrected_at[c.i];
-            let mut curv = 0.0;
-            for (j, &(qdd_b, snap_b, ff_b)) in
-                intervals.bounds[e * n..(e + 1) * n].iter().enumerate()
-            {
-                let (cq, ca) = cols.coef(c.i, j);
-                curv += cq.abs() * qdd_b + ca.abs() * snap_b;
-                if let Some(k) = corrected {
-                    curv += k.row[j].abs() * ff_b;
-                }
-            }
-            if let Some(tr) = corrected.and_then(|k| k.trace.as_ref()) {
-                let ends = [0.0, h].map(|s| {
-                    let x = model.x_front0_m + v * (ta + s);
-                    tr.curvature(piece_in_step(tr, ta, h, s), x).abs()
-                });
-                curv += v * v * ends[0].max(ends[1]);
-            }
-            // (a step ending at a crossing ends at the limit before it, which its end sample —
-            // the value after — does not bound: no skip there)
-            if !to_event && c.y[w].max(c.y[w + 1]) + 0.125 * h * h * curv < group_best[g].0 {
-                continue;
-            }
-            if to_event {
-                // the limit before the crossing that ends the step (a reaction or a shear
-                // jumps there, and its largest may be the value just before)
-                instants.push((ta + h, e, Side::Left));
-            }
-            intervals.at(&modes, e, ta, &mut start);
-            let rate_at = |s: f64| -> f64 {
-                let mut r = 0.0;
-                let mut f_rate = 0.0;
-                for (j, (m, &ph)) in modes.iter().zip(&start).enumerate() {
-                    let (qd1, jerk1, df1) = m.rates(m.at(ph, s));
-                    let (cq, ca) = cols.coef(c.i, j);
-                    r += cq * qd1 + ca * jerk1;
-                    f_rate += df1 * corrected.map_or(0.0, |k| k.row[j]);
-                }
-                r -= f_rate;
-                if let Some(tr) = corrected.and_then(|k| k.trace.as_ref()) {
-                    let x = model.x_front0_m + v * (ta + s);
-                    r += v * tr.value_rate(piece_in_step(tr, ta, h, s), x).1;
-                }
-                r
-            };
-            let (fa0, fb0) = (rate_at(0.0), rate_at(h));
-            if fa0 * fb0 >= 0.0 {
-                continue; // no crest inside: the samples at the ends are the extremes there
-            }
-            // the rate's root in (0, h) by the Illinois variant of regula falsi
-            let (mut a, mut b, mut fa, mut fb) = (0.0, h, fa0, fb0);
-            let mut side = 0i8;
-            let mut s_star = 0.5 * h;
-            for _ in 0..60 {
-                s_star = (fa * b - fb * a) / (fa - fb);
-                let fs = rate_at(s_star);
-                if fs * fb > 0.0 {
-                    (b, fb) = (s_star, fs);
-                    if side == -1 {
-                        fa *= 0.5;
-                    }
-                    side = -1;
-                } else if fa * fs > 0.0 {
-                    (a, fa) = (s_star, fs);
-                    if side == 1 {
-                        fb *= 0.5;
-                    }
-                    side = 1;
-                } else {
-                    break;
-                }
-                if b - a < 1e-12 * h {
-                    break;
-                }
-            }
-            instants.push((ta + s_star, e, Side::Right));
-        }
-    }
+    tracker.refine(
+        model,
+        &cols,
+        &group_best,
+        &mut PhasorRates {
+            modes: &modes,
+            intervals: &intervals,
+            start: &mut start,
+        },
+        &mut instants,
+    );
     // the groups' largest samples (the recorder saw them if it saw every sample)
     if !every {
         for &(_, i) in &group_best {
             if let Some(i) = i {
-                let tb = get(&t_best, i);
+                let tb = tracker.t_best(i);
                 if tb > 0.0 {
                     // the interval starting at or before the sample (at a crossing, the one
                     // it starts: the state is continuous there)
@@ -1167,44 +719,4 @@ fn integrate_sines_on<L: Lanes>(
     }
     correction.finish(rec);
     Ok(Some(steps))
-}
-
-/// The fewest samples a period of the fastest component ([`fastest_rad_s`]) the crest search
-/// takes: its band ([`crest_band`]) rests on the samples resolving every component, and at
-/// under three a period (a 180 Hz mode at Δt = 2 ms) a peak was found 2e-5 low.
-pub(crate) const MIN_SAMPLES_PER_PERIOD: f64 = 5.0;
-
-/// The fastest component of the outputs \[rad/s\]: the highest damped mode or the fastest
-/// force (Ω_j = k_j v).
-fn fastest_rad_s(model: &Model) -> f64 {
-    let br = &model.bridge;
-    (0..br.modes())
-        .map(|j| {
-            let wd = br.omega[j] * (1.0 - br.xi[j] * br.xi[j]).sqrt();
-            wd.max(br.wavenumber[j] * model.speed_m_s)
-        })
-        .fold(0.0, f64::max)
-}
-
-/// How many samples a step Δt of the outputs takes: one, unless Δt samples the fastest
-/// component fewer than [`MIN_SAMPLES_PER_PERIOD`] times a period (modes far above the EN 1990
-/// band, 2 kHz at 20 modes of a 5 Hz span); then as many as bring it there.
-pub(crate) fn samples_per_step(model: &Model, dt: f64) -> usize {
-    let fastest = fastest_rad_s(model);
-    let samples = 2.0 * std::f64::consts::PI / (fastest * dt);
-    if samples >= MIN_SAMPLES_PER_PERIOD {
-        1
-    } else {
-        (MIN_SAMPLES_PER_PERIOD / samples).ceil() as usize
-    }
-}
-
-/// The share of an output's largest sampled value above which a crest between two samples is
-/// refined: a crest of a component sampled S times a period is seen at ≥ cos(π/S) of its height,
-/// so a crest that could carry the maximum is sampled at ≥ cos(π/S) of the largest sample; S is
-/// that of the fastest component, at least [`MIN_SAMPLES_PER_PERIOD`] ([`samples_per_step`]),
-/// and 5 % is kept in hand.
-fn crest_band(model: &Model, dt: f64) -> f64 {
-    let samples = 2.0 * std::f64::consts::PI / (fastest_rad_s(model) * dt);
-    0.95 * (std::f64::consts::PI / samples).cos()
 }
