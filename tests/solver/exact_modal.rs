@@ -294,6 +294,120 @@ fn a_series_and_a_continuous_deck_agree_with_newmark_at_fine_steps() {
     }
 }
 
+/// Every peak of a summary (mid-span, deck and band accelerations, corrected deflection, per
+/// span, end rotations) and every force output's extremes, each against the same of `fine`:
+/// the largest relative difference, and where.
+fn worst_peak_gap(s: &tbi_solver::Summary, fine: &tbi_solver::Summary) -> (f64, String) {
+    let mut worst = (0.0f64, String::new());
+    let mut see = |what: String, a: f64, b: f64, scale: f64| {
+        let d = (a - b).abs() / scale;
+        if d > worst.0 {
+            worst = (d, what);
+        }
+    };
+    for (a, b, name) in [
+        (
+            s.max_midspan_accel_m_s2,
+            fine.max_midspan_accel_m_s2,
+            "midspan accel",
+        ),
+        (
+            s.max_deck_accel_m_s2,
+            fine.max_deck_accel_m_s2,
+            "deck accel",
+        ),
+        (
+            s.max_deck_accel_en1990_m_s2,
+            fine.max_deck_accel_en1990_m_s2,
+            "band accel",
+        ),
+        (
+            s.max_midspan_deflection_m,
+            fine.max_midspan_deflection_m,
+            "deflection",
+        ),
+    ] {
+        see(name.into(), a, b, b.abs());
+    }
+    for (i, (a, b)) in s.spans.iter().zip(&fine.spans).enumerate() {
+        for (x, y, name) in [
+            (
+                a.max_midspan_deflection_m,
+                b.max_midspan_deflection_m,
+                "deflection",
+            ),
+            (
+                a.max_midspan_accel_m_s2,
+                b.max_midspan_accel_m_s2,
+                "midspan accel",
+            ),
+            (a.max_deck_accel_m_s2, b.max_deck_accel_m_s2, "deck accel"),
+            (
+                a.max_left_end_rotation_rad,
+                b.max_left_end_rotation_rad,
+                "left rotation",
+            ),
+            (
+                a.max_right_end_rotation_rad,
+                b.max_right_end_rotation_rad,
+                "right rotation",
+            ),
+        ] {
+            see(format!("span {} {name}", i + 1), x, y, y.abs());
+        }
+    }
+    assert_eq!(s.forces.len(), fine.forces.len());
+    for (a, b) in s.forces.iter().zip(&fine.forces) {
+        let scale = b.max.abs().max(b.min.abs());
+        see(format!("{} max", b.id), a.max, b.max, scale);
+        see(format!("{} min", b.id), a.min, b.min, scale);
+    }
+    worst
+}
+
+#[test]
+fn a_continuous_deck_has_its_peaks_between_the_samples() {
+    // The deck of three continuous spans with force outputs and a section in the middle span
+    // (its shear jumps as each axle passes): the crests are found between the samples on the
+    // cubic sub-steps' exact solutions, and the limits on both sides of a crossing taken, so
+    // Δt = 1 ms gives the peaks of 0.1 ms. When the continuous deck's peaks were its samples',
+    // the 2 × 30 m deck of the EN example had its all-mode deck acceleration 1.8e-3 low at 1 ms
+    // and a shear at the end support 8.9e-3 low
+    let case = |dt: f64| {
+        let mut c = deck_case(
+            "continuous",
+            json!({"method": "exact_modal", "force_outputs": true, "dt_s": dt}),
+        );
+        c["bridge"]["sections_m"] = json!([21.0]);
+        c
+    };
+    let fine = run(case(1e-4), false).summary;
+    for speed in [62.0, 83.0] {
+        let at = |dt: f64, history: bool| {
+            let mut c = case(dt);
+            c["speed_m_s"] = json!(speed);
+            run(c, history).summary
+        };
+        let fine = if speed == 62.0 {
+            fine.clone()
+        } else {
+            at(1e-4, false)
+        };
+        let coarse = at(1e-3, false);
+        let (gap, what) = worst_peak_gap(&coarse, &fine);
+        println!("{speed} m/s: Δt 1 ms against 0.1 ms: {gap:.1e} ({what})");
+        // measured: 4.3e-9 and 1.1e-8 (the load table's interpolation: where a sub-step holds a node of
+        // the table, the force is the cubic through its ends, within 1e-8 of the table's)
+        assert!(gap < 3e-8, "{speed}: {gap:e} ({what})");
+        // every peak is attained at an instant the search observes: observing every sample
+        // too (a history) changes none
+        let (gap, what) = worst_peak_gap(&at(1e-3, true), &coarse);
+        println!("{speed} m/s: every sample observed too: {gap:.1e} ({what})");
+        // measured: 0 (the same peaks, bit for bit)
+        assert!(gap < 1e-12, "{speed}: {gap:e} ({what})");
+    }
+}
+
 #[test]
 fn the_static_correction_converges_with_few_modes() {
     // a slow passage: the deflection is mostly static, where modal truncation shows
@@ -743,9 +857,9 @@ fn newmark_force_outputs_agree_with_the_exact_solver_and_interaction_trains_have
         // measured: within 1.4e-5 of each output's peak (Newmark's error at Δt = 2e-5 s),
         // except the shears just past the piers of the series, 5.8e-5 (Newmark reads a wheel on
         // a pier in the span before it, and sees the jump a step late; the exact solver takes
-        // the limits on both sides), and the shear and reaction at the first support of the
-        // continuous deck, 3.1e-4 (its stepped solver observes the entry a step late)
-        assert!(worst < 2e-3, "{continuity}: {worst:e}");
+        // the limits on both sides); the continuous deck within 3.7e-5 (3.1e-4 at the first
+        // support when its exact solver observed the entry a step late)
+        assert!(worst < 5e-4, "{continuity}: {worst:e}");
     }
     // an interaction train crawling (2 m/s): its wheels press with their static loads, the
     // moments, shears and reactions are the influence-line values of the static axle loads

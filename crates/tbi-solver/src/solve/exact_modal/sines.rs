@@ -328,7 +328,7 @@ fn wheels_on(model: &Model, t: f64, on: &mut Vec<(usize, usize)>) {
 
 /// The wheels on each span at t, a wheel on a support counted on the span to its `side` (Left:
 /// the limit before a crossing at t, a wheel leaving at t still on).
-fn wheels_on_side(model: &Model, t: f64, side: Side, on: &mut Vec<(usize, usize)>) {
+pub(super) fn wheels_on_side(model: &Model, t: f64, side: Side, on: &mut Vec<(usize, usize)>) {
     let br = &model.bridge;
     on.clear();
     for k in 0..model.train.wheels.len() {
@@ -411,7 +411,7 @@ impl Eval {
 /// `side` of it — a hair (10⁻¹² of the span) off the node, since the influence lines read a
 /// point on a node in the element to its left, and a shear's line jumps there.
 #[inline]
-fn loads_at(
+pub(super) fn loads_at(
     model: &Model,
     (t, side): (f64, Side),
     on: &[(usize, usize)],
