@@ -565,6 +565,7 @@ impl Tracker {
     /// variant of regula falsi) and the limit before a crossing that ends a step. A step is
     /// ruled out where the solver bounds the curvature (`rates.bounds`) and no crest inside
     /// can reach the group's largest.
+    #[inline(always)]
     pub(super) fn refine<R: Rates>(
         &self,
         model: &Model,

@@ -50,6 +50,7 @@ mod crest;
 mod load_table;
 mod sines;
 
+use crate::numeric::simd;
 use crest::{Projections, Traces, Tracker};
 
 use crate::solve::newmark::Schedule;
@@ -276,7 +277,34 @@ pub(crate) fn integrate_on(
     rec: &mut Recorder,
     load: &ModalLoad,
 ) -> Result<usize, SolveError> {
-    let l = crate::numeric::simd::Baseline::default();
+    #[cfg(target_arch = "x86_64")]
+    if let Some(avx) = simd::Avx::detect() {
+        // SAFETY: the token proves the CPU has AVX2.
+        return unsafe { integrate_on_avx2(model, rec, load, avx) };
+    }
+    integrate_on_lanes(model, rec, load, simd::Baseline::default())
+}
+
+/// [`integrate_on`] compiled with AVX2 on [`simd::Avx`] lanes (the same results bit for bit).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn integrate_on_avx2(
+    model: &Model,
+    rec: &mut Recorder,
+    load: &ModalLoad,
+    avx: simd::Avx,
+) -> Result<usize, SolveError> {
+    integrate_on_lanes(model, rec, load, avx)
+}
+
+/// The body of [`integrate_on`], the crest search's tracking on lanes `l`.
+#[inline(always)]
+fn integrate_on_lanes<L: simd::Lanes>(
+    model: &Model,
+    rec: &mut Recorder,
+    load: &ModalLoad,
+    l: L,
+) -> Result<usize, SolveError> {
     let br = &model.bridge;
     let n = model.modes();
     let v = model.speed_m_s;

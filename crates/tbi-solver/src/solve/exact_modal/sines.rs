@@ -442,15 +442,18 @@ struct PhasorRates<'a> {
 }
 
 impl Rates for PhasorRates<'_> {
+    #[inline(always)]
     fn bounds(&self, e: usize) -> Option<&[(f64, f64, f64)]> {
         let n = self.intervals.n;
         Some(&self.intervals.bounds[e * n..(e + 1) * n])
     }
 
+    #[inline(always)]
     fn window(&mut self, ta: f64, _h: f64, e: usize) {
         self.intervals.at(self.modes, e, ta, self.start);
     }
 
+    #[inline(always)]
     fn rates(&mut self, s: f64, out: &mut [(f64, f64, f64)]) {
         for ((o, m), &ph) in out.iter_mut().zip(self.modes).zip(self.start.iter()) {
             *o = m.rates(m.at(ph, s));
