@@ -627,6 +627,31 @@ fn a_history_keeps_its_rows_when_the_search_samples_more() {
 }
 
 #[test]
+fn an_axle_crossing_within_the_schedule_snap_of_a_sample_is_on_the_span() {
+    // The schedule ends a step at a crossing within 1e-6 Δt of a nominal instant on that
+    // instant: the second axle, 12.00000004 m behind the first, enters at 80 m/s 0.5 ns after
+    // the sample at 150 ms, and the step ends 4e-8 m before it reaches the support. The sine
+    // solver's restart there left it off the span until the next crossing: the mid-span
+    // deflection came out 38 % high and the deck acceleration 2.8 times. Against the axles
+    // 12 m apart (no snap) the peaks now agree to the 4e-8 m
+    let case = |d: f64| {
+        json!({
+            "speed_m_s": 80.0,
+            "bridge": {"span_m": SPAN, "first_frequency_hz": F1_HZ,
+                       "mass_per_length_kg_m": MASS, "damping_ratio": ZETA, "modes": 3},
+            "vehicle": {"model": "moving_force", "axles_m": [0.0, d], "force_n": 170e3},
+            "solver": {"method": "exact_modal", "force_outputs": true},
+        })
+    };
+    let snapped = run(case(12.000_000_04), false).summary;
+    let plain = run(case(12.0), false).summary;
+    let (gap, what) = worst_peak_gap(&snapped, &plain);
+    println!("snapped crossing against 12 m: {gap:.1e} ({what})");
+    // measured: 7.4e-9 (the deck acceleration; the spacings differ by 3e-9 of themselves)
+    assert!(gap < 5e-8, "{gap:e} ({what})");
+}
+
+#[test]
 fn force_peaks_do_not_depend_on_the_sampling_step() {
     // moments, shears and reactions of a span and a series are projections of the one-pass
     // search like the others, with the limits on both sides of an axle's crossing of a support

@@ -32,9 +32,14 @@ pub const EDGE_TOL_M: f64 = 1e-9;
 /// Is x inside \[a, b\], deciding points on an edge by `side`.
 #[inline]
 pub fn inside(x: f64, a: f64, b: f64, side: Side) -> bool {
-    if (x - a).abs() <= EDGE_TOL_M {
+    inside_within(x, a, b, side, EDGE_TOL_M)
+}
+
+/// [`inside`] with the edges `tol` wide.
+pub fn inside_within(x: f64, a: f64, b: f64, side: Side, tol: f64) -> bool {
+    if (x - a).abs() <= tol {
         side == Side::Right
-    } else if (x - b).abs() <= EDGE_TOL_M {
+    } else if (x - b).abs() <= tol {
         side == Side::Left
     } else {
         x > a && x < b

@@ -8,7 +8,7 @@
 
 use super::Correction;
 use crate::model::statics::{StaticTrace, TraceCursor};
-use crate::model::track::{Side, EDGE_TOL_M};
+use crate::model::track::Side;
 use crate::model::Model;
 use crate::numeric::simd::Lanes;
 use crate::observe::response::Recorder;
@@ -338,6 +338,7 @@ impl Traces {
     #[inline(always)]
     pub(super) fn at(&mut self, model: &Model, cols: &Columns, t: f64, after: bool) {
         let s = model.x_front0_m + model.speed_m_s * t;
+        let tol = super::sines::crossing_tol_m(model);
         for ((k, c), e) in cols
             .corrected
             .iter()
@@ -346,7 +347,7 @@ impl Traces {
         {
             if let Some(tr) = &k.trace {
                 *e = if after {
-                    tr.value_after(c, s, EDGE_TOL_M)
+                    tr.value_after(c, s, tol)
                 } else {
                     tr.value_along(c, s)
                 };

@@ -33,7 +33,7 @@ use nalgebra::Complex;
 use super::crest::{crest_band, samples_per_step, Projections, Rates, Traces, Tracker};
 use super::Correction;
 use crate::error::SolveError;
-use crate::model::track::{inside, Side, EDGE_TOL_M};
+use crate::model::track::{inside_within, Side, EDGE_TOL_M};
 use crate::model::Model;
 use crate::numeric::simd::{self, Lanes};
 use crate::observe::response::Recorder;
@@ -326,17 +326,26 @@ fn wheels_on(model: &Model, t: f64, on: &mut Vec<(usize, usize)>) {
     wheels_on_side(model, t, Side::Right, on);
 }
 
+/// How near a node a wheel counts as on it at a crossing \[m\]: the schedule ends a step at a
+/// crossing within 10⁻⁶ Δt of a nominal instant on that instant, so at the step's end the
+/// wheel is up to v 10⁻⁶ Δt from the node (twice that is kept, and never less than
+/// [`EDGE_TOL_M`]). Elsewhere no wheel comes that near a node.
+pub(super) fn crossing_tol_m(model: &Model) -> f64 {
+    EDGE_TOL_M + 2e-6 * model.solver.dt_s * model.speed_m_s.abs()
+}
+
 /// The wheels on each span at t, a wheel on a support counted on the span to its `side` (Left:
 /// the limit before a crossing at t, a wheel leaving at t still on).
 pub(super) fn wheels_on_side(model: &Model, t: f64, side: Side, on: &mut Vec<(usize, usize)>) {
     let br = &model.bridge;
+    let tol = crossing_tol_m(model);
     on.clear();
     for k in 0..model.train.wheels.len() {
         let x = model.wheel_x(k, t);
         if let Some(s) = br
             .spans
             .iter()
-            .position(|sp| inside(x, sp.start_m, sp.end_m(), side))
+            .position(|sp| inside_within(x, sp.start_m, sp.end_m(), side, tol))
         {
             on.push((k, s));
         }
@@ -418,12 +427,13 @@ pub(super) fn loads_at(
     loads: &mut Vec<(f64, f64)>,
 ) {
     let (wheels, br) = (&model.train.wheels, &model.bridge);
+    let tol = crossing_tol_m(model);
     loads.clear();
     loads.extend(on.iter().map(|&(k, s)| {
         let sp = &br.spans[s];
         let hair = 1e-12 * sp.length_m;
         let mut x = model.wheel_x(k, t).clamp(sp.start_m + hair, sp.end_m());
-        if let Some(&c) = br.sections_m.iter().find(|&&c| (x - c).abs() <= EDGE_TOL_M) {
+        if let Some(&c) = br.sections_m.iter().find(|&&c| (x - c).abs() <= tol) {
             x = match side {
                 Side::Right => c + hair,
                 Side::Left => c - hair,
