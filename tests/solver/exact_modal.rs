@@ -591,8 +591,8 @@ fn the_peaks_do_not_depend_on_the_sampling_step() {
             let coarse = at(dt);
             let d: Vec<f64> = fine.iter().zip(&coarse).map(|(f, c)| rel(*c, *f)).collect();
             println!("{train} at {speed} m/s, {modes} modes: Δt {dt} s against 25 µs: {d:?}");
-            // measured: ≤ 4.3e-12 over all five cases and both steps
-            assert!(d.iter().all(|x| *x < 5e-11), "{d:?}");
+            // measured: ≤ 3.3e-12 over all seven cases and both steps
+            assert!(d.iter().all(|x| *x < 3e-11), "{d:?}");
         }
     }
 }
@@ -884,7 +884,12 @@ fn newmark_force_outputs_agree_with_the_exact_solver_and_interaction_trains_have
         // a pier in the span before it, and sees the jump a step late; the exact solver takes
         // the limits on both sides); the continuous deck within 3.7e-5 (3.1e-4 at the first
         // support when its exact solver observed the entry a step late)
-        assert!(worst < 5e-4, "{continuity}: {worst:e}");
+        let tol = if continuity == "continuous" {
+            3e-4
+        } else {
+            5e-4
+        };
+        assert!(worst < tol, "{continuity}: {worst:e}");
     }
     // an interaction train crawling (2 m/s): its wheels press with their static loads, the
     // moments, shears and reactions are the influence-line values of the static axle loads

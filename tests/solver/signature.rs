@@ -134,8 +134,8 @@ fn the_signature_peaks_are_the_resonances_of_regular_and_irregular_trains() {
         assert!(near < 1e-2, "18/{k}: {near:e} in {peaks:?}");
     }
     // an irregular one: coaches of 14 … 26 m in a fixed pseudo-random order; every peak found
-    // is a local maximum of a grid a thousand times finer, within its spacing, and the largest
-    // of those is found
+    // is next to a local maximum of a grid a thousand times finer (within a few of its steps)
+    // and at least as high, and the largest of those is found
     let lengths = [
         21.0, 14.5, 26.0, 17.2, 23.9, 19.4, 15.8, 24.6, 20.1, 16.3, 25.2, 18.8,
     ];
@@ -168,12 +168,18 @@ fn the_signature_peaks_are_the_resonances_of_regular_and_irregular_trains() {
     println!("irregular: farthest from a dense-grid maximum {worst:e}");
     // measured: 4.9e-6 (the dense grid's own spacing is about 3e-6 of λ)
     assert!(worst < 5e-5, "{worst:e}");
+    // (the same 5e-5: measured as the worst above)
     let top = dense.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
     assert!(
-        peaks.iter().any(|l| (l - top.0).abs() / top.0 < 1e-4),
+        peaks.iter().any(|l| (l - top.0).abs() / top.0 < 5e-5),
         "the largest at {} missing from {peaks:?}",
         top.0
     );
+    // the axles in another order: the same peaks
+    let mut shuffled = irregular.clone();
+    shuffled.reverse();
+    shuffled.swap(3, 17);
+    assert_eq!(signature_peaks_m(&shuffled, zeta, (lo, hi), 8, 0.1), peaks);
 }
 
 /// Spans 10–40 m at the lower frequency bound of EN 1991-2 Fig. 6.10 (the most resonant

@@ -89,14 +89,16 @@ impl DerSpan {
 }
 
 /// The wavelengths in [`lo_m`, `hi_m`] where the signature G(λ, ζ) of `axles` has its largest
-/// local maxima — at most `count` of them, each at least `share` of the largest, in increasing
-/// order: the speeds v = f λ at which a mode of frequency f is excited most, the resonances of a
-/// train without one regular load spacing (for a train of coaches of length D they are D/k).
+/// local maxima — at most `count` of them, each at least `share` of the largest G over the
+/// range, in increasing order: the speeds v = f λ at which a mode of frequency f is excited
+/// most, the resonances of a train without one regular load spacing (for a train of coaches of
+/// length D they are D/k).
 ///
 /// G is scanned on an even grid in 1/λ, where a regular train's peaks are evenly spaced and
-/// have a width of about one over the train's length: the grid's step is an eighth of that.
-/// Each local maximum of the grid is refined by golden-section search between its
-/// neighbours (to 1e-10 of the wavelength).
+/// have a width of about one over the train's length: the grid's step is an eighth of that,
+/// and the grid reaches a step beyond either end so that a peak at an end is found. Each local
+/// maximum of the grid is refined by golden-section search between its neighbours (to 1e-10
+/// of the wavenumber). The axles may come in any order.
 pub fn signature_peaks_m(
     axles: &[(f64, f64)],
     zeta: f64,
@@ -104,21 +106,29 @@ pub fn signature_peaks_m(
     count: usize,
     share: f64,
 ) -> Vec<f64> {
-    if axles.len() < 2 || !(lo_m > 0.0 && hi_m > lo_m) || count == 0 {
+    if axles.len() < 2 || !(lo_m > 0.0 && hi_m > lo_m && hi_m.is_finite()) || count == 0 {
         return Vec::new();
     }
+    let mut axles = axles.to_vec();
+    axles.sort_by(|a, b| a.0.total_cmp(&b.0));
     let length = axles[axles.len() - 1].0 - axles[0].0;
+    if length.is_nan() || length <= 0.0 {
+        return Vec::new();
+    }
     let (k_lo, k_hi) = (1.0 / hi_m, 1.0 / lo_m);
     let cells = (((k_hi - k_lo) * 8.0 * length).ceil() as usize).max(8);
     let dk = (k_hi - k_lo) / cells as f64;
-    let g = |k: f64| signature_n(axles, 1.0 / k, zeta);
-    let grid: Vec<f64> = (0..=cells).map(|i| g(k_lo + dk * i as f64)).collect();
+    let g = |k: f64| signature_n(&axles, 1.0 / k, zeta);
+    // one step beyond either end (not below a wavenumber of half the first step's)
+    let at = |i: usize| (k_lo + dk * (i as f64 - 1.0)).max(0.5 * k_lo);
+    let grid: Vec<f64> = (0..=cells + 2).map(|i| g(at(i))).collect();
+    let largest = grid[1..=cells + 1].iter().cloned().fold(0.0, f64::max);
     let mut peaks: Vec<(f64, f64)> = Vec::new();
-    for i in 1..cells {
+    for i in 1..=cells + 1 {
         if grid[i] >= grid[i - 1] && grid[i] > grid[i + 1] {
             // golden section on [k_{i−1}, k_{i+1}] for the largest G
             let r = 0.5 * (5f64.sqrt() - 1.0);
-            let (mut a, mut b) = (k_lo + dk * (i - 1) as f64, k_lo + dk * (i + 1) as f64);
+            let (mut a, mut b) = (at(i - 1), at(i + 1));
             let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
             let (mut gc, mut gd) = (g(c), g(d));
             while b - a > 1e-10 * a {
@@ -133,10 +143,16 @@ pub fn signature_peaks_m(
                 }
             }
             let k = 0.5 * (a + b);
-            peaks.push((g(k).max(grid[i]), 1.0 / k));
+            let gk = g(k);
+            // (the refined point, unless the grid's own was higher)
+            peaks.push(if gk >= grid[i] {
+                (gk, 1.0 / k)
+            } else {
+                (grid[i], 1.0 / at(i))
+            });
         }
     }
-    let largest = peaks.iter().map(|p| p.0).fold(0.0, f64::max);
+    let largest = peaks.iter().map(|p| p.0).fold(largest, f64::max);
     peaks.retain(|p| p.0 >= share * largest);
     peaks.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.total_cmp(&y.1)));
     peaks.truncate(count);

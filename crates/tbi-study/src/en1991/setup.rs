@@ -182,11 +182,15 @@ pub struct TrainSetup {
     /// The regular load spacing D \[m\] its resonances are refined at (None: not regular).
     pub load_spacing_m: Option<f64>,
     /// Without a regular load spacing: the wavelengths λ \[m\] of its signature's largest peaks
-    /// (at most [`SIGNATURE_PEAKS`], each at least [`SIGNATURE_SHARE`] of the largest, over the
-    /// wavelengths v/f of the analysis), its resonances refined at v = f λ as a regular train's
-    /// at f D/k.
+    /// (for each refined frequency f at most [`SIGNATURE_PEAKS`], each at least
+    /// [`SIGNATURE_SHARE`] of the largest over the wavelengths 40 m/s / f … v_max / f), all of
+    /// them in increasing order; its resonances are refined at v = f λ as a regular train's at
+    /// f D/k.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub signature_wavelengths_m: Vec<f64>,
+    /// The same per refined frequency, in the order of the analysis's frequencies.
+    #[serde(skip)]
+    pub(crate) signature_peaks_m: Vec<Vec<f64>>,
     /// For a train other than HSLM-A: whether the HSLM covers it by the limits of EN 1991-2
     /// Annex E.1 (`Some(false)`: a limit exceeded; None: not determinable from its model,
     /// or an HSLM train itself), with the limits exceeded.
@@ -923,24 +927,31 @@ fn train_setups(
             _ => load_spacing(name, &p.vehicle),
         };
         // without one regular spacing, the resonances are the signature's peaks over the
-        // wavelengths v/f of the analysis (its damping that of the first span)
-        let signature_wavelengths_m = match load_spacing_m {
+        // wavelengths v/f of the analysis, frequency by frequency (its damping that of the
+        // first span)
+        let signature_peaks_m: Vec<Vec<f64>> = match load_spacing_m {
             Some(_) => Vec::new(),
             None => {
-                let (f_lo, f_hi) = refine_hz
-                    .iter()
-                    .fold((f64::INFINITY, 0.0f64), |(a, b), &f| (a.min(f), b.max(f)));
                 let (x, loads) = p.vehicle.static_axles();
                 let axles: Vec<(f64, f64)> = x.into_iter().zip(loads).collect();
-                tbi_solver::signature::signature_peaks_m(
-                    &axles,
-                    zetas[0] + dz[0],
-                    (V_MIN_M_S / f_hi, v_max / f_lo),
-                    SIGNATURE_PEAKS,
-                    SIGNATURE_SHARE,
-                )
+                refine_hz
+                    .iter()
+                    .map(|&f| {
+                        tbi_solver::signature::signature_peaks_m(
+                            &axles,
+                            zetas[0] + dz[0],
+                            (V_MIN_M_S / f, v_max / f),
+                            SIGNATURE_PEAKS,
+                            SIGNATURE_SHARE,
+                        )
+                    })
+                    .collect()
             }
         };
+        let mut signature_wavelengths_m: Vec<f64> =
+            signature_peaks_m.iter().flatten().copied().collect();
+        signature_wavelengths_m.sort_by(f64::total_cmp);
+        signature_wavelengths_m.dedup();
         trains.push(TrainSetup {
             name: name.clone(),
             moving_forces: mf,
@@ -949,6 +960,7 @@ fn train_setups(
             damping_ratio_per_span: zetas.iter().zip(&dz).map(|(z, d)| z + d).collect(),
             load_spacing_m,
             signature_wavelengths_m,
+            signature_peaks_m,
             covered_by_hslm: covered,
             hslm_limits_exceeded: exceeded,
             units: formation.map(|f| f.vehicle()["units"].clone()),
@@ -969,11 +981,14 @@ fn speed_series(o: &Options, v_max: f64, trains: &[TrainSetup], refine_hz: &[f64
         .collect();
     let h = 0.5 * (v_max - V_MIN_M_S) / cells as f64;
     for t in trains {
-        for f0 in refine_hz {
-            // f D/k with a regular spacing D, else f λ at the signature's peaks
+        for (i, f0) in refine_hz.iter().enumerate() {
+            // f D/k with a regular spacing D, else f λ at the signature's peaks for f
             let resonances: Vec<f64> = match t.load_spacing_m {
                 Some(d) => (1..=6).map(|k| f0 * d / k as f64).collect(),
-                None => t.signature_wavelengths_m.iter().map(|l| f0 * l).collect(),
+                None => t
+                    .signature_peaks_m
+                    .get(i)
+                    .map_or_else(Vec::new, |p| p.iter().map(|l| f0 * l).collect()),
             };
             for vr in resonances {
                 for x in [vr - h, vr, vr + h] {

@@ -51,7 +51,7 @@ pub fn job_cost(params: &Params, steps: usize) -> f64 {
 /// (callgrind, HSLM-A1 at 35 and 70 m/s; the whole process less its start): a sample of sine
 /// modes costs about 520 + 99 n instructions (n modes), one of a continuous deck's modes in
 /// cubic Hermite sub-steps about 1 600 n, and its load table about 6.5e6 n once. Not modelled:
-/// the extra samples the sine solver takes where Δt samples its fastest mode under five times
+/// the extra samples the exact solver takes where Δt samples its fastest mode under five times
 /// a period (modes far above the EN 1990 band: 20 modes of a 5 Hz span take ten a Δt of 1 ms),
 /// where the estimate is low by that factor.
 pub fn exact_modal_cost(params: &Params, steps: usize) -> f64 {

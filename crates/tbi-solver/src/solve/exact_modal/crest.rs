@@ -274,8 +274,10 @@ impl Columns {
 /// under three a period (a 180 Hz mode at Δt = 2 ms) a peak was found 2e-5 low.
 pub(crate) const MIN_SAMPLES_PER_PERIOD: f64 = 5.0;
 
-/// The fastest component of the outputs \[rad/s\]: the highest damped mode or the fastest
-/// force (Ω_j = k_j v).
+/// The fastest component of the outputs \[rad/s\]: the highest damped mode or, on sine modes,
+/// the fastest force (Ω_j = k_j v). (A continuous deck's modal force varies along it no faster
+/// than its shapes, β_j v with β_j = (ω_j² m/EI)^¼, below ω_j at the speeds of trains: its modes
+/// set the pace.)
 fn fastest_rad_s(model: &Model) -> f64 {
     let br = &model.bridge;
     (0..br.modes())
@@ -306,7 +308,13 @@ pub(crate) fn samples_per_step(model: &Model, dt: f64) -> usize {
 /// and 5 % is kept in hand.
 pub(super) fn crest_band(model: &Model, dt: f64) -> f64 {
     let samples = 2.0 * std::f64::consts::PI / (fastest_rad_s(model) * dt);
-    0.95 * (std::f64::consts::PI / samples).cos()
+    // (below two samples a period no crest is seen at any share: every local maximum kept;
+    // the solvers sample at least MIN_SAMPLES_PER_PERIOD times)
+    if samples >= 2.0 {
+        0.95 * (std::f64::consts::PI / samples).cos()
+    } else {
+        0.0
+    }
 }
 
 /// The static traces of the corrected projections along the passage (a cursor each).
@@ -600,6 +608,12 @@ impl Tracker {
                 // bound of the output's curvature there (from the interval's phasors): no crest
                 // inside can reach the group's largest below that
                 if let Some(bounds) = rates.bounds(e) {
+                    // (a trace's pieces meet where an axle is on a node of its influence line,
+                    // a mid-span or a section inside the step: its slope may jump there — a
+                    // moment's does — and no bound of its curvature holds across: no skip)
+                    let kink = corrected.and_then(|k| k.trace.as_ref()).is_some_and(|tr| {
+                        piece_in_step(tr, ta, h, 0.0) != piece_in_step(tr, ta, h, h)
+                    });
                     let mut curv = 0.0;
                     for (j, &(qdd_b, snap_b, ff_b)) in bounds.iter().enumerate() {
                         let (cq, ca) = cols.coef(c.i, j);
@@ -617,7 +631,9 @@ impl Tracker {
                     }
                     // (a step ending at a crossing ends at the limit before it, which its end
                     // sample — the value after — does not bound: no skip there)
-                    if !to_event && c.y[w].max(c.y[w + 1]) + 0.125 * h * h * curv < group_best[g].0
+                    if !to_event
+                        && !kink
+                        && c.y[w].max(c.y[w + 1]) + 0.125 * h * h * curv < group_best[g].0
                     {
                         continue;
                     }

@@ -32,7 +32,7 @@
 //!   1e-8.)
 //!
 //! The outputs are the one-job recorder's, from q and q̈ = F/M − 2ζω q̇ − ω² q (F continuous at
-//! the supports, where φ = 0), each peak found between the samples nΔt by the crest search
+//! the supports, where φ = 0), each peak found between the samples (nΔt, or a few a Δt) by the crest search
 //! ([`crest`]) and observed at the instant it is attained (every sample too with a history). The
 //! static (mode-acceleration) correction adds to every displacement output (mid-span
 //! deflections, end rotations) the part of the static response the kept modes miss: the exact
@@ -364,7 +364,7 @@ fn integrate_on_lanes<L: simd::Lanes>(
     let mut nominal_samples = 0usize;
     let mut t = 0.0;
     // the load at the step's start is that at the last step's end unless an axle crossed a
-    // support there (then the configuration after it)
+    // support or a section there (then the configuration after it)
     let mut fresh = true;
     while let Some(step) = schedule.next_in(dt, model.t_end_s, &events) {
         let h = step.h;
@@ -373,7 +373,7 @@ fn integrate_on_lanes<L: simd::Lanes>(
         }
         // (the load at the step's start as the pass has it: after the crossing at the first
         // step and after an event, else the last step's end, read on the left)
-        rates.push_step(t, h, !fresh || steps == 0, &q, &qd);
+        rates.push_step((t, h, step.t_next), !fresh || steps == 0, &q, &qd);
         let parts = ((v * h / max_advance).ceil() as usize).max(1);
         let hs = h / parts as f64;
         if hs != free.0 {
@@ -419,8 +419,8 @@ fn integrate_on_lanes<L: simd::Lanes>(
         }
         if every {
             // (the state after a crossing: the loads on its far side)
-            let row =
-                step.is_nominal && (nominal_samples.is_multiple_of(per) || t1 >= model.t_end_s);
+            let row = step.is_nominal
+                && (nominal_samples.is_multiple_of(per) || t1 >= model.t_end_s - 1e-6 * dt);
             sines::wheels_on_side(model, t1, Side::Right, &mut on);
             sines::loads_at(model, (t1, Side::Right), &on, &mut loads);
             correction.observe(model, rec, t1, &q, &qdd, &f_end, &loads, row)?;
@@ -479,6 +479,8 @@ struct CubicRates<'a> {
     hint: usize,
     /// Each step's start and length.
     starts: Vec<(f64, f64)>,
+    /// Each step's end as the schedule gave it (the start plus the length to rounding).
+    ends: Vec<f64>,
     /// Whether its load at the start was read on the right of the instant (the first step's
     /// and after a crossing) or is the last step's end, read on the left.
     right: Vec<bool>,
@@ -504,6 +506,7 @@ impl<'a> CubicRates<'a> {
             max_advance,
             hint: 0,
             starts: Vec::new(),
+            ends: Vec::new(),
             right: Vec::new(),
             z0: Vec::new(),
             e: usize::MAX,
@@ -531,8 +534,9 @@ impl<'a> CubicRates<'a> {
 
     /// A step of the pass: its start t, length h, whether its load at the start was read on
     /// the right, and the state there.
-    fn push_step(&mut self, t: f64, h: f64, right: bool, q: &[f64], qd: &[f64]) {
+    fn push_step(&mut self, (t, h, t_next): (f64, f64, f64), right: bool, q: &[f64], qd: &[f64]) {
         self.starts.push((t, h));
+        self.ends.push(t_next);
         self.right.push(right);
         self.z0.extend(q.iter().zip(qd).map(|(&a, &b)| [a, b]));
     }
@@ -564,7 +568,11 @@ impl<'a> CubicRates<'a> {
             .collect();
         for p in 1..=parts {
             self.subs.extend_from_slice(&z);
-            let t1 = if p == parts { t + h } else { t + p as f64 * hs };
+            let t1 = if p == parts {
+                self.ends[e]
+            } else {
+                t + p as f64 * hs
+            };
             self.forces(t1, Side::Left, &mut f, &mut df);
             let base = (p - 1) * n;
             for j in 0..n {

@@ -1,6 +1,6 @@
 //! The exact modal solver on sine modes (one simply supported span, or a series of them): each
-//! mode in closed form between two support crossings, sampled every Δt, the peaks found
-//! between the samples.
+//! mode in closed form between two support crossings, sampled every Δt (or a few times a Δt,
+//! [`samples_per_step`]), the peaks found between the samples.
 //!
 //! Between two crossings the force of mode j is F_j = Im(c_j e^{iΩ_j t}) (Ω_j = k_j v), and
 //! the mode moves as q_j = Im P_j + Re H_j: a harmonic phasor P_j = X_j e^{iΩ_j t} and the free
@@ -472,7 +472,8 @@ impl Rates for PhasorRates<'_> {
 }
 
 /// [`super::integrate`] on sine modes: each mode in closed form between the support crossings,
-/// sampled at the nominal instants and at every crossing, the peaks found between the samples
+/// sampled at the nominal instants (a few a Δt where Δt does not resolve the fastest mode) and
+/// at every crossing, the peaks found between the samples
 /// (module docs). None when a mode has no harmonic particular solution (undamped, in exact
 /// resonance).
 pub(super) fn integrate_sines(
@@ -669,8 +670,8 @@ fn integrate_sines_on<L: Lanes>(
             nominal_samples += 1;
         }
         if every {
-            let row =
-                step.is_nominal && (nominal_samples.is_multiple_of(per) || t >= model.t_end_s);
+            let row = step.is_nominal
+                && (nominal_samples.is_multiple_of(per) || t >= model.t_end_s - 1e-6 * dt);
             loads_at(model, (t, Side::Right), &on, &mut loads);
             correction.observe(model, rec, t, q, qdd, fe, &loads, row)?;
         }
