@@ -33,7 +33,7 @@
 //!
 //! The outputs are the one-job recorder's, from q and q̈ = F/M − 2ζω q̇ − ω² q (F continuous at
 //! the supports, where φ = 0), each peak found between the samples (nΔt, or a few a Δt) by the crest search
-//! ([`crest`]) and observed at the instant it is attained (every sample too with a history). The
+//! (`crest.rs`) and observed at the instant it is attained (every sample too with a history). The
 //! static (mode-acceleration) correction adds to every displacement output (mid-span
 //! deflections, end rotations) the part of the static response the kept modes miss: the exact
 //! static value of the axles on the bridge (from the Euler–Bernoulli influence lines, by
