@@ -317,6 +317,53 @@ pub(super) fn crest_band(model: &Model, dt: f64) -> f64 {
     }
 }
 
+/// A passage's crest search set up: the crossings its steps end at, whether every sample goes
+/// to the recorder too (a history), the projections, the force outputs' static extremes, the
+/// tracker and the static traces.
+pub(super) struct Search {
+    pub(super) events: Vec<f64>,
+    pub(super) every: bool,
+    pub(super) cols: Columns,
+    pub(super) force_statics: Vec<(f64, f64)>,
+    pub(super) tracker: Tracker,
+    pub(super) traces: Traces,
+}
+
+impl Search {
+    /// The search of a passage sampled every `dt`, its displacement outputs corrected by
+    /// `correction`.
+    pub(super) fn new(
+        model: &Model,
+        rec: &mut Recorder,
+        correction: &Correction,
+        dt: f64,
+    ) -> Search {
+        // the steps end at every support crossing (the force's slope jumps there) and, with
+        // force outputs at sections, at every section crossing (a shear jumps there)
+        let events = if correction.forces.is_some() && !model.bridge.sections_m.is_empty() {
+            model.support_and_section_events_s()
+        } else {
+            model.support_events_s()
+        };
+        // the projections over (q, q̈) of every peak group, with their static corrections
+        let Projections {
+            cols,
+            groups,
+            force_statics,
+        } = Projections::new(model, rec, correction);
+        let traces = Traces::new(&cols);
+        Search {
+            events,
+            // every sample to the recorder too: its history rows
+            every: rec.records_history(),
+            cols,
+            force_statics,
+            tracker: Tracker::new(groups, crest_band(model, dt)),
+            traces,
+        }
+    }
+}
+
 /// The static traces of the corrected projections along the passage (a cursor each).
 pub(super) struct Traces {
     cursor: Vec<TraceCursor>,

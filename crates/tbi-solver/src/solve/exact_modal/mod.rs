@@ -51,7 +51,6 @@ mod load_table;
 mod sines;
 
 use crate::numeric::simd;
-use crest::{Projections, Traces, Tracker};
 
 use crate::solve::newmark::Schedule;
 
@@ -315,23 +314,14 @@ fn integrate_on_lanes<L: simd::Lanes>(
     let (omega, zeta, mass) = (&br.omega, &br.xi, &br.modal_mass_kg);
     let max_advance = max_advance_m(model);
     let mut correction = Correction::new(model, rec);
-    // the steps end at every support crossing and, with force outputs at sections, at every
-    // section crossing (a shear jumps there)
-    let events = if correction.forces.is_some() && !br.sections_m.is_empty() {
-        model.support_and_section_events_s()
-    } else {
-        model.support_events_s()
-    };
-    // every sample to the recorder too: its history rows
-    let every = rec.records_history();
-    let band = crest::crest_band(model, dt);
-    let Projections {
+    let crest::Search {
+        events,
+        every,
         cols,
-        groups,
         force_statics,
-    } = Projections::new(model, rec, &correction);
-    let mut tracker = Tracker::new(groups, band);
-    let mut traces = Traces::new(&cols);
+        mut tracker,
+        mut traces,
+    } = crest::Search::new(model, rec, &correction, dt);
     let mut rates = CubicRates::new(model, load, max_advance);
 
     let mut q = vec![0.0; n];

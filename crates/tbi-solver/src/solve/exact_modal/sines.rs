@@ -30,7 +30,7 @@
 
 use nalgebra::Complex;
 
-use super::crest::{crest_band, samples_per_step, Projections, Rates, Traces, Tracker};
+use super::crest::{samples_per_step, Rates, Search};
 use super::Correction;
 use crate::error::SolveError;
 use crate::model::track::{inside_within, Side, EDGE_TOL_M};
@@ -539,24 +539,14 @@ fn integrate_sines_on<L: Lanes>(
     };
     let wheels = &model.train.wheels;
     let mut correction = Correction::new(model, rec);
-    // the steps end at every support crossing (the force's slope jumps there) and, with force
-    // outputs at sections, at every section crossing (a shear jumps there)
-    let events = if correction.forces.is_some() && !br.sections_m.is_empty() {
-        model.support_and_section_events_s()
-    } else {
-        model.support_events_s()
-    };
-    // every sample to the recorder too: its history rows
-    let every = rec.records_history();
-    let band = crest_band(model, dt);
-
-    // the projections over (q, q̈) of every peak group, with their static corrections
-    let Projections {
+    let Search {
+        events,
+        every,
         cols,
-        groups,
         force_statics,
-    } = Projections::new(model, rec, &correction);
-    let mut tracker = Tracker::new(groups, band);
+        mut tracker,
+        mut traces,
+    } = Search::new(model, rec, &correction, dt);
 
     // a new interval at t: the wheels on each span just after t, each mode's force coefficient
     // c_j = Σ P_k e^{iθ_kj}, θ_kj = k_j (x₀ − d_k − x_s), and the modes restarted from (q, q̇)
@@ -595,7 +585,6 @@ fn integrate_sines_on<L: Lanes>(
         ph: Vec::new(),
         bounds: Vec::new(),
     };
-    let mut traces = Traces::new(&cols);
     let mut loads: Vec<(f64, f64)> = Vec::new();
     let mut ph_now = vec![Ph::default(); n];
     let factors = StepFactors::new(&modes);
