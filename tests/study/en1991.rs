@@ -850,13 +850,16 @@ fn en1991_runs_trains_given_as_axle_lists_like_the_same_train_of_the_library() {
         lib["speed_of_max_deck_accel_m_s"],
         list["speed_of_max_deck_accel_m_s"]
     );
-    let setup = sheet["trains"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|t| t["name"] == json!("a1_axles"))
-        .unwrap()
-        .clone();
+    let setup_of = |name: &str| {
+        sheet["trains"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["name"] == json!(name))
+            .unwrap_or_else(|| panic!("{name} in {}", sheet["trains"]))
+            .clone()
+    };
+    let setup = setup_of("a1_axles");
     assert_eq!(setup["moving_forces"], json!(true));
     // an axle list has no load spacing: its resonances are refined at its signature's peaks,
     // which for HSLM-A1's axles include d/3 = 6 m (d = 18 m, its coach length; the only d/k
@@ -875,13 +878,7 @@ fn en1991_runs_trains_given_as_axle_lists_like_the_same_train_of_the_library() {
         .fold(f64::INFINITY, f64::min);
     // measured: 1.7e-3 (damping moves the peak off d/3)
     assert!(near < 1e-2, "{peaks:?}");
-    let library = sheet["trains"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|t| t["name"] == json!("HSLM-A1"))
-        .unwrap();
-    assert!(library.get("signature_wavelengths_m").is_none());
+    assert!(setup_of("HSLM-A1").get("signature_wavelengths_m").is_none());
     // every record of the axle list is told apart from HSLM-A1's: as many as each train has
     let recs = records(&out.join("jobs.jsonl"));
     let of = |units: bool| {
@@ -899,13 +896,14 @@ fn en1991_runs_trains_given_as_axle_lists_like_the_same_train_of_the_library() {
     let clash = dir.path().join("HSLM-A2.csv");
     std::fs::write(&clash, format!("position_m,load_n\n{rows}")).unwrap();
     let out2 = dir.path().join("out2");
-    let a = run_with(&clash, &out2).code(2);
-    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
-    assert!(
-        err.contains("HSLM-A2.csv") && err.contains("a train of the library"),
-        "{err}"
-    );
-    assert!(!out2.exists());
+    // exit 2, the file and the reason named, nothing written
+    let refused = |file: &std::path::Path, needles: [&str; 2]| {
+        let a = run_with(file, &out2).code(2);
+        let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(needles.iter().all(|n| err.contains(n)), "{err}");
+        assert!(!out2.exists());
+    };
+    refused(&clash, ["HSLM-A2.csv", "a train of the library"]);
     // two formations with the same axles and loads cannot be told apart: refused
     let twice: String = ["a", "b"]
         .iter()
@@ -913,11 +911,5 @@ fn en1991_runs_trains_given_as_axle_lists_like_the_same_train_of_the_library() {
         .collect();
     let both = dir.path().join("twice.csv");
     std::fs::write(&both, format!("formation,position_m,load_n\n{twice}")).unwrap();
-    let a = run_with(&both, &out2).code(2);
-    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
-    assert!(
-        err.contains("twice.csv") && err.contains("`b` has the axles and loads of `a`"),
-        "{err}"
-    );
-    assert!(!out2.exists());
+    refused(&both, ["twice.csv", "`b` has the axles and loads of `a`"]);
 }

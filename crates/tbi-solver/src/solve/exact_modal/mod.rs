@@ -265,6 +265,13 @@ pub fn max_advance_m(model: &Model) -> f64 {
     (384.0 * FORCE_TOLERANCE).powf(0.25) / beta
 }
 
+/// A step of length h in equal sub-steps of at most `max_advance` of travel at v: their count
+/// and length (the pass and the crest search's re-run cut a step alike).
+fn sub_steps(v: f64, h: f64, max_advance: f64) -> (usize, f64) {
+    let parts = ((v * h / max_advance).ceil() as usize).max(1);
+    (parts, h / parts as f64)
+}
+
 /// [`integrate`] on a given load table (continuous decks; an undamped sine mode in exact
 /// resonance) (the same train on the same deck at any speed):
 /// the nominal steps, cut at every support crossing (and, with force outputs, every section
@@ -364,8 +371,7 @@ fn integrate_on_lanes<L: simd::Lanes>(
         // (the load at the step's start as the pass has it: after the crossing at the first
         // step and after an event, else the last step's end, read on the left)
         rates.push_step((t, h, step.t_next), !fresh || steps == 0, &q, &qd);
-        let parts = ((v * h / max_advance).ceil() as usize).max(1);
-        let hs = h / parts as f64;
+        let (parts, hs) = sub_steps(v, h, max_advance);
         if hs != free.0 {
             free.0 = hs;
             for (m, j) in free.1.iter_mut().zip(0..n) {
@@ -540,8 +546,7 @@ impl<'a> CubicRates<'a> {
         let br = &self.model.bridge;
         let n = self.model.modes();
         let (t, h) = self.starts[e];
-        let parts = ((self.model.speed_m_s * h / self.max_advance).ceil() as usize).max(1);
-        let hs = h / parts as f64;
+        let (parts, hs) = sub_steps(self.model.speed_m_s, h, self.max_advance);
         let (mut f, mut df) = (std::mem::take(&mut self.f), std::mem::take(&mut self.df));
         self.nodes.clear();
         self.subs.clear();
